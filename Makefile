@@ -1,0 +1,24 @@
+# Quick start: `make demo` runs the main job on the embedded simulated station, `make test` the suite.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+
+.PHONY: setup demo test bench-perf
+
+$(BIN)/bench: pyproject.toml
+	scripts/install-system-packages
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e '.[test]'
+	touch $(BIN)/bench
+
+setup: $(BIN)/bench
+
+demo: setup
+	$(BIN)/bench simulate --unit fixtures/units/sim-paper.toml --heading 30 --pitch 5 --roll -3 --latitude 51.53
+
+test: setup
+	$(BIN)/python -m pytest -n 2 -q
+
+bench-perf: setup
+	$(BIN)/python benchmarks/model_speed.py
