@@ -1,0 +1,306 @@
+"""The bench's driver for the SG unit: any pyserial URL, a reader thread, commands with ACK/NAK.
+
+The reader owns the port's input: it records every chunk, parses it, feeds the data
+clock and hands messages to subscribers. Commands are written from the caller's thread
+and wait for the reader to see their ACK or NAK. A port that fails or a unit that
+falls silent becomes one :class:`UnitError` that every waiter receives; ``reconnect``
+opens the port again.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+import time
+from collections.abc import Callable, Iterable
+from pathlib import Path
+
+import serial
+
+from bench.config import ConfigError
+from bench.sgunit.clock import DataClock
+from bench.sgunit.codec import FrameEncoder, message_type
+from bench.sgunit.errors import UnitDisconnected, UnitError, UnitRefused, UnitSilent, UnitTimeout
+from bench.sgunit.messages import (
+    Ack, Attitude, Calibration, GetIdentity, Identity, Message, MsgType, Nak, NmeaSentence, RawData,
+    ReadCalibration, Restart, SetOutput, StartAlignment, StoreCalibration, WriteCalibration,
+)
+from bench.sgunit.parser import FrameParser, ParserStats
+from bench.sgunit.recorder import TO_UNIT, Recorder
+
+READ_TIMEOUT_S = 0.02
+"""Longest the reader blocks in one read: bounds command latency and shutdown time."""
+READ_CHUNK = 4096
+_STREAMING = (Attitude, RawData, NmeaSentence)
+
+
+class Subscription:
+    """A queue of the driver's messages (optionally of some types only).
+
+    The reader never blocks on a slow subscriber: when the queue is full the message
+    is dropped and counted in ``dropped``.
+    """
+
+    def __init__(self, driver: UnitDriver, types: tuple[type, ...] | None, maxsize: int) -> None:
+        self._driver = driver
+        self.types = types
+        self.queue: queue.Queue[Message] = queue.Queue(maxsize)
+        self.dropped = 0
+
+    def offer(self, message: Message) -> None:
+        if self.types is None or isinstance(message, self.types):
+            try:
+                self.queue.put_nowait(message)
+            except queue.Full:
+                self.dropped += 1
+
+    def get(self, timeout: float | None = None) -> Message:
+        """Next message; raises the link's error once the queue is drained after a failure."""
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            try:
+                return self.queue.get(timeout=0.05)
+            except queue.Empty:
+                if self._driver.failure is not None:
+                    raise self._driver.failure from None
+                if deadline is not None and time.monotonic() > deadline:
+                    raise UnitTimeout(f"no message from the unit within {timeout:.1f} s") from None
+
+    def close(self) -> None:
+        self._driver.unsubscribe(self)
+
+    def __enter__(self) -> Subscription:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class UnitDriver:
+    """One SG unit on one port. Use as a context manager, or ``open()``/``close()``."""
+
+    def __init__(self, url: str, baudrate: int, *, record_to: str | Path | None = None,
+                 silence_s: float = 1.0, command_timeout_s: float = 2.0, clock_watchdog_s: float = 5.0) -> None:
+        if baudrate <= 0:
+            raise ConfigError("unit", "baudrate", "a positive baud rate", baudrate)
+        if silence_s <= 0 or command_timeout_s <= 0:
+            raise ConfigError("unit", "timeouts", "positive durations", (silence_s, command_timeout_s))
+        self.url = url
+        self.baudrate = baudrate
+        self.silence_s = silence_s
+        self.command_timeout_s = command_timeout_s
+        self.clock = DataClock(clock_watchdog_s)
+        self.parser = FrameParser()
+        self.recorder = Recorder(record_to) if record_to is not None else None
+        self.failure: UnitError | None = None
+        self._encoder = FrameEncoder()
+        self._serial: serial.SerialBase | None = None
+        self._reader: threading.Thread | None = None
+        self._stop = threading.Event()
+        self._write_lock = threading.Lock()
+        self._cond = threading.Condition()
+        self._replies: dict[int, Ack | Nak] = {}
+        self._data_replies: dict[type, Message] = {}
+        self._subscriptions: list[Subscription] = []
+        self._listeners: list[Callable[[Message], None]] = []
+        self._armed = False
+        self._last_frame = time.monotonic()
+
+    # -- lifecycle -----------------------------------------------------------------
+    def open(self) -> UnitDriver:
+        try:
+            port = serial.serial_for_url(self.url, baudrate=self.baudrate, timeout=READ_TIMEOUT_S,
+                                         write_timeout=self.command_timeout_s)
+        except (serial.SerialException, OSError, ValueError) as exc:
+            raise UnitDisconnected(f"cannot open the unit's port {self.url!r} at {self.baudrate} Bd: {exc}") from None
+        port.reset_input_buffer()  # stale bytes from before we opened are not this session's
+        self._serial = port
+        self.failure = None
+        self.clock.clear_failure()
+        self.parser.reset_sequence()
+        self._last_frame = time.monotonic()
+        self._stop.clear()
+        self._reader = threading.Thread(target=self._read_loop, args=(port,), name=f"sgunit-reader {self.url}",
+                                        daemon=True)
+        self._reader.start()
+        return self
+
+    def close(self) -> None:
+        self._stop.set()
+        if self._reader is not None and self._reader is not threading.current_thread():
+            self._reader.join(timeout=2.0)
+        self._reader = None
+        if self._serial is not None:
+            try:
+                self._serial.close()
+            except (serial.SerialException, OSError):
+                pass
+            self._serial = None
+
+    def shutdown(self) -> None:
+        """Close the port and the recording."""
+        self.close()
+        if self.recorder is not None:
+            self.recorder.close()
+
+    def reconnect(self, timeout_s: float = 5.0) -> None:
+        """Close and reopen the port, retrying until ``timeout_s`` (a unit may take time to come back)."""
+        self.close()
+        deadline = time.monotonic() + timeout_s
+        while True:
+            try:
+                self.open()
+                return
+            except UnitDisconnected:
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.1)
+
+    def __enter__(self) -> UnitDriver:
+        return self.open()
+
+    def __exit__(self, *exc: object) -> None:
+        self.shutdown()
+
+    @property
+    def stats(self) -> ParserStats:
+        return self.parser.stats
+
+    def check(self) -> None:
+        """Raise the link's error, if it has one."""
+        if self.failure is not None:
+            raise self.failure
+
+    # -- subscribers ---------------------------------------------------------------
+    def subscribe(self, types: Iterable[type] | None = None, maxsize: int = 100_000) -> Subscription:
+        sub = Subscription(self, tuple(types) if types is not None else None, maxsize)
+        with self._cond:
+            self._subscriptions = [*self._subscriptions, sub]
+        return sub
+
+    def unsubscribe(self, sub: Subscription) -> None:
+        with self._cond:
+            self._subscriptions = [s for s in self._subscriptions if s is not sub]
+
+    def add_listener(self, callback: Callable[[Message], None]) -> None:
+        """``callback(message)`` runs on the reader thread: keep it short, never block."""
+        with self._cond:
+            self._listeners = [*self._listeners, callback]
+
+    # -- commands ------------------------------------------------------------------
+    def command(self, message: Message, timeout_s: float | None = None) -> None:
+        """Send a command and wait for its ACK; NAK raises :class:`UnitRefused`."""
+        self.check()
+        port = self._serial
+        if port is None:
+            raise UnitDisconnected(f"the unit's port {self.url!r} is not open")
+        with self._write_lock:
+            seq, frame = self._encoder.encode(message)
+            with self._cond:
+                self._replies.pop(seq, None)
+            try:
+                port.write(frame)
+            except (serial.SerialException, OSError) as exc:
+                raise UnitDisconnected(f"writing to the unit's port {self.url!r} failed: {exc}") from None
+            if self.recorder is not None:
+                self.recorder.write(frame, TO_UNIT)
+        name = MsgType(message_type(message)).name
+        wait = self.command_timeout_s if timeout_s is None else timeout_s
+        deadline = time.monotonic() + wait
+        with self._cond:
+            while seq not in self._replies:
+                self.check()
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    raise UnitTimeout(f"unit did not answer {name} within {wait:.1f} s")
+                self._cond.wait(min(remaining, 0.05))
+            reply = self._replies.pop(seq)
+        if isinstance(reply, Nak):
+            raise UnitRefused(name, reply.reason)
+        if isinstance(message, SetOutput):
+            self._armed = bool(message.attitude_rate_hz or message.raw_rate_hz or message.nmea_rate_hz)
+
+    def _query(self, message: Message, reply_cls: type) -> Message:
+        with self._cond:
+            self._data_replies.pop(reply_cls, None)
+        self.command(message)
+        with self._cond:
+            reply = self._data_replies.pop(reply_cls, None)
+        if reply is None:
+            raise UnitError(f"unit acknowledged {type(message).__name__} without sending {reply_cls.__name__}")
+        return reply
+
+    def identity(self) -> Identity:
+        return self._query(GetIdentity(), Identity)  # type: ignore[return-value]
+
+    def read_calibration(self) -> Calibration:
+        return self._query(ReadCalibration(), Calibration)  # type: ignore[return-value]
+
+    def write_calibration(self, calibration: Calibration) -> None:
+        """Coefficients take effect at once; they survive a restart only after :meth:`store_calibration`."""
+        try:
+            calibration.check()
+        except ValueError as exc:
+            raise ConfigError("calibration", "coefficients", str(exc)) from None
+        self.command(WriteCalibration(calibration))
+
+    def store_calibration(self) -> None:
+        self.command(StoreCalibration())
+
+    def restart(self) -> None:
+        self.command(Restart())
+
+    def start_alignment(self) -> None:
+        self.command(StartAlignment())
+
+    def set_output(self, attitude_rate_hz: int = 0, raw_rate_hz: int = 0, nmea_rate_hz: int = 0) -> None:
+        self.command(SetOutput(attitude_rate_hz, raw_rate_hz, nmea_rate_hz))
+
+    # -- reader thread -------------------------------------------------------------
+    def _read_loop(self, port: serial.SerialBase) -> None:
+        error: UnitError
+        try:
+            while not self._stop.is_set():
+                waiting = port.in_waiting
+                data = port.read(waiting if waiting > 1 else READ_CHUNK)
+                if data:
+                    if self.recorder is not None:
+                        self.recorder.write(data)
+                    for message in self.parser.feed(data):
+                        self._dispatch(message)
+                silent = time.monotonic() - self._last_frame
+                if self._armed and silent > self.silence_s:
+                    raise UnitSilent(f"the unit on {self.url} sent no valid frame for {silent:.2f} s "
+                                     f"(limit {self.silence_s:.2f} s): check power and cable")
+            return
+        except UnitSilent as exc:
+            error = exc
+        except (serial.SerialException, OSError) as exc:
+            if self._stop.is_set():
+                return
+            error = UnitDisconnected(f"the unit's port {self.url} went away: {exc}")
+        self._fail(error)
+
+    def _fail(self, error: UnitError) -> None:
+        with self._cond:
+            self.failure = error
+            self._cond.notify_all()
+        self.clock.fail(error)
+
+    def _dispatch(self, message: Message) -> None:
+        self._last_frame = time.monotonic()
+        if isinstance(message, _STREAMING):
+            self._armed = True
+            if not isinstance(message, NmeaSentence):
+                self.clock.update(message.time_us)
+        elif isinstance(message, (Ack, Nak)):
+            with self._cond:
+                self._replies[message.sequence] = message
+                self._cond.notify_all()
+        elif isinstance(message, (Identity, Calibration)):
+            with self._cond:
+                self._data_replies[type(message)] = message
+        for sub in self._subscriptions:
+            sub.offer(message)
+        for listener in self._listeners:
+            listener(message)

@@ -1,0 +1,30 @@
+"""Errors of the unit link, each with a message an operator can act on."""
+
+from __future__ import annotations
+
+
+class UnitError(RuntimeError):
+    """Anything that went wrong talking to the SG unit."""
+
+
+class UnitDisconnected(UnitError):
+    """The port went away (cable pulled, unit powered off, pty closed)."""
+
+
+class UnitSilent(UnitError):
+    """The port is open but the unit stopped sending."""
+
+
+class UnitTimeout(UnitError):
+    """A command got neither ACK nor NAK in time."""
+
+
+class UnitRefused(UnitError):
+    """The unit answered a command with NAK."""
+
+    def __init__(self, command: str, reason: int) -> None:
+        from bench.sgunit.messages import NakReason
+
+        self.reason = reason
+        name = NakReason(reason).name if reason in NakReason._value2member_map_ else f"code {reason}"
+        super().__init__(f"unit refused {command}: {name}")

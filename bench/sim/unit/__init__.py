@@ -1,0 +1,1 @@
+"""The simulated SG unit: its model, its sensors, its motion and its serial side."""
