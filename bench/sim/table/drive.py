@@ -1,0 +1,384 @@
+"""A simulated CiA 402 servo drive: a ``canopen.LocalNode`` plus everything LocalNode lacks.
+
+LocalNode answers SDO from its data store. This class adds what a drive does on its
+own: boot-up after power-on and NMT reset, a heartbeat produced in *simulated* time
+(LocalNode's own producer runs on the wall clock, so it is disabled), a SYNC-driven
+TPDO transmitter and an RPDO consumer that follow whatever PDO mapping the master
+wrote, the CiA 402 power state machine, profile position, profile velocity and
+homing modes, its own following-error and position-window monitors, and faults a
+test can inject.
+
+The drive keeps the platform position as unbounded float counts and reports
+``0x6064`` wrapped to INT32, like a real multi-turn register; absolute targets are
+taken along the shortest INT32 difference (modulo positioning), so a continuous axis
+never overflows.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+
+import canopen
+import numpy as np
+from canopen.nmt import NMT_STATES
+from canopen.sdo import SdoAbortedError
+
+from bench.sim.table.servo import ServoAxis
+from bench.turntable import cia402 as c
+from bench.turntable.cia402 import PowerState, wrap_int32
+from bench.turntable.dictionary import PDO_COUNT, drive_dictionary
+
+_PDO_DISABLED = 1 << 31
+_NMT_CODES = {name: code for code, name in NMT_STATES.items()}
+_REFUSED = 0x08000022  # "data cannot be transferred because of the present device state"
+INJECTABLE = ("emcy", "drive_fault", "heartbeat_loss", "following_error", "limit_switch",
+              "sdo_timeout", "sdo_abort")
+
+
+class SimulatedDrive:
+    """One axis drive on the simulator's network; stepped by :class:`SimulatedTable`."""
+
+    def __init__(self, network: canopen.Network, node_id: int, counts_per_rev: int, bandwidth_hz: float,
+                 noise_counts: float, rng: np.random.Generator) -> None:
+        self.network = network
+        self.counts_per_rev = counts_per_rev
+        self._now = 0.0
+        self.node = canopen.LocalNode(node_id, drive_dictionary())
+        self.node.nmt.start_heartbeat = self._set_heartbeat  # heartbeat in simulated time instead
+        network.add_node(self.node)
+        network.subscribe(0, self._on_nmt)
+        self.node.add_write_callback(self._on_write)
+        self.node.add_read_callback(self._on_read)
+        self.servo = ServoAxis(bandwidth_hz)
+        self.noise_counts = noise_counts
+        self.rng = rng
+        self._rpdo_subscriptions: list[int] = []
+        self._tpdo_maps: list[tuple[int, int, list[tuple[int, int, int]]]] = []
+        self.silent = False
+        self._reset_application()
+        self._power_on()
+
+    # --- NMT and heartbeat --------------------------------------------------------------------
+    def _power_on(self) -> None:
+        self._reset_communication()
+        self._boot_pending = True
+
+    def _reset_communication(self) -> None:
+        for index in [i for i in self.node.data_store if i < 0x2000]:
+            del self.node.data_store[index]
+        self.heartbeat_period = 0.0
+        self._next_heartbeat = math.inf
+        for cob_id in self._rpdo_subscriptions:
+            self.network.unsubscribe(cob_id, self._on_rpdo)
+        self._rpdo_subscriptions, self._rpdo_maps, self._tpdo_maps = [], {}, []
+
+    def _reset_application(self) -> None:
+        for index in [i for i in self.node.data_store if i >= 0x2000]:
+            del self.node.data_store[index]
+        self.params: dict[int, int] = {}
+        for index in (c.CONTROLWORD, c.MODE, c.TARGET_POSITION, c.TARGET_VELOCITY, c.PROFILE_VELOCITY,
+                      c.PROFILE_ACCELERATION, c.PROFILE_DECELERATION, c.QUICK_STOP_DECELERATION,
+                      c.POSITION_WINDOW, c.POSITION_WINDOW_TIME, c.FOLLOWING_ERROR_WINDOW,
+                      c.FOLLOWING_ERROR_TIMEOUT, c.HOMING_METHOD, c.HOMING_ACCELERATION, c.HOME_OFFSET):
+            self.params[index] = self.node.object_dictionary[index].default
+        self.homing_speed = 0
+        self.state = PowerState.SWITCH_ON_DISABLED
+        self.mode_display = 0
+        self.error_code = 0
+        self.servo.hold()
+        self.target = self.servo.x  # internal (unbounded) target of profile position
+        self.setpoint_ack = False
+        self.demand_done = True
+        self.in_window_since: float | None = None
+        self.fe_since: float | None = None
+        self.following_error = False
+        self.homing_attained = False
+        self.limit_switch = False
+        self._last_controlword = 0
+        self._emcy: list[tuple[int, int]] = []
+
+    def _set_heartbeat(self, period_ms: int) -> None:
+        """Replaces LocalNode's wall-clock producer: record the period, produce it on the sim clock."""
+        self.heartbeat_period = period_ms / 1000.0
+        self._next_heartbeat = self._now + self.heartbeat_period if period_ms else math.inf
+
+    def _on_nmt(self, can_id: int, data: bytearray, timestamp: float) -> None:
+        command, node_id = struct.unpack_from("BB", data)
+        if node_id not in (0, self.node.id) or self.silent:
+            return
+        if command == 0x81:
+            self._reset_application()
+        if command in (0x81, 0x82):
+            self._reset_communication()
+            self._boot_pending = True
+        elif command == 0x01:
+            self._read_pdo_configuration()
+
+    # --- object dictionary hooks -----------------------------------------------------------------
+    def _on_write(self, index: int, subindex: int, od, data: bytes) -> None:
+        if index == c.MODE:
+            mode = od.decode_raw(data)
+            if mode not in (0, c.PROFILE_POSITION, c.PROFILE_VELOCITY_MODE, c.HOMING):
+                raise SdoAbortedError(0x06090030)  # value range of parameter exceeded
+        if index == c.HOMING_SPEEDS and subindex == 2:
+            self.homing_speed = od.decode_raw(data)
+        elif index in self.params:
+            self.params[index] = od.decode_raw(data)
+
+    def _on_read(self, index: int, subindex: int, od):
+        if index == c.STATUSWORD:
+            return self.statusword()
+        if index == c.POSITION_ACTUAL:
+            return self.position_actual
+        if index == c.VELOCITY_ACTUAL:
+            return int(round(self.servo.xd))
+        if index == c.MODE_DISPLAY:
+            return self.mode_display
+        if index == c.ERROR_CODE:
+            return self.error_code
+        if index == 0x1001:
+            return 1 if self.state in (PowerState.FAULT, PowerState.FAULT_REACTION_ACTIVE) else 0
+        return None
+
+    # --- PDOs ----------------------------------------------------------------------------------
+    def _mapping(self, map_index: int) -> list[tuple[int, int, int]]:
+        count = self.node.sdo.upload(map_index, 0)[0]
+        entries = []
+        for sub in range(1, count + 1):
+            value, = struct.unpack("<L", self.node.sdo.upload(map_index, sub))
+            entries.append((value >> 16, (value >> 8) & 0xFF, value & 0xFF))
+        return entries
+
+    def _read_pdo_configuration(self) -> None:
+        """On NMT start: adopt the PDO mapping the master wrote (whatever it is)."""
+        for n in range(PDO_COUNT):
+            cob, = struct.unpack("<L", self.node.get_data(0x1400 + n, 1))
+            if not cob & _PDO_DISABLED and cob & 0x7FF not in self._rpdo_subscriptions:
+                self._rpdo_maps[cob & 0x7FF] = self._mapping(0x1600 + n)
+                self._rpdo_subscriptions.append(cob & 0x7FF)
+                self.network.subscribe(cob & 0x7FF, self._on_rpdo)
+        self._tpdo_maps = []
+        for n in range(PDO_COUNT):
+            cob, = struct.unpack("<L", self.node.get_data(0x1800 + n, 1))
+            trans_type = self.node.get_data(0x1800 + n, 2)[0]
+            if not cob & _PDO_DISABLED and 1 <= trans_type <= 240:
+                self._tpdo_maps.append((cob & 0x7FF, trans_type, self._mapping(0x1A00 + n)))
+
+    def _on_rpdo(self, can_id: int, data: bytearray, timestamp: float) -> None:
+        if self.silent or self.node.nmt.state != "OPERATIONAL":
+            return
+        offset = 0
+        for index, subindex, bits in self._rpdo_maps.get(can_id, []):
+            size = bits // 8
+            self.node.set_data(index, subindex, bytes(data[offset:offset + size]))
+            offset += size
+
+    def transmit(self, sync_count: int) -> None:
+        """After a SYNC: EMCYs and heartbeat first, then the synchronous TPDOs."""
+        if self.silent:
+            return
+        if self._boot_pending:
+            self._boot_pending = False
+            self.node.nmt.send_command(0x81)  # INITIALISING: LocalNode sends the boot-up frame
+            self.node.nmt.send_command(0x80)  # then PRE-OPERATIONAL (starts our heartbeat from 0x1017)
+        for code, register in self._emcy:
+            self.node.emcy.send(code, register)
+        self._emcy.clear()
+        if self._now >= self._next_heartbeat:
+            self.network.send_message(0x700 + self.node.id, bytes([_NMT_CODES[self.node.nmt.state]]))
+            while self._next_heartbeat <= self._now:
+                self._next_heartbeat += self.heartbeat_period
+        if self.node.nmt.state != "OPERATIONAL":
+            return
+        for cob_id, trans_type, entries in self._tpdo_maps:
+            if sync_count % trans_type == 0:
+                payload = b"".join(self.node.get_data(i, s)[:bits // 8] for i, s, bits in entries)
+                self.network.send_message(cob_id, payload)
+
+    # --- CiA 402 behaviour -------------------------------------------------------------------------
+    @property
+    def position_actual(self) -> int:
+        noise = self.rng.normal(0.0, self.noise_counts) if self.noise_counts else 0.0
+        return wrap_int32(round(self.servo.x + noise))
+
+    def statusword(self) -> int:
+        word = self.state.bits | c.SW_REMOTE
+        if self.state in (PowerState.READY_TO_SWITCH_ON, PowerState.SWITCHED_ON,
+                          PowerState.OPERATION_ENABLED, PowerState.QUICK_STOP_ACTIVE):
+            word |= 0x0010  # voltage enabled
+        if self.limit_switch:
+            word |= c.SW_INTERNAL_LIMIT
+        mode = self.mode_display
+        if mode == c.PROFILE_POSITION:
+            word |= (c.SW_SETPOINT_ACK if self.setpoint_ack else 0) | (c.SW_FOLLOWING_ERROR if self.following_error else 0)
+            word |= c.SW_TARGET_REACHED if self._position_reached() else 0
+        elif mode == c.PROFILE_VELOCITY_MODE:
+            target = self.params[c.TARGET_VELOCITY] if not self._halted() else 0
+            word |= c.SW_SETPOINT_ACK if abs(self.servo.xd) < 10.0 else 0  # speed = 0
+            reached = self.demand_done and abs(self.servo.xd - target) <= max(10.0, 1e-4 * abs(target))
+            word |= c.SW_TARGET_REACHED if reached else 0
+        elif mode == c.HOMING:
+            word |= (c.SW_SETPOINT_ACK if self.homing_attained else 0)
+            word |= c.SW_TARGET_REACHED if self.homing_attained or self._halted() and self.demand_done else 0
+        return word
+
+    def _position_reached(self) -> bool:
+        window_time = self.params[c.POSITION_WINDOW_TIME] / 1000.0
+        return self.in_window_since is not None and self._now - self.in_window_since >= window_time
+
+    def _halted(self) -> bool:
+        return bool(self.params[c.CONTROLWORD] & c.CW_HALT)
+
+    def raise_fault(self, code: int, *, emcy: bool = True) -> None:
+        if self.state not in (PowerState.FAULT, PowerState.FAULT_REACTION_ACTIVE):
+            self.state = PowerState.FAULT
+            self.error_code = code
+            if emcy:
+                self._emcy.append((code, 0x01))  # error register: generic error
+
+    def _apply_controlword(self) -> None:
+        word = self.params[c.CONTROLWORD]
+        rising = word & ~self._last_controlword
+        self._last_controlword = word
+        s = self.state
+        if s == PowerState.FAULT:
+            if rising & c.CW_FAULT_RESET and not (self.servo.disturbance or self.limit_switch):
+                self.state, self.error_code = PowerState.SWITCH_ON_DISABLED, 0
+                self.following_error = False
+                self._emcy.append((0x0000, 0))
+            return
+        if word & 0x0082 == 0x0000:  # disable voltage
+            self.state = PowerState.SWITCH_ON_DISABLED
+        elif word & 0x0086 == 0x0002:  # quick stop
+            if s == PowerState.OPERATION_ENABLED:
+                self.state = PowerState.QUICK_STOP_ACTIVE
+            elif s != PowerState.QUICK_STOP_ACTIVE:
+                self.state = PowerState.SWITCH_ON_DISABLED
+        elif word & 0x0087 == 0x0006:  # shutdown
+            if s in (PowerState.SWITCH_ON_DISABLED, PowerState.SWITCHED_ON, PowerState.OPERATION_ENABLED):
+                self.state = PowerState.READY_TO_SWITCH_ON
+        elif word & 0x008F == 0x0007:  # switch on / disable operation
+            if s in (PowerState.READY_TO_SWITCH_ON, PowerState.OPERATION_ENABLED):
+                self.state = PowerState.SWITCHED_ON
+        elif word & 0x008F == 0x000F:  # enable operation
+            if s == PowerState.SWITCHED_ON:
+                self.state = PowerState.OPERATION_ENABLED
+                self.servo.hold()
+                self.target = self.servo.x
+            elif s == PowerState.QUICK_STOP_ACTIVE:
+                self.state = PowerState.OPERATION_ENABLED
+        if self.state == PowerState.OPERATION_ENABLED:
+            self._apply_mode_bits(word, rising)
+        if not word & c.CW_NEW_SETPOINT:
+            self.setpoint_ack = False
+
+    def _apply_mode_bits(self, word: int, rising: int) -> None:
+        mode = self.params[c.MODE]
+        if mode != self.mode_display:
+            self.mode_display = mode
+            self.demand_done = True
+            self.homing_attained = False
+        if rising & c.CW_NEW_SETPOINT and mode == c.PROFILE_POSITION:
+            value = self.params[c.TARGET_POSITION]
+            if word & c.CW_RELATIVE:
+                self.target += value
+            else:  # modulo positioning: shortest INT32 path to the register value
+                self.target = self.servo.p + wrap_int32(value - wrap_int32(round(self.servo.p)))
+            self.setpoint_ack, self.demand_done, self.in_window_since = True, False, None
+        elif rising & c.CW_NEW_SETPOINT and mode == c.HOMING:
+            self._start_homing()
+
+    def _start_homing(self) -> None:
+        method = self.params[c.HOMING_METHOD]
+        counts_per_index = self.counts_per_rev  # one index pulse per revolution, at encoder zero
+        if method in (35, 37):
+            self.target = self.servo.p
+        else:
+            step = math.ceil if method == 34 else math.floor
+            self.target = step(self.servo.p / counts_per_index) * counts_per_index
+        self.homing_attained, self.demand_done = False, False
+
+    def step(self, now: float, dt: float) -> None:
+        """Advance the drive and its axis by ``dt`` ending at simulated time ``now``."""
+        self._now = now
+        self._apply_controlword()
+        servo, p = self.servo, self.params
+        if self.state == PowerState.OPERATION_ENABLED and not self._halted():
+            if self.mode_display == c.PROFILE_POSITION:
+                self.demand_done = servo.position_step(self.target, p[c.PROFILE_VELOCITY],
+                                                       p[c.PROFILE_ACCELERATION], p[c.PROFILE_DECELERATION], dt)
+            elif self.mode_display == c.PROFILE_VELOCITY_MODE:
+                self.demand_done = servo.velocity_step(p[c.TARGET_VELOCITY], p[c.PROFILE_ACCELERATION],
+                                                       p[c.PROFILE_DECELERATION], dt)
+            elif self.mode_display == c.HOMING and not self.demand_done:
+                self.demand_done = servo.position_step(self.target, self.homing_speed,
+                                                       p[c.HOMING_ACCELERATION], p[c.HOMING_ACCELERATION], dt)
+                if self.demand_done:
+                    self._finish_homing()
+            else:
+                servo.velocity_step(0.0, p[c.PROFILE_DECELERATION], p[c.PROFILE_DECELERATION], dt)
+        elif self.state == PowerState.OPERATION_ENABLED:  # halt: ramp down, stay enabled
+            self.demand_done = servo.velocity_step(0.0, p[c.PROFILE_DECELERATION], p[c.PROFILE_DECELERATION], dt)
+            self.target = servo.p
+        elif self.state in (PowerState.QUICK_STOP_ACTIVE, PowerState.FAULT) and servo.v != 0.0:
+            servo.velocity_step(0.0, p[c.QUICK_STOP_DECELERATION], p[c.QUICK_STOP_DECELERATION], dt)
+        else:
+            servo.hold()
+            if self.state == PowerState.QUICK_STOP_ACTIVE:  # option 2: stopped -> switch on disabled
+                self.state = PowerState.SWITCH_ON_DISABLED
+        servo.follow(dt)
+        self._monitor(now)
+
+    def _finish_homing(self) -> None:
+        shift = self.params[c.HOME_OFFSET] - self.servo.p
+        for name in ("p", "x"):
+            setattr(self.servo, name, getattr(self.servo, name) + shift)
+        self.target = self.servo.p
+        self.homing_attained = True
+
+    def _monitor(self, now: float) -> None:
+        servo, p = self.servo, self.params
+        window = p[c.POSITION_WINDOW]
+        if self.demand_done and abs(servo.x - self.target) <= window:
+            if self.in_window_since is None:
+                self.in_window_since = now
+        else:
+            self.in_window_since = None
+        fe_window = p[c.FOLLOWING_ERROR_WINDOW]
+        enabled = self.state == PowerState.OPERATION_ENABLED
+        if enabled and fe_window and abs(servo.p - servo.x) > fe_window:
+            if self.fe_since is None:
+                self.fe_since = now
+            if now - self.fe_since > p[c.FOLLOWING_ERROR_TIMEOUT] / 1000.0:
+                self.following_error = True
+                self.raise_fault(0x8611)
+        else:
+            self.fe_since = None
+
+    # --- fault injection -------------------------------------------------------------------------
+    def inject(self, kind: str) -> None:
+        """Make this drive misbehave the way ``kind`` says (one of :data:`INJECTABLE`)."""
+        if kind == "emcy":
+            self._emcy.append((0x4310, 0x09))  # over-temperature warning; the drive keeps running
+        elif kind == "drive_fault":
+            self.raise_fault(0x2310, emcy=False)  # visible in the statusword only
+        elif kind == "heartbeat_loss":
+            self.silent = True
+            self.network.unsubscribe(self.node.sdo.rx_cobid, self.node.sdo.on_request)
+        elif kind == "following_error":
+            self.servo.disturbance = -math.copysign(self.counts_per_rev / 360.0, self.servo.p - self.servo.x)
+        elif kind == "limit_switch":
+            self.limit_switch = True
+            self.raise_fault(0x8612)
+        elif kind == "sdo_timeout":
+            self.network.unsubscribe(self.node.sdo.rx_cobid, self.node.sdo.on_request)
+        elif kind == "sdo_abort":
+            self.network.unsubscribe(self.node.sdo.rx_cobid, self.node.sdo.on_request)
+            self.network.subscribe(self.node.sdo.rx_cobid, self._refuse_sdo)
+        else:
+            raise ValueError(f"unknown fault {kind!r}; expected one of {', '.join(INJECTABLE)}")
+
+    def _refuse_sdo(self, can_id: int, data: bytearray, timestamp: float) -> None:
+        index, subindex = struct.unpack_from("<HB", data, 1)
+        self.network.send_message(self.node.sdo.tx_cobid, struct.pack("<BHBL", 0x80, index, subindex, _REFUSED))

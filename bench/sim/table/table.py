@@ -1,0 +1,159 @@
+"""The simulated 3-axis table: three simulated drives on a virtual CAN bus, on a simulated clock.
+
+Pacing: the bench's master sends SYNC; each SYNC advances the table's clock by one SYNC
+period (``advance_to``), after which every drive sends its EMCYs, its heartbeat if due
+and its synchronous TPDOs. The master sends the next SYNC once those TPDOs arrived, so
+the simulation runs in lockstep with the master, as fast as both sides go (or paced to
+``[simulation] speed``), with nothing queueing up.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+
+import can
+import canopen
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from bench.sim.clock import SimClock
+from bench.sim.table.drive import SimulatedDrive
+from bench.station import AXIS_NAMES, Station
+
+INTERNAL_PERIOD = 1e-3
+"""Fixed integration step of the servo dynamics, s."""
+
+HISTORY_SECONDS = 30.0
+"""How far back the true platform motion can be asked for, s."""
+
+
+class SimulatedTable:
+    """Simulated CiA 402 turntable; the source of truth about the platform's orientation.
+
+    Interface for the simulated unit (all times are simulated seconds on ``clock``):
+
+    - ``clock``: the :class:`SimClock` the table runs on; ``clock.subscribe(f)`` calls
+      ``f(t0, t1)`` after each advance, from the simulator's thread;
+    - ``advance_to(t)``: integrate to ``t``; in a station the master's SYNC calls it,
+      call it yourself only for a table with no master;
+    - ``platform_to_ned(times)``: true inner-platform -> NED rotation (``[simulation]``
+      installation errors included), for any times within the last ``HISTORY_SECONDS``;
+    - ``platform_rate(times)``: (N, 3) angular rate of the platform relative to NED, in
+      platform axes, rad/s;
+    - ``body_to_ned(times)``: the unit's body -> NED with the true mount misalignment;
+    - ``inject(axis, kind)``: a fault at the next step (see ``drive.INJECTABLE``).
+    """
+
+    def __init__(self, station: Station, channel: str) -> None:
+        sim = station.simulation
+        if sim is None:
+            raise ValueError(f"{station.source}: no [simulation] section, this station drives hardware")
+        self.station = station
+        self.clock = SimClock()
+        self.sync_period = station.turntable.sync_period
+        self.install = sim.installation.base_to_ned()
+        self.mount = sim.true_mount(station.mount)
+        self.rad_per_count = np.array([axis.rad_per_count for axis in station.axes])
+        self._lock = threading.RLock()
+        self._pending: list[tuple[str, str]] = []
+        self._scheduled = sim.fault
+        self.injected: list[tuple[float, str, str]] = []
+        """(simulated time, axis, kind) of every fault injected so far."""
+        rng = np.random.default_rng(sim.seed)
+        self.network = canopen.Network(can.Bus(interface="virtual", channel=channel, ignore_config=True))
+        self.drives = {
+            axis.name: SimulatedDrive(self.network, axis.node_id, axis.counts_per_rev, sim.servo_bandwidth,
+                                      sim.position_noise / axis.rad_per_count, rng)
+            for axis in station.axes
+        }
+        self._sync_count = 0
+        size = int(2 * HISTORY_SECONDS / INTERNAL_PERIOD)
+        self._history = np.zeros((size, 7))  # t, three angles, three rates
+        self._filled = 0
+        self._record(0.0)
+        self.network.subscribe(0x80, self._on_sync)
+        self.network.connect()
+
+    # --- pacing ---------------------------------------------------------------------------------
+    def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
+        with self._lock:
+            self._sync_count += 1
+            self.advance_to(self.clock.now + self.sync_period)
+            for drive in self.drives.values():
+                drive.transmit(self._sync_count)
+
+    def advance_to(self, t: float) -> None:
+        """Integrate every axis on the fixed internal step up to exactly ``t``."""
+        with self._lock:
+            now = self.clock.now
+            while t - now > 1e-12:
+                dt = min(INTERNAL_PERIOD, t - now)
+                now = now + dt if t - now > INTERNAL_PERIOD + 1e-12 else t
+                self._apply_faults(now)
+                for drive in self.drives.values():
+                    drive.step(now, dt)
+                self._record(now)
+            self.clock.advance(t)
+
+    def inject(self, axis: str, kind: str) -> None:
+        """Inject ``kind`` into ``axis``'s drive at the next simulation step."""
+        if axis not in self.drives:
+            raise ValueError(f"unknown axis {axis!r}; expected one of {', '.join(AXIS_NAMES)}")
+        with self._lock:
+            self._pending.append((axis, kind))
+
+    def _apply_faults(self, now: float) -> None:
+        if self._scheduled is not None and now >= self._scheduled.at:
+            self._pending.append((self._scheduled.axis, self._scheduled.kind))
+            self._scheduled = None
+        for axis, kind in self._pending:
+            self.drives[axis].inject(kind)
+            self.injected.append((now, axis, kind))
+        self._pending.clear()
+
+    # --- truth ----------------------------------------------------------------------------------
+    def _record(self, t: float) -> None:
+        if self._filled == len(self._history):
+            half = len(self._history) // 2
+            self._history[:half] = self._history[half:]
+            self._filled = half
+        servos = [self.drives[name].servo for name in AXIS_NAMES]
+        row = self._history[self._filled]
+        row[0] = t
+        row[1:4] = [s.x for s in servos]
+        row[4:7] = [s.xd for s in servos]
+        row[1:7] *= np.tile(self.rad_per_count, 2)
+        self._filled += 1
+
+    def axis_motion(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """True (outer, middle, inner) angles and rates, rad and rad/s, shape (N, 3) each."""
+        times = np.atleast_1d(np.asarray(times, dtype=float))
+        with self._lock:
+            history = self._history[:self._filled].copy()
+        if times.min() < history[0, 0] - 1e-9 or times.max() > history[-1, 0] + 1e-9:
+            raise ValueError(f"times outside the simulated history [{history[0, 0]:.6f}, {history[-1, 0]:.6f}] s")
+        columns = [np.interp(times, history[:, 0], history[:, k]) for k in range(1, 7)]
+        motion = np.column_stack(columns)
+        return motion[:, :3], motion[:, 3:]
+
+    def platform_to_ned(self, times: np.ndarray) -> Rotation:
+        angles, _ = self.axis_motion(times)
+        return self.install * Rotation.from_euler("ZYX", angles)
+
+    def platform_rate(self, times: np.ndarray) -> np.ndarray:
+        (outer, middle, inner), (outer_rate, middle_rate, inner_rate) = (a.T for a in self.axis_motion(times))
+        zeros = np.zeros_like(outer)
+        about_inner = Rotation.from_euler("X", inner).inv()
+        about_middle = Rotation.from_euler("Y", middle).inv()
+        rate = np.column_stack([inner_rate, zeros, zeros])
+        rate += about_inner.apply(np.column_stack([zeros, middle_rate, zeros])
+                                  + about_middle.apply(np.column_stack([zeros, zeros, outer_rate])))
+        return rate
+
+    def body_to_ned(self, times: np.ndarray) -> Rotation:
+        return self.platform_to_ned(times) * self.mount
+
+    def close(self) -> None:
+        self.network.disconnect()
+

@@ -1,0 +1,186 @@
+"""Reading a station file into a :class:`Station`, refusing anything unclear.
+
+Relative paths inside a station file (``[simulation] unit``) are resolved against the
+repository root, so every shipped station can name ``fixtures/...`` the same way.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from bench.config import Table, load_toml
+from bench.physics.earth import STANDARD_GRAVITY
+from bench.station.model import (
+    AXIS_NAMES, FAULT_KINDS, AxisConfig, CanConfig, Installation, Mount, ScheduledFault, Simulation,
+    Site, Station, TurntableConfig, UnitLink,
+)
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+DEFAULT_STATION = REPO_ROOT / "fixtures" / "stations" / "sim.toml"
+"""The embedded default: an ideal simulated table."""
+
+ARCSEC = math.radians(1.0 / 3600.0)
+ARCMIN = math.radians(1.0 / 60.0)
+INT32_SPAN = 2**31
+
+# How a certificate states a figure -> divisor that turns it into a standard uncertainty.
+_STATEMENTS = ("bound", "standard", "expanded")
+
+
+def load_station(path: str | Path) -> Station:
+    """Parse and validate ``path``; every error names the file, the key and what was expected."""
+    root = load_toml(path)
+    header = root.table("station")
+    name = header.str("name", Path(path).stem)
+    header.str("description", "")
+    simulated = root.has("simulation")
+    can = _can(root.table("can", required=True), simulated)
+    turntable = _turntable(root.table("turntable", required=True))
+    site = _site(root.table("site", required=True))
+    installation = _installation(root.table("installation"))
+    mount = _mount(root.table("mount"))
+    unit = _unit(root.table("unit"), simulated)
+    simulation = _simulation(root.table("simulation")) if simulated else None
+    root.close()
+    return Station(name, Path(path), can, turntable, site, installation, mount, unit, simulation)
+
+
+def _can(table: Table, simulated: bool) -> CanConfig:
+    interface = table.str("interface")
+    if interface == "udp_multicast":
+        raise table.error("interface", "a bus that stays on this machine or its CAN adapter "
+                          "(udp_multicast can leave the host)", interface)
+    if simulated and interface != "virtual":
+        raise table.error("interface", "'virtual' for a simulated station", interface)
+    channel = table.str("channel")
+    bitrate = table.int("bitrate", 1_000_000, minimum=10_000, maximum=1_000_000)
+    options_table = table.table("options")
+    options: dict[str, object] = {}
+    for key, value in options_table.data.items():
+        if isinstance(value, bool):
+            options[key] = options_table.bool(key)
+        elif isinstance(value, int):
+            options[key] = options_table.int(key)
+        elif isinstance(value, float):
+            options[key] = options_table.float(key)
+        else:
+            options[key] = options_table.str(key)
+    return CanConfig(interface, channel, bitrate, options)
+
+
+def _turntable(table: Table) -> TurntableConfig:
+    sync_period = table.float("sync_period_ms", 10.0, minimum=1.0, maximum=100.0) / 1000.0
+    heartbeat = table.float("heartbeat_period_ms", 100.0, minimum=10.0, maximum=5000.0) / 1000.0
+    if heartbeat < 2.0 * sync_period:
+        raise table.error("heartbeat_period_ms", "at least two SYNC periods", heartbeat * 1000.0)
+    silence = table.float("silence_timeout_s", 2.0, minimum=0.1)
+    axes = {name: _axis(table.table(name, required=True), name) for name in AXIS_NAMES}
+    ids = [axis.node_id for axis in axes.values()]
+    if len(set(ids)) != len(ids):
+        raise table.error("inner.node_id", "three different node ids", ids)
+    return TurntableConfig(sync_period, heartbeat, silence, axes)
+
+
+def _axis(table: Table, name: str) -> AxisConfig:
+    node_id = table.int("node_id", minimum=1, maximum=127)
+    counts = table.int("counts_per_rev", minimum=360, maximum=2**30)
+    continuous = table.bool("continuous", False)
+    travel: tuple[float, float] | None = None
+    if continuous:
+        if table.has("travel_deg"):
+            raise table.error("travel_deg", "no travel limits on a continuous-rotation axis")
+    else:
+        low, high = table.vector("travel_deg", 2)
+        span_deg = INT32_SPAN / counts * 360.0
+        if not -span_deg < low < high < span_deg:
+            raise table.error("travel_deg", f"[min, max] with min < max inside ±{span_deg:.6g} "
+                              "(the INT32 position range)", [low, high])
+        travel = (math.radians(low), math.radians(high))
+    max_rate = math.radians(table.float("max_rate_deg_s", minimum=0.0, exclusive_minimum=True))
+    max_accel = math.radians(table.float("max_accel_deg_s2", minimum=0.0, exclusive_minimum=True))
+    if max_rate / (2.0 * math.pi) * counts >= INT32_SPAN:
+        raise table.error("max_rate_deg_s", "a rate whose counts/s fit in INT32", math.degrees(max_rate))
+    window = table.float("position_window_arcsec", minimum=0.0, exclusive_minimum=True) * ARCSEC
+    settle = table.float("settle_time_s", minimum=0.0, maximum=60.0)
+    fe_window = math.radians(table.float("following_error_window_deg", minimum=0.0, exclusive_minimum=True))
+    fe_timeout = table.float("following_error_timeout_ms", 50.0, minimum=1.0, maximum=65535.0) / 1000.0
+    homing_method = table.int("homing_method", 35)
+    if homing_method not in (33, 34, 35, 37):
+        raise table.error("homing_method", "33 or 34 (index pulse) or 35 or 37 (current position)",
+                          homing_method)
+    homing_rate = math.radians(table.float("homing_rate_deg_s", 5.0, minimum=0.0, exclusive_minimum=True))
+    if homing_rate > max_rate:
+        raise table.error("homing_rate_deg_s", f"at most max_rate_deg_s ({math.degrees(max_rate)})",
+                          math.degrees(homing_rate))
+    return AxisConfig(name, node_id, counts, continuous, travel, max_rate, max_accel, window, settle,
+                      fe_window, fe_timeout, homing_method, homing_rate)
+
+
+def _site(table: Table) -> Site:
+    latitude = math.radians(table.float("latitude_deg", minimum=-90.0, maximum=90.0))
+    gravity = table.float("gravity_m_s2", STANDARD_GRAVITY, minimum=9.7, maximum=9.9)
+    return Site(latitude, gravity)
+
+
+def _installation(table: Table) -> Installation:
+    statement = table.str("uncertainty_statement", "bound", choices=_STATEMENTS)
+    k = table.float("coverage_factor", 2.0, minimum=1.0, maximum=4.0)
+    if statement != "expanded" and table.has("coverage_factor"):
+        raise table.error("coverage_factor", "no coverage factor unless uncertainty_statement = 'expanded'")
+    divisor = {"bound": math.sqrt(3.0), "standard": 1.0, "expanded": k}[statement]
+    return Installation(
+        azimuth_offset=math.radians(table.float("azimuth_offset_deg", 0.0, minimum=-180.0, maximum=180.0)),
+        level_pitch=table.float("level_pitch_arcmin", 0.0, minimum=-600.0, maximum=600.0) * ARCMIN,
+        level_roll=table.float("level_roll_arcmin", 0.0, minimum=-600.0, maximum=600.0) * ARCMIN,
+        u_azimuth=math.radians(table.float("azimuth_uncertainty_deg", 0.0, minimum=0.0)) / divisor,
+        u_level=table.float("level_uncertainty_arcmin", 0.0, minimum=0.0) * ARCMIN / divisor,
+        u_axis=table.float("axis_accuracy_arcsec", 0.0, minimum=0.0) * ARCSEC / divisor,
+        certificate=table.str("certificate", ""),
+        certificate_due=table.str("certificate_due", ""),
+    )
+
+
+def _mount(table: Table) -> Mount:
+    nominal = np.radians(table.vector("nominal_deg", 3, [0.0, 0.0, 0.0]))
+    misalignment = table.vector("misalignment_arcsec", 3, [0.0, 0.0, 0.0]) * ARCSEC
+    u_mis = table.float("misalignment_uncertainty_arcsec", 0.0, minimum=0.0) * ARCSEC
+    return Mount(nominal, misalignment, u_mis)
+
+
+def _unit(table: Table, simulated: bool) -> UnitLink:
+    port = table.str("port") if (table.has("port") or not simulated) else None
+    baudrate = table.int("baudrate", 921600, minimum=1200)
+    return UnitLink(port, baudrate)
+
+
+def _simulation(table: Table) -> Simulation:
+    unit = None
+    if table.has("unit"):
+        unit_text = table.str("unit")
+        # Existence is checked by the unit simulator that reads it, which names that file.
+        unit = Path(unit_text) if Path(unit_text).is_absolute() else REPO_ROOT / unit_text
+    true_installation = Installation(
+        azimuth_offset=math.radians(table.float("azimuth_offset_deg", 0.0, minimum=-180.0, maximum=180.0)),
+        level_pitch=table.float("level_pitch_arcmin", 0.0, minimum=-600.0, maximum=600.0) * ARCMIN,
+        level_roll=table.float("level_roll_arcmin", 0.0, minimum=-600.0, maximum=600.0) * ARCMIN,
+        u_azimuth=0.0, u_level=0.0, u_axis=0.0,
+    )
+    fault_table = table.table("fault")
+    fault = None
+    if fault_table.data:
+        fault = ScheduledFault(fault_table.str("axis", choices=AXIS_NAMES),
+                               fault_table.str("kind", choices=FAULT_KINDS),
+                               fault_table.float("at_s", minimum=0.0))
+    return Simulation(
+        unit=unit,
+        speed=table.float("speed", 0.0, minimum=0.0, maximum=100.0),
+        seed=table.int("seed", 0, minimum=0),
+        installation=true_installation,
+        mount_misalignment=table.vector("mount_misalignment_arcsec", 3, [0.0, 0.0, 0.0]) * ARCSEC,
+        position_noise=table.float("position_noise_arcsec", 0.3, minimum=0.0, maximum=100.0) * ARCSEC,
+        servo_bandwidth=table.float("servo_bandwidth_hz", 15.0, minimum=1.0, maximum=100.0),
+        fault=fault,
+    )

@@ -1,0 +1,153 @@
+"""Typed, validated contents of a station file (radians and seconds inside)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+AXIS_NAMES = ("outer", "middle", "inner")
+"""Gimbal order: outer = heading (about z), middle = pitch (about y), inner = roll (about x)."""
+
+FAULT_KINDS = ("emcy", "drive_fault", "heartbeat_loss", "following_error", "limit_switch",
+               "sdo_timeout", "sdo_abort")
+
+
+@dataclass(frozen=True)
+class CanConfig:
+    """python-can arguments, passed explicitly so no ~/.canrc can redirect the bench."""
+
+    interface: str
+    channel: str
+    bitrate: int
+    options: dict[str, object] = field(default_factory=dict)
+
+    def bus_kwargs(self) -> dict[str, object]:
+        return {"interface": self.interface, "channel": self.channel, "bitrate": self.bitrate,
+                "ignore_config": True, **self.options}
+
+
+@dataclass(frozen=True)
+class AxisConfig:
+    """One CiA 402 axis: its node, its encoder and the soft limits the master enforces."""
+
+    name: str
+    node_id: int
+    counts_per_rev: int
+    continuous: bool
+    travel: tuple[float, float] | None
+    """(min, max) rad for a limited axis; None for continuous rotation."""
+    max_rate: float
+    max_accel: float
+    position_window: float
+    settle_time: float
+    following_error_window: float
+    following_error_timeout: float
+    homing_method: int
+    homing_rate: float
+
+    @property
+    def rad_per_count(self) -> float:
+        return 2.0 * np.pi / self.counts_per_rev
+
+
+@dataclass(frozen=True)
+class TurntableConfig:
+    sync_period: float
+    """SYNC period, s: the station's time step and the drives' TPDO cycle."""
+    heartbeat_period: float
+    """Producer heartbeat period written to every drive, s."""
+    silence_timeout: float
+    """Wall-clock watchdog: no completed SYNC cycle for this long means the bus is dead, s."""
+    axes: dict[str, AxisConfig]
+
+
+@dataclass(frozen=True)
+class Site:
+    latitude: float
+    gravity: float
+
+
+@dataclass(frozen=True)
+class Installation:
+    """Table base -> NED: azimuth of the table's zero from true north and two level errors."""
+
+    azimuth_offset: float
+    level_pitch: float
+    level_roll: float
+    u_azimuth: float
+    """Standard uncertainties (k = 1), already converted from the certificate's statement."""
+    u_level: float
+    u_axis: float
+    certificate: str = ""
+    certificate_due: str = ""
+
+    def base_to_ned(self) -> Rotation:
+        return Rotation.from_euler("ZYX", [self.azimuth_offset, self.level_pitch, self.level_roll])
+
+
+@dataclass(frozen=True)
+class Mount:
+    """Unit body -> inner platform: a nominal orientation and a small measured misalignment."""
+
+    nominal: np.ndarray
+    """ZYX Euler angles (rad) of the nominal body->platform rotation."""
+    misalignment: np.ndarray
+    """Small rotation vector (rad, platform axes) applied after the nominal mount."""
+    u_misalignment: float
+
+    def body_to_platform(self) -> Rotation:
+        return Rotation.from_rotvec(self.misalignment) * Rotation.from_euler("ZYX", self.nominal)
+
+
+@dataclass(frozen=True)
+class UnitLink:
+    port: str | None
+    baudrate: int
+
+
+@dataclass(frozen=True)
+class ScheduledFault:
+    axis: str
+    kind: str
+    at: float
+    """Station time of injection, s."""
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """What is true about a simulated station (the bench does not know it)."""
+
+    unit: Path | None
+    speed: float
+    """Simulated seconds per wall second; 0 runs as fast as both sides go."""
+    seed: int
+    installation: Installation
+    mount_misalignment: np.ndarray
+    position_noise: float
+    """Standard deviation of the encoder reading noise, rad."""
+    servo_bandwidth: float
+    """Servo loop natural frequency, Hz (sets the following error and settling)."""
+    fault: ScheduledFault | None
+
+    def true_mount(self, mount: Mount) -> Rotation:
+        return Rotation.from_rotvec(self.mount_misalignment) * Rotation.from_euler("ZYX", mount.nominal)
+
+
+@dataclass(frozen=True)
+class Station:
+    name: str
+    source: Path
+    can: CanConfig
+    turntable: TurntableConfig
+    site: Site
+    installation: Installation
+    mount: Mount
+    unit: UnitLink
+    simulation: Simulation | None
+
+    @property
+    def axes(self) -> list[AxisConfig]:
+        return [self.turntable.axes[name] for name in AXIS_NAMES]

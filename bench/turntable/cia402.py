@@ -1,0 +1,108 @@
+"""CiA 301/402 numbers the master and the simulated drives agree on (the standard, not a choice)."""
+
+from __future__ import annotations
+
+from enum import Enum
+
+# Object indices.
+HEARTBEAT_TIME = 0x1017
+ERROR_CODE = 0x603F
+CONTROLWORD = 0x6040
+STATUSWORD = 0x6041
+QUICK_STOP_OPTION = 0x605A
+MODE = 0x6060
+MODE_DISPLAY = 0x6061
+POSITION_ACTUAL = 0x6064
+FOLLOWING_ERROR_WINDOW = 0x6065
+FOLLOWING_ERROR_TIMEOUT = 0x6066
+POSITION_WINDOW = 0x6067
+POSITION_WINDOW_TIME = 0x6068
+VELOCITY_ACTUAL = 0x606C
+TARGET_POSITION = 0x607A
+HOME_OFFSET = 0x607C
+PROFILE_VELOCITY = 0x6081
+PROFILE_ACCELERATION = 0x6083
+PROFILE_DECELERATION = 0x6084
+QUICK_STOP_DECELERATION = 0x6085
+HOMING_METHOD = 0x6098
+HOMING_SPEEDS = 0x6099
+HOMING_ACCELERATION = 0x609A
+TARGET_VELOCITY = 0x60FF
+
+# Modes of operation.
+PROFILE_POSITION = 1
+PROFILE_VELOCITY_MODE = 3
+HOMING = 6
+
+# Controlword commands (bits 0-3, 7) and operation-mode bits.
+CW_SHUTDOWN = 0x0006
+CW_SWITCH_ON = 0x0007
+CW_ENABLE_OPERATION = 0x000F
+CW_QUICK_STOP = 0x0002
+CW_DISABLE_VOLTAGE = 0x0000
+CW_FAULT_RESET = 0x0080
+CW_NEW_SETPOINT = 0x0010  # profile position; "start homing" in homing mode
+CW_CHANGE_IMMEDIATELY = 0x0020
+CW_RELATIVE = 0x0040
+CW_HALT = 0x0100
+
+# Statusword bits.
+SW_FAULT = 0x0008
+SW_REMOTE = 0x0200
+SW_TARGET_REACHED = 0x0400
+SW_INTERNAL_LIMIT = 0x0800
+SW_SETPOINT_ACK = 0x1000  # profile position; "speed = 0" in velocity mode; "homing attained" in homing
+SW_FOLLOWING_ERROR = 0x2000  # profile position; "homing error" in homing mode
+
+
+class PowerState(Enum):
+    """The CiA 402 power state machine, decoded from the statusword."""
+
+    NOT_READY_TO_SWITCH_ON = (0x4F, 0x00)
+    SWITCH_ON_DISABLED = (0x4F, 0x40)
+    READY_TO_SWITCH_ON = (0x6F, 0x21)
+    SWITCHED_ON = (0x6F, 0x23)
+    OPERATION_ENABLED = (0x6F, 0x27)
+    QUICK_STOP_ACTIVE = (0x6F, 0x07)
+    FAULT_REACTION_ACTIVE = (0x4F, 0x0F)
+    FAULT = (0x4F, 0x08)
+
+    @classmethod
+    def decode(cls, statusword: int) -> "PowerState":
+        for state in cls:
+            mask, value = state.value
+            if statusword & mask == value:
+                return state
+        return cls.NOT_READY_TO_SWITCH_ON
+
+    @property
+    def bits(self) -> int:
+        return self.value[1]
+
+
+EMCY_CODES = {
+    0x2310: "continuous over-current",
+    0x3210: "DC-link over-voltage",
+    0x4310: "drive over-temperature",
+    0x5441: "enable input lost",
+    0x7305: "incremental encoder fault",
+    0x8130: "life guard or heartbeat error",
+    0x8611: "following error",
+    0x8612: "reference limit (limit switch)",
+    0xFF00: "device specific",
+}
+"""Error codes of CiA 301/402 a turntable drive reports, for fault messages."""
+
+
+def describe_emcy(code: int) -> str:
+    if code in EMCY_CODES:
+        return EMCY_CODES[code]
+    families = {0x1000: "generic error", 0x2000: "current", 0x3000: "voltage", 0x4000: "temperature",
+                0x5000: "device hardware", 0x6000: "device software", 0x7000: "additional modules",
+                0x8000: "monitoring", 0x9000: "external error", 0xF000: "additional functions"}
+    return families.get(code & 0xF000, "unknown error code")
+
+
+def wrap_int32(value: int) -> int:
+    """Two's-complement INT32 wrap: what a drive's 32-bit position register holds."""
+    return ((int(value) + 2**31) % 2**32) - 2**31

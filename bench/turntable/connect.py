@@ -1,0 +1,48 @@
+"""Opening a session on a station: the one place that tells hardware from simulation."""
+
+from __future__ import annotations
+
+import datetime as dt
+import uuid
+from pathlib import Path
+
+from bench.station import REPO_ROOT, Station
+from bench.turntable.master import Master
+from bench.turntable.pacing import Pacing
+from bench.turntable.table import Turntable
+
+
+def default_log_path(station: Station) -> Path:
+    stamp = dt.datetime.now(dt.timezone.utc).strftime("%Y%m%dT%H%M%S.%fZ")
+    return REPO_ROOT / "reports" / "can" / f"{station.name}-{stamp}.asc"
+
+
+def open_turntable(station: Station, log_path: Path | None = None, *, start: bool = True) -> Turntable:
+    """Connect (and by default start and enable) the station's table, logging CAN to ``log_path``.
+
+    A simulated station gets a fresh simulated table at home on a virtual channel of its own
+    (the station's channel name plus a unique suffix), paced in lockstep with the master.
+    """
+    log_path = log_path or default_log_path(station)
+    sim = station.simulation
+    if sim is None:
+        master = Master(station, Pacing.hardware(station.turntable.sync_period), log_path)
+        table = Turntable(station, master)
+    else:
+        from bench.sim.table import SimulatedTable  # simulation code only for simulated stations
+
+        channel = f"{station.can.channel}-{uuid.uuid4().hex[:12]}"
+        master = Master(station, Pacing.simulated(station.turntable.sync_period, sim.speed), log_path,
+                        {"interface": "virtual", "channel": channel, "ignore_config": True})
+        try:
+            table = Turntable(station, master, SimulatedTable(station, channel))
+        except Exception:
+            master.close()
+            raise
+    if start:
+        try:
+            table.start()
+        except Exception:
+            table.close()
+            raise
+    return table

@@ -1,0 +1,87 @@
+"""The object dictionary of a CiA 402 servo drive, as the master and the simulator describe it.
+
+It lists only the standard objects this bench uses (it plays the role of the drive's EDS).
+"""
+
+from __future__ import annotations
+
+from canopen.objectdictionary import (
+    INTEGER8, INTEGER16, INTEGER32, UNSIGNED8, UNSIGNED16, UNSIGNED32, ObjectDictionary, ODRecord, ODVariable,
+)
+
+from bench.turntable import cia402 as c
+
+_VARIABLES = [
+    # index, name, type, access, default
+    (0x1000, "Device type", UNSIGNED32, "ro", 0x00020192),
+    (0x1001, "Error register", UNSIGNED8, "ro", 0),
+    (c.HEARTBEAT_TIME, "Producer heartbeat time", UNSIGNED16, "rw", 0),
+    (c.ERROR_CODE, "Error code", UNSIGNED16, "ro", 0),
+    (c.CONTROLWORD, "Controlword", UNSIGNED16, "rw", 0),
+    (c.STATUSWORD, "Statusword", UNSIGNED16, "ro", 0),
+    (c.QUICK_STOP_OPTION, "Quick stop option code", INTEGER16, "rw", 2),
+    (c.MODE, "Modes of operation", INTEGER8, "rw", 0),
+    (c.MODE_DISPLAY, "Modes of operation display", INTEGER8, "ro", 0),
+    (c.POSITION_ACTUAL, "Position actual value", INTEGER32, "ro", 0),
+    (c.FOLLOWING_ERROR_WINDOW, "Following error window", UNSIGNED32, "rw", 0),
+    (c.FOLLOWING_ERROR_TIMEOUT, "Following error time out", UNSIGNED16, "rw", 0),
+    (c.POSITION_WINDOW, "Position window", UNSIGNED32, "rw", 0),
+    (c.POSITION_WINDOW_TIME, "Position window time", UNSIGNED16, "rw", 0),
+    (c.VELOCITY_ACTUAL, "Velocity actual value", INTEGER32, "ro", 0),
+    (c.TARGET_POSITION, "Target position", INTEGER32, "rw", 0),
+    (c.HOME_OFFSET, "Home offset", INTEGER32, "rw", 0),
+    (c.PROFILE_VELOCITY, "Profile velocity", UNSIGNED32, "rw", 0),
+    (c.PROFILE_ACCELERATION, "Profile acceleration", UNSIGNED32, "rw", 0),
+    (c.PROFILE_DECELERATION, "Profile deceleration", UNSIGNED32, "rw", 0),
+    (c.QUICK_STOP_DECELERATION, "Quick stop deceleration", UNSIGNED32, "rw", 0),
+    (c.HOMING_METHOD, "Homing method", INTEGER8, "rw", 35),
+    (c.HOMING_ACCELERATION, "Homing acceleration", UNSIGNED32, "rw", 0),
+    (c.TARGET_VELOCITY, "Target velocity", INTEGER32, "rw", 0),
+]
+
+PDO_COUNT = 4
+
+
+def drive_dictionary() -> ObjectDictionary:
+    """A fresh dictionary (one per node: canopen keeps PDO state in it)."""
+    od = ObjectDictionary()
+    for index, name, data_type, access, default in _VARIABLES:
+        od.add_object(_variable(name, index, 0, data_type, access, default))
+    homing = ODRecord("Homing speeds", c.HOMING_SPEEDS)
+    homing.add_member(_variable("Highest sub-index", c.HOMING_SPEEDS, 0, UNSIGNED8, "const", 2))
+    homing.add_member(_variable("Speed for switch search", c.HOMING_SPEEDS, 1, UNSIGNED32, "rw", 0))
+    homing.add_member(_variable("Speed for zero search", c.HOMING_SPEEDS, 2, UNSIGNED32, "rw", 0))
+    od.add_object(homing)
+    for n in range(PDO_COUNT):
+        od.add_object(_communication(0x1400 + n, f"RPDO {n + 1} communication", 0x200 + 0x100 * n, True))
+        od.add_object(_mapping(0x1600 + n, f"RPDO {n + 1} mapping"))
+        od.add_object(_communication(0x1800 + n, f"TPDO {n + 1} communication", 0x180 + 0x100 * n, False))
+        od.add_object(_mapping(0x1A00 + n, f"TPDO {n + 1} mapping"))
+    return od
+
+
+def _variable(name: str, index: int, subindex: int, data_type: int, access: str, default: int) -> ODVariable:
+    var = ODVariable(name, index, subindex)
+    var.data_type = data_type
+    var.access_type = access
+    var.default = default
+    var.pdo_mappable = index >= 0x6000
+    return var
+
+
+def _communication(index: int, name: str, cob_base: int, receive: bool) -> ODRecord:
+    record = ODRecord(name, index)
+    record.add_member(_variable("Highest sub-index", index, 0, UNSIGNED8, "const", 2))
+    # Disabled until the master maps it (the master writes the COB-ID with its node id).
+    cob = _variable("COB-ID", index, 1, UNSIGNED32, "rw", (1 << 31) | cob_base)
+    record.add_member(cob)
+    record.add_member(_variable("Transmission type", index, 2, UNSIGNED8, "rw", 255 if receive else 1))
+    return record
+
+
+def _mapping(index: int, name: str) -> ODRecord:
+    record = ODRecord(name, index)
+    record.add_member(_variable("Number of mapped objects", index, 0, UNSIGNED8, "rw", 0))
+    for sub in range(1, 9):
+        record.add_member(_variable(f"Mapped object {sub}", index, sub, UNSIGNED32, "rw", 0))
+    return record

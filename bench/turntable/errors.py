@@ -1,0 +1,24 @@
+"""What can go wrong with the table, each error naming the axis and the cause."""
+
+from __future__ import annotations
+
+from bench.config import ConfigError
+
+
+class SoftLimitError(ConfigError):
+    """A command outside the station's soft limits, refused before any frame was sent."""
+
+    def __init__(self, axis: str, what: str, limit: str, got: float) -> None:
+        super().__init__(f"turntable.{axis}", what, limit, got)
+        self.axis = axis
+
+
+class TurntableFault(RuntimeError):
+    """The table was quick-stopped because of ``cause`` on ``axis`` (None: the bus as a whole)."""
+
+    def __init__(self, axis: str | None, cause: str, station_time: float) -> None:
+        where = f"axis {axis}" if axis else "turntable bus"
+        super().__init__(f"{where}: {cause} (station time {station_time:.3f} s); every axis was quick-stopped")
+        self.axis = axis
+        self.cause = cause
+        self.station_time = station_time

@@ -1,0 +1,185 @@
+"""The CANopen master: SYNC cycles, station time, NMT start-up and fault supervision.
+
+Station time is data time: the n-th SYNC cycle is at n * sync_period, and drives
+sample at the SYNC. Every supervision time-out (heartbeat loss, set-point handshake,
+settling) is measured in station time, so it behaves the same whether a simulated
+station runs faster or slower than real time; the only wall-clock time-out is the
+watchdog for a bus on which no cycle completes at all.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import canopen
+
+from bench.station import Station
+from bench.turntable.axis import Axis
+from bench.turntable.dictionary import drive_dictionary
+from bench.turntable.errors import TurntableFault
+from bench.turntable.pacing import IDLE_WALL_PERIOD, Pacing
+from bench.turntable.recorder import CanRecorder, RecordingNetwork
+
+HEARTBEAT_LOSS_PERIODS = 2.5
+"""A drive whose heartbeat is older than this many periods is lost (detected within three)."""
+
+BOOT_TIMEOUT = 5.0
+"""Station seconds a drive may take to boot after NMT reset communication."""
+
+
+class Master:
+    """Owns the bus for one session; axes, procedures and the CLI go through it."""
+
+    def __init__(self, station: Station, pacing: Pacing, log_path: Path,
+                 bus_kwargs: dict[str, object] | None = None) -> None:
+        self.station = station
+        self.pacing = pacing
+        self.sync_period = station.turntable.sync_period
+        self.heartbeat_period = station.turntable.heartbeat_period
+        self.silence_timeout = station.turntable.silence_timeout
+        self.recorder = CanRecorder(log_path)
+        self.network = RecordingNetwork(self.recorder)
+        self.cycle = 0
+        self.fault: TurntableFault | None = None
+        self._cycle_done = threading.Condition()
+        self._arrived: set[str] = set()
+        self._stop = threading.Event()
+        self._tripping = threading.Lock()
+        self.axes: dict[str, Axis] = {}
+        for config in station.axes:
+            node = canopen.RemoteNode(config.node_id, drive_dictionary())
+            self.network.add_node(node)
+            self.axes[config.name] = Axis(config, node, self)
+        self.network.connect(**(bus_kwargs or station.can.bus_kwargs()))
+        self._thread = threading.Thread(target=self._run, name="bench-sync", daemon=True)
+        self._thread.start()
+
+    @property
+    def time(self) -> float:
+        """Station time of the current SYNC cycle, s."""
+        return self.cycle * self.sync_period
+
+    # --- start-up and shut-down --------------------------------------------------------------------
+    def start(self) -> None:
+        """NMT reset communication, wait for every boot-up, configure over SDO, NMT start."""
+        for axis in self.axes.values():
+            axis.booted = False
+        self.network.nmt.send_command(0x82)
+        self.wait_until(lambda: all(a.booted for a in self.axes.values()), BOOT_TIMEOUT,
+                        lambda: "no boot-up after NMT reset communication",
+                        lambda: next(n for n, a in self.axes.items() if not a.booted))
+        for axis in self.axes.values():
+            axis.configure()
+        for axis in self.axes.values():
+            axis.supervise_heartbeat(self.time)
+        self.network.nmt.send_command(0x01)
+        self.wait_until(lambda: all(a.statusword is not None for a in self.axes.values()), 1.0,
+                        lambda: "no TPDO after NMT start",
+                        lambda: next(n for n, a in self.axes.items() if a.statusword is None))
+
+    def close(self) -> None:
+        """Disable the drives (brakes hold), NMT pre-operational, stop SYNC, close the log."""
+        try:
+            if self.fault is None and not self._stop.is_set():
+                for axis in self.axes.values():
+                    axis.send_controlword(0x0006)
+                self.network.nmt.send_command(0x80)
+        finally:
+            self._stop.set()
+            self._thread.join(timeout=5.0)
+            self.network.disconnect()
+            self.recorder.stop()
+
+    # --- the SYNC cycle ----------------------------------------------------------------------------
+    def tpdo_arrived(self, axis: str) -> None:
+        """Called by an axis from the notifier thread when its cycle TPDO came in."""
+        with self._cycle_done:
+            self._arrived.add(axis)
+            self._cycle_done.notify_all()
+
+    def _run(self) -> None:
+        try:
+            while not self._stop.is_set():
+                self._one_cycle()
+        except Exception as exc:  # the bus failed: record it for the waiting procedure
+            self.trip(None, f"SYNC cycle failed: {exc}")
+
+    def _one_cycle(self) -> None:
+        started = time.monotonic()
+        expected = {name for name, axis in self.axes.items() if axis.pdo_live} if self.pacing.lockstep else set()
+        with self._cycle_done:
+            self._arrived.clear()
+        self.cycle += 1
+        self.network.sync.transmit()
+        if expected:
+            with self._cycle_done:
+                self._cycle_done.wait_for(lambda: expected <= self._arrived or self._stop.is_set(),
+                                          timeout=self.pacing.lockstep_timeout)
+                for name in expected - self._arrived:
+                    self.axes[name].pdo_live = False
+        wall_period = self.pacing.wall_period
+        if self.pacing.lockstep and not expected:
+            wall_period = max(wall_period, IDLE_WALL_PERIOD)
+        remaining = started + wall_period - time.monotonic()
+        if remaining > 0:
+            self._stop.wait(remaining)
+        self._supervise()
+        with self._cycle_done:
+            self._cycle_done.notify_all()
+
+    def _supervise(self) -> None:
+        now = self.time
+        for name, axis in self.axes.items():
+            cause = axis.check(now, HEARTBEAT_LOSS_PERIODS * self.heartbeat_period)
+            if cause is not None:
+                self.trip(name, cause)
+                return
+
+    # --- faults --------------------------------------------------------------------------------------
+    def trip(self, axis: str | None, cause: str) -> TurntableFault:
+        """Quick-stop every axis and latch the first fault; later ones add nothing."""
+        with self._tripping:
+            if self.fault is None:
+                self.fault = TurntableFault(axis, cause, self.time)
+                for each in self.axes.values():
+                    try:
+                        each.send_controlword(0x0002)
+                    except Exception:  # a dead bus cannot carry the quick stop; the fault says why
+                        pass
+        with self._cycle_done:
+            self._cycle_done.notify_all()
+        return self.fault
+
+    def clear_fault(self) -> None:
+        self.fault = None
+
+    def wait_until(self, predicate: Callable[[], bool], timeout: float, what: Callable[[], str],
+                   axis: Callable[[], str | None] = lambda: None) -> None:
+        """Block until ``predicate`` holds, for at most ``timeout`` station seconds.
+
+        A time-out, a latched fault or a bus on which no cycle completes for
+        ``silence_timeout`` wall seconds raises :class:`TurntableFault`.
+        """
+        deadline = self.time + timeout
+        with self._cycle_done:
+            while True:
+                if self.fault is not None:
+                    raise self.fault
+                if predicate():
+                    return
+                if self.time >= deadline:
+                    break
+                cycle = self.cycle
+                if not self._cycle_done.wait(self.silence_timeout) and self.cycle == cycle:
+                    raise self.trip(None, f"no SYNC cycle completed for {self.silence_timeout:g} s of wall "
+                                          "time (bus silent)")
+        raise self.trip(axis(), f"{what()} within {timeout:g} s")
+
+    def wait_cycles(self, n: int) -> None:
+        target = self.cycle + n
+        self.wait_until(lambda: self.cycle >= target, n * self.sync_period * 2 + 1.0,
+                        lambda: f"{n} SYNC cycles not completed")
+

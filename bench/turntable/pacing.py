@@ -1,0 +1,27 @@
+"""How the master paces its SYNC cycles: fixed wall period (hardware) or lockstep (simulation)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+IDLE_WALL_PERIOD = 0.001
+"""Wall time between SYNCs in lockstep while no drive sends PDOs yet (start-up), s."""
+
+
+@dataclass(frozen=True)
+class Pacing:
+    """``wall_period``: minimum wall time per cycle (0: none); ``lockstep``: wait for the drives' TPDOs."""
+
+    wall_period: float
+    lockstep: bool
+    lockstep_timeout: float = 0.5
+    """Wall time to wait for a drive's TPDO before not waiting for it any more (it is then
+    caught by heartbeat supervision, in station time)."""
+
+    @classmethod
+    def hardware(cls, sync_period: float) -> "Pacing":
+        return cls(sync_period, lockstep=False)
+
+    @classmethod
+    def simulated(cls, sync_period: float, speed: float) -> "Pacing":
+        return cls(sync_period / speed if speed > 0 else 0.0, lockstep=True)

@@ -1,0 +1,74 @@
+"""Every frame on the bench's CAN bus, both directions, into a python-can log file as it goes.
+
+A bus does not hand a frame back to its sender, so frames the master sends are logged
+by :class:`RecordingNetwork` at send time, and received ones by the notifier.
+"""
+
+from __future__ import annotations
+
+import collections
+import threading
+import time
+from pathlib import Path
+
+import can
+import canopen
+
+RECENT_FRAMES = 50_000
+FLUSH_INTERVAL = 1.0
+
+
+class CanRecorder(can.Listener):
+    """Writes frames (ASC, BLF, … chosen by the file suffix) and keeps the most recent in memory."""
+
+    def __init__(self, path: Path) -> None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self.path = path
+        self._writer = can.Logger(str(path))
+        self._lock = threading.Lock()
+        self._last_flush = time.monotonic()
+        self.recent: collections.deque[can.Message] = collections.deque(maxlen=RECENT_FRAMES)
+        """Most recent frames, oldest first (sent ones have ``is_rx`` False)."""
+        self.sent = 0
+
+    def on_message_received(self, msg: can.Message) -> None:
+        with self._lock:
+            if self._writer is None:
+                return
+            self._writer.on_message_received(msg)
+            self.recent.append(msg)
+            self.sent += not msg.is_rx
+            now = time.monotonic()
+            if now - self._last_flush > FLUSH_INTERVAL:  # keep the file readable while it grows
+                self._writer.file.flush()
+                self._last_flush = now
+
+    def sent_frames(self) -> list[can.Message]:
+        with self._lock:
+            return [msg for msg in self.recent if not msg.is_rx]
+
+    def stop(self) -> None:
+        with self._lock:
+            if self._writer is not None:
+                self._writer.stop()
+                self._writer = None
+
+
+class RecordingNetwork(canopen.Network):
+    """A canopen network whose own transmissions are recorded too."""
+
+    def __init__(self, recorder: CanRecorder) -> None:
+        super().__init__()
+        self.recorder = recorder
+        self.listeners.append(recorder)
+
+    def send_message(self, can_id: int, data: bytes, remote: bool = False) -> None:
+        if not self.bus:
+            raise RuntimeError("Not connected to CAN bus")
+        msg = can.Message(arbitration_id=can_id, data=bytes(data), is_extended_id=can_id > 0x7FF,
+                          is_remote_frame=remote, is_rx=False)
+        with self.send_lock:
+            msg.timestamp = time.time()
+            self.bus.send(msg)
+            self.recorder.on_message_received(msg)
+        self.check()

@@ -1,0 +1,251 @@
+"""The 3-axis turntable as procedures use it: move, rate, stop, home, read. Radians inside."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from bench.station import AXIS_NAMES, Station
+from bench.turntable import limits
+from bench.turntable.axis import STATE_TIMEOUT, Axis, trapezoid_time
+from bench.turntable.cia402 import PowerState
+from bench.turntable.master import Master
+from bench.turntable.reference import ReferenceAttitude, reference_attitude
+
+STOPPED_RATE = 1e-5
+"""An axis slower than this (rad/s, about 2 arcsec/s) counts as standing still."""
+
+
+@dataclass(frozen=True)
+class AxisReading:
+    name: str
+    angle: float
+    """Position actual, rad: outer in [0, 2 pi), others in (-pi, pi] for continuous axes."""
+    position: float
+    """Position actual in the axis's multi-turn frame, rad."""
+    rate: float
+    state: str
+    statusword: int
+
+
+@dataclass(frozen=True)
+class TableReading:
+    time: float
+    """Station time of the SYNC at which the drives sampled, s."""
+    axes: dict[str, AxisReading]
+    fault: str | None
+
+    @property
+    def angles(self) -> np.ndarray:
+        return np.array([self.axes[name].angle for name in AXIS_NAMES])
+
+    @property
+    def rates(self) -> np.ndarray:
+        return np.array([self.axes[name].rate for name in AXIS_NAMES])
+
+
+@dataclass(frozen=True)
+class MoveResult:
+    angles: np.ndarray
+    """Mean position actual of (outer, middle, inner) over the settle time, rad (wrapped as in AxisReading)."""
+    time: float
+    """Station time at which every axis had held its window for the settle time, s."""
+    duration: float
+    """Station seconds from the command to settled."""
+    settled: bool = True
+
+
+class Turntable:
+    """Procedures' handle on the table; every command checks soft limits before any frame."""
+
+    def __init__(self, station: Station, master: Master, simulation=None) -> None:
+        self.station = station
+        self.master = master
+        self.simulation = simulation
+        """The :class:`~bench.sim.table.SimulatedTable` behind a simulated station, else None."""
+        self.axes: dict[str, Axis] = master.axes
+
+    @property
+    def time(self) -> float:
+        return self.master.time
+
+    def start(self) -> None:
+        """NMT start-up, configuration, and every axis enabled at its present position."""
+        self.master.start()
+        for axis in self.axes.values():
+            axis.fault_reset()
+            axis.enable()
+
+    def close(self) -> None:
+        try:
+            self.master.close()
+        finally:
+            if self.simulation is not None:
+                self.simulation.close()
+
+    def __enter__(self) -> "Turntable":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # --- reading -----------------------------------------------------------------------------------
+    def read(self) -> TableReading:
+        axes = {name: AxisReading(name, _wrap(name, axis.angle(), axis.config.continuous), axis.angle(),
+                                  axis.rate(), axis.state.name, axis.statusword or 0)
+                for name, axis in self.axes.items()}
+        fault = str(self.master.fault) if self.master.fault else None
+        return TableReading(self.master.time, axes, fault)
+
+    def reference(self, angles: np.ndarray | None = None) -> ReferenceAttitude:
+        """The unit's true attitude from the actual table angles (default: now) and the station."""
+        return reference_attitude(self.station, self.read().angles if angles is None else angles)
+
+    # --- motion ------------------------------------------------------------------------------------
+    def move_to(self, outer: float | None = None, middle: float | None = None, inner: float | None = None, *,
+                rate: float | None = None, accel: float | None = None) -> MoveResult:
+        """Move the given axes to absolute angles (rad; shortest way on continuous axes) and settle."""
+        goals = {}
+        for name, target in zip(AXIS_NAMES, (outer, middle, inner)):
+            if target is None:
+                continue
+            axis = self.axes[name]
+            current = axis.angle()
+            if axis.config.continuous:
+                target = current + math.remainder(target - current, 2.0 * math.pi)
+            goals[name] = target
+        return self._move(goals, rate, accel)
+
+    def move_by(self, outer: float = 0.0, middle: float = 0.0, inner: float = 0.0, *,
+                rate: float | None = None, accel: float | None = None) -> MoveResult:
+        """Relative move (rad) from each axis's present position, then settle."""
+        goals = {}
+        for name, delta in zip(AXIS_NAMES, (outer, middle, inner)):
+            if delta:
+                axis = self.axes[name]
+                base = axis.position if axis.goal is None else axis.goal  # not the noisy reading
+                goals[name] = base * axis.config.rad_per_count + delta
+        return self._move(goals, rate, accel)
+
+    def _move(self, goals: dict[str, float], rate: float | None, accel: float | None) -> MoveResult:
+        plan = []
+        for name, goal in goals.items():
+            axis = self.axes[name]
+            cfg = axis.config
+            axis_rate = cfg.max_rate if rate is None else rate
+            axis_accel = cfg.max_accel if accel is None else accel
+            limits.check_position(cfg, goal)
+            limits.check_rate(cfg, axis_rate)
+            limits.check_accel(cfg, axis_accel)
+            plan.append((axis, axis.counts(goal), abs(axis_rate), axis_accel))
+        started = self.master.time
+        expected = 0.0
+        for axis, goal_counts, axis_rate, axis_accel in plan:
+            self._ready(axis)
+            axis.set_profile(axis_rate, axis_accel)
+            expected = max(expected, trapezoid_time((goal_counts - axis.position) * axis.config.rad_per_count,
+                                                    axis_rate, axis_accel))
+            axis.start_move(goal_counts)
+        angles = self._settle({axis.name: goal for axis, goal, _, _ in plan}, 1.5 * expected + 1.0)
+        now = self.master.time
+        result = self.read().angles
+        for name, value in angles.items():
+            result[AXIS_NAMES.index(name)] = value
+        return MoveResult(result, now, now - started)
+
+    def _settle(self, goals: dict[str, int], timeout: float) -> dict[str, float]:
+        """Wait until every axis held its position window for its settle time; mean angles then."""
+        tracks = {name: {"seen": None, "since": None, "samples": []} for name in goals}
+
+        def settled() -> bool:
+            done = True
+            for name, goal in goals.items():
+                axis, track = self.axes[name], tracks[name]
+                if track["seen"] != axis.sample_time:
+                    track["seen"] = axis.sample_time
+                    window = axis.counts(axis.config.position_window)
+                    if axis.target_reached() and abs(axis.position - goal) <= window:
+                        if track["since"] is None:
+                            track["since"], track["samples"] = axis.sample_time, []
+                        track["samples"].append(axis.position)
+                    else:
+                        track["since"] = None
+                since = track["since"]
+                if since is None or axis.sample_time - since < axis.config.settle_time - 1e-9:
+                    done = False
+            return done
+
+        def unsettled() -> str:
+            return next(name for name, track in tracks.items() if track["since"] is None) if tracks else None
+
+        settle = max(self.axes[name].config.settle_time for name in goals) if goals else 0.0
+        self.master.wait_until(settled, timeout + settle, lambda: "did not settle in its position window", unsettled)
+        return {name: _wrap(name, float(np.mean(track["samples"])) * self.axes[name].config.rad_per_count,
+                            self.axes[name].config.continuous)
+                for name, track in tracks.items()}
+
+    def run_rate(self, axis_name: str, rate: float, *, accel: float | None = None) -> None:
+        """Profile velocity on a continuous axis (rad/s); returns once the rate is reached."""
+        axis = self.axes[axis_name]
+        cfg = axis.config
+        axis_accel = cfg.max_accel if accel is None else accel
+        limits.check_continuous(cfg)
+        limits.check_rate(cfg, rate)
+        limits.check_accel(cfg, axis_accel)
+        self._ready(axis)
+        axis.set_profile(cfg.max_rate, axis_accel)
+        axis.start_rate(round(rate / cfg.rad_per_count))
+        axis.wait(lambda: axis.statusword & 0x0400 and abs(axis.rate() - rate) < max(1e-4 * abs(rate), 1e-5),
+                  f"rate {math.degrees(rate):g} deg/s not reached", abs(rate - axis.rate()) / axis_accel + 1.0)
+
+    def stop(self, *axis_names: str) -> None:
+        """Decelerate (profile deceleration) and hold; every axis if none is named."""
+        names = axis_names or AXIS_NAMES
+        for name in names:
+            self.axes[name].halt()
+        slowest = max(abs(self.axes[n].rate()) / self.axes[n].config.max_accel for n in names)
+        self.master.wait_until(lambda: all(abs(self.axes[n].rate()) < STOPPED_RATE for n in names),
+                               slowest + 1.0, lambda: "did not stop",
+                               lambda: next(n for n in names if abs(self.axes[n].rate()) >= STOPPED_RATE))
+
+    def quick_stop(self) -> None:
+        """Quick stop every axis (drives end in SWITCH ON DISABLED); the next command re-enables."""
+        for axis in self.axes.values():
+            axis.send_controlword(0x0002)
+        slowest = max(abs(a.rate()) / a.config.max_accel for a in self.axes.values())
+        self.master.wait_until(lambda: all(a.state == PowerState.SWITCH_ON_DISABLED for a in self.axes.values()),
+                               slowest + STATE_TIMEOUT, lambda: "quick stop did not end in SWITCH ON DISABLED")
+
+    def home(self) -> TableReading:
+        """Run each drive's homing method (station file) and restart the multi-turn counts."""
+        for axis in self.axes.values():
+            self._ready(axis)
+            axis.start_homing()
+        timeout = max(2.0 * math.pi / a.config.homing_rate for a in self.axes.values()) + 2.0
+        self.master.wait_until(lambda: all(a.homing_attained() for a in self.axes.values()), timeout,
+                               lambda: "homing not attained",
+                               lambda: next(n for n, a in self.axes.items() if not a.homing_attained()))
+        for axis in self.axes.values():
+            axis.rebase()
+        return self.read()
+
+    def reset(self) -> None:
+        """After a fault: restart the bus from NMT reset communication and re-enable every axis."""
+        self.master.clear_fault()
+        self.start()
+
+    def _ready(self, axis: Axis) -> None:
+        if self.master.fault is not None:
+            raise self.master.fault
+        if axis.state != PowerState.OPERATION_ENABLED:
+            axis.enable()
+
+
+def _wrap(name: str, angle: float, continuous: bool) -> float:
+    if not continuous:
+        return angle
+    if name == "outer":  # heading convention, [0, 2 pi)
+        return angle % (2.0 * math.pi)
+    return -math.remainder(-angle, 2.0 * math.pi)  # (-pi, pi]
