@@ -48,7 +48,8 @@ def _angle(value_deg: float) -> int:
 
 def _encode_attitude(m: Attitude) -> bytes:
     heading = round((m.heading_deg % 360.0) / ANGLE_LSB_DEG) % _HEADING_MODULUS
-    return _ATTITUDE.pack(m.time_us, heading, _angle(m.pitch_deg), _angle(m.roll_deg), _angle(m.latitude_deg),
+    roll = (m.roll_deg + 180.0) % 360.0 - 180.0
+    return _ATTITUDE.pack(m.time_us, heading, _angle(m.pitch_deg), _angle(roll), _angle(m.latitude_deg),
                           *m.quaternion, int(m.flags), m.stage)
 
 
