@@ -102,13 +102,13 @@ class Axis:
 
     def _sdo(self, action, what: str):
         if self.master.fault is not None:
-            raise self.master.fault
+            raise self.master.latched()
         try:
             return action()
         except SdoCommunicationError as exc:
-            raise self.master.trip(self.name, f"SDO time-out {what} ({exc})") from None
+            raise self.master.fail(self.name, f"SDO time-out {what} ({exc})") from None
         except SdoAbortedError as exc:
-            raise self.master.trip(self.name, f"SDO abort {what}: {exc}") from None
+            raise self.master.fail(self.name, f"SDO abort {what}: {exc}") from None
 
     # --- PDO traffic --------------------------------------------------------------------------------
     def _on_heartbeat(self, state: int) -> None:
@@ -180,6 +180,11 @@ class Axis:
     def state(self) -> PowerState:
         return PowerState.decode(self.statusword or 0)
 
+    def at_rest(self, now: float) -> bool:
+        """Not driving any more (or no longer heard from, so nothing more can be done)."""
+        stale = now - self.sample_time > 2.0 * self.master.sync_period
+        return stale or self.state not in (PowerState.OPERATION_ENABLED, PowerState.QUICK_STOP_ACTIVE)
+
     def enable(self) -> None:
         """Walk the CiA 402 state machine to OPERATION ENABLED, holding the current position."""
         steps = {
@@ -193,7 +198,7 @@ class Axis:
             if state == PowerState.OPERATION_ENABLED:
                 return
             if state not in steps:
-                raise self.master.trip(self.name, f"cannot enable from {state.name}")
+                raise self.master.fail(self.name, f"cannot enable from {state.name}")
             word, wanted = steps[state]
             self.goal = None
             self.send_controlword(word, self.position if word == c.CW_ENABLE_OPERATION else None)

@@ -26,6 +26,9 @@ from bench.turntable.recorder import CanRecorder, RecordingNetwork
 HEARTBEAT_LOSS_PERIODS = 2.5
 """A drive whose heartbeat is older than this many periods is lost (detected within three)."""
 
+STOP_TIMEOUT = 3.0
+"""Station seconds the drives get to come to rest after a quick stop, before the fault is raised."""
+
 BOOT_TIMEOUT = 5.0
 """Station seconds a drive may take to boot after NMT reset communication."""
 
@@ -44,6 +47,7 @@ class Master:
         self.network = RecordingNetwork(self.recorder)
         self.cycle = 0
         self.fault: TurntableFault | None = None
+        self._fault_reported = False
         self._cycle_done = threading.Condition()
         self._arrived: set[str] = set()
         self._stop = threading.Event()
@@ -55,7 +59,6 @@ class Master:
             self.axes[config.name] = Axis(config, node, self)
         self.network.connect(**(bus_kwargs or station.can.bus_kwargs()))
         self._thread = threading.Thread(target=self._run, name="bench-sync", daemon=True)
-        self._thread.start()
 
     @property
     def time(self) -> float:
@@ -64,7 +67,9 @@ class Master:
 
     # --- start-up and shut-down --------------------------------------------------------------------
     def start(self) -> None:
-        """NMT reset communication, wait for every boot-up, configure over SDO, NMT start."""
+        """Start SYNC; NMT reset communication, wait for every boot-up, configure over SDO, NMT start."""
+        if not self._thread.is_alive():
+            self._thread.start()
         for axis in self.axes.values():
             axis.booted = False
         self.network.nmt.send_command(0x82)
@@ -89,7 +94,8 @@ class Master:
                 self.network.nmt.send_command(0x80)
         finally:
             self._stop.set()
-            self._thread.join(timeout=5.0)
+            if self._thread.is_alive():
+                self._thread.join(timeout=5.0)
             self.network.disconnect()
             self.recorder.stop()
 
@@ -153,8 +159,29 @@ class Master:
             self._cycle_done.notify_all()
         return self.fault
 
+    def fail(self, axis: str | None, cause: str) -> TurntableFault:
+        """Trip, then let the drives come to rest: the returned fault is for ``raise``."""
+        self.trip(axis, cause)
+        return self._settled_fault()
+
+    def latched(self) -> TurntableFault:
+        """The fault already latched (for ``raise``), after the drives came to rest."""
+        return self._settled_fault()
+
+    def _settled_fault(self) -> TurntableFault:
+        """The latched fault, once the quick stop took effect on every drive still talking."""
+        with self._cycle_done:
+            if not self._fault_reported:
+                self._fault_reported = True
+                deadline = self.time + STOP_TIMEOUT
+                while self.time < deadline and not all(a.at_rest(self.time) for a in self.axes.values()):
+                    if not self._cycle_done.wait(self.silence_timeout):
+                        break
+            return self.fault
+
     def clear_fault(self) -> None:
         self.fault = None
+        self._fault_reported = False
 
     def wait_until(self, predicate: Callable[[], bool], timeout: float, what: Callable[[], str],
                    axis: Callable[[], str | None] = lambda: None) -> None:
@@ -167,7 +194,7 @@ class Master:
         with self._cycle_done:
             while True:
                 if self.fault is not None:
-                    raise self.fault
+                    raise self._settled_fault()
                 if predicate():
                     return
                 if self.time >= deadline:
@@ -176,7 +203,7 @@ class Master:
                 if not self._cycle_done.wait(self.silence_timeout) and self.cycle == cycle:
                     raise self.trip(None, f"no SYNC cycle completed for {self.silence_timeout:g} s of wall "
                                           "time (bus silent)")
-        raise self.trip(axis(), f"{what()} within {timeout:g} s")
+        raise self.fail(axis(), f"{what()} within {timeout:g} s")
 
     def wait_cycles(self, n: int) -> None:
         target = self.cycle + n

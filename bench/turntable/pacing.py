@@ -14,7 +14,7 @@ class Pacing:
 
     wall_period: float
     lockstep: bool
-    lockstep_timeout: float = 0.5
+    lockstep_timeout: float = 0.25
     """Wall time to wait for a drive's TPDO before not waiting for it any more (it is then
     caught by heartbeat supervision, in station time)."""
 

@@ -57,6 +57,8 @@ class CanRecorder(can.Listener):
 class RecordingNetwork(canopen.Network):
     """A canopen network whose own transmissions are recorded too."""
 
+    NOTIFIER_CYCLE = 0.05  # s; bounds how long disconnect() waits for the receive thread
+
     def __init__(self, recorder: CanRecorder) -> None:
         super().__init__()
         self.recorder = recorder

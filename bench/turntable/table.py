@@ -28,12 +28,14 @@ class AxisReading:
     rate: float
     state: str
     statusword: int
+    time: float
+    """Station time of the SYNC at which this drive sampled, s."""
 
 
 @dataclass(frozen=True)
 class TableReading:
     time: float
-    """Station time of the SYNC at which the drives sampled, s."""
+    """Station time of the SYNC at which the drives sampled (the oldest of the three), s."""
     axes: dict[str, AxisReading]
     fault: str | None
 
@@ -94,10 +96,10 @@ class Turntable:
     # --- reading -----------------------------------------------------------------------------------
     def read(self) -> TableReading:
         axes = {name: AxisReading(name, _wrap(name, axis.angle(), axis.config.continuous), axis.angle(),
-                                  axis.rate(), axis.state.name, axis.statusword or 0)
+                                  axis.rate(), axis.state.name, axis.statusword or 0, axis.sample_time)
                 for name, axis in self.axes.items()}
         fault = str(self.master.fault) if self.master.fault else None
-        return TableReading(self.master.time, axes, fault)
+        return TableReading(min(a.time for a in axes.values()), axes, fault)
 
     def reference(self, angles: np.ndarray | None = None) -> ReferenceAttitude:
         """The unit's true attitude from the actual table angles (default: now) and the station."""
@@ -149,11 +151,11 @@ class Turntable:
                                                     axis_rate, axis_accel))
             axis.start_move(goal_counts)
         angles = self._settle({axis.name: goal for axis, goal, _, _ in plan}, 1.5 * expected + 1.0)
-        now = self.master.time
-        result = self.read().angles
+        reading = self.read()
+        result = reading.angles
         for name, value in angles.items():
             result[AXIS_NAMES.index(name)] = value
-        return MoveResult(result, now, now - started)
+        return MoveResult(result, reading.time, reading.time - started)
 
     def _settle(self, goals: dict[str, int], timeout: float) -> dict[str, float]:
         """Wait until every axis held its position window for its settle time; mean angles then."""
@@ -238,7 +240,7 @@ class Turntable:
 
     def _ready(self, axis: Axis) -> None:
         if self.master.fault is not None:
-            raise self.master.fault
+            raise self.master.latched()
         if axis.state != PowerState.OPERATION_ENABLED:
             axis.enable()
 

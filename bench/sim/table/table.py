@@ -62,6 +62,7 @@ class SimulatedTable:
         """(simulated time, axis, kind) of every fault injected so far."""
         rng = np.random.default_rng(sim.seed)
         self.network = canopen.Network(can.Bus(interface="virtual", channel=channel, ignore_config=True))
+        self.network.NOTIFIER_CYCLE = 0.05  # s; quick disconnect
         self.drives = {
             axis.name: SimulatedDrive(self.network, axis.node_id, axis.counts_per_rev, sim.servo_bandwidth,
                                       sim.position_noise / axis.rad_per_count, rng)
@@ -130,9 +131,13 @@ class SimulatedTable:
         """True (outer, middle, inner) angles and rates, rad and rad/s, shape (N, 3) each."""
         times = np.atleast_1d(np.asarray(times, dtype=float))
         with self._lock:
-            history = self._history[:self._filled].copy()
-        if times.min() < history[0, 0] - 1e-9 or times.max() > history[-1, 0] + 1e-9:
-            raise ValueError(f"times outside the simulated history [{history[0, 0]:.6f}, {history[-1, 0]:.6f}] s")
+            recorded = self._history[:self._filled, 0]
+            first, last = recorded[0], recorded[-1]
+            low = max(int(np.searchsorted(recorded, times.min())) - 1, 0)
+            high = int(np.searchsorted(recorded, times.max(), side="right")) + 1
+            history = self._history[low:min(high, self._filled)].copy()
+        if times.min() < first - 1e-9 or times.max() > last + 1e-9:
+            raise ValueError(f"times outside the simulated history [{first:.6f}, {last:.6f}] s")
         columns = [np.interp(times, history[:, 0], history[:, k]) for k in range(1, 7)]
         motion = np.column_stack(columns)
         return motion[:, :3], motion[:, 3:]

@@ -1,0 +1,3 @@
+"""Fixtures for the turntable tests."""
+
+from turntable_helpers import table  # noqa: F401  (the fixture)

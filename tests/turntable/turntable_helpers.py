@@ -1,0 +1,30 @@
+"""Shared helpers: simulated stations (optionally edited) and an open table per test."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from bench.station import REPO_ROOT, Station, load_station
+from bench.turntable import Turntable, open_turntable
+
+STATIONS = REPO_ROOT / "fixtures" / "stations"
+
+
+def edited_station(tmp_path: Path, name: str = "sim.toml", replace: dict[str, str] | None = None,
+                   append: str = "") -> Station:
+    """A copy of a shipped station with some lines replaced (each key must be found) or appended."""
+    text = (STATIONS / name).read_text()
+    for old, new in (replace or {}).items():
+        assert old in text, f"{old!r} not in {name}"
+        text = text.replace(old, new)
+    path = tmp_path / name
+    path.write_text(text + append)
+    return load_station(path)
+
+
+@pytest.fixture
+def table(tmp_path: Path) -> Turntable:
+    with open_turntable(load_station(STATIONS / "sim.toml"), tmp_path / "can.asc") as opened:
+        yield opened
