@@ -1,0 +1,93 @@
+"""The simulated SG unit: sensors with their errors, stored coefficients, and the onboard computer.
+
+It is fed by a true motion (a static base, a tumble, or the simulated turntable) and the site,
+and steps in whole samples. A power-on draws new turn-on biases from a seed that depends only
+on the unit's seed and the power-on count, so every run is reproducible; the calibration
+coefficients survive power-ons, as a real unit's non-volatile memory does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bench.gyrocompass.calibration import Calibration
+from bench.gyrocompass.computer import Gyrocompass
+from bench.gyrocompass.output import Output
+from bench.sensors.triad import SensorTriad
+from bench.sim.unit.definition import UnitDefinition
+from bench.sim.unit.motion import Motion, Site
+
+
+@dataclass(frozen=True)
+class Step:
+    """One stretch of unit time: raw sensor increments (n, 3) and the computer's outputs."""
+
+    start: float
+    raw_dtheta: np.ndarray
+    raw_dv: np.ndarray
+    outputs: list[Output]
+
+
+class SimulatedUnit:
+    def __init__(self, definition: UnitDefinition, site: Site, motion: Motion, seed: int = 0,
+                 calibration: Calibration | None = None) -> None:
+        self.definition = definition
+        self.site = site
+        self.motion = motion
+        self.seed = seed
+        self.dt = 1.0 / definition.sample_rate_hz
+        self.calibration = calibration or Calibration()
+        self.power_ons = 0
+        self.motion_samples = 0
+        """Samples since the simulation began: the motion's clock, which power cycles do not reset."""
+        self.power_on()
+
+    def power_on(self) -> None:
+        """A power cycle as the sensors see it: new turn-on biases, the computer starts at stage 1."""
+        rng_gyro, rng_accel = (np.random.default_rng(s) for s in
+                               np.random.SeedSequence([self.seed, self.power_ons]).spawn(2))
+        self.power_ons += 1
+        self.gyro = SensorTriad(self.definition.gyro, self.dt, rng_gyro)
+        self.accel = SensorTriad(self.definition.accel, self.dt, rng_accel)
+        self.samples = 0
+        self.start_alignment()
+
+    def start_alignment(self) -> None:
+        """Restart the computer (stage 1) without a power cycle of the sensors."""
+        self.computer = Gyrocompass(self.definition.algorithm, self.definition.sample_rate_hz)
+        self.computer.time = self.time
+
+    @property
+    def time(self) -> float:
+        """Unit time since power-on, s."""
+        return self.samples * self.dt
+
+    def step(self, n: int) -> Step:
+        """Run ``n`` samples."""
+        start = self.time
+        true_dtheta, true_dv = self.motion.increments(self.site, self.motion_samples * self.dt, n, self.dt)
+        raw_dtheta = self.gyro.measure(true_dtheta, true_dv)
+        raw_dv = self.accel.measure(true_dv)
+        self.samples += n
+        self.motion_samples += n
+        return Step(start, raw_dtheta, raw_dv, self.computer.process(*self._corrected(raw_dtheta, raw_dv)))
+
+    def _corrected(self, raw_dtheta: np.ndarray, raw_dv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Raw data corrected with the stored coefficients, as the unit's firmware does."""
+        cal = self.calibration
+        dtheta = raw_dtheta if cal.gyro.is_identity else cal.gyro.correct(raw_dtheta, self.dt)
+        dv = raw_dv if cal.accel.is_identity else cal.accel.correct(raw_dv, self.dt)
+        return dtheta, dv
+
+    def run(self, seconds: float, chunk_seconds: float = 1.0) -> list[Output]:
+        """Run for ``seconds`` of unit time in chunks; return every output."""
+        outputs: list[Output] = []
+        total = int(round(seconds / self.dt))
+        chunk = max(1, int(round(chunk_seconds / self.dt)))
+        while total > 0:
+            n = min(chunk, total)
+            outputs.extend(self.step(n).outputs)
+            total -= n
+        return outputs
