@@ -4,7 +4,9 @@ The reader owns the port's input: it records every chunk, parses it, feeds the d
 clock and hands messages to subscribers. Commands are written from the caller's thread
 and wait for the reader to see their ACK or NAK. A port that fails or a unit that
 falls silent becomes one :class:`UnitError` that every waiter receives; ``reconnect``
-opens the port again.
+opens the port again. Silence is judged in unit time: ``silence_s`` unit seconds without a
+valid frame, converted to wall time at the speed the unit's data has been arriving (1x on
+hardware, many times that on an unthrottled simulated unit), with a floor against jitter.
 """
 
 from __future__ import annotations
@@ -31,6 +33,9 @@ from bench.sgunit.recorder import TO_UNIT, Recorder
 READ_TIMEOUT_S = 0.02
 """Longest the reader blocks in one read: bounds command latency and shutdown time."""
 READ_CHUNK = 4096
+MIN_SILENCE_WALL_S = 0.3
+"""Floor of the wall-clock silence limit on a fast simulated unit: below it scheduling jitter would trip it."""
+_SPEED_WINDOW_S = 0.25
 _STREAMING = (Attitude, RawData, NmeaSentence)
 
 
@@ -105,6 +110,9 @@ class UnitDriver:
         self._listeners: list[Callable[[Message], None]] = []
         self._armed = False
         self._last_frame = time.monotonic()
+        self._speed = 1.0
+        """Observed unit seconds per wall second (1 until measured; never below 1)."""
+        self._speed_ref: tuple[float, int] | None = None
 
     # -- lifecycle -----------------------------------------------------------------
     def open(self) -> UnitDriver:
@@ -119,6 +127,7 @@ class UnitDriver:
         self.clock.clear_failure()
         self.parser.reset_sequence()
         self._last_frame = time.monotonic()
+        self._speed, self._speed_ref = 1.0, None
         self._stop.clear()
         self._reader = threading.Thread(target=self._read_loop, args=(port,), name=f"sgunit-reader {self.url}",
                                         daemon=True)
@@ -269,9 +278,10 @@ class UnitDriver:
                     for message in self.parser.feed(data):
                         self._dispatch(message)
                 silent = time.monotonic() - self._last_frame
-                if self._armed and silent > self.silence_s:
-                    raise UnitSilent(f"the unit on {self.url} sent no valid frame for {silent:.2f} s "
-                                     f"(limit {self.silence_s:.2f} s): check power and cable")
+                if self._armed and silent > self.silence_limit_s:
+                    raise UnitSilent(f"the unit on {self.url} sent no valid frame for {silent:.2f} s of wall time "
+                                     f"(limit {self.silence_s:g} s of unit time at {self._speed:.0f}x real time): "
+                                     f"check power and cable")
             return
         except UnitSilent as exc:
             error = exc
@@ -281,6 +291,20 @@ class UnitDriver:
             error = UnitDisconnected(f"the unit's port {self.url} went away: {exc}")
         self._fail(error)
 
+    @property
+    def silence_limit_s(self) -> float:
+        """Wall seconds of silence that make the unit silent: ``silence_s`` unit seconds at the observed
+        speed (1x on hardware), but not below MIN_SILENCE_WALL_S."""
+        return max(min(MIN_SILENCE_WALL_S, self.silence_s), self.silence_s / self._speed)
+
+    def _track_speed(self, now: float, time_us: int) -> None:
+        ref = self._speed_ref
+        if ref is None or time_us < ref[1]:
+            self._speed_ref = (now, time_us)
+        elif now - ref[0] >= _SPEED_WINDOW_S:
+            self._speed = max(1.0, (time_us - ref[1]) * 1e-6 / (now - ref[0]))
+            self._speed_ref = (now, time_us)
+
     def _fail(self, error: UnitError) -> None:
         with self._cond:
             self.failure = error
@@ -288,11 +312,12 @@ class UnitDriver:
         self.clock.fail(error)
 
     def _dispatch(self, message: Message) -> None:
-        self._last_frame = time.monotonic()
+        now = self._last_frame = time.monotonic()
         if isinstance(message, _STREAMING):
             self._armed = True
             if not isinstance(message, NmeaSentence):
                 self.clock.update(message.time_us)
+                self._track_speed(now, message.time_us)
         elif isinstance(message, (Ack, Nak)):
             with self._cond:
                 self._replies[message.sequence] = message

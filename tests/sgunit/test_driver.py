@@ -13,7 +13,7 @@ from samples import CALIBRATION
 
 from bench.config import ConfigError
 from bench.sgunit.codec import encode_frame
-from bench.sgunit.driver import UnitDriver
+from bench.sgunit.driver import MIN_SILENCE_WALL_S, UnitDriver
 from bench.sgunit.errors import UnitDisconnected, UnitRefused, UnitSilent
 from bench.sgunit.messages import Ack, Attitude, Calibration, Nak, NakReason, RawData, TriadCalibration
 from bench.sgunit.parser import FrameParser
@@ -108,25 +108,37 @@ def test_port_vanishing_is_a_clear_error_within_a_second(server: SerialServer, d
     recorded = received_bytes(tmp_path / "session.sgraw")
     assert len(recorded) > 300 * 54 and bytes(server.sent).find(recorded) >= 0
     replayed, stats = replay(tmp_path / "session.sgraw")
-    assert replayed == live  # the recording reproduces exactly what the bench was given
+    # the recording reproduces exactly what the bench was given (the subscription began a little later)
+    assert replayed[-len(live):] == live
     assert stats.crc_errors == 0
     assert all(r.time_ns > 0 for r in read_records(tmp_path / "session.sgraw"))
 
 
 def test_silent_unit_is_detected_and_reconnect_recovers(server: SerialServer, driver: UnitDriver) -> None:
+    """Unthrottled, one unit second is milliseconds of wall time: the jitter floor decides."""
     with driver.subscribe([Attitude]) as sub:
-        sub.get(2.0)
+        driver.clock.sleep(200.0)  # long enough to measure how fast unit time runs
         server.pause()
         t0 = time.monotonic()
         with pytest.raises(UnitSilent, match="no valid frame"):
             while True:
                 sub.get(3.0)
-        assert 0.9 < time.monotonic() - t0 < 1.6
+        assert MIN_SILENCE_WALL_S - 0.05 < time.monotonic() - t0 < MIN_SILENCE_WALL_S + 0.5
     server.resume()
     driver.reconnect()
     with driver.subscribe([Attitude]) as sub:
         assert isinstance(sub.get(2.0), Attitude)
     assert driver.identity().serial_number == "SG-TEST-0001"
+
+
+def test_silence_of_one_unit_second_on_a_real_time_unit(core: FakeCore) -> None:
+    with SerialServer(core, speed=1.0, output=OutputConfig(100, 0, 0)) as srv, UnitDriver(srv.url, 921_600) as drv:
+        drv.clock.sleep(0.8)
+        srv.pause()
+        t0 = time.monotonic()
+        with pytest.raises(UnitSilent, match="1 s of unit time at 1x"):
+            drv.clock.sleep(10.0)
+        assert 0.9 < time.monotonic() - t0 < 1.5
 
 
 def test_socket_transport(core: FakeCore) -> None:
