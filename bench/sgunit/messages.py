@@ -41,21 +41,23 @@ class Stage(enum.IntEnum):
     STANDBY = 0
     COARSE_ALIGNMENT = 1
     FINE_ALIGNMENT = 2
-    ALIGNED = 3
+    OPERATIONAL = 3
     FAULT = 4
 
 
 class StatusFlags(enum.IntFlag):
     """Attitude status bits (uint16); unknown bits are kept, not refused."""
 
-    HEADING_VALID = 1 << 0
-    ATTITUDE_VALID = 1 << 1
-    GYRO_FAULT = 1 << 2
-    ACCEL_FAULT = 1 << 3
-    TEMPERATURE_RANGE = 1 << 4
-    CALIBRATION_FROM_NVM = 1 << 5
-    NVM_ERROR = 1 << 6
-    MOTION_DETECTED = 1 << 7
+    ATTITUDE_VALID = 1 << 0
+    ALIGNED = 1 << 1
+    """Alignment finished (stage OPERATIONAL): the heading meets its specification."""
+    GIMBAL_LOCK = 1 << 2
+    MOTION_DETECTED = 1 << 3
+    CALIBRATION_FROM_NVM = 1 << 4
+    NVM_ERROR = 1 << 5
+    GYRO_FAULT = 1 << 6
+    ACCEL_FAULT = 1 << 7
+    TEMPERATURE_RANGE = 1 << 8
 
 
 class NakReason(enum.IntEnum):

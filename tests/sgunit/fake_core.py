@@ -53,9 +53,9 @@ class FakeCore:
         t = self.time_us(index)
         heading = heading_at(t, self.heading0, self.heading_rate_dps)
         aligned = t - self.alignment_start_us >= self.align_s * 1e6
-        flags = StatusFlags.ATTITUDE_VALID | (StatusFlags.HEADING_VALID if aligned else StatusFlags(0))
+        flags = StatusFlags.ATTITUDE_VALID | (StatusFlags.ALIGNED if aligned else StatusFlags(0))
         return Attitude(t, heading, self.pitch, self.roll, quaternion_zyx(heading, self.pitch, self.roll),
-                        int(Stage.ALIGNED if aligned else Stage.COARSE_ALIGNMENT), flags, 51.5)
+                        int(Stage.OPERATIONAL if aligned else Stage.COARSE_ALIGNMENT), flags, 51.5)
 
     def raw(self, index: int, samples: int) -> RawData:
         period = self.time_us(index) - self.time_us(index - samples)

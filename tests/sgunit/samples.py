@@ -14,7 +14,7 @@ CALIBRATION = Calibration(
 
 MESSAGES = [
     Attitude(36_000_000_123, 359.9999999, -89.1234567, 179.9999999, (0.5, -0.5, 0.5, -0.5), 3,
-             StatusFlags.HEADING_VALID | StatusFlags.ATTITUDE_VALID, -51.5300001),
+             StatusFlags.ALIGNED | StatusFlags.ATTITUDE_VALID, -51.5300001),
     RawData(18_446_744_073_709_551_615, 10_000, (1.5e-7, -2.5e-8, 3.0e-6), (0.001, -0.002, -0.0980665), 41.25),
     Identity("SG-0042", "SG-3000", "2.7.1", 12, 200.0),
     CALIBRATION,
