@@ -55,6 +55,7 @@ class Axis:
         self.goal: int | None = None
         """Last commanded target, unwrapped counts (None after a stop, a rate or homing)."""
         self._rpdo_lock = threading.Lock()
+        self._sdo_lock = threading.Lock()  # one SDO client: one transfer at a time
         node.nmt.add_heartbeat_callback(self._on_heartbeat)
         node.emcy.add_callback(self._emcy.append)
         node.tpdo[1].add_callback(self._on_tpdo1)
@@ -104,7 +105,8 @@ class Axis:
         if self.master.fault is not None:
             raise self.master.latched()
         try:
-            return action()
+            with self._sdo_lock:
+                return action()
         except SdoCommunicationError as exc:
             raise self.master.fail(self.name, f"SDO time-out {what} ({exc})") from None
         except SdoAbortedError as exc:
@@ -169,8 +171,7 @@ class Axis:
             return None
         state = PowerState.decode(self.statusword)
         if state in (PowerState.FAULT, PowerState.FAULT_REACTION_ACTIVE):
-            detail = self.error_code_text()
-            return f"drive in {state.name} (statusword 0x{self.statusword:04X}{', ' + detail if detail else ''})"
+            return f"drive in {state.name} (statusword 0x{self.statusword:04X})"
         if self.mode_display == c.PROFILE_POSITION and self.statusword & c.SW_FOLLOWING_ERROR:
             return f"following error (statusword 0x{self.statusword:04X})"
         return None
@@ -277,7 +278,8 @@ class Axis:
     def error_code_text(self) -> str:
         """0x603F, for a fault message; never raises (the bus may be the problem)."""
         try:
-            code = self.node.sdo[c.ERROR_CODE].raw
+            with self._sdo_lock:
+                code = self.node.sdo[c.ERROR_CODE].raw
         except Exception:
             return ""
         return f"error code 0x{code:04X} ({describe_emcy(code)})" if code else ""

@@ -171,13 +171,23 @@ class Master:
     def _settled_fault(self) -> TurntableFault:
         """The latched fault, once the quick stop took effect on every drive still talking."""
         with self._cycle_done:
-            if not self._fault_reported:
-                self._fault_reported = True
-                deadline = self.time + STOP_TIMEOUT
-                while self.time < deadline and not all(a.at_rest(self.time) for a in self.axes.values()):
-                    if not self._cycle_done.wait(self.silence_timeout):
-                        break
-            return self.fault
+            if self._fault_reported:
+                return self.fault
+            self._fault_reported = True
+            deadline = self.time + STOP_TIMEOUT
+            while self.time < deadline and not all(a.at_rest(self.time) for a in self.axes.values()):
+                if not self._cycle_done.wait(self.silence_timeout):
+                    break
+        self._add_error_code()  # SDO: outside the lock the notifier thread needs
+        return self.fault
+
+    def _add_error_code(self) -> None:
+        """A drive in FAULT: name its error code 0x603F (read here, never from the SYNC thread)."""
+        fault = self.fault
+        if fault.axis is not None and fault.cause.startswith("drive in"):
+            detail = self.axes[fault.axis].error_code_text()
+            if detail:
+                self.fault = TurntableFault(fault.axis, f"{fault.cause}, {detail}", fault.station_time)
 
     def clear_fault(self) -> None:
         self.fault = None
@@ -192,18 +202,17 @@ class Master:
         """
         deadline = self.time + timeout
         with self._cycle_done:
-            while True:
-                if self.fault is not None:
-                    raise self._settled_fault()
+            while self.fault is None:
                 if predicate():
                     return
                 if self.time >= deadline:
+                    self.trip(axis(), f"{what()} within {timeout:g} s")
                     break
                 cycle = self.cycle
                 if not self._cycle_done.wait(self.silence_timeout) and self.cycle == cycle:
-                    raise self.trip(None, f"no SYNC cycle completed for {self.silence_timeout:g} s of wall "
-                                          "time (bus silent)")
-        raise self.fail(axis(), f"{what()} within {timeout:g} s")
+                    self.trip(None, f"no SYNC cycle completed for {self.silence_timeout:g} s of wall time "
+                                    "(bus silent)")
+        raise self._settled_fault()  # outside the lock: it may need the notifier thread (SDO)
 
     def wait_cycles(self, n: int) -> None:
         target = self.cycle + n

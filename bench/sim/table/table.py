@@ -128,7 +128,11 @@ class SimulatedTable:
         self._filled += 1
 
     def axis_motion(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """True (outer, middle, inner) angles and rates, rad and rad/s, shape (N, 3) each."""
+        """True (outer, middle, inner) angles and rates, rad and rad/s, shape (N, 3) each.
+
+        Angles are linear between integration steps and the rate is the step's own
+        (constant) rate, so integrating the rate gives exactly the angle change.
+        """
         times = np.atleast_1d(np.asarray(times, dtype=float))
         with self._lock:
             recorded = self._history[:self._filled, 0]
@@ -138,9 +142,9 @@ class SimulatedTable:
             history = self._history[low:min(high, self._filled)].copy()
         if times.min() < first - 1e-9 or times.max() > last + 1e-9:
             raise ValueError(f"times outside the simulated history [{first:.6f}, {last:.6f}] s")
-        columns = [np.interp(times, history[:, 0], history[:, k]) for k in range(1, 7)]
-        motion = np.column_stack(columns)
-        return motion[:, :3], motion[:, 3:]
+        angles = np.column_stack([np.interp(times, history[:, 0], history[:, k]) for k in range(1, 4)])
+        step = np.clip(np.searchsorted(history[:, 0], times, side="left"), 0, len(history) - 1)
+        return angles, history[step, 4:7]
 
     def platform_to_ned(self, times: np.ndarray) -> Rotation:
         angles, _ = self.axis_motion(times)
@@ -149,8 +153,8 @@ class SimulatedTable:
     def platform_rate(self, times: np.ndarray) -> np.ndarray:
         (outer, middle, inner), (outer_rate, middle_rate, inner_rate) = (a.T for a in self.axis_motion(times))
         zeros = np.zeros_like(outer)
-        about_inner = Rotation.from_euler("X", inner).inv()
-        about_middle = Rotation.from_euler("Y", middle).inv()
+        about_inner = Rotation.from_euler("X", inner[:, None]).inv()
+        about_middle = Rotation.from_euler("Y", middle[:, None]).inv()
         rate = np.column_stack([inner_rate, zeros, zeros])
         rate += about_inner.apply(np.column_stack([zeros, middle_rate, zeros])
                                   + about_middle.apply(np.column_stack([zeros, zeros, outer_rate])))

@@ -1,0 +1,35 @@
+"""The session's CAN traffic, both directions, reads back from its ASC or BLF log."""
+
+from __future__ import annotations
+
+import math
+
+import can
+import pytest
+
+from bench.station import load_station
+from bench.turntable import open_turntable
+
+from turntable_helpers import STATIONS
+
+
+@pytest.mark.parametrize("suffix", [".asc", ".blf"])
+def test_can_log_reads_back_with_the_session_frames(tmp_path, suffix):
+    path = tmp_path / f"session{suffix}"
+    with open_turntable(load_station(STATIONS / "sim.toml"), path) as table:
+        table.move_to(outer=math.radians(5))
+    cycles, sent = table.master.cycle, table.master.recorder.sent
+    frames = list(can.LogReader(str(path)))
+    ids = [msg.arbitration_id for msg in frames]
+    node_ids = [axis.node_id for axis in table.station.axes]
+    assert ids.count(0x80) == pytest.approx(cycles, abs=2)  # every SYNC the master sent
+    assert sum(not msg.is_rx for msg in frames) == sent
+    assert ids.count(0x000) >= 2  # NMT reset communication and start (and pre-operational at close)
+    for node in node_ids:
+        assert 0x700 + node in ids  # boot-up and heartbeats
+        assert 0x600 + node in ids and 0x580 + node in ids  # SDO both ways
+        assert 0x180 + node in ids and 0x200 + node in ids  # TPDO 1 in, RPDO 1 out
+    rx_directions = {msg.arbitration_id: msg.is_rx for msg in frames}
+    assert rx_directions[0x80] is False and rx_directions[0x181] is True
+    times = [msg.timestamp for msg in frames]
+    assert times == sorted(times) or max(a - b for a, b in zip(times, times[1:])) < 0.01
