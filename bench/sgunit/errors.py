@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from bench.sgunit.messages import NakReason
+
 
 class UnitError(RuntimeError):
     """Anything that went wrong talking to the SG unit."""
@@ -23,8 +25,6 @@ class UnitRefused(UnitError):
     """The unit answered a command with NAK."""
 
     def __init__(self, command: str, reason: int) -> None:
-        from bench.sgunit.messages import NakReason
-
         self.reason = reason
         name = NakReason(reason).name if reason in NakReason._value2member_map_ else f"code {reason}"
         super().__init__(f"unit refused {command}: {name}")

@@ -118,5 +118,7 @@ class UnitCore(Protocol):
         ...
 
     def set_output(self, config: OutputConfig) -> None:
-        """Produce messages per ``config`` from now on (already checked by the server)."""
+        """Produce messages per ``config`` from now on. The server has checked the rates against
+        the sample rate and the line; raise ValueError to refuse a rate this core cannot produce
+        (e.g. attitude faster than its computer updates): the bench then gets NAK BAD_PARAMETER."""
         ...

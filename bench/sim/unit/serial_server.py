@@ -18,7 +18,6 @@ An output configuration that needs more than 90 % of baud/10 bytes/s is refused
 
 from __future__ import annotations
 
-import errno
 import os
 import select
 import socket
@@ -347,7 +346,10 @@ class SerialServer:
                 return NakReason.BAD_PARAMETER
             if not config.fits(self.baudrate):
                 return NakReason.LINE_CAPACITY
-            core.set_output(config)
+            try:
+                core.set_output(config)
+            except ValueError:
+                return NakReason.BAD_PARAMETER
             self._output = config
         elif not isinstance(message, Restart):
             return NakReason.UNKNOWN_COMMAND  # a unit-to-bench message sent to the unit
