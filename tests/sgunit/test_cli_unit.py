@@ -97,3 +97,14 @@ def test_station_file_supplies_the_port(capsys: pytest.CaptureFixture[str]) -> N
         run("info", "--station", str(STATIONS / "sim.toml"))  # simulated: its port comes from `bench sim serve`
     assert run("info", "--station", str(STATIONS / "socketcan-lab.toml")) == 1  # no /dev/ttyUSB0 here
     assert "/dev/ttyUSB0" in capsys.readouterr().err
+
+
+def test_bench_process_reads_the_simulated_unit_by_its_pty_path(server: SerialServer) -> None:
+    """The real entry point, in another process, opens the pty exactly as it would open hardware."""
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-m", "bench.cli.main", "unit", "info", "--port", server.url, "--json"],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["identity"]["model"] == "FakeCore"
