@@ -13,7 +13,6 @@ import math
 
 import numpy as np
 from scipy.optimize import nnls
-from scipy.signal import lfilter
 
 FLICKER_FLOOR = 0.664
 """Allan-deviation minimum of flicker noise per unit bias instability B (IEEE 952)."""
@@ -43,6 +42,9 @@ def flicker_bank(band: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
 class FlickerNoise:
     """Bias instability of three axes as a streaming Gauss-Markov bank."""
 
+    MAX_SPAN = 20.0
+    """Longest stretch, in units of the shortest correlation time, filtered in one vector step."""
+
     def __init__(self, instability: np.ndarray, band: tuple[float, float], dt: float,
                  rng: np.random.Generator) -> None:
         self.rng = rng
@@ -50,22 +52,26 @@ class FlickerNoise:
         self.decay = np.exp(-dt / times)
         floor = FLICKER_FLOOR * np.asarray(instability, dtype=float)
         # Stationary start: each process begins at a draw of its steady-state distribution.
-        self.sigma = np.sqrt(unit_variances)[:, None] * floor[None, :]
-        self.drive = self.sigma * np.sqrt(1.0 - self.decay**2)[:, None]
-        self.state = self.sigma * rng.standard_normal(self.sigma.shape)
+        sigma = np.sqrt(unit_variances)[:, None] * floor[None, :]
+        self.drive = sigma * np.sqrt(1.0 - self.decay**2)[:, None]
+        self.state = sigma * rng.standard_normal(sigma.shape)
         self.active = bool(np.any(floor > 0.0))
+        self.max_chunk = max(1, int(self.MAX_SPAN * times.min() / dt))
 
     def sample(self, n: int) -> np.ndarray:
         """The next ``n`` values (n, 3) of the summed bank."""
         if not self.active:
             return np.zeros((n, 3))
-        total = np.zeros((n, 3))
-        for k, a in enumerate(self.decay):
-            w = self.drive[k] * self.rng.standard_normal((n, 3))
-            x, zf = lfilter([1.0], [1.0, -a], w, axis=0, zi=(a * self.state[k])[None, :])
-            self.state[k] = zf[0] / a if a > 0.0 else x[-1]
-            total += x
-        return total
+        parts = [self._filter(min(self.max_chunk, n - start)) for start in range(0, n, self.max_chunk)]
+        return parts[0] if len(parts) == 1 else np.concatenate(parts)
+
+    def _filter(self, n: int) -> np.ndarray:
+        """x_k = a x_(k-1) + w_k for every process at once: x_k = a^k (x_0 + sum_j a^-j w_j)."""
+        w = self.drive[:, None, :] * self.rng.standard_normal((len(self.decay), n, 3))
+        powers = self.decay[:, None] ** np.arange(1, n + 1)[None, :]
+        x = powers[:, :, None] * (self.state[:, None, :] + np.cumsum(w / powers[:, :, None], axis=1))
+        self.state = x[:, -1, :].copy()
+        return x.sum(axis=0)
 
 
 class RandomWalk:
