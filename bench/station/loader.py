@@ -77,11 +77,12 @@ def _turntable(table: Table) -> TurntableConfig:
     if heartbeat < 2.0 * sync_period:
         raise table.error("heartbeat_period_ms", "at least two SYNC periods", heartbeat * 1000.0)
     silence = table.float("silence_timeout_s", 2.0, minimum=0.1)
+    sdo_timeout = table.float("sdo_timeout_ms", 1000.0, minimum=10.0, maximum=10000.0) / 1000.0
     axes = {name: _axis(table.table(name, required=True), name) for name in AXIS_NAMES}
     ids = [axis.node_id for axis in axes.values()]
     if len(set(ids)) != len(ids):
         raise table.error("inner.node_id", "three different node ids", ids)
-    return TurntableConfig(sync_period, heartbeat, silence, axes)
+    return TurntableConfig(sync_period, heartbeat, silence, sdo_timeout, axes)
 
 
 def _axis(table: Table, name: str) -> AxisConfig:

@@ -61,6 +61,8 @@ class TurntableConfig:
     """Producer heartbeat period written to every drive, s."""
     silence_timeout: float
     """Wall-clock watchdog: no completed SYNC cycle for this long means the bus is dead, s."""
+    sdo_timeout: float
+    """Wall time an SDO response may take (a protocol time-out, like the drive's own), s."""
     axes: dict[str, AxisConfig]
 
 

@@ -116,12 +116,14 @@ class Axis:
     def _on_heartbeat(self, state: int) -> None:
         if state == 0:
             self.booted = True
+        if state != 5:  # not OPERATIONAL: it sends no PDOs
             self.pdo_live = False
         if self._last_heartbeat is not None:
             self._last_heartbeat = self.master.time
 
-    def supervise_heartbeat(self, now: float) -> None:
-        self._last_heartbeat = now
+    def supervise_heartbeat(self, since: float | None) -> None:
+        """Start heartbeat supervision from station time ``since``; None suspends it (NMT reset)."""
+        self._last_heartbeat = since
 
     def _on_tpdo1(self, pdo) -> None:
         raw = pdo[c.POSITION_ACTUAL].raw

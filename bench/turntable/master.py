@@ -50,11 +50,13 @@ class Master:
         self._fault_reported = False
         self._cycle_done = threading.Condition()
         self._arrived: set[str] = set()
+        self._first_arrival = 0.0
         self._stop = threading.Event()
         self._tripping = threading.Lock()
         self.axes: dict[str, Axis] = {}
         for config in station.axes:
             node = canopen.RemoteNode(config.node_id, drive_dictionary())
+            node.sdo.RESPONSE_TIMEOUT = station.turntable.sdo_timeout
             self.network.add_node(node)
             self.axes[config.name] = Axis(config, node, self)
         self.network.connect(**(bus_kwargs or station.can.bus_kwargs()))
@@ -72,6 +74,10 @@ class Master:
             self._thread.start()
         for axis in self.axes.values():
             axis.booted = False
+            axis.pdo_live = False  # no PDOs outside OPERATIONAL: lockstep must not wait for them
+            axis.supervise_heartbeat(None)  # a resetting drive stops its heartbeat until configured
+        with self._cycle_done:
+            self._cycle_done.notify_all()
         self.network.nmt.send_command(0x82)
         self.wait_until(lambda: all(a.booted for a in self.axes.values()), BOOT_TIMEOUT,
                         lambda: "no boot-up after NMT reset communication",
@@ -103,6 +109,8 @@ class Master:
     def tpdo_arrived(self, axis: str) -> None:
         """Called by an axis from the notifier thread when its cycle TPDO came in."""
         with self._cycle_done:
+            if not self._arrived:
+                self._first_arrival = time.monotonic()
             self._arrived.add(axis)
             self._cycle_done.notify_all()
 
@@ -121,11 +129,7 @@ class Master:
         self.cycle += 1
         self.network.sync.transmit()
         if expected:
-            with self._cycle_done:
-                self._cycle_done.wait_for(lambda: expected <= self._arrived or self._stop.is_set(),
-                                          timeout=self.pacing.lockstep_timeout)
-                for name in expected - self._arrived:
-                    self.axes[name].pdo_live = False
+            self._await_tpdos(expected, started)
         wall_period = self.pacing.wall_period
         if self.pacing.lockstep and not expected:
             wall_period = max(wall_period, IDLE_WALL_PERIOD)
@@ -135,6 +139,30 @@ class Master:
         self._supervise()
         with self._cycle_done:
             self._cycle_done.notify_all()
+
+    def _await_tpdos(self, expected: set[str], started: float) -> None:
+        """Lockstep: wait for this cycle's TPDOs. A simulation that is merely slow delays all
+        drives alike, so wait as long as nobody answered (up to the silence watchdog); a drive
+        that stays silent while the others answered is not waited for again until it speaks
+        (its heartbeat supervision, in station time, then decides)."""
+        with self._cycle_done:
+            while not expected <= self._arrived and not self._stop.is_set():
+                expected = {name for name in expected if self.axes[name].pdo_live}  # NMT may stop PDOs
+                if not expected:
+                    return
+                now = time.monotonic()
+                if self._arrived:
+                    remaining = self._first_arrival + self.pacing.lockstep_timeout - now
+                else:
+                    remaining = started + self.silence_timeout - now
+                if remaining <= 0:
+                    break
+                self._cycle_done.wait(remaining)
+            silent = expected - self._arrived
+        for name in silent:
+            self.axes[name].pdo_live = False
+        if silent == expected and not self._stop.is_set():
+            self.trip(None, f"no TPDO from any drive for {self.silence_timeout:g} s of wall time (bus silent)")
 
     def _supervise(self) -> None:
         now = self.time

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-IDLE_WALL_PERIOD = 0.001
+IDLE_WALL_PERIOD = 0.005
 """Wall time between SYNCs in lockstep while no drive sends PDOs yet (start-up), s."""
 
 

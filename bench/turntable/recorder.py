@@ -7,6 +7,7 @@ by :class:`RecordingNetwork` at send time, and received ones by the notifier.
 from __future__ import annotations
 
 import collections
+import copy
 import threading
 import time
 from pathlib import Path
@@ -16,6 +17,8 @@ import canopen
 
 RECENT_FRAMES = 50_000
 FLUSH_INTERVAL = 1.0
+LOG_CHANNEL = 1
+"""Channel number written into the log: python-can would parse digits out of a channel name."""
 
 
 class CanRecorder(can.Listener):
@@ -32,6 +35,8 @@ class CanRecorder(can.Listener):
         self.sent = 0
 
     def on_message_received(self, msg: can.Message) -> None:
+        msg = copy.copy(msg)
+        msg.channel = LOG_CHANNEL
         with self._lock:
             if self._writer is None:
                 return

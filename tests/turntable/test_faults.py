@@ -99,4 +99,4 @@ def test_soft_limit_violation_is_refused_before_any_frame(table):
     after = [msg for msg in table.master.recorder.sent_frames() if msg.arbitration_id != 0x80]
     assert table.master.cycle > cycle
     assert after == before  # only SYNC went out: no SDO, no RPDO, no NMT
-    assert table.read().axes["outer"].angle == pytest.approx(0.0, abs=1e-5)
+    assert table.read().axes["outer"].position == pytest.approx(0.0, abs=1e-5)  # never moved
