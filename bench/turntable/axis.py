@@ -20,7 +20,6 @@ from canopen.sdo import SdoAbortedError, SdoCommunicationError
 from bench.station import AxisConfig
 from bench.turntable import cia402 as c
 from bench.turntable.cia402 import PowerState, describe_emcy, wrap_int32
-from bench.turntable.errors import TurntableFault
 
 if TYPE_CHECKING:
     from bench.turntable.master import Master

@@ -17,6 +17,7 @@ from pathlib import Path
 import canopen
 
 from bench.station import Station
+from bench.turntable import cia402 as c
 from bench.turntable.axis import Axis
 from bench.turntable.dictionary import drive_dictionary
 from bench.turntable.errors import TurntableFault
@@ -96,7 +97,7 @@ class Master:
         try:
             if self.fault is None and not self._stop.is_set():
                 for axis in self.axes.values():
-                    axis.send_controlword(0x0006)
+                    axis.send_controlword(c.CW_SHUTDOWN)
                 self.network.nmt.send_command(0x80)
         finally:
             self._stop.set()
@@ -180,7 +181,7 @@ class Master:
                 self.fault = TurntableFault(axis, cause, self.time)
                 for each in self.axes.values():
                     try:
-                        each.send_controlword(0x0002)
+                        each.send_controlword(c.CW_QUICK_STOP)
                     except Exception:  # a dead bus cannot carry the quick stop; the fault says why
                         pass
         with self._cycle_done:

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bench.station import AXIS_NAMES, Station
+from bench.turntable import cia402 as c
 from bench.turntable import limits
 from bench.turntable.axis import STATE_TIMEOUT, Axis, trapezoid_time
 from bench.turntable.cia402 import PowerState
@@ -199,7 +200,7 @@ class Turntable:
         self._ready(axis)
         axis.set_profile(cfg.max_rate, axis_accel)
         axis.start_rate(round(rate / cfg.rad_per_count))
-        axis.wait(lambda: axis.statusword & 0x0400 and abs(axis.rate() - rate) < max(1e-4 * abs(rate), 1e-5),
+        axis.wait(lambda: axis.statusword & c.SW_TARGET_REACHED and abs(axis.rate() - rate) < max(1e-4 * abs(rate), 1e-5),
                   f"rate {math.degrees(rate):g} deg/s not reached", abs(rate - axis.rate()) / axis_accel + 1.0)
 
     def stop(self, *axis_names: str) -> None:
@@ -215,7 +216,7 @@ class Turntable:
     def quick_stop(self) -> None:
         """Quick stop every axis (drives end in SWITCH ON DISABLED); the next command re-enables."""
         for axis in self.axes.values():
-            axis.send_controlword(0x0002)
+            axis.send_controlword(c.CW_QUICK_STOP)
         slowest = max(abs(a.rate()) / a.config.max_accel for a in self.axes.values())
         self.master.wait_until(lambda: all(a.state == PowerState.SWITCH_ON_DISABLED for a in self.axes.values()),
                                slowest + STATE_TIMEOUT, lambda: "quick stop did not end in SWITCH ON DISABLED")

@@ -248,7 +248,7 @@ class SimulatedDrive:
                 self.following_error = False
                 self._emcy.append((0x0000, 0))
             return
-        if word & 0x0082 == 0x0000:  # disable voltage
+        if word & 0x0082 == 0x0000:  # disable voltage (bits 1 and 7 clear)
             self.state = PowerState.SWITCH_ON_DISABLED
         elif word & 0x0086 == 0x0002:  # quick stop
             if s == PowerState.OPERATION_ENABLED:

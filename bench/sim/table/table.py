@@ -9,7 +9,6 @@ the simulation runs in lockstep with the master, as fast as both sides go (or pa
 
 from __future__ import annotations
 
-import math
 import threading
 
 import can
@@ -68,6 +67,8 @@ class SimulatedTable:
                                       sim.position_noise / axis.rad_per_count, rng)
             for axis in station.axes
         }
+        self._servos = [self.drives[name].servo for name in AXIS_NAMES]
+        self._scale = [float(x) for x in self.rad_per_count]
         self._sync_count = 0
         size = int(2 * HISTORY_SECONDS / INTERNAL_PERIOD)
         self._history = np.zeros((size, 7))  # t, three angles, three rates
@@ -119,12 +120,10 @@ class SimulatedTable:
             half = len(self._history) // 2
             self._history[:half] = self._history[half:]
             self._filled = half
-        servos = [self.drives[name].servo for name in AXIS_NAMES]
-        row = self._history[self._filled]
-        row[0] = t
-        row[1:4] = [s.x for s in servos]
-        row[4:7] = [s.xd for s in servos]
-        row[1:7] *= np.tile(self.rad_per_count, 2)
+        servos = self._servos
+        scale = self._scale
+        self._history[self._filled] = (t, servos[0].x * scale[0], servos[1].x * scale[1], servos[2].x * scale[2],
+                                       servos[0].xd * scale[0], servos[1].xd * scale[1], servos[2].xd * scale[2])
         self._filled += 1
 
     def axis_motion(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
