@@ -67,7 +67,8 @@ class FlickerNoise:
 
     def _filter(self, n: int) -> np.ndarray:
         """x_k = a x_(k-1) + w_k for every process at once: x_k = a^k (x_0 + sum_j a^-j w_j)."""
-        w = self.drive[:, None, :] * self.rng.standard_normal((len(self.decay), n, 3))
+        # drawn sample by sample (time-major), so the stream does not depend on the chunking
+        w = self.drive[:, None, :] * self.rng.standard_normal((n, len(self.decay), 3)).transpose(1, 0, 2)
         powers = self.decay[:, None] ** np.arange(1, n + 1)[None, :]
         x = powers[:, :, None] * (self.state[:, None, :] + np.cumsum(w / powers[:, :, None], axis=1))
         self.state = x[:, -1, :].copy()

@@ -21,10 +21,11 @@ class SensorTriad:
     def __init__(self, errors: TriadErrors, dt: float, rng: np.random.Generator) -> None:
         self.errors = errors
         self.dt = dt
-        self.rng = rng
         self.turn_on_bias = errors.bias_repeatability * rng.standard_normal(3)
-        self.flicker = FlickerNoise(errors.bias_instability, errors.bias_instability_band, dt, rng)
-        self.random_walk = RandomWalk(errors.rate_random_walk, dt, rng)
+        # One generator per noise process: the stream is then the same however it is chunked.
+        flicker_rng, walk_rng, self.rng = rng.spawn(3)
+        self.flicker = FlickerNoise(errors.bias_instability, errors.bias_instability_band, dt, flicker_rng)
+        self.random_walk = RandomWalk(errors.rate_random_walk, dt, walk_rng)
         self.white_step = errors.white_noise * math.sqrt(dt)
         self.gain_t = errors.gain.T
         self.g_sensitivity_t = errors.g_sensitivity.T

@@ -68,3 +68,12 @@ def test_allan_deviation_recovers_arw_and_bias_instability():
         n, b = fit_allan(tau, adev)
         assert n / 60.0 == pytest.approx(arw_deg_rth, rel=0.10)   # N[deg/sqrt(h)] = sigma(1 s)[deg/h] / 60
         assert b == pytest.approx(instability_dph, rel=0.10)
+
+
+def test_noise_stream_does_not_depend_on_chunking():
+    errors = TriadErrors(white_noise=np.full(3, 1e-6), bias_instability=np.full(3, 1e-7),
+                         rate_random_walk=np.full(3, 1e-8), quantization=1e-7)
+    whole = SensorTriad(errors, DT, np.random.default_rng(4)).measure(np.zeros((600, 3)))
+    triad = SensorTriad(errors, DT, np.random.default_rng(4))
+    pieces = np.concatenate([triad.measure(np.zeros((n, 3))) for n in (10, 90, 1, 299, 200)])
+    np.testing.assert_allclose(pieces, whole, rtol=0, atol=1e-18)

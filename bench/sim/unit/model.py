@@ -22,24 +22,27 @@ from bench.sim.unit.motion import Motion, Site
 
 @dataclass(frozen=True)
 class Step:
-    """One stretch of unit time: raw sensor increments (n, 3) and the computer's outputs."""
+    """One stretch of unit time: sensor increments (n, 3), raw and as corrected, and the outputs."""
 
     start: float
     raw_dtheta: np.ndarray
     raw_dv: np.ndarray
+    dtheta: np.ndarray
+    dv: np.ndarray
     outputs: list[Output]
 
 
 class SimulatedUnit:
     def __init__(self, definition: UnitDefinition, site: Site, motion: Motion, seed: int = 0,
-                 calibration: Calibration | None = None) -> None:
+                 calibration: Calibration | None = None, power_ons: int = 0) -> None:
         self.definition = definition
         self.site = site
         self.motion = motion
         self.seed = seed
         self.dt = 1.0 / definition.sample_rate_hz
         self.calibration = calibration or Calibration()
-        self.power_ons = 0
+        self.power_ons = power_ons
+        """Power cycles so far: with the seed it selects this power-on's random draws."""
         self.motion_samples = 0
         """Samples since the simulation began: the motion's clock, which power cycles do not reset."""
         self.power_on()
@@ -72,7 +75,8 @@ class SimulatedUnit:
         raw_dv = self.accel.measure(true_dv)
         self.samples += n
         self.motion_samples += n
-        return Step(start, raw_dtheta, raw_dv, self.computer.process(*self._corrected(raw_dtheta, raw_dv)))
+        dtheta, dv = self._corrected(raw_dtheta, raw_dv)
+        return Step(start, raw_dtheta, raw_dv, dtheta, dv, self.computer.process(dtheta, dv))
 
     def _corrected(self, raw_dtheta: np.ndarray, raw_dv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Raw data corrected with the stored coefficients, as the unit's firmware does."""

@@ -70,13 +70,17 @@ def azimuth_error(output: Output, truth: Rotation) -> float:
 
 def simulate(definition: UnitDefinition, heading: float, pitch: float, roll: float, latitude: float,
              duration: float | None = None, average: float = 60.0, seed: int = 0,
-             gravity: float = STANDARD_GRAVITY, tumble: Tumble | None = None) -> SimulationResult:
-    """Run the unit at a true attitude (rad) and latitude (rad); average the last ``average`` s."""
+             gravity: float = STANDARD_GRAVITY, tumble: Tumble | None = None,
+             power_on: int = 0) -> SimulationResult:
+    """Run the unit at a true attitude (rad) and latitude (rad); average the last ``average`` s.
+
+    ``power_on`` selects which power cycle of the seeded unit runs (0: the first).
+    """
     aligned_at = alignment_seconds(definition)
     duration = aligned_at + average if duration is None else duration
     start = Rotation.from_euler("ZYX", [heading, pitch, roll])
     motion: Motion = Static(start) if tumble is None else Tumbling(start, tumble.axis, tumble.rate, aligned_at)
-    unit = SimulatedUnit(definition, Site(latitude, gravity), motion, seed)
+    unit = SimulatedUnit(definition, Site(latitude, gravity), motion, seed, power_ons=power_on)
     wall = time.perf_counter()
     outputs = unit.run(duration)
     wall = time.perf_counter() - wall
