@@ -60,7 +60,11 @@ class Master:
             node.sdo.RESPONSE_TIMEOUT = station.turntable.sdo_timeout
             self.network.add_node(node)
             self.axes[config.name] = Axis(config, node, self)
-        self.network.connect(**(bus_kwargs or station.can.bus_kwargs()))
+        try:
+            self.network.connect(**(bus_kwargs or station.can.bus_kwargs()))
+        except Exception:
+            self.recorder.stop()
+            raise
         self._thread = threading.Thread(target=self._run, name="bench-sync", daemon=True)
 
     @property

@@ -90,3 +90,15 @@ def test_home_returns_every_axis_to_its_index(table):
     table.move_to(math.radians(20), math.radians(10), math.radians(-30))
     reading = table.home()
     assert np.all(np.abs([math.remainder(a, 2 * math.pi) for a in reading.angles]) < 2 * ARCSEC)
+
+
+def test_homing_to_the_index_pulse(tmp_path):
+    from turntable_helpers import edited_station
+    station = edited_station(tmp_path, replace={"homing_method = 35": "homing_method = 33"})
+    with open_turntable(station, tmp_path / "can.asc") as table:
+        table.move_to(math.radians(20), math.radians(10), math.radians(30))
+        started = table.time
+        reading = table.home()
+        assert np.all(np.abs(reading.angles) < 2 * ARCSEC)  # the index (encoder zero) below each start
+        slowest = max(trapezoid_time(math.radians(30), axis.homing_rate, axis.max_accel) for axis in station.axes)
+        assert reading.time - started >= slowest  # it really travelled there at the homing rate

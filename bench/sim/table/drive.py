@@ -94,6 +94,7 @@ class SimulatedDrive:
         self.fe_since: float | None = None
         self.following_error = False
         self.homing_attained = False
+        self.homing_active = False
         self.limit_switch = False
         self._last_controlword = 0
         self._emcy: list[tuple[int, int]] = []
@@ -278,7 +279,7 @@ class SimulatedDrive:
         if mode != self.mode_display:
             self.mode_display = mode
             self.demand_done = True
-            self.homing_attained = False
+            self.homing_attained = self.homing_active = False
         if rising & c.CW_NEW_SETPOINT and mode == c.PROFILE_POSITION:
             value = self.params[c.TARGET_POSITION]
             if word & c.CW_RELATIVE:
@@ -297,7 +298,7 @@ class SimulatedDrive:
         else:
             step = math.ceil if method == 34 else math.floor
             self.target = step(self.servo.p / counts_per_index) * counts_per_index
-        self.homing_attained, self.demand_done = False, False
+        self.homing_attained, self.homing_active, self.demand_done = False, True, False
 
     def step(self, now: float, dt: float) -> None:
         """Advance the drive and its axis by ``dt`` ending at simulated time ``now``."""
@@ -311,10 +312,11 @@ class SimulatedDrive:
             elif self.mode_display == c.PROFILE_VELOCITY_MODE:
                 self.demand_done = servo.velocity_step(p[c.TARGET_VELOCITY], p[c.PROFILE_ACCELERATION],
                                                        p[c.PROFILE_DECELERATION], dt)
-            elif self.mode_display == c.HOMING and not self.demand_done:
-                self.demand_done = servo.position_step(self.target, self.homing_speed,
-                                                       p[c.HOMING_ACCELERATION], p[c.HOMING_ACCELERATION], dt)
-                if self.demand_done:
+            elif self.mode_display == c.HOMING and self.homing_active:
+                if not self.demand_done:
+                    self.demand_done = servo.position_step(self.target, self.homing_speed,
+                                                           p[c.HOMING_ACCELERATION], p[c.HOMING_ACCELERATION], dt)
+                elif abs(servo.x - self.target) <= max(1, p[c.POSITION_WINDOW]):  # on the index: done
                     self._finish_homing()
             else:
                 servo.velocity_step(0.0, p[c.PROFILE_DECELERATION], p[c.PROFILE_DECELERATION], dt)
@@ -335,7 +337,7 @@ class SimulatedDrive:
         for name in ("p", "x"):
             setattr(self.servo, name, getattr(self.servo, name) + shift)
         self.target = self.servo.p
-        self.homing_attained = True
+        self.homing_attained, self.homing_active = True, False
 
     def _monitor(self, now: float) -> None:
         servo, p = self.servo, self.params
