@@ -17,7 +17,7 @@ def test_600_unit_seconds_take_far_less_wall_time_unthrottled(driver: UnitDriver
     t0 = time.monotonic()
     reached = driver.clock.sleep(600.0)
     wall = time.monotonic() - t0
-    assert reached >= start + 600.0
+    assert reached >= start + 600.0 - 1e-6  # time stamps are whole microseconds
     assert wall < 60.0, f"600 unit seconds took {wall:.1f} s of wall time"
     assert driver.stats.frames >= 600 * 200 * 0.99  # 100 Hz attitude + 100 Hz raw really went over the line
 
