@@ -6,22 +6,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-
-def _zeros3() -> np.ndarray:
-    return np.zeros(3)
-
-
-def _zeros33() -> np.ndarray:
-    return np.zeros((3, 3))
+from bench.sensors.error_model import zero_matrix, zero_vector
 
 
 @dataclass(frozen=True)
 class TriadCalibration:
     """Estimated errors of a triad in the model raw = (I + S + M) true + b (SI units)."""
 
-    bias: np.ndarray = field(default_factory=_zeros3)
-    scale_factor: np.ndarray = field(default_factory=_zeros3)
-    misalignment: np.ndarray = field(default_factory=_zeros33)
+    bias: np.ndarray = field(default_factory=zero_vector)
+    scale_factor: np.ndarray = field(default_factory=zero_vector)
+    misalignment: np.ndarray = field(default_factory=zero_matrix)
 
     def correct(self, raw_increments: np.ndarray, dt: float) -> np.ndarray:
         """true = (I + S + M)^-1 (raw - b dt), per sample row."""

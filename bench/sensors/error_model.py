@@ -15,11 +15,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
-def _zeros3() -> np.ndarray:
+def zero_vector() -> np.ndarray:
+    """Default factory of a 3-vector of errors."""
     return np.zeros(3)
 
 
-def _zeros33() -> np.ndarray:
+def zero_matrix() -> np.ndarray:
+    """Default factory of a 3 x 3 error matrix."""
     return np.zeros((3, 3))
 
 
@@ -27,23 +29,23 @@ def _zeros33() -> np.ndarray:
 class TriadErrors:
     """Error parameters of three orthogonal sensors along the body axes."""
 
-    bias: np.ndarray = field(default_factory=_zeros3)
+    bias: np.ndarray = field(default_factory=zero_vector)
     """Fixed bias, signal units."""
-    bias_repeatability: np.ndarray = field(default_factory=_zeros3)
+    bias_repeatability: np.ndarray = field(default_factory=zero_vector)
     """1-sigma of the turn-on to turn-on bias, drawn anew at each power-on."""
-    bias_instability: np.ndarray = field(default_factory=_zeros3)
+    bias_instability: np.ndarray = field(default_factory=zero_vector)
     """Flicker floor B (the Allan minimum is 0.664 B), signal units."""
     bias_instability_band: tuple[float, float] = (1.0, 10000.0)
     """Correlation times (s) between which the flicker floor is emulated."""
-    white_noise: np.ndarray = field(default_factory=_zeros3)
+    white_noise: np.ndarray = field(default_factory=zero_vector)
     """Angle / velocity random walk density, signal units * sqrt(s)."""
-    rate_random_walk: np.ndarray = field(default_factory=_zeros3)
+    rate_random_walk: np.ndarray = field(default_factory=zero_vector)
     """Random walk of the bias, signal units / sqrt(s)."""
-    scale_factor: np.ndarray = field(default_factory=_zeros3)
+    scale_factor: np.ndarray = field(default_factory=zero_vector)
     """Scale-factor errors (dimensionless), the diagonal of S."""
-    misalignment: np.ndarray = field(default_factory=_zeros33)
+    misalignment: np.ndarray = field(default_factory=zero_matrix)
     """Off-diagonal misalignment matrix M (rad)."""
-    g_sensitivity: np.ndarray = field(default_factory=_zeros33)
+    g_sensitivity: np.ndarray = field(default_factory=zero_matrix)
     """Signal per unit of specific force (gyros: rad/s per m/s^2); zero for accelerometers."""
     quantization: float = 0.0
     """Size of one output increment (rad or m/s); 0 means no quantization."""
