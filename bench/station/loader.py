@@ -102,6 +102,9 @@ def _axis(table: Table, name: str) -> AxisConfig:
         travel = (math.radians(low), math.radians(high))
     max_rate = math.radians(table.float("max_rate_deg_s", minimum=0.0, exclusive_minimum=True))
     max_accel = math.radians(table.float("max_accel_deg_s2", minimum=0.0, exclusive_minimum=True))
+    max_jerk = None
+    if table.has("max_jerk_deg_s3"):
+        max_jerk = math.radians(table.float("max_jerk_deg_s3", minimum=0.0, exclusive_minimum=True))
     if max_rate / (2.0 * math.pi) * counts >= INT32_SPAN:
         raise table.error("max_rate_deg_s", "a rate whose counts/s fit in INT32", math.degrees(max_rate))
     window = table.float("position_window_arcsec", minimum=0.0, exclusive_minimum=True) * ARCSEC
@@ -116,7 +119,7 @@ def _axis(table: Table, name: str) -> AxisConfig:
     if homing_rate > max_rate:
         raise table.error("homing_rate_deg_s", f"at most max_rate_deg_s ({math.degrees(max_rate)})",
                           math.degrees(homing_rate))
-    return AxisConfig(name, node_id, counts, continuous, travel, max_rate, max_accel, window, settle,
+    return AxisConfig(name, node_id, counts, continuous, travel, max_rate, max_accel, max_jerk, window, settle,
                       fe_window, fe_timeout, homing_method, homing_rate)
 
 

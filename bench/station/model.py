@@ -41,6 +41,8 @@ class AxisConfig:
     """(min, max) rad for a limited axis; None for continuous rotation."""
     max_rate: float
     max_accel: float
+    max_jerk: float | None
+    """rad/s^3 the drive's profile is jerk-limited to; None: no jerk limit configured."""
     position_window: float
     settle_time: float
     following_error_window: float

@@ -76,6 +76,8 @@ class Axis:
         self.write(c.HOMING_METHOD, cfg.homing_method)
         self.write(c.HOMING_SPEEDS, counts(cfg.homing_rate), 2)
         self.write(c.HOMING_ACCELERATION, counts(cfg.max_accel))
+        if cfg.max_jerk is not None:
+            self.write(c.PROFILE_JERK, counts(cfg.max_jerk), 1)
         self._map(self.node.tpdo, {1: [c.STATUSWORD, c.POSITION_ACTUAL, c.MODE_DISPLAY], 2: [c.VELOCITY_ACTUAL]}, 1)
         self._map(self.node.rpdo, {1: [c.CONTROLWORD, c.TARGET_POSITION], 2: [c.TARGET_VELOCITY]}, 255)
 
@@ -247,7 +249,11 @@ class Axis:
         self.send_controlword(base, target)
 
     def target_reached(self) -> bool:
-        return bool(self.statusword & c.SW_TARGET_REACHED) and not self.statusword & c.SW_SETPOINT_ACK
+        """Bit 10, read only after the handshake: in profile position with bit 12 low again,
+        in homing with bit 12 ("homing attained") set."""
+        word = self.statusword or 0
+        attained = bool(word & c.SW_SETPOINT_ACK)
+        return bool(word & c.SW_TARGET_REACHED) and attained == (self.mode_display == c.HOMING)
 
     def start_rate(self, counts_per_s: int) -> None:
         self.goal = None
@@ -263,12 +269,11 @@ class Axis:
 
     def start_homing(self) -> None:
         self.goal = None
+        if self.mode_display == c.HOMING:  # leave it first: a stale "homing attained" must not count
+            self.set_mode(c.PROFILE_POSITION)
         self.set_mode(c.HOMING)
         self.send_controlword(c.CW_ENABLE_OPERATION)
         self.send_controlword(c.CW_ENABLE_OPERATION | c.CW_NEW_SETPOINT)
-
-    def homing_attained(self) -> bool:
-        return bool(self.statusword & c.SW_SETPOINT_ACK) and bool(self.statusword & c.SW_TARGET_REACHED)
 
     def angle(self) -> float:
         return self.position * self.config.rad_per_count
@@ -286,9 +291,11 @@ class Axis:
         return f"error code 0x{code:04X} ({describe_emcy(code)})" if code else ""
 
 
-def trapezoid_time(distance: float, rate: float, accel: float) -> float:
-    """Duration of a rest-to-rest move under rate and acceleration limits, s."""
+def profile_time(distance: float, rate: float, accel: float, jerk: float | None = None) -> float:
+    """Duration of a rest-to-rest move under rate and acceleration limits, s; a jerk limit
+    (applied as a moving average over accel/jerk, as the drives do) adds accel/jerk."""
     distance = abs(distance)
+    smoothing = accel / jerk if jerk else 0.0
     if distance >= rate * rate / accel:
-        return distance / rate + rate / accel
-    return 2.0 * math.sqrt(distance / accel)
+        return distance / rate + rate / accel + smoothing
+    return 2.0 * math.sqrt(distance / accel) + smoothing

@@ -52,6 +52,10 @@ def drive_dictionary() -> ObjectDictionary:
     homing.add_member(_variable("Speed for switch search", c.HOMING_SPEEDS, 1, UNSIGNED32, "rw", 0))
     homing.add_member(_variable("Speed for zero search", c.HOMING_SPEEDS, 2, UNSIGNED32, "rw", 0))
     od.add_object(homing)
+    jerk = ODRecord("Profile jerk", c.PROFILE_JERK)
+    jerk.add_member(_variable("Highest sub-index", c.PROFILE_JERK, 0, UNSIGNED8, "const", 1))
+    jerk.add_member(_variable("Profile jerk 1", c.PROFILE_JERK, 1, UNSIGNED32, "rw", 0))
+    od.add_object(jerk)
     for n in range(PDO_COUNT):
         od.add_object(_communication(0x1400 + n, f"RPDO {n + 1} communication", 0x200 + 0x100 * n, True))
         od.add_object(_mapping(0x1600 + n, f"RPDO {n + 1} mapping"))

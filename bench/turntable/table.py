@@ -10,7 +10,7 @@ import numpy as np
 from bench.station import AXIS_NAMES, Station
 from bench.turntable import cia402 as c
 from bench.turntable import limits
-from bench.turntable.axis import STATE_TIMEOUT, Axis, trapezoid_time
+from bench.turntable.axis import STATE_TIMEOUT, Axis, profile_time
 from bench.turntable.cia402 import PowerState
 from bench.turntable.master import Master
 from bench.turntable.reference import ReferenceAttitude, reference_attitude
@@ -148,8 +148,8 @@ class Turntable:
         for axis, goal_counts, axis_rate, axis_accel in plan:
             self._ready(axis)
             axis.set_profile(axis_rate, axis_accel)
-            expected = max(expected, trapezoid_time((goal_counts - axis.position) * axis.config.rad_per_count,
-                                                    axis_rate, axis_accel))
+            expected = max(expected, profile_time((goal_counts - axis.position) * axis.config.rad_per_count,
+                                                  axis_rate, axis_accel, axis.config.max_jerk))
             axis.start_move(goal_counts)
         angles = self._settle({axis.name: goal for axis, goal, _, _ in plan}, 1.5 * expected + 1.0)
         reading = self.read()
@@ -227,11 +227,13 @@ class Turntable:
             self._ready(axis)
             axis.start_homing()
         timeout = max(2.0 * math.pi / a.config.homing_rate for a in self.axes.values()) + 2.0
-        self.master.wait_until(lambda: all(a.homing_attained() for a in self.axes.values()), timeout,
+        self.master.wait_until(lambda: all(a.target_reached() for a in self.axes.values()), timeout,
                                lambda: "homing not attained",
-                               lambda: next(n for n, a in self.axes.items() if not a.homing_attained()))
+                               lambda: next(n for n, a in self.axes.items() if not a.target_reached()))
         for axis in self.axes.values():
+            axis.send_controlword(c.CW_ENABLE_OPERATION)  # bit 4 low: homing over, next set-point can rise
             axis.rebase()
+        self._settle({name: 0 for name in self.axes}, STATE_TIMEOUT)  # home is the drives' zero
         return self.read()
 
     def reset(self) -> None:

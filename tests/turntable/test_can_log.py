@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 
 import can
 import pytest
@@ -16,9 +17,10 @@ from turntable_helpers import STATIONS
 @pytest.mark.parametrize("suffix", [".asc", ".blf"])
 def test_can_log_reads_back_with_the_session_frames(tmp_path, suffix):
     path = tmp_path / f"session{suffix}"
+    opened = time.time()
     with open_turntable(load_station(STATIONS / "sim.toml"), path) as table:
         table.move_to(outer=math.radians(5))
-    cycles, sent = table.master.cycle, table.master.recorder.sent
+    cycles, sent, closed = table.master.cycle, table.master.recorder.sent, time.time()
     frames = list(can.LogReader(str(path)))
     ids = [msg.arbitration_id for msg in frames]
     node_ids = [axis.node_id for axis in table.station.axes]
@@ -31,5 +33,7 @@ def test_can_log_reads_back_with_the_session_frames(tmp_path, suffix):
         assert 0x180 + node in ids and 0x200 + node in ids  # TPDO 1 in, RPDO 1 out
     rx_directions = {msg.arbitration_id: msg.is_rx for msg in frames}
     assert rx_directions[0x80] is False and rx_directions[0x181] is True
+    # Frames carry their bus times (logged in the order the master handled them; the ASC
+    # reader gives them relative to the start of the measurement, BLF absolute).
     times = [msg.timestamp for msg in frames]
-    assert times == sorted(times) or max(a - b for a, b in zip(times, times[1:])) < 0.01
+    assert 0.0 < max(times) - min(times) <= closed - opened

@@ -43,10 +43,11 @@ def minimal_dictionary() -> canopen.ObjectDictionary:
     od = canopen.ObjectDictionary()
     for index, (data_type, access) in OBJECTS.items():
         od.add_object(_var(f"0x{index:04X}", index, 0, data_type, access, 0x40 if index == 0x6041 else 0))
-    homing = ODRecord("homing speeds", 0x6099)
-    for sub in (0, 1, 2):
-        homing.add_member(_var(f"sub{sub}", 0x6099, sub, UNSIGNED8 if sub == 0 else UNSIGNED32, "rw", 2 if sub == 0 else 0))
-    od.add_object(homing)
+    for index, subs in ((0x6099, 2), (0x60A4, 1)):  # homing speeds, profile jerk
+        record = ODRecord(f"0x{index:04X}", index)
+        for sub in range(subs + 1):
+            record.add_member(_var(f"sub{sub}", index, sub, UNSIGNED8 if sub == 0 else UNSIGNED32, "rw", subs * (sub == 0)))
+        od.add_object(record)
     for base in (0x1400, 0x1600, 0x1800, 0x1A00):
         for n in range(4):
             record = ODRecord(f"pdo 0x{base + n:04X}", base + n)

@@ -9,7 +9,7 @@ import pytest
 
 from bench.station import load_station
 from bench.turntable import open_turntable
-from bench.turntable.axis import trapezoid_time
+from bench.turntable.axis import profile_time
 
 from turntable_helpers import STATIONS
 
@@ -31,8 +31,8 @@ def test_random_moves_settle_within_an_arcsecond_in_the_expected_time(table):
         assert np.all(np.abs(true_error) < ARCSEC), np.degrees(true_error) * 3600
         assert np.all(np.abs(rates[0]) < 10 * ARCSEC)
         # Duration: the slowest axis's rate/acceleration-limited profile, plus settling.
-        profile = max(trapezoid_time(math.remainder(t - a, 2 * math.pi) if axis.continuous else t - a,
-                                     axis.max_rate, axis.max_accel)
+        profile = max(profile_time(math.remainder(t - a, 2 * math.pi) if axis.continuous else t - a,
+                                   axis.max_rate, axis.max_accel, axis.max_jerk)
                       for axis, a, t in zip(table.station.axes, start.angles, targets))
         settle = max(axis.settle_time for axis in table.station.axes)
         assert profile * 0.97 + settle <= result.duration <= profile + settle + 0.3, (profile, result.duration)
@@ -87,9 +87,10 @@ def test_rate_and_move_refuse_a_limited_axis_or_excess(table):
 
 
 def test_home_returns_every_axis_to_its_index(table):
-    table.move_to(math.radians(20), math.radians(10), math.radians(-30))
-    reading = table.home()
-    assert np.all(np.abs([math.remainder(a, 2 * math.pi) for a in reading.angles]) < 2 * ARCSEC)
+    for _ in range(2):  # the second time from homing mode: no stale "attained"
+        table.move_to(math.radians(20), math.radians(10), math.radians(-30))
+        reading = table.home()
+        assert np.all(np.abs([math.remainder(a, 2 * math.pi) for a in reading.angles]) < 2 * ARCSEC)
 
 
 def test_homing_to_the_index_pulse(tmp_path):
@@ -99,6 +100,7 @@ def test_homing_to_the_index_pulse(tmp_path):
         table.move_to(math.radians(20), math.radians(10), math.radians(30))
         started = table.time
         reading = table.home()
-        assert np.all(np.abs(reading.angles) < 2 * ARCSEC)  # the index (encoder zero) below each start
-        slowest = max(trapezoid_time(math.radians(30), axis.homing_rate, axis.max_accel) for axis in station.axes)
+        off_zero = [math.remainder(a, 2 * math.pi) for a in reading.angles]
+        assert np.all(np.abs(off_zero) < 2 * ARCSEC)  # the index (encoder zero) below each start
+        slowest = max(profile_time(math.radians(30), axis.homing_rate, axis.max_accel) for axis in station.axes)
         assert reading.time - started >= slowest  # it really travelled there at the homing rate

@@ -5,7 +5,7 @@ own: boot-up after power-on and NMT reset, a heartbeat produced in *simulated* t
 (LocalNode's own producer runs on the wall clock, so it is disabled), a SYNC-driven
 TPDO transmitter and an RPDO consumer that follow whatever PDO mapping the master
 wrote, the CiA 402 power state machine, profile position, profile velocity and
-homing modes, its own following-error and position-window monitors, and faults a
+homing modes (with the FIR jerk filter of 0x60A4), its own following-error and position-window monitors, and faults a
 test can inject.
 
 The drive keeps the platform position as unbounded float counts and reports
@@ -82,6 +82,7 @@ class SimulatedDrive:
                       c.POSITION_WINDOW, c.POSITION_WINDOW_TIME, c.FOLLOWING_ERROR_WINDOW,
                       c.FOLLOWING_ERROR_TIMEOUT, c.HOMING_METHOD, c.HOMING_ACCELERATION, c.HOME_OFFSET):
             self.params[index] = self.node.object_dictionary[index].default
+        self.jerk = 0
         self.homing_speed = 0
         self.state = PowerState.SWITCH_ON_DISABLED
         self.mode_display = 0
@@ -124,6 +125,8 @@ class SimulatedDrive:
                 raise SdoAbortedError(0x06090030)  # value range of parameter exceeded
         if index == c.HOMING_SPEEDS and subindex == 2:
             self.homing_speed = od.decode_raw(data)
+        elif index == c.PROFILE_JERK and subindex == 1:
+            self.jerk = od.decode_raw(data)
         elif index in self.params:
             self.params[index] = od.decode_raw(data)
 
@@ -305,6 +308,7 @@ class SimulatedDrive:
         self._now = now
         self._apply_controlword()
         servo, p = self.servo, self.params
+        servo.set_jerk_time(p[c.PROFILE_ACCELERATION] / self.jerk if self.jerk else 0.0, dt)
         if self.state == PowerState.OPERATION_ENABLED and not self._halted():
             if self.mode_display == c.PROFILE_POSITION:
                 self.demand_done = servo.position_step(self.target, p[c.PROFILE_VELOCITY],
@@ -316,14 +320,14 @@ class SimulatedDrive:
                 if not self.demand_done:
                     self.demand_done = servo.position_step(self.target, self.homing_speed,
                                                            p[c.HOMING_ACCELERATION], p[c.HOMING_ACCELERATION], dt)
-                elif abs(servo.x - self.target) <= max(1, p[c.POSITION_WINDOW]):  # on the index: done
+                elif servo.settled_command() and abs(servo.x - self.target) <= max(1, p[c.POSITION_WINDOW]):
                     self._finish_homing()
             else:
                 servo.velocity_step(0.0, p[c.PROFILE_DECELERATION], p[c.PROFILE_DECELERATION], dt)
         elif self.state == PowerState.OPERATION_ENABLED:  # halt: ramp down, stay enabled
             self.demand_done = servo.velocity_step(0.0, p[c.PROFILE_DECELERATION], p[c.PROFILE_DECELERATION], dt)
             self.target = servo.p
-        elif self.state in (PowerState.QUICK_STOP_ACTIVE, PowerState.FAULT) and servo.v != 0.0:
+        elif self.state in (PowerState.QUICK_STOP_ACTIVE, PowerState.FAULT) and not servo.settled_command():
             servo.velocity_step(0.0, p[c.QUICK_STOP_DECELERATION], p[c.QUICK_STOP_DECELERATION], dt)
         else:
             servo.hold()
@@ -333,23 +337,21 @@ class SimulatedDrive:
         self._monitor(now)
 
     def _finish_homing(self) -> None:
-        shift = self.params[c.HOME_OFFSET] - self.servo.p
-        for name in ("p", "x"):
-            setattr(self.servo, name, getattr(self.servo, name) + shift)
+        self.servo.shift(self.params[c.HOME_OFFSET] - self.servo.p)
         self.target = self.servo.p
         self.homing_attained, self.homing_active = True, False
 
     def _monitor(self, now: float) -> None:
         servo, p = self.servo, self.params
         window = p[c.POSITION_WINDOW]
-        if self.demand_done and abs(servo.x - self.target) <= window:
+        if self.demand_done and servo.settled_command() and abs(servo.x - self.target) <= window:
             if self.in_window_since is None:
                 self.in_window_since = now
         else:
             self.in_window_since = None
         fe_window = p[c.FOLLOWING_ERROR_WINDOW]
         enabled = self.state == PowerState.OPERATION_ENABLED
-        if enabled and fe_window and abs(servo.p - servo.x) > fe_window:
+        if enabled and fe_window and abs(servo.cmd - servo.x) > fe_window:
             if self.fe_since is None:
                 self.fe_since = now
             if now - self.fe_since > p[c.FOLLOWING_ERROR_TIMEOUT] / 1000.0:
@@ -369,7 +371,7 @@ class SimulatedDrive:
             self.silent = True
             self.network.unsubscribe(self.node.sdo.rx_cobid, self.node.sdo.on_request)
         elif kind == "following_error":
-            self.servo.disturbance = -math.copysign(self.counts_per_rev / 360.0, self.servo.p - self.servo.x)
+            self.servo.disturbance = -math.copysign(self.counts_per_rev / 360.0, self.servo.cmd - self.servo.x)
         elif kind == "limit_switch":
             self.limit_switch = True
             self.raise_fault(0x8612)
