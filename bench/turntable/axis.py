@@ -163,9 +163,9 @@ class Axis:
     # --- supervision (SYNC thread) -------------------------------------------------------------------
     def check(self, now: float, heartbeat_timeout: float) -> str | None:
         """The cause of a fault seen in this cycle, or None."""
-        if self._emcy:
-            emcy = self._emcy.pop(0)
-            if emcy.code & 0xFF00:
+        received, self._emcy[:] = list(self._emcy), []
+        for emcy in received:
+            if emcy.code & 0xFF00:  # 0x00xx is "error reset / no error"
                 return (f"EMCY 0x{emcy.code:04X} ({describe_emcy(emcy.code)}), "
                         f"error register 0x{emcy.register:02X}")
         if self._last_heartbeat is not None and now - self._last_heartbeat > heartbeat_timeout:

@@ -86,7 +86,7 @@ class Master:
         self.network.nmt.send_command(0x82)
         self.wait_until(lambda: all(a.booted for a in self.axes.values()), BOOT_TIMEOUT,
                         lambda: "no boot-up after NMT reset communication",
-                        lambda: next(n for n, a in self.axes.items() if not a.booted))
+                        lambda: next((n for n, a in self.axes.items() if not a.booted), None))
         for axis in self.axes.values():
             axis.configure()
         for axis in self.axes.values():
@@ -94,7 +94,7 @@ class Master:
         self.network.nmt.send_command(0x01)
         self.wait_until(lambda: all(a.statusword is not None for a in self.axes.values()), 1.0,
                         lambda: "no TPDO after NMT start",
-                        lambda: next(n for n, a in self.axes.items() if a.statusword is None))
+                        lambda: next((n for n, a in self.axes.items() if a.statusword is None), None))
 
     def close(self) -> None:
         """Disable the drives (brakes hold), NMT pre-operational, stop SYNC, close the log."""
@@ -102,9 +102,12 @@ class Master:
             if self.fault is None and not self._stop.is_set():
                 for axis in self.axes.values():
                     axis.send_controlword(c.CW_SHUTDOWN)
+                    axis.pdo_live = False
                 self.network.nmt.send_command(0x80)
         finally:
             self._stop.set()
+            with self._cycle_done:
+                self._cycle_done.notify_all()
             if self._thread.is_alive():
                 self._thread.join(timeout=5.0)
             self.network.disconnect()

@@ -180,8 +180,9 @@ class Turntable:
                     done = False
             return done
 
-        def unsettled() -> str:
-            return next(name for name, track in tracks.items() if track["since"] is None) if tracks else None
+        def unsettled() -> str | None:
+            waiting = [name for name, track in tracks.items() if track["since"] is None]
+            return (waiting or list(tracks) or [None])[0]
 
         settle = max(self.axes[name].config.settle_time for name in goals) if goals else 0.0
         self.master.wait_until(settled, timeout + settle, lambda: "did not settle in its position window", unsettled)
@@ -211,7 +212,7 @@ class Turntable:
         slowest = max(abs(self.axes[n].rate()) / self.axes[n].config.max_accel for n in names)
         self.master.wait_until(lambda: all(abs(self.axes[n].rate()) < STOPPED_RATE for n in names),
                                slowest + 1.0, lambda: "did not stop",
-                               lambda: next(n for n in names if abs(self.axes[n].rate()) >= STOPPED_RATE))
+                               lambda: next((n for n in names if abs(self.axes[n].rate()) >= STOPPED_RATE), None))
 
     def quick_stop(self) -> None:
         """Quick stop every axis (drives end in SWITCH ON DISABLED); the next command re-enables."""
@@ -229,7 +230,7 @@ class Turntable:
         timeout = max(2.0 * math.pi / a.config.homing_rate for a in self.axes.values()) + 2.0
         self.master.wait_until(lambda: all(a.target_reached() for a in self.axes.values()), timeout,
                                lambda: "homing not attained",
-                               lambda: next(n for n, a in self.axes.items() if not a.target_reached()))
+                               lambda: next((n for n, a in self.axes.items() if not a.target_reached()), None))
         for axis in self.axes.values():
             axis.send_controlword(c.CW_ENABLE_OPERATION)  # bit 4 low: homing over, next set-point can rise
             axis.rebase()
