@@ -30,18 +30,25 @@ HISTORY_SECONDS = 30.0
 class SimulatedTable:
     """Simulated CiA 402 turntable; the source of truth about the platform's orientation.
 
-    Interface for the simulated unit (all times are simulated seconds on ``clock``):
+    Interface for the simulated unit (all times are simulated seconds on ``clock``, which
+    equal the bench's station time):
 
     - ``clock``: the :class:`SimClock` the table runs on; ``clock.subscribe(f)`` calls
-      ``f(t0, t1)`` after each advance, from the simulator's thread;
-    - ``advance_to(t)``: integrate to ``t``; in a station the master's SYNC calls it,
-      call it yourself only for a table with no master;
-    - ``platform_to_ned(times)``: true inner-platform -> NED rotation (``[simulation]``
-      installation errors included), for any times within the last ``HISTORY_SECONDS``;
+      ``f(t0, t1)`` after each advance, in the simulator's thread, while the next SYNC
+      waits (so a slow listener slows the station instead of queueing data);
+    - ``advance_to(t)``: integrate to ``t`` on the fixed ``INTERNAL_PERIOD`` (1 ms)
+      and make heartbeats due; in a station the master's SYNC calls it (one SYNC
+      period per SYNC), call it yourself only for a table with no master;
+    - ``platform_to_ned(times)``: true inner-platform -> NED ``Rotation``, with the
+      ``[simulation]`` installation errors, for times within the last ``HISTORY_SECONDS``
+      up to ``clock.now``; angles are linear within each 1 ms step;
     - ``platform_rate(times)``: (N, 3) angular rate of the platform relative to NED, in
-      platform axes, rad/s;
-    - ``body_to_ned(times)``: the unit's body -> NED with the true mount misalignment;
-    - ``inject(axis, kind)``: a fault at the next step (see ``drive.INJECTABLE``).
+      platform axes, rad/s; constant within each step, so its integral matches
+      ``platform_to_ned`` exactly;
+    - ``mount`` (true body -> platform) and ``body_to_ned(times)``;
+    - ``axis_motion(times)``: true (outer, middle, inner) angles and rates;
+    - ``inject(axis, kind)``: a fault at the next step (``drive.INJECTABLE``);
+      ``injected`` lists what was injected when.
     """
 
     def __init__(self, station: Station, channel: str) -> None:
