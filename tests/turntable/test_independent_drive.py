@@ -171,3 +171,12 @@ def test_an_emcy_from_the_independent_drive_quick_stops_every_axis(hardware_like
     with pytest.raises(TurntableFault, match=r"axis inner: EMCY 0x5441 \(enable input lost\), error register 0x01"):
         table.master.wait_cycles(50)
     assert all(drive.value(0x6041) & 0x6F == 0x40 for drive in drives.values())  # all quick-stopped
+
+
+def test_heartbeat_loss_of_the_independent_drive_is_detected_within_three_periods(hardware_like):
+    table, drives = hardware_like
+    drives["outer"].node.nmt.stop_heartbeat()
+    stopped = table.time
+    with pytest.raises(TurntableFault, match="axis outer: heartbeat lost") as caught:
+        table.master.wait_cycles(100)
+    assert caught.value.station_time - stopped <= 3 * table.station.turntable.heartbeat_period
