@@ -69,9 +69,8 @@ class Axis:
         self.write(c.FOLLOWING_ERROR_TIMEOUT, round(cfg.following_error_timeout * 1000))
         self.write(c.POSITION_WINDOW, max(1, counts(cfg.position_window)))
         self.write(c.POSITION_WINDOW_TIME, 0)  # the master does the settle timing itself
-        self.write(c.PROFILE_VELOCITY, counts(cfg.max_rate))
-        self.write(c.PROFILE_ACCELERATION, counts(cfg.max_accel))
-        self.write(c.PROFILE_DECELERATION, counts(cfg.max_accel))
+        self._profile = None
+        self.set_profile(cfg.max_rate, cfg.max_accel)
         self.write(c.QUICK_STOP_DECELERATION, counts(QUICK_STOP_DECEL_FACTOR * cfg.max_accel))
         self.write(c.HOMING_METHOD, cfg.homing_method)
         self.write(c.HOMING_SPEEDS, counts(cfg.homing_rate), 2)

@@ -79,6 +79,7 @@ class Master:
             self._thread.start()
         for axis in self.axes.values():
             axis.booted = False
+            axis.statusword = None  # wait for fresh TPDOs after NMT start
             axis.pdo_live = False  # no PDOs outside OPERATIONAL: lockstep must not wait for them
             axis.supervise_heartbeat(None)  # a resetting drive stops its heartbeat until configured
         with self._cycle_done:
