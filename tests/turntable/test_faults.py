@@ -39,7 +39,8 @@ def test_injected_fault_stops_every_axis_and_names_axis_and_cause(tmp_path, kind
         before = len(table.master.recorder.sent_frames())
         table.simulation.inject("middle", kind)
         with pytest.raises(TurntableFault) as caught:
-            table.move_to(middle=math.radians(20), inner=math.radians(-10))
+            table.master.wait_cycles(2)  # the injection lands at the next simulation step
+            table.move_to(middle=math.radians(20), inner=math.radians(-10))  # needs SDO: mode, profile
         fault = caught.value
         assert fault.axis == "middle"
         assert str(fault).startswith("axis middle: ")
