@@ -15,6 +15,8 @@ from pathlib import Path
 import can
 import canopen
 
+from bench.config import ConfigError
+
 RECENT_FRAMES = 50_000
 FLUSH_INTERVAL = 1.0
 LOG_CHANNEL = 1
@@ -27,7 +29,10 @@ class CanRecorder(can.Listener):
     def __init__(self, path: Path) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
         self.path = path
-        self._writer = can.Logger(str(path))
+        try:
+            self._writer = can.Logger(str(path))
+        except ValueError as exc:  # unknown suffix
+            raise ConfigError(path, "", f"a CAN log file ending in .asc or .blf ({exc})") from None
         self._lock = threading.Lock()
         self._last_flush = time.monotonic()
         self.recent: collections.deque[can.Message] = collections.deque(maxlen=RECENT_FRAMES)
