@@ -10,6 +10,8 @@ from bench.turntable.errors import SoftLimitError
 
 def check_position(axis: AxisConfig, target: float) -> None:
     """``target`` (rad, in the axis's own multi-turn frame) must lie within the travel."""
+    if not math.isfinite(target):
+        raise SoftLimitError(axis.name, "target", "a finite angle", target)
     if axis.travel is None:
         return
     low, high = axis.travel

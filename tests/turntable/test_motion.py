@@ -84,6 +84,8 @@ def test_rate_and_move_refuse_a_limited_axis_or_excess(table):
         table.run_rate("outer", math.radians(61))
     with pytest.raises(SoftLimitError, match="inner.*acceleration"):
         table.move_to(inner=1.0, accel=math.radians(500))
+    with pytest.raises(SoftLimitError, match="outer: target: expected a finite angle"):
+        table.move_to(outer=math.nan)
 
 
 def test_home_returns_every_axis_to_its_index(table):
