@@ -35,7 +35,8 @@ class SimulatedTable:
 
     - ``clock``: the :class:`SimClock` the table runs on; ``clock.subscribe(f)`` calls
       ``f(t0, t1)`` after each advance, in the simulator's thread, while the next SYNC
-      waits (so a slow listener slows the station instead of queueing data);
+      waits (so a slow listener slows the station instead of queueing data; a listener
+      must therefore never wait for the master or the turntable API);
     - ``advance_to(t)``: integrate to ``t`` on the fixed ``INTERNAL_PERIOD`` (1 ms)
       and make heartbeats due; in a station the master's SYNC calls it (one SYNC
       period per SYNC), call it yourself only for a table with no master;
