@@ -17,11 +17,15 @@ def default_log_path(station: Station) -> Path:
     return REPO_ROOT / "reports" / "can" / f"{station.name}-{stamp}.asc"
 
 
-def open_turntable(station: Station, log_path: Path | None = None, *, start: bool = True) -> Turntable:
+def open_turntable(station: Station, log_path: Path | None = None, *, start: bool = True,
+                   simulation=None, channel: str | None = None) -> Turntable:
     """Connect (and by default start and enable) the station's table, logging CAN to ``log_path``.
 
     A simulated station gets a fresh simulated table at home on a virtual channel of its own
-    (the station's channel name plus a unique suffix), paced in lockstep with the master.
+    (the station's channel name plus a unique suffix), paced in lockstep with the master; or
+    pass ``simulation`` (a :class:`~bench.sim.table.SimulatedTable`) and the virtual
+    ``channel`` it listens on, to drive a simulated table someone else owns. Closing the
+    turntable closes only a simulated table it created.
     """
     log_path = log_path or default_log_path(station)
     sim = station.simulation
@@ -31,14 +35,16 @@ def open_turntable(station: Station, log_path: Path | None = None, *, start: boo
     else:
         from bench.sim.table import SimulatedTable  # simulation code only for simulated stations
 
-        channel = f"{station.can.channel}-{uuid.uuid4().hex[:12]}"
+        owned = simulation is None
+        channel = channel or f"{station.can.channel}-{uuid.uuid4().hex[:12]}"
         master = Master(station, Pacing.simulated(station.turntable.sync_period, sim.speed), log_path,
                         {"interface": "virtual", "channel": channel, "ignore_config": True})
         try:
-            table = Turntable(station, master, SimulatedTable(station, channel))
+            simulation = SimulatedTable(station, channel) if owned else simulation
         except Exception:
             master.close()
             raise
+        table = Turntable(station, master, simulation, owns_simulation=owned)
     if start:
         try:
             table.start()

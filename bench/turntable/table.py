@@ -63,11 +63,12 @@ class MoveResult:
 class Turntable:
     """Procedures' handle on the table; every command checks soft limits before any frame."""
 
-    def __init__(self, station: Station, master: Master, simulation=None) -> None:
+    def __init__(self, station: Station, master: Master, simulation=None, *, owns_simulation: bool = True) -> None:
         self.station = station
         self.master = master
         self.simulation = simulation
         """The :class:`~bench.sim.table.SimulatedTable` behind a simulated station, else None."""
+        self._owns_simulation = owns_simulation
         self.axes: dict[str, Axis] = master.axes
 
     @property
@@ -85,7 +86,7 @@ class Turntable:
         try:
             self.master.close()
         finally:
-            if self.simulation is not None:
+            if self.simulation is not None and self._owns_simulation:
                 self.simulation.close()
 
     def __enter__(self) -> "Turntable":

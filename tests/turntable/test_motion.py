@@ -106,3 +106,22 @@ def test_homing_to_the_index_pulse(tmp_path):
         assert np.all(np.abs(off_zero) < 2 * ARCSEC)  # the index (encoder zero) below each start
         slowest = max(profile_time(math.radians(30), axis.homing_rate, axis.max_accel) for axis in station.axes)
         assert reading.time - started >= slowest  # it really travelled there at the homing rate
+
+
+def test_driving_a_simulated_table_someone_else_owns(tmp_path):
+    from bench.sim.table import SimulatedTable
+    station = load_station(STATIONS / "sim.toml")
+    sim = SimulatedTable(station, "owned-elsewhere-sim")
+    gated = []
+    sim.pace_gate = gated.append
+    try:
+        with open_turntable(station, tmp_path / "can.asc", simulation=sim, channel="owned-elsewhere-sim") as table:
+            assert table.simulation is sim
+            table.move_to(inner=math.radians(12))
+            assert gated and gated == sorted(gated) and gated[-1] == pytest.approx(sim.clock.now)
+        before = sim.clock.now
+        sim.advance_at_least(before + 0.015)  # still usable: whole SYNC periods, at least that far
+        assert sim.clock.now == pytest.approx(before + 0.02)
+        assert sim.axis_motion(np.array([sim.clock.now]))[0][0, 2] == pytest.approx(math.radians(12), abs=ARCSEC)
+    finally:
+        sim.close()

@@ -9,7 +9,9 @@ the simulation runs in lockstep with the master, as fast as both sides go (or pa
 
 from __future__ import annotations
 
+import math
 import threading
+from collections.abc import Callable
 
 import can
 import canopen
@@ -48,6 +50,8 @@ class SimulatedTable:
       ``platform_to_ned`` exactly;
     - ``mount`` (true body -> platform) and ``body_to_ned(times)``;
     - ``axis_motion(times)``: true (outer, middle, inner) angles and rates;
+    - ``advance_at_least(t)``: whole SYNC periods up to ``t``, for a table no master paces;
+    - ``pace_gate``: optional callable, see below, to hold the SYNC-driven advance back;
     - ``inject(axis, kind)``: a fault at the next step (``drive.INJECTABLE``);
       ``injected`` lists what was injected when.
     """
@@ -78,6 +82,9 @@ class SimulatedTable:
         self._servos = [self.drives[name].servo for name in AXIS_NAMES]
         self._scale = [float(x) for x in self.rad_per_count]
         self._sync_count = 0
+        self.pace_gate: Callable[[float], None] | None = None
+        """Called (outside the table's lock, in the simulator's thread) with the time a SYNC is
+        about to advance to; it may block to hold the table back (the SDO server waits too)."""
         size = int(2 * HISTORY_SECONDS / INTERNAL_PERIOD)
         self._history = np.zeros((size, 7))  # t, three angles, three rates
         self._filled = 0
@@ -87,11 +94,20 @@ class SimulatedTable:
 
     # --- pacing ---------------------------------------------------------------------------------
     def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
+        if self.pace_gate is not None:
+            self.pace_gate(self.clock.now + self.sync_period)
         with self._lock:
             self._sync_count += 1
             self.advance_to(self.clock.now + self.sync_period)
             for drive in self.drives.values():
                 drive.transmit(self._sync_count)
+
+    def advance_at_least(self, t: float) -> None:
+        """Advance in whole SYNC periods until the clock reaches ``t`` (for a table no master paces)."""
+        with self._lock:
+            if self.clock.now < t - 1e-9:
+                periods = math.ceil((t - self.clock.now) / self.sync_period - 1e-9)
+                self.advance_to(self.clock.now + periods * self.sync_period)
 
     def advance_to(self, t: float) -> None:
         """Integrate every axis on the fixed internal step up to exactly ``t``."""
