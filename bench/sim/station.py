@@ -1,17 +1,17 @@
 """A whole simulated station: the simulated table on a CAN bus and the simulated unit on it, one clock.
 
-The table runs on its simulated clock, advanced by the master's SYNC (lockstep) or, when no
-master paces it, by the unit. The unit needs the table's true motion over each block it
-simulates, so it waits for the table to get there; the table, in turn, may run at most
-``LEAD_S`` ahead of the unit (its history holds 30 s). With the unit served unthrottled, the
-bench's serial reader therefore paces the whole station: nothing queues up, and the bench
-sees one consistent station time on both links.
+The unit paces the station: before it simulates a block of unit time it advances the table
+to the end of that block, and the table's drives stamp their TPDOs with that simulated time
+(CiA 301 object 0x1013), from which the bench's master takes its station time
+(:meth:`Pacing.sampled`); SYNC then only samples the table. Served unthrottled, the unit runs
+as fast as the bench reads its serial port, so the bench's reader paces the whole station and
+nothing queues up. While a procedure waits on the table the master samples as fast as the
+drives answer, and the unit holds the table within ``SAMPLE_LEAD_S`` of the last sample, so
+settling and supervision are judged at a fine grain; otherwise the table runs freely.
 """
 
 from __future__ import annotations
 
-import math
-import threading
 import time
 import uuid
 from pathlib import Path
@@ -23,74 +23,61 @@ from bench.sgunit.driver import UnitDriver
 from bench.sim.table import SimulatedTable
 from bench.sim.unit.core import SimulatedUnitCore
 from bench.sim.unit.definition import UnitDefinition, load_unit
-from bench.sim.unit.motion import Site, increments_from_attitudes
+from bench.sim.unit.motion import Site, Static, increments_from_attitudes
 from bench.sim.unit.serial_server import SerialServer
 from bench.station import Station
 from bench.turntable.connect import open_turntable
+from bench.turntable.pacing import Pacing
 from bench.turntable.table import Turntable
 
-LEAD_S = 2.0
-"""Longest the table may run ahead of the unit, simulated s."""
+SAMPLE_LEAD_S = 0.2
+"""How far ahead of the master's last sample the unit may take the table while the master is attentive, s."""
 
-MASTER_IDLE_S = 0.2
-"""Wall seconds without a SYNC-driven advance after which the unit advances the table itself."""
+ATTENTIVE_WALL_S = 0.02
+"""The master is attentive (a procedure commands or waits on the table) when it addressed a drive
+within this many wall seconds, or sends SYNCs this close together; an idle master samples every 50 ms."""
 
 
 class TableMotion:
-    """The unit's true motion, read from the simulated table, with the two clocks kept together."""
+    """The unit's true motion, read from the simulated table, whose clock the unit drives."""
 
     def __init__(self, table: SimulatedTable) -> None:
         self.table = table
-        self.unit_time = 0.0
         self.closed = False
-        self._cond = threading.Condition()
-        self._last_external = -math.inf
-        self._advancing = threading.local()
-        table.clock.subscribe(self._on_advance)
-        table.pace_gate = self._gate
+        self._rest: tuple[tuple[float, float, float], Static] | None = None
+        table.paced_externally = True
 
     def body_to_ned(self, times: np.ndarray) -> Rotation:
         return self.table.body_to_ned(times)
 
     def increments(self, site: Site, t0: float, n: int, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        end = t0 + n * dt
-        self._catch_up(end)
-        increments = increments_from_attitudes(self.table.body_to_ned(t0 + dt * np.arange(n + 1)), site, dt)
-        with self._cond:
-            self.unit_time = end
-            self._cond.notify_all()
-        return increments
+        self._advance_table(t0 + n * dt)
+        times = t0 + dt * np.arange(n + 1)
+        angles, rates = self.table.axis_motion(times)
+        if not np.any(rates) and not np.any(np.ptp(angles, axis=0)):  # at rest: one attitude for the block
+            return self._at_rest(tuple(angles[0]), site).increments(site, t0, n, dt)
+        return increments_from_attitudes(self.table.body_to_ned(times), site, dt)
+
+    def _at_rest(self, angles: tuple[float, float, float], site: Site) -> Static:
+        if self._rest is None or self._rest[0] != angles:
+            self._rest = (angles, Static(self.table.body_to_ned_at(np.array(angles))))
+        return self._rest[1]
 
     def close(self) -> None:
-        with self._cond:
-            self.closed = True
-            self._cond.notify_all()
+        self.closed = True
 
-    def _catch_up(self, t: float) -> None:
-        """Wait for the master to bring the table to ``t``; advance it ourselves if nobody does."""
-        with self._cond:
-            while self.table.clock.now < t - 1e-9 and not self.closed:
-                if time.monotonic() - self._last_external > MASTER_IDLE_S:
-                    break
-                self._cond.wait(0.01)
-        if self.table.clock.now < t - 1e-9:
-            self._advancing.active = True
-            try:
-                self.table.advance_at_least(t)
-            finally:
-                self._advancing.active = False
-
-    def _on_advance(self, t0: float, t1: float) -> None:
-        if not getattr(self._advancing, "active", False):
-            self._last_external = time.monotonic()
-        with self._cond:
-            self._cond.notify_all()
-
-    def _gate(self, target: float) -> None:
-        """Called by the table before a SYNC advance (outside its lock): hold it near the unit."""
-        with self._cond:
-            while not self.closed and target - self.unit_time > LEAD_S:
-                self._cond.wait(0.05)
+    def _advance_table(self, t: float) -> None:
+        """Bring the table to ``t``, in steps that keep it near an attentive master's samples."""
+        while self.table.clock.now < t - 1e-9 and not self.closed:
+            sampled_at, wall = self.table.last_sync
+            now = time.monotonic()
+            attentive = (now - self.table.last_command < ATTENTIVE_WALL_S
+                         or (now - wall < ATTENTIVE_WALL_S and self.table.sync_interval < ATTENTIVE_WALL_S))
+            if attentive and self.table.clock.now >= sampled_at + SAMPLE_LEAD_S - 1e-9:
+                time.sleep(0.0002)
+                continue
+            if not self.table.advance_when_idle(min(t, sampled_at + SAMPLE_LEAD_S) if attentive else t):
+                time.sleep(0.0001)  # a command on its way: the drives see it before time moves
 
 
 class SimulatedStation:
@@ -107,15 +94,18 @@ class SimulatedStation:
         self.motion = TableMotion(self.table)
         definition = unit or load_unit(sim.unit)
         site = Site(station.site.latitude, station.site.gravity)
-        self.core = SimulatedUnitCore(definition, site, self.motion, seed=sim.seed, memory=memory)
         pace = speed if speed is not None else (sim.speed or None)
+        # unthrottled, a whole second a block keeps the per-block overhead small; paced, 0.1 s keeps it smooth
+        self.core = SimulatedUnitCore(definition, site, self.motion, seed=sim.seed, memory=memory,
+                                      block_s=1.0 if pace is None else 0.1)
         self.server = SerialServer(self.core, transport=transport, baudrate=station.unit.baudrate, speed=pace,
                                    port=port)
         self.unit_url = self.server.start()
 
     def open_turntable(self, log_path: Path | None = None, *, start: bool = True) -> Turntable:
         """The bench's turntable driver on this station's CAN channel."""
-        return open_turntable(self.station, log_path, start=start, simulation=self.table, channel=self.channel)
+        return open_turntable(self.station, log_path, start=start, simulation=self.table, channel=self.channel,
+                              pacing=Pacing.sampled())
 
     def open_unit(self, record_to: Path | None = None) -> UnitDriver:
         """The bench's unit driver on this station's serial port (opened)."""

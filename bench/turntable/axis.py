@@ -48,6 +48,7 @@ class Axis:
         self.booted = False
         self._raw: int | None = None
         self._last_heartbeat: float | None = None
+        self._heartbeat_pending = False
         self._emcy: list[canopen.emcy.EmcyError] = []
         self._controlword = 0
         self._profile: tuple[int, int] | None = None
@@ -77,7 +78,8 @@ class Axis:
         self.write(c.HOMING_ACCELERATION, counts(cfg.max_accel))
         if cfg.max_jerk is not None:
             self.write(c.PROFILE_JERK, counts(cfg.max_jerk), 1)
-        self._map(self.node.tpdo, {1: [c.STATUSWORD, c.POSITION_ACTUAL, c.MODE_DISPLAY], 2: [c.VELOCITY_ACTUAL]}, 1)
+        second = [c.VELOCITY_ACTUAL, c.TIME_STAMP] if self.master.pacing.drive_time else [c.VELOCITY_ACTUAL]
+        self._map(self.node.tpdo, {1: [c.STATUSWORD, c.POSITION_ACTUAL, c.MODE_DISPLAY], 2: second}, 1)
         self._map(self.node.rpdo, {1: [c.CONTROLWORD, c.TARGET_POSITION], 2: [c.TARGET_VELOCITY]}, 255)
 
     def _map(self, pdos, layout: dict[int, list[int]], trans_type: int) -> None:
@@ -119,7 +121,10 @@ class Axis:
         if state != 5:  # not OPERATIONAL: it sends no PDOs
             self.pdo_live = False
         if self._last_heartbeat is not None:
-            self._last_heartbeat = self.master.time
+            if self.master.pacing.drive_time:
+                self._heartbeat_pending = True  # stamped by the drive time of the TPDO that follows
+            else:
+                self._last_heartbeat = self.master.time
 
     def supervise_heartbeat(self, since: float | None) -> None:
         """Start heartbeat supervision from station time ``since``; None suspends it (NMT reset)."""
@@ -131,12 +136,23 @@ class Axis:
         self._raw = raw
         self.mode_display = pdo[c.MODE_DISPLAY].raw
         self.statusword = pdo[c.STATUSWORD].raw
-        self.sample_time = self.master.time
-        self.pdo_live = True
-        self.master.tpdo_arrived(self.name)
+        if not self.master.pacing.drive_time:
+            self._sampled()
 
     def _on_tpdo2(self, pdo) -> None:
         self.velocity = pdo[c.VELOCITY_ACTUAL].raw
+        if self.master.pacing.drive_time:
+            self.master.observe_drive_time(pdo[c.TIME_STAMP].raw)
+            if self._heartbeat_pending and self._last_heartbeat is not None:
+                self._last_heartbeat = self.master.time
+            self._heartbeat_pending = False
+            self._sampled()
+
+    def _sampled(self) -> None:
+        """This cycle's TPDOs are in: the sample is complete."""
+        self.sample_time = self.master.time
+        self.pdo_live = True
+        self.master.tpdo_arrived(self.name)
 
     def rebase(self) -> None:
         """After homing the drive's zero moved: restart the multi-turn count from its register."""

@@ -6,6 +6,8 @@ from enum import Enum
 
 # Object indices.
 HEARTBEAT_TIME = 0x1017
+TIME_STAMP = 0x1013
+"""CiA 301 high-resolution time stamp, UNSIGNED32 microseconds (mappable into a TPDO)."""
 ERROR_CODE = 0x603F
 CONTROLWORD = 0x6040
 STATUSWORD = 0x6041

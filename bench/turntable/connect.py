@@ -18,14 +18,15 @@ def default_log_path(station: Station) -> Path:
 
 
 def open_turntable(station: Station, log_path: Path | None = None, *, start: bool = True,
-                   simulation=None, channel: str | None = None) -> Turntable:
+                   simulation=None, channel: str | None = None, pacing: Pacing | None = None) -> Turntable:
     """Connect (and by default start and enable) the station's table, logging CAN to ``log_path``.
 
     A simulated station gets a fresh simulated table at home on a virtual channel of its own
     (the station's channel name plus a unique suffix), paced in lockstep with the master; or
     pass ``simulation`` (a :class:`~bench.sim.table.SimulatedTable`) and the virtual
     ``channel`` it listens on, to drive a simulated table someone else owns. Closing the
-    turntable closes only a simulated table it created.
+    turntable closes only a simulated table it created. ``pacing`` overrides the lockstep
+    pacing of a simulated station (:meth:`Pacing.sampled` when a simulated unit paces it).
     """
     log_path = log_path or default_log_path(station)
     sim = station.simulation
@@ -37,7 +38,8 @@ def open_turntable(station: Station, log_path: Path | None = None, *, start: boo
 
         owned = simulation is None
         channel = channel or f"{station.can.channel}-{uuid.uuid4().hex[:12]}"
-        master = Master(station, Pacing.simulated(station.turntable.sync_period, sim.speed), log_path,
+        pacing = pacing or Pacing.simulated(station.turntable.sync_period, sim.speed)
+        master = Master(station, pacing, log_path,
                         {"interface": "virtual", "channel": channel, "ignore_config": True})
         try:
             simulation = SimulatedTable(station, channel) if owned else simulation

@@ -16,6 +16,7 @@ _VARIABLES = [
     (0x1000, "Device type", UNSIGNED32, "ro", 0x00020192),
     (0x1001, "Error register", UNSIGNED8, "ro", 0),
     (c.HEARTBEAT_TIME, "Producer heartbeat time", UNSIGNED16, "rw", 0),
+    (c.TIME_STAMP, "High resolution time stamp", UNSIGNED32, "rw", 0),
     (c.ERROR_CODE, "Error code", UNSIGNED16, "ro", 0),
     (c.CONTROLWORD, "Controlword", UNSIGNED16, "rw", 0),
     (c.STATUSWORD, "Statusword", UNSIGNED16, "ro", 0),
@@ -69,7 +70,7 @@ def _variable(name: str, index: int, subindex: int, data_type: int, access: str,
     var.data_type = data_type
     var.access_type = access
     var.default = default
-    var.pdo_mappable = index >= 0x6000
+    var.pdo_mappable = index >= 0x6000 or index == c.TIME_STAMP
     return var
 
 

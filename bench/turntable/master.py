@@ -21,7 +21,7 @@ from bench.turntable import cia402 as c
 from bench.turntable.axis import Axis
 from bench.turntable.dictionary import drive_dictionary
 from bench.turntable.errors import TurntableFault
-from bench.turntable.pacing import IDLE_WALL_PERIOD, Pacing
+from bench.turntable.pacing import IDLE_WALL_PERIOD, SAMPLED_IDLE_WALL_PERIOD, Pacing
 from bench.turntable.recorder import CanRecorder, RecordingNetwork
 
 HEARTBEAT_LOSS_PERIODS = 2.5
@@ -54,6 +54,9 @@ class Master:
         self._first_arrival = 0.0
         self._stop = threading.Event()
         self._tripping = threading.Lock()
+        self._drive_us: int | None = None  # unwrapped drive time stamp (Pacing.drive_time)
+        self._last_stamp = 0
+        self._waiters = 0
         self.axes: dict[str, Axis] = {}
         for config in station.axes:
             node = canopen.RemoteNode(config.node_id, drive_dictionary())
@@ -69,8 +72,23 @@ class Master:
 
     @property
     def time(self) -> float:
-        """Station time of the current SYNC cycle, s."""
+        """Station time of the current SYNC cycle, s: the drives' time stamps when they carry it."""
+        if self.pacing.drive_time:
+            if self._drive_us is not None:
+                return self._drive_us * 1e-6
         return self.cycle * self.sync_period
+
+    def observe_drive_time(self, stamp_us: int) -> None:
+        """A drive's 0x1013 time stamp (UNSIGNED32 us, wraps every 71.6 min): station time advances by the
+        stamps' increments (never back), from where the SYNC count had brought it."""
+        with self._cycle_done:
+            if self._drive_us is None:  # continue from the SYNC-count time so far: no jump at the first stamp
+                self._drive_us = round(self.cycle * self.sync_period * 1e6)
+            else:
+                step = (stamp_us - self._last_stamp) & 0xFFFFFFFF
+                if step < 0x80000000:
+                    self._drive_us += step
+            self._last_stamp = stamp_us
 
     # --- start-up and shut-down --------------------------------------------------------------------
     def start(self) -> None:
@@ -142,6 +160,8 @@ class Master:
         wall_period = self.pacing.wall_period
         if self.pacing.lockstep and not expected:
             wall_period = max(wall_period, IDLE_WALL_PERIOD)
+        if self.pacing.drive_time and not self._waiters:
+            wall_period = max(wall_period, SAMPLED_IDLE_WALL_PERIOD)  # nobody waits: sample lazily
         remaining = started + wall_period - time.monotonic()
         if remaining > 0:
             self._stop.wait(remaining)
@@ -239,17 +259,33 @@ class Master:
         """
         deadline = self.time + timeout
         with self._cycle_done:
-            while self.fault is None:
-                if predicate():
+            self._waiters += 1
+            try:
+                if self._wait(predicate, deadline, timeout, what, axis):
                     return
-                if self.time >= deadline:
-                    self.trip(axis(), f"{what()} within {timeout:g} s")
-                    break
-                cycle = self.cycle
-                if not self._cycle_done.wait(self.silence_timeout) and self.cycle == cycle:
-                    self.trip(None, f"no SYNC cycle completed for {self.silence_timeout:g} s of wall time "
-                                    "(bus silent)")
+            finally:
+                self._waiters -= 1
         raise self._settled_fault()  # outside the lock: it may need the notifier thread (SDO)
+
+    def _wait(self, predicate: Callable[[], bool], deadline: float, timeout: float, what: Callable[[], str],
+              axis: Callable[[], str | None]) -> bool:
+        """The body of :meth:`wait_until`, cycle lock held: True once ``predicate`` holds, False on a fault.
+
+        A time-out needs the deadline passed on a cycle that began after the wait did: a sampled
+        (drive-time) station may have moved on a long way since the cycle before.
+        """
+        first_full_cycle = self.cycle + 2
+        while self.fault is None:
+            if predicate():
+                return True
+            if self.time >= deadline and self.cycle >= first_full_cycle:
+                self.trip(axis(), f"{what()} within {timeout:g} s")
+                break
+            cycle = self.cycle
+            if not self._cycle_done.wait(self.silence_timeout) and self.cycle == cycle:
+                self.trip(None, f"no SYNC cycle completed for {self.silence_timeout:g} s of wall time "
+                                "(bus silent)")
+        return False
 
     def wait_cycles(self, n: int) -> None:
         target = self.cycle + n

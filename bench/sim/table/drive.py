@@ -56,6 +56,8 @@ class SimulatedDrive:
         self._rpdo_subscriptions: list[int] = []
         self._tpdo_maps: list[tuple[int, int, list[tuple[int, int, int]]]] = []
         self.silent = False
+        self._written = True
+        """The master wrote something (SDO or RPDO) since the last step: the drive must step to see it."""
         self._reset_application()
         self._power_on()
 
@@ -106,6 +108,7 @@ class SimulatedDrive:
         self._next_heartbeat = self._now + self.heartbeat_period if period_ms else math.inf
 
     def _on_nmt(self, can_id: int, data: bytearray, timestamp: float) -> None:
+        self._written = True
         command, node_id = struct.unpack_from("BB", data)
         if node_id not in (0, self.node.id) or self.silent:
             return
@@ -119,6 +122,7 @@ class SimulatedDrive:
 
     # --- object dictionary hooks -----------------------------------------------------------------
     def _on_write(self, index: int, subindex: int, od, data: bytes) -> None:
+        self._written = True
         if index == c.MODE:
             mode = od.decode_raw(data)
             if mode not in (0, c.PROFILE_POSITION, c.PROFILE_VELOCITY_MODE, c.HOMING):
@@ -129,6 +133,8 @@ class SimulatedDrive:
             self.jerk = od.decode_raw(data)
         elif index in self.params:
             self.params[index] = od.decode_raw(data)
+            if index in (c.MODE, c.CONTROLWORD):
+                self._apply_controlword()  # a drive reacts within its own cycle, not at the next step
 
     def _on_read(self, index: int, subindex: int, od):
         if index == c.STATUSWORD:
@@ -141,6 +147,8 @@ class SimulatedDrive:
             return self.mode_display
         if index == c.ERROR_CODE:
             return self.error_code
+        if index == c.TIME_STAMP:
+            return round(self._now * 1e6) & 0xFFFFFFFF
         if index == 0x1001:
             return 1 if self.state in (PowerState.FAULT, PowerState.FAULT_REACTION_ACTIVE) else 0
         return None
@@ -172,11 +180,13 @@ class SimulatedDrive:
     def _on_rpdo(self, can_id: int, data: bytearray, timestamp: float) -> None:
         if self.silent or self.node.nmt.state != "OPERATIONAL":
             return
+        self._written = True
         offset = 0
         for index, subindex, bits in self._rpdo_maps.get(can_id, []):
             size = bits // 8
             self.node.set_data(index, subindex, bytes(data[offset:offset + size]))
             offset += size
+        self._apply_controlword()  # state machine and set-point handshake within the drive's cycle
 
     def transmit(self, sync_count: int) -> None:
         """After a SYNC: EMCYs and heartbeat first, then the synchronous TPDOs."""
@@ -306,6 +316,7 @@ class SimulatedDrive:
     def step(self, now: float, dt: float) -> None:
         """Advance the drive and its axis by ``dt`` ending at simulated time ``now``."""
         self._now = now
+        self._written = False
         self._apply_controlword()
         servo, p = self.servo, self.params
         servo.set_jerk_time(p[c.PROFILE_ACCELERATION] / self.jerk if self.jerk else 0.0, dt)
@@ -335,6 +346,24 @@ class SimulatedDrive:
                 self.state = PowerState.SWITCH_ON_DISABLED
         servo.follow(dt)
         self._monitor(now)
+
+    def quiescent(self) -> bool:
+        """Nothing would change over a step of any length but the time: no edge, no motion, no fault."""
+        if self._written or self.silent or self.limit_switch:
+            return False
+        if self.state == PowerState.QUICK_STOP_ACTIVE or self.fe_since is not None:
+            return False
+        if self.state == PowerState.OPERATION_ENABLED:
+            if self.mode_display == c.HOMING and self.homing_active:
+                return False
+            if self.mode_display == c.PROFILE_POSITION and not (self.demand_done and self.in_window_since is not None):
+                return False
+        return self.servo.at_rest()
+
+    def rest_until(self, now: float) -> None:
+        """Jump a quiescent drive to ``now`` (the caller checked :meth:`quiescent`)."""
+        self.servo.rest()
+        self._now = now
 
     def _finish_homing(self) -> None:
         self.servo.shift(self.params[c.HOME_OFFSET] - self.servo.p)

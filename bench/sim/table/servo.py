@@ -78,6 +78,16 @@ class ServoAxis:
         self._window = collections.deque(value + delta for value in self._window)
         self._window_sum = sum(self._window)
 
+    def at_rest(self, tolerance: float = 1e-9) -> bool:
+        """Profile, jerk filter and loop all still (to ``tolerance`` counts): a step changes nothing."""
+        return (self.settled_command() and self._steady >= len(self._window) and not self.disturbance
+                and abs(self.e) < tolerance and abs(self.ed) < tolerance)
+
+    def rest(self) -> None:
+        """Settle the residue of the loop exactly (it is below a nano-count): the platform sits on the command."""
+        self.e = self.ed = self.xd = self.a = 0.0
+        self.x = self.cmd
+
     def hold(self) -> None:
         """Brakes on, drive disabled: profile and command follow the platform, which stops."""
         self.p = self.cmd = self.x

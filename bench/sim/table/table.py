@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Callable
+import time
 
 import can
 import canopen
@@ -51,7 +51,9 @@ class SimulatedTable:
     - ``mount`` (true body -> platform) and ``body_to_ned(times)``;
     - ``axis_motion(times)``: true (outer, middle, inner) angles and rates;
     - ``advance_at_least(t)``: whole SYNC periods up to ``t``, for a table no master paces;
-    - ``pace_gate``: optional callable, see below, to hold the SYNC-driven advance back;
+    - ``paced_externally``: set it when something else (a simulated unit) advances the clock;
+      SYNC then only samples; ``last_sync``, ``sync_interval`` and ``last_command`` tell how
+      attentively the master is sampling and commanding;
     - ``inject(axis, kind)``: a fault at the next step (``drive.INJECTABLE``);
       ``injected`` lists what was injected when.
     """
@@ -82,25 +84,72 @@ class SimulatedTable:
         self._servos = [self.drives[name].servo for name in AXIS_NAMES]
         self._scale = [float(x) for x in self.rad_per_count]
         self._sync_count = 0
-        self.pace_gate: Callable[[float], None] | None = None
-        """Called (outside the table's lock, in the simulator's thread) with the time a SYNC is
-        about to advance to; it may block to hold the table back (the SDO server waits too)."""
+        self.paced_externally = False
+        """True when something else advances the clock (``advance_at_least``): SYNC only samples."""
+        self.last_sync = (0.0, -math.inf)
+        """(simulated time, wall time) of the last SYNC answered."""
+        self.sync_interval = math.inf
+        """Wall seconds between the last two SYNCs: how attentively the master samples."""
+        self.last_command = -math.inf
+        """Wall time of the last frame the master addressed to a drive (NMT, RPDO, SDO request)."""
         size = int(2 * HISTORY_SECONDS / INTERNAL_PERIOD)
         self._history = np.zeros((size, 7))  # t, three angles, three rates
         self._filled = 0
         self._record(0.0)
+        self._received = 0  # frames put on the simulator's receive queue, and dispatched from it
+        self._dispatched = 0
+        self._count_frames()
         self.network.subscribe(0x80, self._on_sync)
+        for cob_id in [0x000] + [base + axis.node_id for axis in station.axes for base in (0x200, 0x300, 0x600)]:
+            self.network.subscribe(cob_id, self._on_command)
         self.network.connect()
 
     # --- pacing ---------------------------------------------------------------------------------
     def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
-        if self.pace_gate is not None:
-            self.pace_gate(self.clock.now + self.sync_period)
         with self._lock:
             self._sync_count += 1
-            self.advance_to(self.clock.now + self.sync_period)
+            if not self.paced_externally:
+                self.advance_to(self.clock.now + self.sync_period)
+            wall = time.monotonic()
+            self.sync_interval = wall - self.last_sync[1]
+            self.last_sync = (self.clock.now, wall)
             for drive in self.drives.values():
                 drive.transmit(self._sync_count)
+
+    def _on_command(self, can_id: int, data: bytearray, timestamp: float) -> None:
+        self.last_command = time.monotonic()
+
+    def _count_frames(self) -> None:
+        """Count frames into the virtual bus's queue and out of the network's dispatch, which is made
+        atomic with the clock: an advance then never overtakes a command already sent."""
+        inbox = self.network.bus.queue
+        put, notify = inbox.put, self.network.notify
+
+        def counted_put(*args, **kwargs) -> None:
+            with self._frames:
+                self._received += 1
+            put(*args, **kwargs)
+
+        def locked_notify(*args) -> None:
+            with self._lock:
+                try:
+                    notify(*args)
+                finally:
+                    with self._frames:
+                        self._dispatched += 1
+
+        self._frames = threading.Lock()
+        inbox.put = counted_put
+        self.network.notify = locked_notify
+
+    def advance_when_idle(self, t: float) -> bool:
+        """Advance to at least ``t`` (whole SYNC periods) unless a frame to the drives is still in flight."""
+        with self._lock:
+            with self._frames:
+                if self._received != self._dispatched:
+                    return False
+            self.advance_at_least(t)
+            return True
 
     def advance_at_least(self, t: float) -> None:
         """Advance in whole SYNC periods until the clock reaches ``t`` (for a table no master paces)."""
@@ -110,17 +159,32 @@ class SimulatedTable:
                 self.advance_to(self.clock.now + periods * self.sync_period)
 
     def advance_to(self, t: float) -> None:
-        """Integrate every axis on the fixed internal step up to exactly ``t``."""
+        """Integrate every axis in equal steps of about ``INTERNAL_PERIOD`` up to exactly ``t``."""
         with self._lock:
-            now = self.clock.now
-            while t - now > 1e-12:
-                dt = min(INTERNAL_PERIOD, t - now)
-                now = now + dt if t - now > INTERNAL_PERIOD + 1e-12 else t
+            start = self.clock.now
+            if t - start < 1e-9:  # nothing to integrate (rounding of the callers' sums)
+                return
+            if self._quiescent_until(t):
+                for drive in self.drives.values():
+                    drive.rest_until(t)
+                self._record(t)
+                self.clock.advance(t)
+                return
+            steps = max(1, round((t - start) / INTERNAL_PERIOD))
+            dt = (t - start) / steps  # equal steps: the servo's filters assume a steady step
+            for k in range(1, steps + 1):
+                now = t if k == steps else start + k * dt
                 self._apply_faults(now)
                 for drive in self.drives.values():
                     drive.step(now, dt)
                 self._record(now)
             self.clock.advance(t)
+
+    def _quiescent_until(self, t: float) -> bool:
+        """Every drive at rest and no fault due before ``t``: the interval can be taken in one step."""
+        if self._pending or (self._scheduled is not None and self._scheduled.at <= t):
+            return False
+        return all(drive.quiescent() for drive in self.drives.values())
 
     def inject(self, axis: str, kind: str) -> None:
         """Inject ``kind`` into ``axis``'s drive at the next simulation step."""
@@ -182,6 +246,10 @@ class SimulatedTable:
         rate += about_inner.apply(np.column_stack([zeros, middle_rate, zeros])
                                   + about_middle.apply(np.column_stack([zeros, zeros, outer_rate])))
         return rate
+
+    def body_to_ned_at(self, angles: np.ndarray) -> Rotation:
+        """The unit's body -> NED with the axes at (outer, middle, inner) ``angles``, rad."""
+        return self.install * Rotation.from_euler("ZYX", angles) * self.mount
 
     def body_to_ned(self, times: np.ndarray) -> Rotation:
         return self.platform_to_ned(times) * self.mount
