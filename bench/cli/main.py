@@ -10,7 +10,7 @@ from collections.abc import Sequence
 from bench.config import ConfigError
 
 # Sub-command modules under bench.cli; each defines add_parser(subparsers) and run(args) -> int.
-COMMANDS = ("simulate", "unit", "table")
+COMMANDS = ("simulate", "unit", "table", "sim")
 
 
 def build_parser() -> argparse.ArgumentParser:

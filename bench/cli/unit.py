@@ -9,13 +9,17 @@ import sys
 from contextlib import ExitStack
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any, TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
 from bench.config import ConfigError
 from bench.sgunit import calfile
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
 from bench.sgunit.messages import Attitude, NmeaSentence, RawData, Stage
+
+if TYPE_CHECKING:
+    from bench.sim.station import SimulatedStation
+    from bench.station import Station
 
 CSV_COLUMNS = ("kind", "time_s", "heading_deg", "pitch_deg", "roll_deg", "q0", "q1", "q2", "q3", "stage", "flags",
                "latitude_deg", "period_us", "dtheta_x_rad", "dtheta_y_rad", "dtheta_z_rad", "dv_x_mps", "dv_y_mps",
@@ -30,6 +34,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     common.add_argument("--port", help="pyserial URL or device path (overrides the station's)")
     common.add_argument("--baudrate", type=int, help="baud rate (overrides the station's; default 921600)")
     common.add_argument("--record", type=Path, help="record every byte received to this file (.sgraw)")
+    common.add_argument("--sim-unit", type=Path, help="simulated unit definition (overrides a simulated station's)")
     common.add_argument("--json", action="store_true", help="machine-readable output")
     actions.add_parser("info", parents=[common], help="identity and stored coefficients")
     stream = actions.add_parser("stream", parents=[common], help="stream for --seconds of unit time")
@@ -44,33 +49,45 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
-def link(args: argparse.Namespace) -> tuple[str, int]:
-    """Port and baud rate from the options, falling back to the station file."""
+def run(args: argparse.Namespace) -> int:
+    if getattr(args, "seconds", 1.0) <= 0:
+        raise ConfigError("command line", "--seconds", "a positive number of unit seconds", args.seconds)
+    with ExitStack() as stack:
+        port, baudrate = link(args, stack)
+        try:
+            with UnitDriver(port, baudrate, record_to=args.record) as driver:
+                return {"info": _info, "stream": _stream, "calibration": _calibration}[args.action](driver, args)
+        except UnitError as exc:
+            print(f"bench unit: error: {exc}", file=sys.stderr)
+            return 1
+
+
+def link(args: argparse.Namespace, stack: ExitStack) -> tuple[str, int]:
+    """Port and baud rate from the options, else from the station file; a simulated station with no
+    port is started here, its unit remembering its coefficients in reports/sim-nvm/."""
     port, baudrate = args.port, args.baudrate
     if args.station is not None:
         from bench.station.loader import load_station
 
         station = load_station(args.station)
-        port = port or station.unit.port
         baudrate = baudrate or station.unit.baudrate
+        port = port or station.unit.port
+        if port is None and station.simulation is not None:
+            port = stack.enter_context(_simulated(station, args.sim_unit)).unit_url
         if port is None:
-            raise ConfigError(args.station, "unit.port", "a port: this simulated station serves its unit on a "
-                              "port that `bench sim serve` prints; pass it with --port")
+            raise ConfigError(args.station, "unit.port", "the unit's port (pyserial URL or device path)")
     if port is None:
         raise ConfigError("command line", "--port", "a unit port (--port URL or --station FILE)")
     return port, baudrate or 921_600
 
 
-def run(args: argparse.Namespace) -> int:
-    port, baudrate = link(args)
-    if getattr(args, "seconds", 1.0) <= 0:
-        raise ConfigError("command line", "--seconds", "a positive number of unit seconds", args.seconds)
-    try:
-        with UnitDriver(port, baudrate, record_to=args.record) as driver:
-            return {"info": _info, "stream": _stream, "calibration": _calibration}[args.action](driver, args)
-    except UnitError as exc:
-        print(f"bench unit: error: {exc}", file=sys.stderr)
-        return 1
+def _simulated(station: Station, sim_unit: Path | None) -> SimulatedStation:
+    """The station's simulated table and unit, in this process (simulation code only when asked for)."""
+    from bench.sim.station import SimulatedStation, default_memory
+    from bench.sim.unit.definition import load_unit
+
+    definition = load_unit(sim_unit or station.simulation.unit)
+    return SimulatedStation(station, definition, memory=default_memory(definition))
 
 
 def _info(driver: UnitDriver, args: argparse.Namespace) -> int:

@@ -6,8 +6,9 @@ to the end of that block, and the table's drives stamp their TPDOs with that sim
 (:meth:`Pacing.sampled`); SYNC then only samples the table. Served unthrottled, the unit runs
 as fast as the bench reads its serial port, so the bench's reader paces the whole station and
 nothing queues up. While a procedure waits on the table the master samples as fast as the
-drives answer, and the unit holds the table within ``SAMPLE_LEAD_S`` of the last sample, so
-settling and supervision are judged at a fine grain; otherwise the table runs freely.
+drives answer and says so in its SYNC (the counter byte), and the unit holds the table within
+``SAMPLE_LEAD_S`` of the last sample, so settling and supervision are judged at a fine grain;
+otherwise the table runs freely.
 """
 
 from __future__ import annotations
@@ -25,17 +26,14 @@ from bench.sim.unit.core import SimulatedUnitCore
 from bench.sim.unit.definition import UnitDefinition, load_unit
 from bench.sim.unit.motion import Site, Static, increments_from_attitudes
 from bench.sim.unit.serial_server import SerialServer
-from bench.station import Station
+from bench.station import REPO_ROOT, Station
 from bench.turntable.connect import open_turntable
 from bench.turntable.pacing import Pacing
 from bench.turntable.table import Turntable
 
 SAMPLE_LEAD_S = 0.2
-"""How far ahead of the master's last sample the unit may take the table while the master is attentive, s."""
-
-ATTENTIVE_WALL_S = 0.02
-"""The master is attentive (a procedure commands or waits on the table) when it addressed a drive
-within this many wall seconds, or sends SYNCs this close together; an idle master samples every 50 ms."""
+"""The longest single step of the table's clock, and how far ahead of the master's last sample the unit
+may take the table while the master is attentive, s."""
 
 
 class TableMotion:
@@ -70,14 +68,21 @@ class TableMotion:
         """Bring the table to ``t``, in steps that keep it near an attentive master's samples."""
         while self.table.clock.now < t - 1e-9 and not self.closed:
             sampled_at, wall = self.table.last_sync
-            now = time.monotonic()
-            attentive = (now - self.table.last_command < ATTENTIVE_WALL_S
-                         or (now - wall < ATTENTIVE_WALL_S and self.table.sync_interval < ATTENTIVE_WALL_S))
+            attentive = self.table.master_waiting
             if attentive and self.table.clock.now >= sampled_at + SAMPLE_LEAD_S - 1e-9:
                 time.sleep(0.0002)
                 continue
-            if not self.table.advance_when_idle(min(t, sampled_at + SAMPLE_LEAD_S) if attentive else t):
+            # steps of at most SAMPLE_LEAD_S: a command waits for one step at most, then is seen in time
+            step_to = min(t, (sampled_at if attentive else self.table.clock.now) + SAMPLE_LEAD_S)
+            if not self.table.advance_when_idle(step_to):
                 time.sleep(0.0001)  # a command on its way: the drives see it before time moves
+            elif attentive:
+                time.sleep(0)  # let the master's threads take their sample
+
+
+def default_memory(definition: UnitDefinition) -> Path:
+    """Where a simulated unit keeps its stored coefficients between commands."""
+    return REPO_ROOT / "reports" / "sim-nvm" / f"{definition.serial}.json"
 
 
 class SimulatedStation:

@@ -9,9 +9,10 @@ watchdog for a bus on which no cycle completes at all.
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import canopen
@@ -47,6 +48,8 @@ class Master:
         self.recorder = CanRecorder(log_path)
         self.network = RecordingNetwork(self.recorder)
         self.cycle = 0
+        self.completed = 0
+        """The last SYNC cycle whose samples are in (``cycle`` is the last one sent)."""
         self.fault: TurntableFault | None = None
         self._fault_reported = False
         self._cycle_done = threading.Condition()
@@ -150,11 +153,14 @@ class Master:
 
     def _one_cycle(self) -> None:
         started = time.monotonic()
+        this_cycle = self.cycle + 1
         expected = {name for name, axis in self.axes.items() if axis.pdo_live} if self.pacing.lockstep else set()
         with self._cycle_done:
             self._arrived.clear()
         self.cycle += 1
-        self.network.sync.transmit()
+        # a sampled station's SYNC carries the counter byte while a procedure waits on the table, so
+        # the simulation that paces the station keeps its clock close to this master's samples
+        self.network.sync.transmit(1 if self.pacing.drive_time and self._waiters else None)
         if expected:
             self._await_tpdos(expected, started)
         wall_period = self.pacing.wall_period
@@ -167,6 +173,7 @@ class Master:
             self._stop.wait(remaining)
         self._supervise()
         with self._cycle_done:
+            self.completed = this_cycle
             self._cycle_done.notify_all()
 
     def _await_tpdos(self, expected: set[str], started: float) -> None:
@@ -250,6 +257,18 @@ class Master:
         self.fault = None
         self._fault_reported = False
 
+    @contextlib.contextmanager
+    def attention(self) -> Iterator[None]:
+        """A command and the waits on it: a sampled station keeps its clock close to this master's samples
+        from before the first frame of the command to the end of the last wait."""
+        with self._cycle_done:
+            self._waiters += 1
+        try:
+            yield
+        finally:
+            with self._cycle_done:
+                self._waiters -= 1
+
     def wait_until(self, predicate: Callable[[], bool], timeout: float, what: Callable[[], str],
                    axis: Callable[[], str | None] = lambda: None) -> None:
         """Block until ``predicate`` holds, for at most ``timeout`` station seconds.
@@ -257,28 +276,31 @@ class Master:
         A time-out, a latched fault or a bus on which no cycle completes for
         ``silence_timeout`` wall seconds raises :class:`TurntableFault`.
         """
-        deadline = self.time + timeout
         with self._cycle_done:
             self._waiters += 1
             try:
-                if self._wait(predicate, deadline, timeout, what, axis):
+                if self._wait(predicate, timeout, what, axis):
                     return
             finally:
                 self._waiters -= 1
         raise self._settled_fault()  # outside the lock: it may need the notifier thread (SDO)
 
-    def _wait(self, predicate: Callable[[], bool], deadline: float, timeout: float, what: Callable[[], str],
+    def _wait(self, predicate: Callable[[], bool], timeout: float, what: Callable[[], str],
               axis: Callable[[], str | None]) -> bool:
         """The body of :meth:`wait_until`, cycle lock held: True once ``predicate`` holds, False on a fault.
 
-        A time-out needs the deadline passed on a cycle that began after the wait did: a sampled
-        (drive-time) station may have moved on a long way since the cycle before.
+        On a sampled (drive-time) station the last sample may be far behind the station: the time-out
+        then runs from the first sample of a cycle sent after the wait began, and expires only on a
+        later one.
         """
-        first_full_cycle = self.cycle + 2
+        start = self.cycle  # samples of cycles sent after this one were taken after the wait began
+        deadline = None if self.pacing.drive_time else self.time + timeout
         while self.fault is None:
             if predicate():
                 return True
-            if self.time >= deadline and self.cycle >= first_full_cycle:
+            if deadline is None and self.completed > start:
+                deadline = self.time + timeout
+            if deadline is not None and self.time >= deadline and self.completed >= start + 2:
                 self.trip(axis(), f"{what()} within {timeout:g} s")
                 break
             cycle = self.cycle

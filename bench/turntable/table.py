@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 
@@ -14,6 +17,8 @@ from bench.turntable.axis import STATE_TIMEOUT, Axis, profile_time
 from bench.turntable.cia402 import PowerState
 from bench.turntable.master import Master
 from bench.turntable.reference import ReferenceAttitude, reference_attitude
+
+T = TypeVar("T")
 
 STOPPED_RATE = 1e-5
 """An axis slower than this (rad/s, about 2 arcsec/s) counts as standing still."""
@@ -60,6 +65,15 @@ class MoveResult:
     settled: bool = True
 
 
+def _attended(method: Callable[..., T]) -> Callable[..., T]:
+    """Run a command and its waits with the master's attention (see :meth:`Master.attention`)."""
+    @functools.wraps(method)
+    def attended(self: "Turntable", *args, **kwargs) -> T:
+        with self.master.attention():
+            return method(self, *args, **kwargs)
+    return attended
+
+
 class Turntable:
     """Procedures' handle on the table; every command checks soft limits before any frame."""
 
@@ -75,6 +89,7 @@ class Turntable:
     def time(self) -> float:
         return self.master.time
 
+    @_attended
     def start(self) -> None:
         """NMT start-up, configuration, and every axis enabled at its present position."""
         self.master.start()
@@ -133,6 +148,7 @@ class Turntable:
                 goals[name] = base * axis.config.rad_per_count + delta
         return self._move(goals, rate, accel)
 
+    @_attended
     def _move(self, goals: dict[str, float], rate: float | None, accel: float | None) -> MoveResult:
         plan = []
         for name, goal in goals.items():
@@ -191,6 +207,7 @@ class Turntable:
                             self.axes[name].config.continuous)
                 for name, track in tracks.items()}
 
+    @_attended
     def run_rate(self, axis_name: str, rate: float, *, accel: float | None = None) -> None:
         """Profile velocity on a continuous axis (rad/s); returns once the rate is reached."""
         axis = self.axes[axis_name]
@@ -205,6 +222,7 @@ class Turntable:
         axis.wait(lambda: axis.statusword & c.SW_TARGET_REACHED and abs(axis.rate() - rate) < max(1e-4 * abs(rate), 1e-5),
                   f"rate {math.degrees(rate):g} deg/s not reached", abs(rate - axis.rate()) / axis_accel + 1.0)
 
+    @_attended
     def stop(self, *axis_names: str) -> None:
         """Decelerate (profile deceleration) and hold; every axis if none is named."""
         names = axis_names or AXIS_NAMES
@@ -215,6 +233,7 @@ class Turntable:
                                slowest + 1.0, lambda: "did not stop",
                                lambda: next((n for n in names if abs(self.axes[n].rate()) >= STOPPED_RATE), None))
 
+    @_attended
     def quick_stop(self) -> None:
         """Quick stop every axis (drives end in SWITCH ON DISABLED); the next command re-enables."""
         for axis in self.axes.values():
@@ -223,6 +242,7 @@ class Turntable:
         self.master.wait_until(lambda: all(a.state == PowerState.SWITCH_ON_DISABLED for a in self.axes.values()),
                                slowest + STATE_TIMEOUT, lambda: "quick stop did not end in SWITCH ON DISABLED")
 
+    @_attended
     def home(self) -> TableReading:
         """Run each drive's homing method (station file) and restart the multi-turn counts."""
         for axis in self.axes.values():

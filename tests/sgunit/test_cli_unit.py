@@ -93,8 +93,8 @@ STATIONS = Path(__file__).parents[2] / "fixtures" / "stations"
 
 
 def test_station_file_supplies_the_port(capsys: pytest.CaptureFixture[str]) -> None:
-    with pytest.raises(ConfigError, match="unit.port"):
-        run("info", "--station", str(STATIONS / "sim.toml"))  # simulated: its port comes from `bench sim serve`
+    assert run("info", "--station", str(STATIONS / "sim.toml"), "--json") == 0  # simulated: started in-process
+    assert json.loads(capsys.readouterr().out)["identity"]["serial_number"] == "SIM-PAPER-0001"
     assert run("info", "--station", str(STATIONS / "socketcan-lab.toml")) == 1  # no /dev/ttyUSB0 here
     assert "/dev/ttyUSB0" in capsys.readouterr().err
 

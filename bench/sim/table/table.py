@@ -52,8 +52,8 @@ class SimulatedTable:
     - ``axis_motion(times)``: true (outer, middle, inner) angles and rates;
     - ``advance_at_least(t)``: whole SYNC periods up to ``t``, for a table no master paces;
     - ``paced_externally``: set it when something else (a simulated unit) advances the clock;
-      SYNC then only samples; ``last_sync``, ``sync_interval`` and ``last_command`` tell how
-      attentively the master is sampling and commanding;
+      SYNC then only samples; ``last_sync`` and ``master_waiting`` tell when it last did and
+      whether the master attends to the table;
     - ``inject(axis, kind)``: a fault at the next step (``drive.INJECTABLE``);
       ``injected`` lists what was injected when.
     """
@@ -88,10 +88,9 @@ class SimulatedTable:
         """True when something else advances the clock (``advance_at_least``): SYNC only samples."""
         self.last_sync = (0.0, -math.inf)
         """(simulated time, wall time) of the last SYNC answered."""
-        self.sync_interval = math.inf
-        """Wall seconds between the last two SYNCs: how attentively the master samples."""
-        self.last_command = -math.inf
-        """Wall time of the last frame the master addressed to a drive (NMT, RPDO, SDO request)."""
+        self.master_waiting = False
+        """The master attends to the table: its last SYNC carried the counter byte (Pacing.sampled), or
+        it addressed a drive (NMT, RPDO, SDO request) since."""
         size = int(2 * HISTORY_SECONDS / INTERNAL_PERIOD)
         self._history = np.zeros((size, 7))  # t, three angles, three rates
         self._filled = 0
@@ -111,13 +110,13 @@ class SimulatedTable:
             if not self.paced_externally:
                 self.advance_to(self.clock.now + self.sync_period)
             wall = time.monotonic()
-            self.sync_interval = wall - self.last_sync[1]
+            self.master_waiting = len(data) > 0
             self.last_sync = (self.clock.now, wall)
             for drive in self.drives.values():
                 drive.transmit(self._sync_count)
 
     def _on_command(self, can_id: int, data: bytearray, timestamp: float) -> None:
-        self.last_command = time.monotonic()
+        self.master_waiting = True  # until a SYNC says otherwise: the master waits on what it commanded
 
     def _count_frames(self) -> None:
         """Count frames into the virtual bus's queue and out of the network's dispatch, which is made

@@ -1,0 +1,56 @@
+"""``bench sim serve``: run a simulated station as its own process, for the CLI and GUI to connect to."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import threading
+from pathlib import Path
+
+from bench.config import ConfigError
+from bench.sim.serve import ServedStation
+from bench.sim.unit.definition import load_unit
+from bench.station import DEFAULT_STATION, REPO_ROOT, load_station
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("sim", help="simulated stations")
+    actions = parser.add_subparsers(dest="action", required=True, metavar="ACTION")
+    serve = actions.add_parser(
+        "serve", help="serve a simulated station (CAN on 127.0.0.1, unit on a pty or socket) until interrupted",
+        description="Run a simulated station in real time. Its CAN bus is served by a socketcand bridge on "
+                    "127.0.0.1 and its unit on a pseudo-terminal or socket://127.0.0.1:PORT; a client station "
+                    "file naming both is written, so `bench table|unit --station CLIENT_FILE` (and the GUI) "
+                    "connect to it as to hardware.")
+    serve.add_argument("--station", type=Path, default=DEFAULT_STATION, help="a station file with [simulation]")
+    serve.add_argument("--sim-unit", type=Path, help="simulated unit definition (overrides the station's)")
+    serve.add_argument("--unit-transport", choices=("pty", "socket"), default="pty")
+    serve.add_argument("--unit-port", type=int, default=0, help="TCP port for --unit-transport socket (0: any)")
+    serve.add_argument("--can-port", type=int, default=0, help="TCP port of the socketcand bridge (0: any)")
+    serve.add_argument("--write-station", type=Path, default=REPO_ROOT / "reports" / "served-station.toml",
+                       help="where to write the client station file")
+    serve.add_argument("--memory", type=Path, help="the simulated unit's non-volatile memory (JSON)")
+    serve.add_argument("--seconds", type=float, help="stop after this many wall seconds (default: on Ctrl-C)")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    station = load_station(args.station)
+    if station.simulation is None:
+        raise ConfigError(args.station, "simulation", "a [simulation] section (this station drives hardware)")
+    unit = load_unit(args.sim_unit) if args.sim_unit else None
+    served = ServedStation(station, unit, unit_transport=args.unit_transport, unit_port=args.unit_port,
+                           can_port=args.can_port, memory=args.memory)
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    try:
+        served.write_client_station(args.write_station)
+        client = served.client_station()
+        print(json.dumps({"station": str(args.write_station), "can": client["can"], "unit": client["unit"]}),
+              flush=True)
+        stop.wait(args.seconds)
+    finally:
+        served.close()
+    return 0
