@@ -360,6 +360,17 @@ class SimulatedDrive:
                 return False
         return self.servo.at_rest()
 
+    def gliding(self, dt: float) -> bool:
+        """Turning at the commanded rate in profile velocity mode, every transient gone."""
+        return (not (self._written or self.silent or self.limit_switch or self._halted())
+                and self.state == PowerState.OPERATION_ENABLED and self.mode_display == c.PROFILE_VELOCITY_MODE
+                and self.demand_done and self.fe_since is None and self.servo.gliding(dt))
+
+    def glide_until(self, now: float) -> None:
+        """Jump a gliding drive to ``now`` (the caller checked :meth:`gliding`)."""
+        self.servo.glide(now - self._now)
+        self._now = now
+
     def rest_until(self, now: float) -> None:
         """Jump a quiescent drive to ``now`` (the caller checked :meth:`quiescent`)."""
         self.servo.rest()

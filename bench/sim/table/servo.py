@@ -83,6 +83,22 @@ class ServoAxis:
         return (self.settled_command() and self._steady >= len(self._window) and not self.disturbance
                 and abs(self.e) < tolerance and abs(self.ed) < tolerance)
 
+    def gliding(self, dt: float, tolerance: float = 1e-6) -> bool:
+        """At a constant rate with every transient gone: a step of any length just moves everything on."""
+        w = self._window
+        return (self.v != 0.0 and not self.disturbance and abs(self.cmd_v - self.v) < tolerance * (1 + abs(self.v))
+                and abs(self.e) < tolerance and abs(self.ed) < tolerance
+                and abs((w[-1] - w[0]) - self.v * dt * (len(w) - 1)) < tolerance * (1 + abs(self.v)))
+
+    def glide(self, seconds: float) -> None:
+        """Move profile, jerk filter, command and platform on at the constant rate (see :meth:`gliding`)."""
+        shift = self.v * seconds
+        self.p += shift
+        self.cmd += shift
+        self.x += shift
+        self._window = collections.deque(value + shift for value in self._window)
+        self._window_sum += shift * len(self._window)
+
     def rest(self) -> None:
         """Settle the residue of the loop exactly (it is below a nano-count): the platform sits on the command."""
         self.e = self.ed = self.xd = self.a = 0.0

@@ -163,9 +163,12 @@ class SimulatedTable:
             start = self.clock.now
             if t - start < 1e-9:  # nothing to integrate (rounding of the callers' sums)
                 return
-            if self._quiescent_until(t):
+            if self._steady_until(t):  # at rest or at a constant rate: one exact step
                 for drive in self.drives.values():
-                    drive.rest_until(t)
+                    if drive.quiescent():
+                        drive.rest_until(t)
+                    else:
+                        drive.glide_until(t)
                 self._record(t)
                 self.clock.advance(t)
                 return
@@ -179,11 +182,11 @@ class SimulatedTable:
                 self._record(now)
             self.clock.advance(t)
 
-    def _quiescent_until(self, t: float) -> bool:
-        """Every drive at rest and no fault due before ``t``: the interval can be taken in one step."""
+    def _steady_until(self, t: float) -> bool:
+        """Every drive at rest or gliding at a constant rate, no fault due before ``t``: one step will do."""
         if self._pending or (self._scheduled is not None and self._scheduled.at <= t):
             return False
-        return all(drive.quiescent() for drive in self.drives.values())
+        return all(drive.quiescent() or drive.gliding(INTERNAL_PERIOD) for drive in self.drives.values())
 
     def inject(self, axis: str, kind: str) -> None:
         """Inject ``kind`` into ``axis``'s drive at the next simulation step."""
