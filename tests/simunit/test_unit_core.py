@@ -11,6 +11,7 @@ from bench.physics.earth import DEG_PER_HOUR, MICRO_G, STANDARD_GRAVITY
 from bench.sensors.error_model import TriadErrors
 from bench.sgunit.messages import Calibration, RawData, TriadCalibration
 from bench.sim.unit.core import SimulatedUnitCore
+from bench.sim.unit.core_interface import OutputConfig
 from bench.sim.unit.definition import UnitDefinition, load_unit
 from bench.sim.unit.motion import Site, Static
 from bench.sim.unit.static_run import alignment_seconds, simulate
@@ -104,3 +105,12 @@ def test_raw_data_carries_the_corrected_increments_at_the_configured_rate():
     np.testing.assert_allclose(rate, [7.2921150e-5 * math.cos(LATITUDE), 0.0, -7.2921150e-5 * math.sin(LATITUDE)],
                                atol=1e-9)
     np.testing.assert_allclose(force, [0.0, 0.0, -STANDARD_GRAVITY], atol=1e-6)
+
+
+def test_first_raw_message_after_switching_raw_on_covers_one_period():
+    core = SimulatedUnitCore(UnitDefinition(serial="RAW"), SITE, Static(Rotation.identity()))
+    for _ in range(30):
+        core.advance()  # 3 s with raw data off
+    core.set_output(OutputConfig(attitude_rate_hz=10, raw_rate_hz=20))
+    raws = [m for _ in range(3) for m in core.advance() if isinstance(m, RawData)]
+    assert raws and all(r.period_us == 50_000 for r in raws)

@@ -90,9 +90,10 @@ class SimulatedUnitCore:
         messages: list[Attitude | RawData] = []
         for k in range(self.block_samples):
             index = first + k
-            self._raw_sum += step.dtheta[k], step.dv[k]
-            if self.output.raw_due(index, self.sample_rate_hz):
-                messages.append(self._raw(index))
+            if self.output.raw_rate_hz:
+                self._raw_sum += step.dtheta[k], step.dv[k]
+                if self.output.raw_due(index, self.sample_rate_hz):
+                    messages.append(self._raw(index))
             if self.output.attitude_due(index, self.sample_rate_hz) or self.output.nmea_due(index, self.sample_rate_hz):
                 output = outputs.get(index - power_on_offset)
                 if output is not None:
@@ -126,6 +127,7 @@ class SimulatedUnitCore:
             if rate and (rate > update or abs(update / rate - round(update / rate)) > 1e-9):
                 raise ValueError(f"{name} rate {rate} Hz must divide the algorithm's {update:g} Hz update rate")
         self.output = config
+        self._raw_sum = IncrementSum()  # the next raw message covers its own period only
 
     def _stamp(self, index: int) -> int:
         return round(index * 1e6 / self.sample_rate_hz)
