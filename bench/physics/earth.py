@@ -6,6 +6,7 @@ Navigation frame NED (x north, y east, z down). Angles in radians inside the cod
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -23,6 +24,14 @@ DEG_PER_HOUR = math.radians(1.0) / 3600.0
 
 MICRO_G = 1e-6 * STANDARD_GRAVITY
 """One micro-g in m/s^2 (referred to standard gravity, as datasheets state it)."""
+
+
+@dataclass(frozen=True)
+class Site:
+    """Where a station stands: latitude (rad) and local gravity (m/s^2)."""
+
+    latitude: float
+    gravity: float = STANDARD_GRAVITY
 
 
 def earth_rate_ned(latitude: float) -> np.ndarray:

@@ -24,7 +24,8 @@ from bench.sgunit.driver import UnitDriver
 from bench.sim.table import SimulatedTable
 from bench.sim.unit.core import SimulatedUnitCore
 from bench.sim.unit.definition import UnitDefinition, load_unit
-from bench.sim.unit.motion import Site, Static, increments_from_attitudes
+from bench.physics.earth import Site
+from bench.sim.unit.motion import Static, increments_from_attitudes
 from bench.sim.unit.serial_server import SerialServer
 from bench.station import REPO_ROOT, Station
 from bench.turntable.connect import open_turntable
@@ -98,10 +99,9 @@ class SimulatedStation:
         self.table = SimulatedTable(station, self.channel)
         self.motion = TableMotion(self.table)
         definition = unit or load_unit(sim.unit)
-        site = Site(station.site.latitude, station.site.gravity)
         pace = speed if speed is not None else (sim.speed or None)
         # unthrottled, a whole second a block keeps the per-block overhead small; paced, 0.1 s keeps it smooth
-        self.core = SimulatedUnitCore(definition, site, self.motion, seed=sim.seed, memory=memory,
+        self.core = SimulatedUnitCore(definition, station.site, self.motion, seed=sim.seed, memory=memory,
                                       block_s=1.0 if pace is None else 0.1)
         self.server = SerialServer(self.core, transport=transport, baudrate=station.unit.baudrate, speed=pace,
                                    port=port)

@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from bench.physics.earth import Site
+
 AXIS_NAMES = ("outer", "middle", "inner")
 """Gimbal order: outer = heading (about z), middle = pitch (about y), inner = roll (about x)."""
 
@@ -66,12 +68,6 @@ class TurntableConfig:
     sdo_timeout: float
     """Wall time an SDO response may take (a protocol time-out, like the drive's own), s."""
     axes: dict[str, AxisConfig]
-
-
-@dataclass(frozen=True)
-class Site:
-    latitude: float
-    gravity: float
 
 
 @dataclass(frozen=True)

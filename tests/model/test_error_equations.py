@@ -14,11 +14,11 @@ from bench.gyrocompass import error_equations as ee
 from bench.gyrocompass.loop_gains import operational_gains
 from bench.gyrocompass.output import Status
 from bench.physics.attitude import wrap_pi
-from bench.physics.earth import EARTH_RATE, STANDARD_GRAVITY, schuler_frequency
+from bench.physics.earth import EARTH_RATE, STANDARD_GRAVITY, Site, schuler_frequency
 from bench.sensors.error_model import TriadErrors
 from bench.sim.unit.definition import UnitDefinition
 from bench.sim.unit.model import SimulatedUnit
-from bench.sim.unit.motion import Site, Static
+from bench.sim.unit.motion import Static
 from tests.model.units import constant_errors_unit
 
 LATITUDE = math.radians(51.53)

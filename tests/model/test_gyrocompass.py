@@ -10,11 +10,11 @@ from scipy.spatial.transform import Rotation
 
 from bench.gyrocompass.output import Stage
 from bench.physics import attitude as att
-from bench.physics.earth import DEG_PER_HOUR, EARTH_RATE, STANDARD_GRAVITY
+from bench.physics.earth import DEG_PER_HOUR, EARTH_RATE, STANDARD_GRAVITY, Site
 from bench.sensors.error_model import TriadErrors
 from bench.sim.unit.definition import UnitDefinition
 from bench.sim.unit.model import SimulatedUnit
-from bench.sim.unit.motion import Site, Static, Tumbling
+from bench.sim.unit.motion import Static, Tumbling
 from bench.sim.unit.static_run import azimuth_error, simulate
 
 LATITUDE = math.radians(51.53)

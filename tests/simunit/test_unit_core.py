@@ -7,13 +7,13 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from bench.gyrocompass.output import Stage
-from bench.physics.earth import DEG_PER_HOUR, MICRO_G, STANDARD_GRAVITY
+from bench.physics.earth import DEG_PER_HOUR, MICRO_G, STANDARD_GRAVITY, Site
 from bench.sensors.error_model import TriadErrors
 from bench.sgunit.messages import Calibration, RawData, TriadCalibration
 from bench.sim.unit.core import SimulatedUnitCore
 from bench.sim.unit.core_interface import OutputConfig
 from bench.sim.unit.definition import UnitDefinition, load_unit
-from bench.sim.unit.motion import Site, Static
+from bench.sim.unit.motion import Static
 from bench.sim.unit.static_run import alignment_seconds, simulate
 from tests.simunit.serial_unit import attitudes_between, mean_heading_deg, served
 

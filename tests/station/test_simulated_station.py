@@ -4,12 +4,10 @@ import json
 import math
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 
 from bench.gyrocompass.output import Stage
 from bench.sgunit.messages import Attitude
@@ -17,28 +15,12 @@ from bench.sim.station import SimulatedStation
 from bench.sim.unit.definition import load_unit
 from bench.sim.unit.static_run import alignment_seconds, simulate
 from bench.station import load_station
+from tests.simunit.serial_unit import attitudes_between, mean_heading_deg
 
 ROOT = Path(__file__).parents[2]
 STATION = load_station(ROOT / "fixtures" / "stations" / "sim.toml")
 PAPER = load_unit(ROOT / "fixtures" / "units" / "sim-paper.toml")
 IDEAL = load_unit(ROOT / "fixtures" / "units" / "sim-ideal.toml")
-
-
-def collect(unit, start_s: float, end_s: float) -> list[Attitude]:
-    with unit.subscribe([Attitude]) as subscription:
-        unit.clock.wait_until(end_s + 0.5)
-        out = []
-        while True:
-            message = subscription.get(timeout=5.0)
-            if message.time_s > end_s + 1e-6:
-                return out
-            if message.time_s > start_s + 1e-6:
-                out.append(message)
-
-
-def circular_mean_deg(values) -> float:
-    h = np.radians(values)
-    return math.degrees(math.atan2(np.sin(h).mean(), np.cos(h).mean())) % 360.0
 
 
 def test_unit_on_the_table_at_rest_agrees_with_the_model_alone(tmp_path):
@@ -52,7 +34,7 @@ def test_unit_on_the_table_at_rest_agrees_with_the_model_alone(tmp_path):
             unit.restart()  # the second power-on of this seeded unit
             restart = unit.clock.now()
             end = restart + alignment_seconds(PAPER) + 60.0
-            window = [m for m in collect(unit, end - 60.0, end) if m.stage == Stage.OPERATIONAL]
+            window = [m for m in attitudes_between(unit, end - 60.0, end) if m.stage == Stage.OPERATIONAL]
             simulated = station.core.unit  # the reference: when did the simulated unit power on?
             powered_on = (simulated.motion_samples - simulated.samples) * simulated.dt
         finally:
@@ -65,7 +47,7 @@ def test_unit_on_the_table_at_rest_agrees_with_the_model_alone(tmp_path):
                       duration=end - powered_on, average=end - window[0].time_s + 0.1, seed=STATION.simulation.seed,
                       gravity=STATION.site.gravity, power_on=1)
     assert len(window) >= 500
-    assert abs(circular_mean_deg([m.heading_deg for m in window]) - direct.heading_deg) < 0.001
+    assert abs(mean_heading_deg(window) - direct.heading_deg) < 0.001
     assert abs(np.mean([m.pitch_deg for m in window]) - direct.pitch_deg) < 0.001
 
 

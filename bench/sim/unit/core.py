@@ -23,7 +23,8 @@ from bench.sgunit.si import triad_from_si, triad_to_si
 from bench.sim.unit.core_interface import OutputConfig
 from bench.sim.unit.definition import UnitDefinition
 from bench.sim.unit.model import SimulatedUnit
-from bench.sim.unit.motion import Motion, Site
+from bench.physics.earth import Site
+from bench.sim.unit.motion import Motion
 
 
 def to_si(calibration: Calibration) -> SiCalibration:

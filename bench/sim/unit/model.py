@@ -17,7 +17,8 @@ from bench.gyrocompass.computer import Gyrocompass
 from bench.gyrocompass.output import Output
 from bench.sensors.triad import SensorTriad
 from bench.sim.unit.definition import UnitDefinition
-from bench.sim.unit.motion import Motion, Site
+from bench.physics.earth import Site
+from bench.sim.unit.motion import Motion
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ from typing import Protocol
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from bench.physics.earth import earth_rate_ned, specific_force_ned
+from bench.physics.earth import Site, earth_rate_ned, specific_force_ned
 
 
 class Motion(Protocol):
@@ -24,14 +24,6 @@ class Motion(Protocol):
     def increments(self, site: "Site", t0: float, n: int, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """Ideal gyro (rad) and accelerometer (m/s) increments (n, 3) of the samples after t0."""
         ...
-
-
-@dataclass(frozen=True)
-class Site:
-    """Where the unit is: latitude (rad) and local gravity (m/s^2)."""
-
-    latitude: float
-    gravity: float
 
 
 @dataclass(frozen=True)

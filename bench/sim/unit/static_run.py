@@ -11,10 +11,10 @@ from scipy.spatial.transform import Rotation
 
 from bench.gyrocompass.output import Output
 from bench.physics.attitude import wrap_pi
-from bench.physics.earth import STANDARD_GRAVITY
+from bench.physics.earth import STANDARD_GRAVITY, Site
 from bench.sim.unit.definition import UnitDefinition
 from bench.sim.unit.model import SimulatedUnit
-from bench.sim.unit.motion import Motion, Site, Static, Tumbling
+from bench.sim.unit.motion import Motion, Static, Tumbling
 
 
 @dataclass(frozen=True)
