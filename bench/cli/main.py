@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import logging
 import sys
 from collections.abc import Sequence
 
@@ -23,6 +24,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    # python-can's socketcand client warns whenever a TCP read splits a frame (no data is lost):
+    # noise on a station served by `bench sim serve`
+    logging.getLogger("can.interfaces.socketcand.socketcand").setLevel(logging.ERROR)
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
