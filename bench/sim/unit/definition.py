@@ -10,7 +10,6 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 
 from bench.config import Table, load_toml
 from bench.gyrocompass.config import AlgorithmConfig
