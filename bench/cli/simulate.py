@@ -61,6 +61,8 @@ def _check(args: argparse.Namespace, aligned_at: float) -> None:
                           args.latitude)
     if args.gravity <= 0.0:
         raise ConfigError("--gravity", "", "a positive gravity in m/s^2", args.gravity)
+    if args.seed < 0:
+        raise ConfigError("--seed", "", "a non-negative integer", args.seed)
     if args.average <= 0.0:
         raise ConfigError("--average", "", "a positive averaging time in s", args.average)
     duration = aligned_at + args.average if args.duration is None else args.duration

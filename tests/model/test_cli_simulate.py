@@ -48,3 +48,5 @@ def test_bad_arguments_are_clear_errors():
     assert done.returncode == 2 and "--duration" in done.stderr and "Traceback" not in done.stderr
     done = bench("simulate", "--unit", "fixtures/units/sim-ideal.toml", "--latitude", "90")
     assert done.returncode == 2 and "--latitude" in done.stderr
+    done = bench("simulate", "--unit", "fixtures/units/sim-ideal.toml", "--seed", "-1")
+    assert done.returncode == 2 and "--seed" in done.stderr and "Traceback" not in done.stderr
