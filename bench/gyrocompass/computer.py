@@ -87,6 +87,7 @@ class Gyrocompass:
         self.gains: LoopGains | None = None
         self.schuler = 0.0
         self._average = MovingAverage2(max(1, int(round(config.moving_average_s / self.dt))))
+        self._transport = MovingAverage2(self._average.values.maxlen)
 
     def process(self, dtheta: np.ndarray, dv: np.ndarray) -> list[Output]:
         """Consume sample increments (n, 3) of gyros (rad) and accelerometers (m/s)."""
@@ -149,16 +150,22 @@ class Gyrocompass:
         ref_x, ref_y = self._reference_in_frame()
         vx, vy = self.velocity
         ex, ey = vx - ref_x, vy - ref_y
-        vx += (fx - g.k1 * ex) * dt
-        vy += (fy - g.k1 * ey) * dt
+        # Coriolis and transport: only the vertical part of 2 Omega_ie + Omega_en acts on a level velocity
+        sin_lat, tan_lat = math.sin(self.latitude), math.tan(self.latitude)
+        east = math.sin(self.frame_azimuth) * vx + math.cos(self.frame_azimuth) * vy
+        transport_z = -east * tan_lat / EARTH_RADIUS
+        rotation_z = -2.0 * EARTH_RATE * sin_lat + transport_z
+        vx, vy = vx + (fx + rotation_z * vy - g.k1 * ex) * dt, vy + (fy - rotation_z * vx - g.k1 * ey) * dt
         ix, iy = self.integral
         ix += g.k3 * ey / EARTH_RADIUS * dt
         iy -= g.k3 * ex / EARTH_RADIUS * dt
         wx = (vy + g.k2 * ey) / EARTH_RADIUS + ix
         wy = -(vx + g.k2 * ex) / EARTH_RADIUS + iy
         mean_x, mean_y = self._average.add(wx, wy)
-        self.frame_azimuth = math.atan2(-mean_y, mean_x)
-        wz = -EARTH_RATE * math.sin(self.latitude)
+        # the known transport rate of the external velocity is no part of the Earth's rate: take it out
+        transport_x, transport_y = self._transport.add(ref_y / EARTH_RADIUS, -ref_x / EARTH_RADIUS)
+        self.frame_azimuth = math.atan2(-(mean_y - transport_y), mean_x - transport_x)
+        wz = -EARTH_RATE * sin_lat + transport_z
         self.velocity = [vx, vy]
         self.integral = [ix, iy]
         self.correction_rate = (wx, wy, wz)
