@@ -1,0 +1,176 @@
+"""Runs one procedure on a worker thread, with explicit states, pause at step boundaries and abort.
+
+States: idle -> running <-> pausing -> paused -> running ... -> finished | failed; abort from any
+live state goes through aborting to failed. Pause waits for the end of the current step. Abort
+calls the station's quick stop at once, from the caller's thread, and the procedure stops at its
+next step boundary or check. Clean-up always runs, whatever the end.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import threading
+import time
+import traceback
+from collections.abc import Callable, Iterator
+from typing import Any
+
+from bench.engine.events import (
+    EventBus, LogLine, Measurement, Progress, State, StateChanged, StepFinished, StepStarted,
+)
+
+Procedure = Callable[["StepContext", dict[str, Any]], None]
+
+
+class Aborted(Exception):
+    """Raised inside the procedure at the first boundary after an abort."""
+
+
+class StepContext:
+    """What a procedure sees of the engine: steps, measurements, log lines, abort checks."""
+
+    def __init__(self, engine: Engine) -> None:
+        self._engine = engine
+        self.total_steps = 0
+        self.done_steps = 0
+        self._unit_spent = 0.0
+        self._wall_spent = 0.0
+
+    def plan(self, total_steps: int) -> None:
+        """Announce how many steps the run will take (for progress and time remaining)."""
+        self.total_steps = total_steps
+        self._publish_progress()
+
+    @contextlib.contextmanager
+    def step(self, name: str) -> Iterator[None]:
+        """One step: pause and abort take effect before it starts, never inside it."""
+        self._engine._boundary()
+        index = self.done_steps
+        self._engine.bus.publish(StepStarted(name, index))
+        unit_start, wall_start = self._engine.unit_clock(), time.monotonic()
+        yield
+        self._unit_spent += self._engine.unit_clock() - unit_start
+        self._wall_spent += time.monotonic() - wall_start
+        self.done_steps += 1
+        self._engine.bus.publish(StepFinished(name, index))
+        self._publish_progress()
+
+    def check(self) -> None:
+        """Raise :class:`Aborted` if the run is being aborted (call it inside long waits)."""
+        if self._engine.state is State.ABORTING:
+            raise Aborted()
+
+    def measure(self, name: str, value: float, unit: str, low: float | None = None,
+                high: float | None = None) -> Measurement:
+        measurement = Measurement(name, float(value), unit, low, high)
+        self._engine.bus.publish(measurement)
+        return measurement
+
+    def log(self, text: str, level: str = "info") -> None:
+        self._engine.bus.publish(LogLine(level, text))
+
+    def _publish_progress(self) -> None:
+        left = self.total_steps - self.done_steps
+        unit_left = wall_left = None
+        if self.done_steps:
+            unit_left = self._unit_spent / self.done_steps * left
+            wall_left = self._wall_spent / self.done_steps * left
+        self._engine.bus.publish(Progress(self.done_steps, self.total_steps, unit_left, wall_left))
+
+
+class Engine:
+    """One run of one procedure."""
+
+    def __init__(self, procedure: Procedure, parameters: dict[str, Any], *, bus: EventBus | None = None,
+                 quick_stop: Callable[[], None] | None = None, cleanup: Callable[[], None] | None = None,
+                 unit_clock: Callable[[], float] = time.monotonic) -> None:
+        self.procedure = procedure
+        self.parameters = parameters
+        self.bus = bus or EventBus()
+        self.unit_clock = unit_clock
+        self._quick_stop = quick_stop
+        self._cleanup = cleanup
+        self._state = State.IDLE
+        self._cond = threading.Condition()
+        self._thread = threading.Thread(target=self._run, name="bench-procedure", daemon=True)
+        self.error: BaseException | None = None
+        self.context = StepContext(self)
+
+    @property
+    def state(self) -> State:
+        return self._state
+
+    def start(self) -> None:
+        with self._cond:
+            if self._state is not State.IDLE:
+                raise RuntimeError(f"a run starts once (it is {self._state.value})")
+            self._set(State.RUNNING)
+        self._thread.start()
+
+    def pause(self) -> None:
+        """Ask to pause at the end of the current step."""
+        with self._cond:
+            if self._state is State.RUNNING:
+                self._set(State.PAUSING)
+
+    def resume(self) -> None:
+        with self._cond:
+            if self._state in (State.PAUSING, State.PAUSED):
+                self._set(State.RUNNING)
+
+    def abort(self) -> None:
+        """Quick-stop the station now; the procedure stops at its next boundary; clean-up runs."""
+        with self._cond:
+            if self._state not in (State.RUNNING, State.PAUSING, State.PAUSED):
+                return
+            self._set(State.ABORTING)
+        if self._quick_stop is not None:
+            try:
+                self._quick_stop()
+            except Exception as exc:  # the stop still happened or the fault says why; the run ends anyway
+                self.bus.publish(LogLine("error", f"quick stop: {type(exc).__name__}: {exc}"))
+
+    def wait(self, timeout: float | None = None) -> State:
+        """Block until the run has ended (or ``timeout``); return its state."""
+        self._thread.join(timeout)
+        return self._state
+
+    def _boundary(self) -> None:
+        """A step boundary: become paused while asked to, raise Aborted when aborting."""
+        with self._cond:
+            if self._state is State.PAUSING:
+                self._set(State.PAUSED)
+            while self._state is State.PAUSED:
+                self._cond.wait()
+            if self._state is State.ABORTING:
+                raise Aborted()
+
+    def _run(self) -> None:
+        end, detail = State.FINISHED, ""
+        try:
+            self.procedure(self.context, self.parameters)
+        except Aborted:
+            end, detail = State.FAILED, "aborted by the operator"
+        except Exception as exc:  # the run fails; the record keeps why
+            self.error = exc
+            end, detail = State.FAILED, f"{type(exc).__name__}: {exc}"
+            self.bus.publish(LogLine("error", "".join(traceback.format_exception(exc)).rstrip()))
+        finally:
+            self._run_cleanup()
+        with self._cond:
+            if self._state is State.ABORTING:
+                end, detail = State.FAILED, detail or "aborted by the operator"
+            self._set(end, detail)
+
+    def _run_cleanup(self) -> None:
+        if self._cleanup is None:
+            return
+        try:
+            self._cleanup()
+        except Exception as exc:
+            self.bus.publish(LogLine("error", f"clean-up failed: {type(exc).__name__}: {exc}"))
+
+    def _set(self, state: State, detail: str = "") -> None:
+        self._state = state
+        self._cond.notify_all()
+        self.bus.publish(StateChanged(state, detail))
