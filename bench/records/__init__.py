@@ -1,0 +1,1 @@
+"""Campaign records: one directory per campaign, written as it goes, readable while it grows."""
