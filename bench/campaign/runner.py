@@ -1,0 +1,147 @@
+"""Run a procedure script on a station into a record directory, and say how it ended.
+
+Everything that can be wrong with the input (station file, procedure, parameters, resume
+directory) is checked before the table moves. The record directory is
+``reports/<unit serial>/<campaign id>/`` (or ``--out``); a resumed campaign goes on in the
+directory it names, with the parameters it was started with, and measures nothing twice.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib.util
+import math
+import shutil
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from types import ModuleType
+from typing import Any, Callable
+
+from bench.campaign.session import Session
+from bench.config import ConfigError
+from bench.engine.engine import Engine
+from bench.engine.events import Event, State
+from bench.engine.parameters import parse_assignments
+from bench.records.record import CAN_LOG, SERIAL_LOG, Record, campaign_id, software_identity
+from bench.sgunit import calfile
+from bench.sgunit.driver import UnitDriver
+from bench.station import REPO_ROOT, Station, load_station
+from bench.turntable.connect import open_turntable
+
+EXIT_PASS, EXIT_FAIL, EXIT_UNFINISHED = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class Outcome:
+    exit_code: int
+    directory: Path
+    results: dict[str, Any] | None
+    detail: str = ""
+
+
+def load_procedure(name: str) -> ModuleType:
+    """``procedures/<name>.py`` (or a path to a script): it must declare PARAMETERS and run()."""
+    path = Path(name) if name.endswith(".py") else REPO_ROOT / "procedures" / f"{name}.py"
+    if not path.is_file():
+        known = ", ".join(sorted(p.stem for p in (REPO_ROOT / "procedures").glob("*.py")))
+        raise ConfigError("command line", "PROCEDURE", f"a procedure script (known: {known})", name)
+    spec = importlib.util.spec_from_file_location(f"procedures.{path.stem}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    for attribute in ("PARAMETERS", "run"):
+        if not hasattr(module, attribute):
+            raise ConfigError(path, attribute, "a procedure script that declares PARAMETERS and run(session, p)")
+    return module
+
+
+def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = None,
+                 assignments: list[str] = (), out: Path | None = None, resume: Path | None = None,
+                 subscribers: list[Callable[[Event], None]] = ()) -> Outcome:
+    station = load_station(station_path)
+    module = load_procedure(procedure)
+    record, params = _record_and_parameters(module, procedure, assignments, resume)
+    with contextlib.ExitStack() as stack:
+        table, unit, directory = _open(station, sim_unit, record, out, stack)
+        if record is None:
+            record = Record.create(directory, _snapshot(station, station_path, module, procedure, params, unit))
+        results: dict[str, Any] = {}
+
+        def procedure_run(ctx, p):  # noqa: ANN001
+            results.update(module.run(Session(station, table, unit, record, ctx), p))
+
+        engine = Engine(procedure_run, params, quick_stop=table.quick_stop, unit_clock=lambda: unit.clock.now() or 0.0)
+        engine.bus.subscribe(record.log_event)
+        for subscriber in subscribers:
+            engine.bus.subscribe(subscriber)
+        engine.start()
+        state = engine.wait()
+        if state is not State.FINISHED:
+            return Outcome(EXIT_UNFINISHED, record.directory, None, str(engine.error or "aborted"))
+        summary = {"procedure": procedure, "unit_serial": record.snapshot["unit"]["serial_number"],
+                   "latitude_deg": math.degrees(station.site.latitude), **results}
+        sections = [v for v in results.values() if isinstance(v, dict) and "verdict" in v]
+        summary["verdict"] = "PASS" if sections and all(s["verdict"] == "PASS" for s in sections) else "FAIL"
+        record.write_json("results.json", summary)
+        return Outcome(EXIT_PASS if summary["verdict"] == "PASS" else EXIT_FAIL, record.directory, summary)
+
+
+def _record_and_parameters(module: ModuleType, procedure: str, assignments: list[str],
+                           resume: Path | None) -> tuple[Record | None, dict[str, Any]]:
+    given = parse_assignments(list(assignments))
+    if resume is None:
+        return None, module.PARAMETERS.resolve(given)
+    record = Record.open(resume)
+    snapshot = record.snapshot
+    if snapshot["procedure"] != procedure:
+        raise ConfigError(resume, "procedure", f"{procedure!r} (the record is of {snapshot['procedure']!r})")
+    params = module.PARAMETERS.resolve(snapshot["parameters"])
+    changed = {k: v for k, v in module.PARAMETERS.resolve({**snapshot["parameters"], **given}).items()
+               if params[k] != v}
+    if changed:
+        raise ConfigError(resume, "parameters", "the parameters the campaign started with (no --param changes "
+                          "on --resume)", changed)
+    return record, params
+
+
+def _open(station: Station, sim_unit: Path | None, record: Record | None, out: Path | None,
+          stack: contextlib.ExitStack) -> tuple[Any, UnitDriver, Path]:
+    """The station's table and unit, logging into the record directory (decided once the unit is known)."""
+    incoming = record.directory if record is not None else REPO_ROOT / "reports" / ".incoming" / campaign_id()
+    incoming.mkdir(parents=True, exist_ok=True)
+    attempt = sum(1 for _ in incoming.glob("unit*.sgraw"))
+    suffix = f"-{attempt}" if attempt else ""
+    serial_log = incoming / SERIAL_LOG.replace(".sgraw", f"{suffix}.sgraw")
+    if station.simulation is not None:
+        from bench.sim.station import SimulatedStation, default_memory  # simulation code only when simulated
+        from bench.sim.unit.definition import load_unit
+
+        definition = load_unit(sim_unit or station.simulation.unit)
+        simulated = stack.enter_context(SimulatedStation(station, definition, memory=default_memory(definition)))
+        unit = simulated.open_unit(serial_log)
+        stack.callback(unit.shutdown)
+    else:
+        if station.unit.port is None:
+            raise ConfigError(station.source, "unit.port", "the unit's port (pyserial URL or device path)")
+        unit = UnitDriver(station.unit.port, station.unit.baudrate, record_to=serial_log).open()
+        stack.callback(unit.shutdown)
+    directory = incoming
+    if record is None:
+        serial = unit.identity().serial_number
+        directory = out or REPO_ROOT / "reports" / serial / incoming.name
+        if directory != incoming:
+            directory.parent.mkdir(parents=True, exist_ok=True)
+            shutil.move(incoming, directory)  # the serial log stays open across the rename
+    can_log = directory / CAN_LOG.replace(".asc", f"{suffix}.asc")
+    if station.simulation is not None:
+        table = stack.enter_context(simulated.open_turntable(can_log))
+    else:
+        table = stack.enter_context(open_turntable(station, can_log))
+    return table, unit, directory
+
+
+def _snapshot(station: Station, station_path: Path, module: ModuleType, procedure: str, params: dict[str, Any],
+              unit: UnitDriver) -> dict[str, Any]:
+    return {"procedure": procedure, "procedure_doc": (module.__doc__ or "").strip(), "parameters": params,
+            "station_file": str(station_path), "station_text": Path(station_path).read_text(),
+            "unit": asdict(unit.identity()), "unit_calibration": calfile.to_dict(unit.read_calibration()),
+            "software": software_identity(REPO_ROOT), "started": campaign_id()}

@@ -1,0 +1,92 @@
+"""What a procedure script works with: the station's table and unit, the record, the step context."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from bench.engine.engine import StepContext
+from bench.records.record import Record
+from bench.sgunit.driver import UnitDriver
+from bench.sgunit.messages import Attitude, Stage
+from bench.station import Station
+from bench.turntable.table import Turntable
+
+WAIT_SLICE_S = 10.0
+"""Unit seconds between abort checks during a long wait."""
+
+
+@dataclass(frozen=True)
+class MeanAttitude:
+    """Circular means of the unit's outputs over a window, degrees."""
+
+    heading_deg: float
+    pitch_deg: float
+    roll_deg: float
+    samples: int
+    stage: int
+
+
+@dataclass
+class Session:
+    station: Station
+    table: Turntable
+    unit: UnitDriver
+    record: Record
+    ctx: StepContext
+
+    def now(self) -> float:
+        """Unit time, s (data time: it moves only as the unit's data arrives)."""
+        return self.unit.clock.now() or 0.0
+
+    def wait(self, seconds: float) -> None:
+        """Wait ``seconds`` of unit time, checking for an abort every WAIT_SLICE_S."""
+        end = self.now() + seconds
+        while self.now() < end - 1e-6:
+            self.ctx.check()
+            self.unit.clock.wait_until(min(end, self.now() + WAIT_SLICE_S))
+
+    def wait_for_stage(self, stage: Stage, limit_s: float) -> None:
+        """Wait until the unit reports ``stage`` (or later), at most ``limit_s`` of unit time."""
+        with self.unit.subscribe([Attitude]) as subscription:
+            end = self.now() + limit_s
+            while True:
+                self.ctx.check()
+                message = subscription.get(timeout=30.0)
+                if message.stage >= stage:
+                    return
+                if message.time_s > end:
+                    raise TimeoutError(f"the unit did not reach stage {stage.name} within {limit_s:g} s of unit time")
+
+    def average(self, seconds: float) -> MeanAttitude:
+        """The unit's heading, pitch and roll averaged over the next ``seconds`` of unit time."""
+        with self.unit.subscribe([Attitude]) as subscription:
+            start = self.now()
+            window: list[Attitude] = []
+            while True:
+                message = subscription.get(timeout=30.0)
+                if message.time_s <= start:
+                    continue
+                if message.time_s > start + seconds + 1e-6:
+                    break
+                window.append(message)
+                if len(window) % 100 == 0:
+                    self.ctx.check()
+        if not window:
+            raise TimeoutError("the unit sent no attitude during the averaging window")
+        return MeanAttitude(circular_mean_deg([m.heading_deg for m in window]) % 360.0,
+                            float(np.mean([m.pitch_deg for m in window])),
+                            circular_mean_deg([m.roll_deg for m in window]), len(window), window[-1].stage)
+
+
+def circular_mean_deg(angles: list[float]) -> float:
+    radians = np.radians(angles)
+    return math.degrees(math.atan2(np.sin(radians).mean(), np.cos(radians).mean()))
+
+
+def wrap_deg(angle: float) -> float:
+    """An angle difference in (-180, 180]."""
+    wrapped = math.remainder(angle, 360.0)
+    return 180.0 if wrapped == -180.0 else wrapped

@@ -1,0 +1,68 @@
+"""Run-to-run repeatability of the heading (the seed paper's Fig. 2: 26 runs, sigma 0.054 deg, spread 0.3 deg).
+
+At one position at rest: restart the unit (a power cycle as its sensors see it: new turn-on
+biases), wait for its alignment to finish, average its heading; repeat. The sigma of the
+headings over the runs, its 95 % confidence interval and the spread go against the limits.
+Durations are in unit time, so a simulated station runs this unthrottled.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.stats import chi2
+
+from bench.campaign.session import Session, wrap_deg
+from bench.engine.parameters import Parameter, Parameters
+from bench.sgunit.messages import Stage
+
+PARAMETERS = Parameters(
+    Parameter("runs", int, 26, minimum=2, maximum=500, doc="power-on runs"),
+    Parameter("average_s", float, 60.0, unit="s", minimum=1.0, maximum=3600.0,
+              doc="averaging window after the alignment"),
+    Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0,
+              doc="longest the unit may take to align"),
+    Parameter("outer_deg", float, 0.0, unit="deg", minimum=-360.0, maximum=360.0, doc="table position"),
+    Parameter("middle_deg", float, 0.0, unit="deg", minimum=-90.0, maximum=90.0),
+    Parameter("inner_deg", float, 0.0, unit="deg", minimum=-360.0, maximum=360.0),
+    Parameter("limit_sigma_deg", float, 0.054, unit="deg", minimum=0.0, doc="acceptance limit on sigma"),
+    Parameter("limit_spread_deg", float, 0.3, unit="deg", minimum=0.0, doc="acceptance limit on max - min"),
+)
+
+
+def run(session: Session, p: dict) -> dict:
+    ctx = session.ctx
+    ctx.plan(p["runs"] + 1)
+    with ctx.step("position the table"):
+        session.table.move_to(outer=math.radians(p["outer_deg"]), middle=math.radians(p["middle_deg"]),
+                              inner=math.radians(p["inner_deg"]))
+    for n in range(1, p["runs"] + 1):
+        key = f"run {n}"
+        if key in session.record.finished:
+            continue
+        with ctx.step(key):
+            session.unit.restart()
+            session.wait_for_stage(Stage.OPERATIONAL, p["alignment_limit_s"])
+            mean = session.average(p["average_s"])
+            session.record.add(key, {"heading_deg": mean.heading_deg, "pitch_deg": mean.pitch_deg,
+                                     "roll_deg": mean.roll_deg, "samples": mean.samples})
+            ctx.log(f"{key}: heading {mean.heading_deg:.4f} deg")
+    return summarize(session.record.finished, p)
+
+
+def summarize(finished: dict, p: dict) -> dict:
+    """The run_to_run section of results.json from the recorded runs."""
+    headings = [finished[f"run {n}"]["heading_deg"] for n in range(1, p["runs"] + 1)]
+    reference = headings[0]
+    deviations = np.array([wrap_deg(h - reference) for h in headings])  # unwrapped around the first run
+    n = len(headings)
+    sigma = float(np.std(deviations, ddof=1))
+    spread = float(np.ptp(deviations))
+    low = sigma * math.sqrt((n - 1) / chi2.ppf(0.975, n - 1))
+    high = sigma * math.sqrt((n - 1) / chi2.ppf(0.025, n - 1))
+    passed = sigma <= p["limit_sigma_deg"] and spread <= p["limit_spread_deg"]
+    return {"run_to_run": {
+        "n_runs": n, "sigma_heading_deg": sigma, "spread_heading_deg": spread, "sigma_ci95_deg": [low, high],
+        "limit_sigma_deg": p["limit_sigma_deg"], "limit_spread_deg": p["limit_spread_deg"],
+        "verdict": "PASS" if passed else "FAIL", "headings_deg": headings}}
