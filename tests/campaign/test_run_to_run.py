@@ -1,0 +1,74 @@
+"""``bench run run_to_run`` on the simulated station: record, results, resume after SIGKILL."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import can
+
+from bench.records.record import RESULTS
+from bench.sgunit.messages import Attitude
+from bench.sgunit.recorder import replay
+
+ROOT = Path(__file__).parents[2]
+
+
+def bench(*args: str, **kwargs) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "bench.cli.main", *args], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300, **kwargs)
+
+
+def test_campaign_records_everything_and_writes_results(tmp_path):
+    record = tmp_path / "campaign"
+    done = bench("run", "run_to_run", "--param", "runs=3", "--out", str(record))
+    assert done.returncode in (0, 1), done.stderr
+    results = json.loads((record / "results.json").read_text())
+    section = results["run_to_run"]
+    assert results["procedure"] == "run_to_run" and results["unit_serial"] == "SIM-PAPER-0001"
+    assert results["verdict"] == section["verdict"] == ("PASS" if done.returncode == 0 else "FAIL")
+    assert section["n_runs"] == len(section["headings_deg"]) == 3
+    lo, hi = section["sigma_ci95_deg"]
+    assert lo < section["sigma_heading_deg"] < hi
+    assert all(abs((h + 180) % 360 - 180) < 1.0 for h in section["headings_deg"])  # table at north, unit aligned
+    snapshot = json.loads((record / "snapshot.json").read_text())
+    assert snapshot["parameters"]["runs"] == 3 and snapshot["software"]["commit"]
+    sync_frames = sum(1 for message in can.LogReader(str(record / "can.asc")) if message.arbitration_id == 0x80)
+    assert sync_frames > 10
+    messages, stats = replay(record / "unit.sgraw")
+    attitudes = [m for m in messages if isinstance(m, Attitude)]
+    assert stats.crc_errors == 0
+    assert len(attitudes) > 3 * 6000   # three alignments of 600 s at 10 Hz went over the line
+
+
+def test_a_killed_campaign_resumes_and_measures_nothing_twice(tmp_path):
+    record = tmp_path / "campaign"
+    process = subprocess.Popen([sys.executable, "-m", "bench.cli.main", "run", "run_to_run", "--param", "runs=5",
+                                "--out", str(record)], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        lines = (record / RESULTS).read_text().splitlines() if (record / RESULTS).exists() else []
+        if len(lines) >= 2:
+            break
+        time.sleep(0.05)
+    process.send_signal(signal.SIGKILL)
+    process.wait(timeout=30)
+    before = [json.loads(line) for line in (record / RESULTS).read_text().splitlines() if line.endswith("}")]
+    assert 2 <= len(before) < 5
+    done = bench("run", "run_to_run", "--resume", str(record))
+    assert done.returncode in (0, 1), done.stderr
+    keys = [json.loads(line)["key"] for line in (record / RESULTS).read_text().splitlines()]
+    assert keys == [f"run {n}" for n in range(1, 6)]
+    results = json.loads((record / "results.json").read_text())["run_to_run"]
+    assert results["headings_deg"][:len(before)] == [entry["heading_deg"] for entry in before]
+    assert len(list(record.glob("unit*.sgraw"))) == 2   # each attempt's raw serial bytes are kept
+
+
+def test_bad_parameters_stop_before_anything_moves(tmp_path):
+    done = bench("run", "run_to_run", "--param", "runs=1", "--out", str(tmp_path / "never"))
+    assert done.returncode == 2 and "runs" in done.stderr and "Traceback" not in done.stderr
+    assert not (tmp_path / "never").exists()
+    done = bench("run", "no_such_procedure")
+    assert done.returncode == 2 and "run_to_run" in done.stderr
