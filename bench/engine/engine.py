@@ -36,9 +36,9 @@ class StepContext:
         self._unit_spent = 0.0
         self._wall_spent = 0.0
 
-    def plan(self, total_steps: int) -> None:
-        """Announce how many steps the run will take (for progress and time remaining)."""
-        self.total_steps = total_steps
+    def plan(self, steps: int) -> None:
+        """Announce ``steps`` more steps (for progress and time remaining); parts of a campaign add up."""
+        self.total_steps += steps
         self._publish_progress()
 
     @contextlib.contextmanager

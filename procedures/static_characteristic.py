@@ -1,0 +1,90 @@
+"""Static characteristic of heading, pitch and roll (the seed paper's Fig. 1: max heading error 0.34 deg).
+
+From the starting position (level, north) the table turns serially by each of its three angles
+(outer, then middle, then inner) through the configured positions, ``passes`` times. At each
+position the procedure waits for the table to settle and then ``dwell_s`` of unit time for the
+unit's output to settle, averages the unit's heading, pitch and roll over ``average_s``, and
+compares them with the reference attitude from the table's actual angles. In ``tracking`` mode
+the unit runs on while the table turns (as in the paper); in ``realign`` mode it is restarted and
+aligned anew at each position (as a borehole tool at a survey station).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from bench.campaign.session import Session, wrap_deg
+from bench.engine.parameters import Parameter, Parameters
+from bench.sgunit.messages import Stage
+
+PARAMETERS = Parameters(
+    Parameter("passes", int, 3, minimum=1, maximum=20),
+    Parameter("mode", str, "tracking", choices=("tracking", "realign")),
+    Parameter("outer_step_deg", float, 45.0, unit="deg", minimum=1.0, maximum=360.0),
+    Parameter("middle_max_deg", float, 60.0, unit="deg", minimum=0.0, maximum=85.0),
+    Parameter("middle_step_deg", float, 30.0, unit="deg", minimum=1.0, maximum=90.0),
+    Parameter("inner_step_deg", float, 45.0, unit="deg", minimum=1.0, maximum=360.0),
+    Parameter("dwell_s", float, 600.0, unit="s", minimum=0.0, doc="unit time for the output to settle"),
+    Parameter("average_s", float, 60.0, unit="s", minimum=1.0),
+    Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0),
+    Parameter("limit_deg", float, 0.34, unit="deg", minimum=0.0, doc="limit on the max |heading error|"),
+)
+
+
+def positions(p: dict) -> list[tuple[float, float, float]]:
+    """The start, then each angle in turn through its positions (outer, middle, inner), degrees."""
+    outer = [(a, 0.0, 0.0) for a in np.arange(0.0, 360.0 - 1e-9, p["outer_step_deg"])]
+    middle = [(0.0, m, 0.0) for m in np.arange(-p["middle_max_deg"], p["middle_max_deg"] + 1e-9, p["middle_step_deg"])
+              if abs(m) > 1e-9]
+    inner = [(0.0, 0.0, r) for r in np.arange(p["inner_step_deg"], 360.0 - 1e-9, p["inner_step_deg"])]
+    return [tuple(float(v) for v in pos) for pos in outer + middle + inner]
+
+
+def run(session: Session, p: dict) -> dict:
+    ctx, table = session.ctx, session.table
+    plan = positions(p)
+    ctx.plan(1 + p["passes"] * len(plan))
+    with ctx.step("align at the start"):
+        table.move_to(outer=0.0, middle=0.0, inner=0.0)
+        session.unit.restart()
+        session.wait_for_stage(Stage.OPERATIONAL, p["alignment_limit_s"])
+    for n in range(1, p["passes"] + 1):
+        for i, (outer, middle, inner) in enumerate(plan):
+            key = f"pass {n} position {i + 1}"
+            if key in session.record.finished:
+                continue
+            with ctx.step(key):
+                moved = table.move_to(outer=math.radians(outer), middle=math.radians(middle), inner=math.radians(inner))
+                if p["mode"] == "realign":
+                    session.unit.restart()
+                    session.wait_for_stage(Stage.OPERATIONAL, p["alignment_limit_s"])
+                session.wait(p["dwell_s"])
+                mean = session.average(p["average_s"])
+                reference = table.reference(moved.angles).as_degrees()
+                session.record.add(key, {
+                    "pass": n, "position": i + 1, "outer_deg": outer, "middle_deg": middle, "inner_deg": inner,
+                    "heading_error_deg": wrap_deg(mean.heading_deg - reference["heading_deg"]),
+                    "pitch_error_deg": mean.pitch_deg - reference["pitch_deg"],
+                    "roll_error_deg": wrap_deg(mean.roll_deg - reference["roll_deg"]),
+                    "u_reference_heading_deg": reference["u_heading_deg"]})
+    return summarize(session.record.finished, plan, p)
+
+
+def summarize(finished: dict, plan: list, p: dict) -> dict:
+    """The static_characteristic section of results.json: mean and spread over the passes per position."""
+    rows = []
+    for i, (outer, middle, inner) in enumerate(plan):
+        entries = [finished[f"pass {n} position {i + 1}"] for n in range(1, p["passes"] + 1)]
+        heading = [e["heading_error_deg"] for e in entries]
+        rows.append({"outer_deg": outer, "middle_deg": middle, "inner_deg": inner,
+                     "heading_error_deg": float(np.mean(heading)), "heading_spread_deg": float(np.ptp(heading)),
+                     "pitch_error_deg": float(np.mean([e["pitch_error_deg"] for e in entries])),
+                     "roll_error_deg": float(np.mean([e["roll_error_deg"] for e in entries]))})
+    worst = max(abs(r["heading_error_deg"]) for r in rows)
+    u_reference = max(e["u_reference_heading_deg"] for e in finished.values() if "u_reference_heading_deg" in e)
+    return {"static_characteristic": {
+        "max_abs_heading_error_deg": worst, "limit_deg": p["limit_deg"],
+        "verdict": "PASS" if worst <= p["limit_deg"] else "FAIL", "mode": p["mode"], "passes": p["passes"],
+        "u_reference_heading_deg": u_reference, "positions": rows}}
