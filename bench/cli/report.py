@@ -1,0 +1,22 @@
+"""``bench report DIR``: regenerate a campaign's acceptance report from its record directory alone."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("report", help="render report.html and report.pdf from a campaign record")
+    parser.add_argument("record", type=Path, metavar="DIR", help="campaign record directory (holds results.json)")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    # imported here: WeasyPrint and matplotlib take a second to load, which no other command should pay
+    from bench.reports import render_report
+
+    html, pdf = render_report(args.record)
+    print(html)
+    print(pdf)
+    return 0

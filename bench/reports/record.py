@@ -1,0 +1,209 @@
+"""Reading a campaign record directory: the results, the snapshot, and digests of the raw records.
+
+The report is regenerated from the record alone, so everything it states comes from here.
+``results.json`` is validated strictly (a wrong key is a :class:`ConfigError` naming the file and
+key); ``snapshot.json`` (written by :mod:`bench.records`) is descriptive, so an absent field reads
+as "not recorded". From the snapshot the report reads ``unit.{model,serial_number,firmware,
+calibration_version}``, ``procedure_doc``, ``parameters``, ``station_file`` and ``station_text``
+(the station file itself, for the station's name and its reference's uncertainty and
+certificate), ``software.{version,commit}`` and ``started``; and, where a lab adds them,
+``lab.{name,location}`` and ``authorised_by``.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import hashlib
+import json
+import math
+import tomllib
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+from bench.config import ConfigError, Table
+
+RESULTS = "results.json"
+SNAPSHOT = "snapshot.json"
+EVENTS = "events.jsonl"
+OUTPUTS = ("report.html", "report.pdf")
+NOT_RECORDED = "not recorded"
+
+
+def read_json(path: Path) -> dict[str, Any]:
+    """The JSON object in ``path``; a missing file or bad JSON is a :class:`ConfigError`."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(path, "", "an existing JSON file") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ConfigError(path, "", f"valid JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise ConfigError(path, "", "a JSON object", type(data).__name__)
+    return data
+
+
+def load_results(path: Path) -> dict[str, Any]:
+    """``results.json`` checked against the campaign schema (degrees); absent sections stay absent."""
+    root = Table(read_json(path), path)
+    results: dict[str, Any] = {
+        "procedure": root.str("procedure"),
+        "unit_serial": root.str("unit_serial"),
+        "latitude_deg": root.float("latitude_deg", minimum=-90.0, maximum=90.0),
+        "verdict": root.str("verdict", choices=("PASS", "FAIL")),
+        "reference_uncertainty_deg": root.float("reference_uncertainty_deg", minimum=0.0)
+        if root.data.get("reference_uncertainty_deg") is not None else None,
+        "deviations": _strings(root, "deviations"),
+        "started": root.str("started", ""),
+        "finished": root.str("finished", ""),
+    }
+    if root.has("static_characteristic"):
+        results["static_characteristic"] = _static(root.table("static_characteristic"))
+    if root.has("run_to_run"):
+        results["run_to_run"] = _run_to_run(root.table("run_to_run"))
+    if "static_characteristic" not in results and "run_to_run" not in results:
+        raise root.error("static_characteristic", "this key or run_to_run (no procedure result)")
+    return results
+
+
+def _static(table: Table) -> dict[str, Any]:
+    positions = table.data.get("positions")
+    if not isinstance(positions, list) or not positions:
+        raise table.error("positions", "a non-empty list of positions", positions)
+    keys = ("outer_deg", "middle_deg", "inner_deg", "heading_error_deg", "pitch_error_deg", "roll_error_deg")
+    rows = []
+    for i, position in enumerate(positions):
+        if not isinstance(position, dict):
+            raise table.error(f"positions[{i}]", "an object", position)
+        row = Table(position, table.source, table.key_path(f"positions[{i}]"))
+        rows.append({key: row.float(key) for key in keys})
+    return {
+        "max_abs_heading_error_deg": table.float("max_abs_heading_error_deg", minimum=0.0),
+        "limit_deg": table.float("limit_deg", minimum=0.0, exclusive_minimum=True),
+        "verdict": table.str("verdict", choices=("PASS", "FAIL")),
+        "positions": rows,
+    }
+
+
+def _run_to_run(table: Table) -> dict[str, Any]:
+    headings = table.data.get("headings_deg")
+    if not isinstance(headings, list) or not headings:
+        raise table.error("headings_deg", "a non-empty list of headings", headings)
+    return {
+        "n_runs": table.int("n_runs", minimum=2),
+        "sigma_heading_deg": table.float("sigma_heading_deg", minimum=0.0),
+        "spread_heading_deg": table.float("spread_heading_deg", minimum=0.0),
+        "sigma_ci95_deg": [float(x) for x in table.vector("sigma_ci95_deg", 2, minimum=0.0)],
+        "limit_sigma_deg": table.float("limit_sigma_deg", minimum=0.0, exclusive_minimum=True),
+        "limit_spread_deg": table.float("limit_spread_deg", minimum=0.0, exclusive_minimum=True),
+        "verdict": table.str("verdict", choices=("PASS", "FAIL")),
+        "headings_deg": [float(x) for x in table.vector("headings_deg", len(headings))],
+    }
+
+
+def _strings(table: Table, key: str) -> list[str]:
+    value = table.data.get(key, [])
+    if not isinstance(value, list) or not all(isinstance(item, str) for item in value):
+        raise table.error(key, "a list of strings", value)
+    return value
+
+
+def load_snapshot(path: Path) -> dict[str, Any]:
+    """``snapshot.json`` with its station file parsed into ``station`` (empty when none was recorded)."""
+    snapshot = read_json(path)
+    try:
+        snapshot["station"] = tomllib.loads(snapshot.get("station_text") or "")
+    except (tomllib.TOMLDecodeError, TypeError) as exc:
+        raise ConfigError(path, "station_text", f"the station file's TOML text ({exc})") from None
+    return snapshot
+
+
+def event_log(record_dir: Path) -> tuple[str | None, list[str]]:
+    """From ``events.jsonl``: when the campaign ended (UTC) and the steps repeated or left unfinished.
+
+    A step started twice was measured again after an interruption; one started and never finished
+    was aborted. Both are deviations from the method that the report must state. A torn line is
+    skipped: the log is best-effort, results.json is the record of the results.
+    """
+    path = record_dir / EVENTS
+    if not path.is_file():
+        return None, []
+    started: Counter[str] = Counter()
+    finished: Counter[str] = Counter()
+    ended = None
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            event = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        kind = event.get("type")
+        if kind == "StepStarted":
+            started[event.get("name")] += 1
+        elif kind == "StepFinished":
+            finished[event.get("name")] += 1
+        elif kind == "StateChanged" and event.get("state") in ("finished", "failed") and "wall_time" in event:
+            ended = utc_text(dt.datetime.fromtimestamp(event["wall_time"], dt.UTC))
+    deviations = [f"step \"{name}\" started {count} times (repeated after an interruption)"
+                  for name, count in started.items() if count > 1]
+    deviations += [f"step \"{name}\" was aborted" for name in started if finished[name] == 0]
+    return ended, deviations
+
+
+def utc_text(moment: dt.datetime | str) -> str:
+    """A moment as "YYYY-MM-DD HH:MM:SS UTC", from a datetime, a campaign id or ISO 8601 text."""
+    if isinstance(moment, str):
+        try:
+            moment = dt.datetime.strptime(moment, "%Y%m%dT%H%M%SZ")
+        except ValueError:
+            try:
+                moment = dt.datetime.fromisoformat(moment)
+            except ValueError:
+                return moment  # "not recorded", or a form a person wrote: shown as given
+    if moment.tzinfo is None:
+        moment = moment.replace(tzinfo=dt.UTC)
+    return moment.astimezone(dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
+
+
+def lookup(data: dict[str, Any], dotted: str, default: Any = NOT_RECORDED) -> Any:
+    """``data["a"]["b"]`` for ``"a.b"``, or ``default`` when any level is missing or empty."""
+    value: Any = data
+    for part in dotted.split("."):
+        if not isinstance(value, dict) or value.get(part) in (None, ""):
+            return default
+        value = value[part]
+    return value
+
+
+def reference_uncertainty_deg(results: dict[str, Any], snapshot: dict[str, Any]) -> float | None:
+    """Expanded uncertainty U (k = 2) of the reference heading, degrees, or None if nowhere stated.
+
+    An explicit figure in the results wins; otherwise the station's north-alignment uncertainty
+    is restated at k = 2 from how its certificate gives it (bound, standard or expanded with k).
+    """
+    if results["reference_uncertainty_deg"] is not None:
+        return results["reference_uncertainty_deg"]
+    figure = lookup(snapshot, "station.installation.azimuth_uncertainty_deg", None)
+    if not isinstance(figure, (int, float)) or figure <= 0:
+        return None
+    statement = lookup(snapshot, "station.installation.uncertainty_statement", "bound")
+    k = lookup(snapshot, "station.installation.coverage_factor", 2.0)
+    standard = {"bound": figure / math.sqrt(3.0), "standard": figure}.get(statement, figure / k)
+    return 2.0 * standard
+
+
+def digests(record_dir: Path) -> list[tuple[str, str]]:
+    """(relative path, SHA-256) of every file in the record but the report itself, sorted."""
+    rows = []
+    for path in sorted(record_dir.rglob("*")):
+        relative = path.relative_to(record_dir).as_posix()
+        if path.is_file() and relative not in OUTPUTS:
+            rows.append((relative, _sha256(path)))
+    return rows
+
+
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with path.open("rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
