@@ -12,6 +12,7 @@ import contextlib
 import importlib.util
 import math
 import shutil
+import uuid
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from types import ModuleType
@@ -22,13 +23,16 @@ from bench.config import ConfigError
 from bench.engine.engine import Engine
 from bench.engine.events import Event, State
 from bench.engine.parameters import parse_assignments
-from bench.records.record import CAN_LOG, SERIAL_LOG, Record, campaign_id, software_identity
+from bench.records.history import Entry, History, key_figures
+from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, Record, campaign_id, software_identity
 from bench.sgunit import calfile
 from bench.sgunit.driver import UnitDriver
 from bench.station import REPO_ROOT, Station, load_station
 from bench.turntable.connect import open_turntable
 
 EXIT_PASS, EXIT_FAIL, EXIT_UNFINISHED = 0, 1, 2
+
+HISTORY = REPO_ROOT / "reports" / "history.sqlite"
 
 
 @dataclass(frozen=True)
@@ -56,10 +60,12 @@ def load_procedure(name: str) -> ModuleType:
 
 def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = None,
                  assignments: list[str] = (), out: Path | None = None, resume: Path | None = None,
-                 subscribers: list[Callable[[Event], None]] = ()) -> Outcome:
+                 subscribers: list[Callable[[Event], None]] = (), history: Path = HISTORY) -> Outcome:
     station = load_station(station_path)
     module = load_procedure(procedure)
     record, params = _record_and_parameters(module, procedure, assignments, resume)
+    if record is None and out is not None and (out / RESULTS).exists():
+        raise ConfigError(out, "", "a new record directory (this one holds a campaign: use --resume)")
     with contextlib.ExitStack() as stack:
         table, unit, directory = _open(station, sim_unit, record, out, stack)
         if record is None:
@@ -76,13 +82,23 @@ def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = 
         engine.start()
         state = engine.wait()
         if state is not State.FINISHED:
+            _remember(history, record, procedure, None)
             return Outcome(EXIT_UNFINISHED, record.directory, None, str(engine.error or "aborted"))
         summary = {"procedure": procedure, "unit_serial": record.snapshot["unit"]["serial_number"],
                    "latitude_deg": math.degrees(station.site.latitude), **results}
         sections = [v for v in results.values() if isinstance(v, dict) and "verdict" in v]
         summary["verdict"] = "PASS" if sections and all(s["verdict"] == "PASS" for s in sections) else "FAIL"
         record.write_json("results.json", summary)
+        _remember(history, record, procedure, summary)
         return Outcome(EXIT_PASS if summary["verdict"] == "PASS" else EXIT_FAIL, record.directory, summary)
+
+
+def _remember(history: Path, record: Record, procedure: str, results: dict[str, Any] | None) -> None:
+    """One row in the campaign history (default reports/history.sqlite)."""
+    snapshot = record.snapshot
+    History(history).add(Entry(str(record.directory), snapshot["unit"]["serial_number"], procedure,
+                               snapshot["started"], campaign_id(),
+                               results["verdict"] if results else "UNFINISHED", key_figures(results)))
 
 
 def _record_and_parameters(module: ModuleType, procedure: str, assignments: list[str],
@@ -105,38 +121,46 @@ def _record_and_parameters(module: ModuleType, procedure: str, assignments: list
 
 def _open(station: Station, sim_unit: Path | None, record: Record | None, out: Path | None,
           stack: contextlib.ExitStack) -> tuple[Any, UnitDriver, Path]:
-    """The station's table and unit, logging into the record directory (decided once the unit is known)."""
-    incoming = record.directory if record is not None else REPO_ROOT / "reports" / ".incoming" / campaign_id()
+    """The station's table, then its unit (so the table's start-up does not stall an unthrottled unit
+    being watched for silence), both logging into the record directory, named once the unit is known."""
+    if record is not None:
+        incoming = record.directory
+    else:  # --out, or a private directory until the unit's serial names the record's place
+        incoming = out or REPO_ROOT / "reports" / ".incoming" / f"{campaign_id()}-{uuid.uuid4().hex[:8]}"
     incoming.mkdir(parents=True, exist_ok=True)
     attempt = sum(1 for _ in incoming.glob("unit*.sgraw"))
     suffix = f"-{attempt}" if attempt else ""
     serial_log = incoming / SERIAL_LOG.replace(".sgraw", f"{suffix}.sgraw")
+    can_log = incoming / CAN_LOG.replace(".asc", f"{suffix}.asc")
     if station.simulation is not None:
         from bench.sim.station import SimulatedStation, default_memory  # simulation code only when simulated
         from bench.sim.unit.definition import load_unit
 
         definition = load_unit(sim_unit or station.simulation.unit)
         simulated = stack.enter_context(SimulatedStation(station, definition, memory=default_memory(definition)))
+        table = stack.enter_context(simulated.open_turntable(can_log))
         unit = simulated.open_unit(serial_log)
-        stack.callback(unit.shutdown)
     else:
         if station.unit.port is None:
             raise ConfigError(station.source, "unit.port", "the unit's port (pyserial URL or device path)")
-        unit = UnitDriver(station.unit.port, station.unit.baudrate, record_to=serial_log).open()
-        stack.callback(unit.shutdown)
-    directory = incoming
-    if record is None:
-        serial = unit.identity().serial_number
-        directory = out or REPO_ROOT / "reports" / serial / incoming.name
-        if directory != incoming:
-            directory.parent.mkdir(parents=True, exist_ok=True)
-            shutil.move(incoming, directory)  # the serial log stays open across the rename
-    can_log = directory / CAN_LOG.replace(".asc", f"{suffix}.asc")
-    if station.simulation is not None:
-        table = stack.enter_context(simulated.open_turntable(can_log))
-    else:
         table = stack.enter_context(open_turntable(station, can_log))
+        unit = UnitDriver(station.unit.port, station.unit.baudrate, record_to=serial_log).open()
+    stack.callback(unit.shutdown)
+    directory = incoming
+    if record is None and out is None:
+        directory = _free(REPO_ROOT / "reports" / unit.identity().serial_number / incoming.name.split("-")[0])
+        directory.parent.mkdir(parents=True, exist_ok=True)
+        shutil.move(incoming, directory)  # the open serial and CAN logs follow the rename
     return table, unit, directory
+
+
+def _free(directory: Path) -> Path:
+    """``directory``, or with a suffix if a campaign of the same unit started in the same second."""
+    candidate, n = directory, 1
+    while candidate.exists():
+        n += 1
+        candidate = directory.with_name(f"{directory.name}-{n}")
+    return candidate
 
 
 def _snapshot(station: Station, station_path: Path, module: ModuleType, procedure: str, params: dict[str, Any],

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import can
 
-from bench.campaign.runner import EXIT_UNFINISHED, run_campaign
+from bench.campaign.runner import EXIT_UNFINISHED, HISTORY, run_campaign
 from bench.engine.events import Event, LogLine, Progress, StateChanged
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION
@@ -26,13 +26,15 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="a procedure parameter")
     parser.add_argument("--out", type=Path, help="record directory (default reports/<serial>/<campaign id>)")
     parser.add_argument("--resume", type=Path, metavar="DIR", help="continue the interrupted campaign in DIR")
+    parser.add_argument("--history", type=Path, default=HISTORY, help="campaign history database (SQLite)")
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     try:
         outcome = run_campaign(args.procedure, args.station, sim_unit=args.sim_unit, assignments=args.param,
-                               out=args.out, resume=args.resume, subscribers=[ProgressPrinter(sys.stderr)])
+                               out=args.out, resume=args.resume, subscribers=[ProgressPrinter(sys.stderr)],
+                               history=args.history)
     except (UnitError, TurntableFault, can.CanError, OSError) as exc:
         print(f"bench run: could not finish: {exc}", file=sys.stderr)
         return EXIT_UNFINISHED

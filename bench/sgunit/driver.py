@@ -33,8 +33,9 @@ from bench.sgunit.recorder import TO_UNIT, Recorder
 READ_TIMEOUT_S = 0.02
 """Longest the reader blocks in one read: bounds command latency and shutdown time."""
 READ_CHUNK = 4096
-MIN_SILENCE_WALL_S = 0.3
-"""Floor of the wall-clock silence limit on a fast simulated unit: below it scheduling jitter would trip it."""
+MIN_SILENCE_WALL_S = 1.0
+"""Floor of the wall-clock silence limit on a fast simulated unit: below it scheduling jitter, or a
+simulated station held back while its table starts up on a loaded machine, would trip it."""
 _SPEED_WINDOW_S = 0.25
 _STREAMING = (Attitude, RawData, NmeaSentence)
 

@@ -23,8 +23,12 @@ def bench(*args: str, **kwargs) -> subprocess.CompletedProcess:
 
 def test_campaign_records_everything_and_writes_results(tmp_path):
     record = tmp_path / "campaign"
-    done = bench("run", "run_to_run", "--param", "runs=3", "--out", str(record))
+    history = tmp_path / "history.sqlite"
+    done = bench("run", "run_to_run", "--param", "runs=3", "--out", str(record), "--history", str(history))
     assert done.returncode in (0, 1), done.stderr
+    listed = json.loads(bench("history", "--history", str(history), "--json").stdout)
+    assert [(e["procedure"], e["verdict"], e["record_path"]) for e in listed] == [
+        ("run_to_run", "PASS" if done.returncode == 0 else "FAIL", str(record))]
     results = json.loads((record / "results.json").read_text())
     section = results["run_to_run"]
     assert results["procedure"] == "run_to_run" and results["unit_serial"] == "SIM-PAPER-0001"
@@ -46,7 +50,7 @@ def test_campaign_records_everything_and_writes_results(tmp_path):
 def test_a_killed_campaign_resumes_and_measures_nothing_twice(tmp_path):
     record = tmp_path / "campaign"
     process = subprocess.Popen([sys.executable, "-m", "bench.cli.main", "run", "run_to_run", "--param", "runs=5",
-                                "--out", str(record)], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                                "--out", str(record), "--history", str(tmp_path / "h.sqlite")], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:
         lines = (record / RESULTS).read_text().splitlines() if (record / RESULTS).exists() else []
@@ -57,7 +61,7 @@ def test_a_killed_campaign_resumes_and_measures_nothing_twice(tmp_path):
     process.wait(timeout=30)
     before = [json.loads(line) for line in (record / RESULTS).read_text().splitlines() if line.endswith("}")]
     assert 2 <= len(before) < 5
-    done = bench("run", "run_to_run", "--resume", str(record))
+    done = bench("run", "run_to_run", "--resume", str(record), "--history", str(tmp_path / "h.sqlite"))
     assert done.returncode in (0, 1), done.stderr
     keys = [json.loads(line)["key"] for line in (record / RESULTS).read_text().splitlines()]
     assert keys == [f"run {n}" for n in range(1, 6)]

@@ -51,6 +51,13 @@ def test_bad_keys_name_file_and_key(tmp_path, body, key, expected):
     assert str(path) in message and key in message and expected in message
 
 
+def test_identity_fields_fit_the_protocol(tmp_path):
+    path = tmp_path / "u.toml"
+    path.write_text('[unit]\nserial = "A-SERIAL-NUMBER-TOO-LONG"\n')
+    with pytest.raises(ConfigError, match="unit.serial.*16 ASCII"):
+        load_unit(path)
+
+
 def test_missing_serial_and_syntax_errors(tmp_path):
     path = tmp_path / "u.toml"
     path.write_text("[unit]\n")

@@ -37,9 +37,9 @@ def load_unit(path: str | Path) -> UnitDefinition:
     root = load_toml(path)
     unit = root.table("unit", required=True)
     definition = UnitDefinition(
-        serial=unit.str("serial"),
-        model=unit.str("model", "SG-SIM"),
-        firmware=unit.str("firmware", "sim-1.0"),
+        serial=_identity_text(unit, "serial", None),
+        model=_identity_text(unit, "model", "SG-SIM"),
+        firmware=_identity_text(unit, "firmware", "sim-1.0"),
         sample_rate_hz=unit.float("sample_rate_hz", 100.0, minimum=1.0, maximum=10000.0),
         temperature_c=unit.float("temperature_c", 25.0),
         gyro=_gyro(root.table("gyro")),
@@ -50,6 +50,17 @@ def load_unit(path: str | Path) -> UnitDefinition:
     root.close()
     _check_rates(root, definition)
     return definition
+
+
+IDENTITY_CHARS = 16
+"""The identity message carries serial, model and firmware as 16 ASCII characters each."""
+
+
+def _identity_text(t: Table, key: str, default: str | None) -> str:
+    value = t.str(key) if default is None else t.str(key, default)
+    if not value.isascii() or not 0 < len(value) <= IDENTITY_CHARS:
+        raise t.error(key, f"1 to {IDENTITY_CHARS} ASCII characters (the identity message's field)", value)
+    return value
 
 
 def _gyro(t: Table) -> TriadErrors:
