@@ -15,7 +15,7 @@ $(BIN)/bench: pyproject.toml
 setup: $(BIN)/bench
 
 demo: setup
-	$(BIN)/bench simulate --unit fixtures/units/sim-paper.toml --heading 30 --pitch 5 --roll -3 --latitude 51.53
+	$(BIN)/bench run acceptance
 
 test: setup
 	$(BIN)/python -m pytest -n 2 -q

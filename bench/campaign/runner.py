@@ -41,6 +41,8 @@ class Outcome:
     directory: Path
     results: dict[str, Any] | None
     detail: str = ""
+    unit_seconds: float = 0.0
+    """Unit time the campaign took (this attempt)."""
 
 
 def load_procedure(name: str) -> ModuleType:
@@ -79,18 +81,20 @@ def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = 
         engine.bus.subscribe(record.log_event)
         for subscriber in subscribers:
             engine.bus.subscribe(subscriber)
+        started = unit.clock.now() or 0.0
         engine.start()
         state = engine.wait()
+        spent = (unit.clock.now() or 0.0) - started
         if state is not State.FINISHED:
             _remember(history, record, procedure, None)
-            return Outcome(EXIT_UNFINISHED, record.directory, None, str(engine.error or "aborted"))
+            return Outcome(EXIT_UNFINISHED, record.directory, None, str(engine.error or "aborted"), spent)
         summary = {"procedure": procedure, "unit_serial": record.snapshot["unit"]["serial_number"],
                    "latitude_deg": math.degrees(station.site.latitude), **results}
         sections = [v for v in results.values() if isinstance(v, dict) and "verdict" in v]
         summary["verdict"] = "PASS" if sections and all(s["verdict"] == "PASS" for s in sections) else "FAIL"
         record.write_json("results.json", summary)
         _remember(history, record, procedure, summary)
-        return Outcome(EXIT_PASS if summary["verdict"] == "PASS" else EXIT_FAIL, record.directory, summary)
+        return Outcome(EXIT_PASS if summary["verdict"] == "PASS" else EXIT_FAIL, record.directory, summary, "", spent)
 
 
 def _remember(history: Path, record: Record, procedure: str, results: dict[str, Any] | None) -> None:

@@ -10,6 +10,7 @@ import can
 
 from bench.campaign.runner import EXIT_UNFINISHED, HISTORY, run_campaign
 from bench.engine.events import Event, LogLine, Progress, StateChanged
+from bench.reports import render_report
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION
 from bench.turntable import TurntableFault
@@ -40,8 +41,9 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_UNFINISHED
     if outcome.results is None:
         print(f"bench run: could not finish: {outcome.detail}; record kept in {outcome.directory}", file=sys.stderr)
-    else:
-        print(f"{outcome.results['verdict']}  record {outcome.directory}")
+        return outcome.exit_code
+    html, pdf = render_report(outcome.directory)
+    print(f"{outcome.results['verdict']}  record {outcome.directory}\n      report {pdf} ({html.name})")
     return outcome.exit_code
 
 

@@ -1,0 +1,79 @@
+"""Acceptance campaigns on the simulated station against the seed paper's figures."""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from bench.gyrocompass import error_equations as ee
+from bench.sim.unit.definition import load_unit
+from bench.station import load_station
+
+ROOT = Path(__file__).parents[2]
+STATION = load_station(ROOT / "fixtures" / "stations" / "sim.toml")
+
+
+def campaign(tmp_path: Path, procedure: str, *options: str) -> tuple[int, dict]:
+    out = tmp_path / "record"
+    done = subprocess.run([sys.executable, "-m", "bench.cli.main", "run", procedure, "--out", str(out),
+                           "--history", str(tmp_path / "history.sqlite"), *options],
+                          cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert done.returncode in (0, 1), done.stderr
+    return done.returncode, json.loads((out / "results.json").read_text())
+
+
+def test_the_paper_unit_reproduces_the_paper(tmp_path):
+    code, results = campaign(tmp_path, "acceptance")
+    static, runs = results["static_characteristic"], results["run_to_run"]
+    assert abs(static["max_abs_heading_error_deg"] - 0.34) < 0.3 * 0.34
+    assert abs(runs["sigma_heading_deg"] - 0.054) < 0.3 * 0.054
+    assert runs["n_runs"] == 26 and static["passes"] == 3
+    assert code == 0 and results["verdict"] == "PASS"
+    assert (tmp_path / "record" / "report.pdf").read_bytes().startswith(b"%PDF")
+
+
+def test_the_degraded_unit_fails_and_the_report_says_why(tmp_path):
+    code, results = campaign(tmp_path, "acceptance", "--sim-unit", str(ROOT / "fixtures/units/sim-degraded.toml"),
+                             "--param", "passes=1", "--param", "runs=4")
+    assert code == 1 and results["verdict"] == "FAIL"
+    assert results["static_characteristic"]["verdict"] == "FAIL"
+    assert results["static_characteristic"]["max_abs_heading_error_deg"] > 0.34
+    html = (tmp_path / "record" / "report.html").read_text()
+    assert "FAIL" in html and "0.34" in html
+
+
+COARSE = ["--param", "passes=1", "--param", "outer_step_deg=120", "--param", "middle_step_deg=60",
+          "--param", "inner_step_deg=120"]
+
+
+def test_an_error_free_unit_has_no_static_error(tmp_path):
+    _, results = campaign(tmp_path, "static_characteristic", "--sim-unit", str(ROOT / "fixtures/units/sim-ideal.toml"),
+                          *COARSE, "--param", "dwell_s=60")
+    for position in results["static_characteristic"]["positions"]:
+        for key in ("heading_error_deg", "pitch_error_deg", "roll_error_deg"):
+            assert abs(position[key]) < 0.01, (position, key)
+
+
+def test_realign_mode_errors_follow_the_error_equations(tmp_path):
+    unit_file = tmp_path / "constant.toml"
+    unit_file.write_text('[unit]\nserial = "CONST-1"\n[gyro]\nbias_dph = [0.03, -0.04, 0.02]\n'
+                         'scale_factor_ppm = [100.0, -80.0, 50.0]\n[accel]\nbias_ug = [80.0, -60.0, 50.0]\n'
+                         'scale_factor_ppm = [60.0, 40.0, -50.0]\n')
+    _, results = campaign(tmp_path, "static_characteristic", "--sim-unit", str(unit_file), *COARSE,
+                          "--param", "mode=realign", "--param", "dwell_s=0")
+    definition = load_unit(unit_file)
+    latitude, gravity = STATION.site.latitude, STATION.site.gravity
+    for position in results["static_characteristic"]["positions"]:
+        angles = np.radians([position["outer_deg"], position["middle_deg"], position["inner_deg"]])
+        attitude = Rotation.from_euler("ZYX", angles)
+        heading, pitch, _ = attitude.as_euler("ZYX")
+        drift, bias = ee.effective_errors(definition.gyro, definition.accel, attitude, latitude, gravity)
+        predicted = ee.initial_alignment(heading, pitch, drift, bias, latitude, gravity)
+        for key, value in (("heading_error_deg", predicted.heading), ("pitch_error_deg", predicted.pitch),
+                           ("roll_error_deg", predicted.roll)):
+            expected = math.degrees(value)
+            assert abs(position[key] - expected) < 0.05 * abs(expected) + 0.003, (position, key, expected)
