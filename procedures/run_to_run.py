@@ -48,7 +48,11 @@ def run(session: Session, p: dict) -> dict:
             session.record.add(key, {"heading_deg": mean.heading_deg, "pitch_deg": mean.pitch_deg,
                                      "roll_deg": mean.roll_deg, "samples": mean.samples})
             ctx.log(f"{key}: heading {mean.heading_deg:.4f} deg")
-    return summarize(session.record.finished, p)
+    results = summarize(session.record.finished, p)
+    section = results["run_to_run"]
+    ctx.measure("run-to-run sigma of heading", section["sigma_heading_deg"], "deg", high=p["limit_sigma_deg"])
+    ctx.measure("run-to-run spread of heading", section["spread_heading_deg"], "deg", high=p["limit_spread_deg"])
+    return results
 
 
 def summarize(finished: dict, p: dict) -> dict:

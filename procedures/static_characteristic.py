@@ -69,7 +69,10 @@ def run(session: Session, p: dict) -> dict:
                     "pitch_error_deg": mean.pitch_deg - reference["pitch_deg"],
                     "roll_error_deg": wrap_deg(mean.roll_deg - reference["roll_deg"]),
                     "u_reference_heading_deg": reference["u_heading_deg"]})
-    return summarize(session.record.finished, plan, p)
+    results = summarize(session.record.finished, plan, p)
+    ctx.measure("static max |heading error|", results["static_characteristic"]["max_abs_heading_error_deg"], "deg",
+                high=p["limit_deg"])
+    return results
 
 
 def summarize(finished: dict, plan: list, p: dict) -> dict:

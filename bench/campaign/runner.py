@@ -83,7 +83,11 @@ def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = 
             engine.bus.subscribe(subscriber)
         started = unit.clock.now() or 0.0
         engine.start()
-        state = engine.wait()
+        try:
+            state = engine.wait()
+        except KeyboardInterrupt:  # Ctrl-C is the operator's abort: quick stop, clean-up, record kept
+            engine.abort()
+            state = engine.wait()
         spent = (unit.clock.now() or 0.0) - started
         if state is not State.FINISHED:
             _remember(history, record, procedure, None)
