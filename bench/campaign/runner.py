@@ -71,7 +71,11 @@ def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = 
     with contextlib.ExitStack() as stack:
         table, unit, directory = _open(station, sim_unit, record, out, stack)
         if record is None:
-            record = Record.create(directory, _snapshot(station, station_path, module, procedure, params, unit))
+            snapshot = _snapshot(station, station_path, module, procedure, params, unit)
+            if station.simulation is not None:
+                unit_file = Path(sim_unit or station.simulation.unit)
+                snapshot["simulated_unit"] = {"file": str(unit_file), "text": unit_file.read_text()}
+            record = Record.create(directory, snapshot)
         results: dict[str, Any] = {}
 
         def procedure_run(ctx, p):  # noqa: ANN001

@@ -76,3 +76,4 @@ def test_bad_parameters_stop_before_anything_moves(tmp_path):
     assert not (tmp_path / "never").exists()
     done = bench("run", "no_such_procedure")
     assert done.returncode == 2 and "run_to_run" in done.stderr
+
