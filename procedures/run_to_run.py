@@ -15,7 +15,6 @@ from scipy.stats import chi2
 
 from bench.campaign.session import Session, wrap_deg
 from bench.engine.parameters import Parameter, Parameters
-from bench.sgunit.messages import Stage
 
 PARAMETERS = Parameters(
     Parameter("runs", int, 26, minimum=2, maximum=500, doc="power-on runs"),
@@ -23,6 +22,7 @@ PARAMETERS = Parameters(
               doc="averaging window after the alignment"),
     Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0,
               doc="longest the unit may take to align"),
+    Parameter("settle_s", float, 5.0, unit="s", minimum=0.0, doc="unit time after the table settled"),
     Parameter("outer_deg", float, 0.0, unit="deg", minimum=-360.0, maximum=360.0, doc="table position"),
     Parameter("middle_deg", float, 0.0, unit="deg", minimum=-90.0, maximum=90.0),
     Parameter("inner_deg", float, 0.0, unit="deg", minimum=-360.0, maximum=360.0),
@@ -37,13 +37,13 @@ def run(session: Session, p: dict) -> dict:
     with ctx.step("position the table"):
         session.table.move_to(outer=math.radians(p["outer_deg"]), middle=math.radians(p["middle_deg"]),
                               inner=math.radians(p["inner_deg"]))
+        session.wait(p["settle_s"])
     for n in range(1, p["runs"] + 1):
         key = f"run {n}"
         if key in session.record.finished:
             continue
         with ctx.step(key):
-            session.unit.restart()
-            session.wait_for_stage(Stage.OPERATIONAL, p["alignment_limit_s"])
+            session.restart_and_align(p["alignment_limit_s"])
             mean = session.average(p["average_s"])
             session.record.add(key, {"heading_deg": mean.heading_deg, "pitch_deg": mean.pitch_deg,
                                      "roll_deg": mean.roll_deg, "samples": mean.samples})

@@ -17,7 +17,6 @@ import numpy as np
 
 from bench.campaign.session import Session, wrap_deg
 from bench.engine.parameters import Parameter, Parameters
-from bench.sgunit.messages import Stage
 
 PARAMETERS = Parameters(
     Parameter("passes", int, 3, minimum=1, maximum=20),
@@ -26,6 +25,9 @@ PARAMETERS = Parameters(
     Parameter("middle_max_deg", float, 60.0, unit="deg", minimum=0.0, maximum=85.0),
     Parameter("middle_step_deg", float, 30.0, unit="deg", minimum=1.0, maximum=90.0),
     Parameter("inner_step_deg", float, 45.0, unit="deg", minimum=1.0, maximum=360.0),
+    Parameter("settle_s", float, 5.0, unit="s", minimum=0.0,
+              doc="unit time after the table settled before the unit is restarted or watched: a few arcseconds of "
+                  "creep inside an alignment's averaging would read as Earth rate"),
     Parameter("dwell_s", float, 600.0, unit="s", minimum=0.0, doc="unit time for the output to settle"),
     Parameter("average_s", float, 60.0, unit="s", minimum=1.0),
     Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0),
@@ -48,8 +50,8 @@ def run(session: Session, p: dict) -> dict:
     ctx.plan(1 + p["passes"] * len(plan))
     with ctx.step("align at the start"):
         table.move_to(outer=0.0, middle=0.0, inner=0.0)
-        session.unit.restart()
-        session.wait_for_stage(Stage.OPERATIONAL, p["alignment_limit_s"])
+        session.wait(p["settle_s"])
+        session.restart_and_align(p["alignment_limit_s"])
     for n in range(1, p["passes"] + 1):
         for i, (outer, middle, inner) in enumerate(plan):
             key = f"pass {n} position {i + 1}"
@@ -57,9 +59,9 @@ def run(session: Session, p: dict) -> dict:
                 continue
             with ctx.step(key):
                 moved = table.move_to(outer=math.radians(outer), middle=math.radians(middle), inner=math.radians(inner))
+                session.wait(p["settle_s"])
                 if p["mode"] == "realign":
-                    session.unit.restart()
-                    session.wait_for_stage(Stage.OPERATIONAL, p["alignment_limit_s"])
+                    session.restart_and_align(p["alignment_limit_s"])
                 session.wait(p["dwell_s"])
                 mean = session.average(p["average_s"])
                 reference = table.reference(moved.angles).as_degrees()

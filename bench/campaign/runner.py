@@ -68,6 +68,8 @@ def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = 
     record, params = _record_and_parameters(module, procedure, assignments, resume)
     if record is None and out is not None and (out / RESULTS).exists():
         raise ConfigError(out, "", "a new record directory (this one holds a campaign: use --resume)")
+    if record is not None and sim_unit is None and "simulated_unit" in record.snapshot:
+        sim_unit = Path(record.snapshot["simulated_unit"]["file"])  # resume with the unit it started with
     with contextlib.ExitStack() as stack:
         table, unit, directory = _open(station, sim_unit, record, out, stack)
         if record is None:

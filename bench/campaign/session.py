@@ -48,17 +48,24 @@ class Session:
             self.ctx.check()
             self.unit.clock.wait_until(min(end, self.now() + WAIT_SLICE_S))
 
-    def wait_for_stage(self, stage: Stage, limit_s: float) -> None:
-        """Wait until the unit reports ``stage`` (or later), at most ``limit_s`` of unit time."""
+    def restart_and_align(self, limit_s: float) -> None:
+        """Power-cycle the unit and wait for its alignment to finish, at most ``limit_s`` of unit time.
+
+        Output from before the restart may still be on its way (stage OPERATIONAL already): the
+        alignment counts only once the unit has been seen back in its first stage.
+        """
         with self.unit.subscribe([Attitude]) as subscription:
+            self.unit.restart()
             end = self.now() + limit_s
+            restarted = False
             while True:
                 self.ctx.check()
                 message = subscription.get(timeout=30.0)
-                if message.stage >= stage:
+                restarted = restarted or message.stage == Stage.COARSE_ALIGNMENT
+                if restarted and message.stage >= Stage.OPERATIONAL:
                     return
                 if message.time_s > end:
-                    raise TimeoutError(f"the unit did not reach stage {stage.name} within {limit_s:g} s of unit time")
+                    raise TimeoutError(f"the unit did not finish its alignment within {limit_s:g} s of unit time")
 
     def average(self, seconds: float) -> MeanAttitude:
         """The unit's heading, pitch and roll averaged over the next ``seconds`` of unit time."""

@@ -77,3 +77,34 @@ def test_bad_parameters_stop_before_anything_moves(tmp_path):
     done = bench("run", "no_such_procedure")
     assert done.returncode == 2 and "run_to_run" in done.stderr
 
+
+
+def test_a_resumed_campaign_gives_the_results_of_one_that_ran_through(tmp_path):
+    """A deterministic unit (constant errors, no noise), realigned at each position: killed and resumed,
+    the campaign's results are those of the run that went through."""
+    unit_file = tmp_path / "constant.toml"
+    unit_file.write_text('[unit]\nserial = "CONST-2"\n[gyro]\nbias_dph = [0.03, -0.04, 0.02]\n'
+                         '[accel]\nbias_ug = [80.0, -60.0, 50.0]\n')
+    options = ["--sim-unit", str(unit_file), "--param", "passes=1", "--param", "mode=realign", "--param", "dwell_s=0",
+               "--param", "outer_step_deg=90", "--param", "middle_step_deg=60", "--param", "inner_step_deg=180",
+               "--history", str(tmp_path / "h.sqlite")]
+    through = tmp_path / "through"
+    assert bench("run", "static_characteristic", "--out", str(through), *options).returncode in (0, 1)
+    resumed = tmp_path / "resumed"
+    process = subprocess.Popen([sys.executable, "-m", "bench.cli.main", "run", "static_characteristic", "--out",
+                                str(resumed), *options], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        if (resumed / RESULTS).exists() and len((resumed / RESULTS).read_text().splitlines()) >= 3:
+            break
+        time.sleep(0.02)
+    process.send_signal(signal.SIGKILL)
+    process.wait(timeout=30)
+    assert bench("run", "static_characteristic", "--resume", str(resumed), "--history",
+                 str(tmp_path / "h.sqlite")).returncode in (0, 1)
+    a = json.loads((through / "results.json").read_text())["static_characteristic"]["positions"]
+    b = json.loads((resumed / "results.json").read_text())["static_characteristic"]["positions"]
+    assert len(a) == len(b) == 7
+    for x, y in zip(a, b):
+        for key in ("heading_error_deg", "pitch_error_deg", "roll_error_deg"):
+            assert abs(x[key] - y[key]) < 0.001, (x, y, key)
