@@ -149,9 +149,10 @@ class Axis:
             self._sampled()
 
     def _sampled(self) -> None:
-        """This cycle's TPDOs are in: the sample is complete."""
+        """This cycle's TPDOs are in: the sample is complete. A TPDO still on its way from before an
+        NMT reset does not make the drive live again: lockstep would then wait for a rebooting drive."""
         self.sample_time = self.master.time
-        self.pdo_live = True
+        self.pdo_live = self.booted
         self.master.tpdo_arrived(self.name)
 
     def rebase(self) -> None:
