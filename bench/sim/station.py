@@ -20,11 +20,11 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from bench.physics.earth import Site
 from bench.sgunit.driver import UnitDriver
 from bench.sim.table import SimulatedTable
 from bench.sim.unit.core import SimulatedUnitCore
 from bench.sim.unit.definition import UnitDefinition, load_unit
-from bench.physics.earth import Site
 from bench.sim.unit.motion import Static, increments_from_attitudes
 from bench.sim.unit.serial_server import SerialServer
 from bench.station import REPO_ROOT, Station
@@ -54,10 +54,10 @@ class TableMotion:
         times = t0 + dt * np.arange(n + 1)
         angles, rates = self.table.axis_motion(times)
         if not np.any(rates) and not np.any(np.ptp(angles, axis=0)):  # at rest: one attitude for the block
-            return self._at_rest(tuple(angles[0]), site).increments(site, t0, n, dt)
+            return self._at_rest(tuple(angles[0])).increments(site, t0, n, dt)
         return increments_from_attitudes(self.table.body_to_ned(times), site, dt)
 
-    def _at_rest(self, angles: tuple[float, float, float], site: Site) -> Static:
+    def _at_rest(self, angles: tuple[float, float, float]) -> Static:
         if self._rest is None or self._rest[0] != angles:
             self._rest = (angles, Static(self.table.body_to_ned_at(np.array(angles))))
         return self._rest[1]
@@ -68,7 +68,7 @@ class TableMotion:
     def _advance_table(self, t: float) -> None:
         """Bring the table to ``t``, in steps that keep it near an attentive master's samples."""
         while self.table.clock.now < t - 1e-9 and not self.closed:
-            sampled_at, wall = self.table.last_sync
+            sampled_at = self.table.last_sync
             attentive = self.table.master_waiting
             if attentive and self.table.clock.now >= sampled_at + SAMPLE_LEAD_S - 1e-9:
                 time.sleep(0.0002)

@@ -116,7 +116,7 @@ def test_driving_a_simulated_table_someone_else_owns(tmp_path):
         with open_turntable(station, tmp_path / "can.asc", simulation=sim, channel="owned-elsewhere-sim") as table:
             assert table.simulation is sim
             table.move_to(inner=math.radians(12))
-            assert sim.last_sync[0] == pytest.approx(sim.clock.now)  # SYNC-paced: each SYNC advanced it
+            assert sim.last_sync == pytest.approx(sim.clock.now)  # SYNC-paced: each SYNC advanced it
         before = sim.clock.now
         sim.advance_at_least(before + 0.015)  # still usable: whole SYNC periods, at least that far
         assert sim.clock.now == pytest.approx(before + 0.02)

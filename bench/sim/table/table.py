@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import threading
-import time
 
 import can
 import canopen
@@ -86,8 +85,8 @@ class SimulatedTable:
         self._sync_count = 0
         self.paced_externally = False
         """True when something else advances the clock (``advance_at_least``): SYNC only samples."""
-        self.last_sync = (0.0, -math.inf)
-        """(simulated time, wall time) of the last SYNC answered."""
+        self.last_sync = 0.0
+        """Simulated time of the last SYNC answered (the master's latest sample)."""
         self.master_waiting = False
         """The master attends to the table: its last SYNC carried the counter byte (Pacing.sampled), or
         it addressed a drive (NMT, RPDO, SDO request) since."""
@@ -109,9 +108,8 @@ class SimulatedTable:
             self._sync_count += 1
             if not self.paced_externally:
                 self.advance_to(self.clock.now + self.sync_period)
-            wall = time.monotonic()
             self.master_waiting = len(data) > 0
-            self.last_sync = (self.clock.now, wall)
+            self.last_sync = self.clock.now
             for drive in self.drives.values():
                 drive.transmit(self._sync_count)
 
