@@ -7,15 +7,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bench.campaign.raw import RawWindow
 from bench.engine.engine import StepContext
 from bench.records.record import Record
 from bench.sgunit.driver import UnitDriver
-from bench.sgunit.messages import Attitude, Stage
+from bench.sgunit.messages import Attitude, RawData, Stage
 from bench.station import Station
 from bench.turntable.table import Turntable
 
 WAIT_SLICE_S = 10.0
 """Unit seconds between abort checks during a long wait."""
+
+ATTITUDE_RATE_HZ = 10
+"""The unit's attitude output during a campaign (its power-on default)."""
 
 
 @dataclass(frozen=True)
@@ -86,6 +90,31 @@ class Session:
         return MeanAttitude(circular_mean_deg([m.heading_deg for m in window]) % 360.0,
                             float(np.mean([m.pitch_deg for m in window])),
                             circular_mean_deg([m.roll_deg for m in window]), len(window), window[-1].stage)
+
+
+    def capture_raw(self, seconds: float, rate_hz: int = 10) -> RawWindow:
+        """The unit's raw data over the next ``seconds`` of unit time, ``rate_hz`` periods a second.
+
+        Raw output is switched on for the window only (the attitude output stays on), and off
+        again afterwards, also on an abort.
+        """
+        self.unit.set_output(attitude_rate_hz=ATTITUDE_RATE_HZ, raw_rate_hz=rate_hz)
+        try:
+            with self.unit.subscribe([RawData]) as subscription:
+                start = self.now()
+                window: list[RawData] = []
+                while True:
+                    message = subscription.get(timeout=30.0)
+                    if message.time_s - message.period_us * 1e-6 < start - 1e-6:
+                        continue  # a period that began before the window
+                    if message.time_s > start + seconds + 1e-6:
+                        break
+                    window.append(message)
+                    if len(window) % 100 == 0:
+                        self.ctx.check()
+        finally:
+            self.unit.set_output(attitude_rate_hz=ATTITUDE_RATE_HZ)
+        return RawWindow.from_messages(window)
 
 
 def circular_mean_deg(angles: list[float]) -> float:

@@ -61,8 +61,14 @@ def load_results(path: Path) -> dict[str, Any]:
         results["static_characteristic"] = _static(root.table("static_characteristic"))
     if root.has("run_to_run"):
         results["run_to_run"] = _run_to_run(root.table("run_to_run"))
-    if "static_characteristic" not in results and "run_to_run" not in results:
-        raise root.error("static_characteristic", "this key or run_to_run (no procedure result)")
+    from bench.reports.sections import SECTIONS  # the section modules import this module's helpers
+
+    for section in SECTIONS:
+        if root.has(section.key):
+            results[section.key] = section.load(root.table(section.key))
+    known = ["static_characteristic", "run_to_run", *(section.key for section in SECTIONS)]
+    if not any(key in results for key in known):
+        raise root.error(known[0], f"one of the procedure results {', '.join(known)}")
     return results
 
 

@@ -17,6 +17,7 @@ import weasyprint
 import bench
 from bench.config import ConfigError
 from bench.reports import figures, offline
+from bench.reports.sections import SECTIONS
 from bench.reports.record import (
     NOT_RECORDED, RESULTS, SNAPSHOT, digests, event_log, load_results, load_snapshot, lookup,
     reference_uncertainty_deg, utc_text,
@@ -62,6 +63,9 @@ def context(record_dir: Path, results: dict[str, Any], snapshot: dict[str, Any])
         "static_decision": _decision(static["limit_deg"], u_ref) if static else None,
         "static_figure": figures.static_figure(static) if static else None,
         "run_figure": figures.run_to_run_figure(runs) if runs else None,
+        "sections": [{"title": s.title, "template": s.template, "section": results[s.key],
+                      "figures": s.figures(results[s.key])} for s in SECTIONS if s.key in results],
+        "conformity_rows": [row for s in SECTIONS if s.key in results for row in s.conformity(results[s.key])],
         "digests": digests(record_dir),
         "renderer": bench.__version__,
         "recommended_tur": RECOMMENDED_TUR,

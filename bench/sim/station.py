@@ -13,6 +13,7 @@ otherwise the table runs freely.
 
 from __future__ import annotations
 
+import os
 import time
 import uuid
 from pathlib import Path
@@ -81,9 +82,15 @@ class TableMotion:
                 time.sleep(0)  # let the master's threads take their sample
 
 
+NVM_DIRECTORY_ENV = "BENCH_SIM_NVM"
+"""Environment variable naming the folder of the simulated units' memories (default reports/sim-nvm):
+tests point it at a temporary folder so that a calibration written there stays there."""
+
+
 def default_memory(definition: UnitDefinition) -> Path:
-    """Where a simulated unit keeps its stored coefficients between commands."""
-    return REPO_ROOT / "reports" / "sim-nvm" / f"{definition.serial}.json"
+    """Where a simulated unit keeps its stored coefficients between commands and campaigns."""
+    folder = os.environ.get(NVM_DIRECTORY_ENV) or REPO_ROOT / "reports" / "sim-nvm"
+    return Path(folder) / f"{definition.serial}.json"
 
 
 class SimulatedStation:
