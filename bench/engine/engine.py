@@ -1,7 +1,8 @@
 """Runs one procedure on a worker thread, with explicit states, pause at step boundaries and abort.
 
 States: idle -> running <-> pausing -> paused -> running ... -> finished | failed; abort from any
-live state goes through aborting to failed. Pause waits for the end of the current step. Abort
+live state goes through aborting to failed, a safe stop through stopping to failed. Pause waits for
+the end of the current step; so does a safe stop, which then ends the run without a quick stop. Abort
 calls the station's quick stop at once, from the caller's thread, and the procedure stops at its
 next step boundary or check. Clean-up always runs, whatever the end.
 """
@@ -24,6 +25,10 @@ Procedure = Callable[["StepContext", dict[str, Any]], None]
 
 class Aborted(Exception):
     """Raised inside the procedure at the first boundary after an abort."""
+
+
+class Stopped(Aborted):
+    """Raised inside the procedure at the first step boundary after a safe stop."""
 
 
 class StepContext:
@@ -118,10 +123,16 @@ class Engine:
             if self._state in (State.PAUSING, State.PAUSED):
                 self._set(State.RUNNING)
 
+    def stop(self) -> None:
+        """Safe stop: let the current step finish, then end the run (clean-up runs, no quick stop)."""
+        with self._cond:
+            if self._state in (State.RUNNING, State.PAUSING, State.PAUSED):
+                self._set(State.STOPPING)
+
     def abort(self) -> None:
         """Quick-stop the station now; the procedure stops at its next boundary; clean-up runs."""
         with self._cond:
-            if self._state not in (State.RUNNING, State.PAUSING, State.PAUSED):
+            if self._state not in (State.RUNNING, State.PAUSING, State.PAUSED, State.STOPPING):
                 return
             self._set(State.ABORTING)
         if self._quick_stop is not None:
@@ -144,11 +155,15 @@ class Engine:
                 self._cond.wait()
             if self._state is State.ABORTING:
                 raise Aborted()
+            if self._state is State.STOPPING:
+                raise Stopped()
 
     def _run(self) -> None:
         end, detail = State.FINISHED, ""
         try:
             self.procedure(self.context, self.parameters)
+        except Stopped:
+            end, detail = State.FAILED, "stopped by the operator"
         except Aborted:
             end, detail = State.FAILED, "aborted by the operator"
         except Exception as exc:  # the run fails; the record keeps why

@@ -17,6 +17,8 @@ class State(enum.Enum):
     RUNNING = "running"
     PAUSING = "pausing"
     PAUSED = "paused"
+    STOPPING = "stopping"
+    """A safe stop: the current step finishes, clean-up runs, no quick stop."""
     ABORTING = "aborting"
     FINISHED = "finished"
     FAILED = "failed"
