@@ -62,7 +62,12 @@ def load_procedure(name: str) -> ModuleType:
 
 def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = None,
                  assignments: list[str] = (), out: Path | None = None, resume: Path | None = None,
-                 subscribers: list[Callable[[Event], None]] = (), history: Path = HISTORY) -> Outcome:
+                 subscribers: list[Callable[[Event], None]] = (), history: Path = HISTORY,
+                 on_open: Callable[[Any, UnitDriver], None] | None = None,
+                 on_engine: Callable[[Engine], None] | None = None) -> Outcome:
+    """The campaign, start to end (blocks). ``on_open(table, unit)`` runs once the station is open and
+    before the record is created (it may raise ConfigError to refuse the unit); ``on_engine(engine)``
+    runs just before the engine starts (a front end's handle for pause, stop and abort)."""
     station = load_station(station_path)
     module = load_procedure(procedure)
     record, params = _record_and_parameters(module, procedure, assignments, resume)
@@ -72,6 +77,8 @@ def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = 
         sim_unit = Path(record.snapshot["simulated_unit"]["file"])  # resume with the unit it started with
     with contextlib.ExitStack() as stack:
         table, unit, directory = _open(station, sim_unit, record, out, stack)
+        if on_open is not None:
+            on_open(table, unit)
         if record is None:
             snapshot = _snapshot(station, station_path, module, procedure, params, unit)
             if station.simulation is not None:
@@ -88,6 +95,8 @@ def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = 
         for subscriber in subscribers:
             engine.bus.subscribe(subscriber)
         started = unit.clock.now() or 0.0
+        if on_engine is not None:
+            on_engine(engine)
         engine.start()
         try:
             state = engine.wait()
@@ -146,12 +155,27 @@ def _open(station: Station, sim_unit: Path | None, record: Record | None, out: P
     suffix = f"-{attempt}" if attempt else ""
     serial_log = incoming / SERIAL_LOG.replace(".sgraw", f"{suffix}.sgraw")
     can_log = incoming / CAN_LOG.replace(".asc", f"{suffix}.asc")
+    table, unit = open_station(station, stack, sim_unit=sim_unit, can_log=can_log, serial_log=serial_log)
+    directory = incoming
+    if record is None and out is None:
+        directory = _free(REPO_ROOT / "reports" / unit.identity().serial_number / incoming.name.split("-")[0])
+        directory.parent.mkdir(parents=True, exist_ok=True)
+        shutil.move(incoming, directory)  # the open serial and CAN logs follow the rename
+    return table, unit, directory
+
+
+def open_station(station: Station, stack: contextlib.ExitStack, *, sim_unit: Path | None = None,
+                 can_log: Path | None = None, serial_log: Path | None = None,
+                 speed: float | None = None) -> tuple[Any, UnitDriver]:
+    """The station's table (started), then its unit (open), closed by ``stack``. A simulated station
+    is built in-process (``speed``: its pace, x real time; default the station file's)."""
     if station.simulation is not None:
         from bench.sim.station import SimulatedStation, default_memory  # simulation code only when simulated
         from bench.sim.unit.definition import load_unit
 
         definition = load_unit(sim_unit or station.simulation.unit)
-        simulated = stack.enter_context(SimulatedStation(station, definition, memory=default_memory(definition)))
+        simulated = stack.enter_context(SimulatedStation(station, definition, memory=default_memory(definition),
+                                                         speed=speed))
         table = stack.enter_context(simulated.open_turntable(can_log))
         unit = simulated.open_unit(serial_log)
     else:
@@ -160,12 +184,7 @@ def _open(station: Station, sim_unit: Path | None, record: Record | None, out: P
         table = stack.enter_context(open_turntable(station, can_log))
         unit = UnitDriver(station.unit.port, station.unit.baudrate, record_to=serial_log).open()
     stack.callback(unit.shutdown)
-    directory = incoming
-    if record is None and out is None:
-        directory = _free(REPO_ROOT / "reports" / unit.identity().serial_number / incoming.name.split("-")[0])
-        directory.parent.mkdir(parents=True, exist_ok=True)
-        shutil.move(incoming, directory)  # the open serial and CAN logs follow the rename
-    return table, unit, directory
+    return table, unit
 
 
 def _free(directory: Path) -> Path:
