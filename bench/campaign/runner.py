@@ -106,7 +106,7 @@ def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = 
         spent = (unit.clock.now() or 0.0) - started
         if state is not State.FINISHED:
             _remember(history, record, procedure, None)
-            return Outcome(EXIT_UNFINISHED, record.directory, None, str(engine.error or "aborted"), spent)
+            return Outcome(EXIT_UNFINISHED, record.directory, None, str(engine.error or engine.detail or "aborted"), spent)
         summary = {"procedure": procedure, "unit_serial": record.snapshot["unit"]["serial_number"],
                    "latitude_deg": math.degrees(station.site.latitude), **results}
         sections = [v for v in results.values() if isinstance(v, dict) and "verdict" in v]

@@ -99,6 +99,8 @@ class Engine:
         self._cond = threading.Condition()
         self._thread = threading.Thread(target=self._run, name="bench-procedure", daemon=True)
         self.error: BaseException | None = None
+        self.detail = ""
+        """Why the run is in its state (the last StateChanged's detail), e.g. "stopped by the operator"."""
         self.context = StepContext(self)
 
     @property
@@ -187,5 +189,6 @@ class Engine:
 
     def _set(self, state: State, detail: str = "") -> None:
         self._state = state
+        self.detail = detail
         self._cond.notify_all()
         self.bus.publish(StateChanged(state, detail))

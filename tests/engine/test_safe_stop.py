@@ -59,3 +59,21 @@ def test_a_safe_stop_while_paused_ends_the_run_and_an_abort_overrides_a_stop():
     assert calls == ["quick stop"] and engine.state is State.ABORTING
     release.release()
     assert engine.wait(10) is State.FAILED
+
+
+def test_the_engine_says_why_it_ended():
+    entered, release = threading.Semaphore(0), threading.Semaphore(0)
+    engine = Engine(gated(entered, release, 3), {})
+    engine.start()
+    assert entered.acquire(timeout=10)
+    engine.stop()
+    release.release()
+    engine.wait(10)
+    assert engine.detail == "stopped by the operator"
+    engine = Engine(gated(entered, release, 3), {})
+    engine.start()
+    assert entered.acquire(timeout=10)
+    engine.abort()
+    release.release()
+    engine.wait(10)
+    assert engine.detail == "aborted by the operator"

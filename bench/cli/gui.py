@@ -1,0 +1,36 @@
+"""``bench gui``: the operator's window, on the embedded simulated station by default."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from bench.campaign.runner import HISTORY
+from bench.config import ConfigError
+from bench.station import DEFAULT_STATION, load_station
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("gui", help="the operator's window (PyQt6)",
+                                   description="The operator's GUI: station, live data, procedures, history. "
+                                               "A simulated station is built in-process; a station served by "
+                                               "`bench sim serve` or hardware is reached through its file.")
+    parser.add_argument("--station", type=Path, default=DEFAULT_STATION, help="station file")
+    parser.add_argument("--sim-unit", type=Path, help="simulated unit definition (overrides a simulated station's)")
+    parser.add_argument("--history", type=Path, default=HISTORY, help="campaign history database (SQLite)")
+    parser.add_argument("--procedure", default="run_to_run", help="procedure shown first")
+    parser.add_argument("--no-connect", action="store_true", help="do not open the station at start-up")
+    parser.add_argument("--sim-speed", type=float, default=1.0, metavar="X",
+                        help="pace of a simulated station between campaigns, x real time (default 1)")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    load_station(args.station)  # a bad station file is a ConfigError (exit 2) before any window opens
+    if args.sim_speed <= 0:
+        raise ConfigError("command line", "--sim-speed", "a positive pace (x real time)", args.sim_speed)
+    from bench.gui.app import run_gui  # Qt is loaded only for this command
+    from bench.gui.window import GuiSettings
+
+    return run_gui(GuiSettings(station=args.station, sim_unit=args.sim_unit, history=args.history,
+                               connect=not args.no_connect, idle_speed=args.sim_speed, procedure=args.procedure))

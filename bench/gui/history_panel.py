@@ -1,0 +1,93 @@
+"""The campaign history from the SQLite database, with verdicts; open or regenerate a record's report."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from PyQt6.QtCore import QObject, QUrl, pyqtSignal
+from PyQt6.QtGui import QColor, QDesktopServices
+from PyQt6.QtWidgets import (
+    QAbstractItemView, QHBoxLayout, QPushButton, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget,
+)
+
+from bench.gui.campaign import render_in_thread
+from bench.records.history import Entry, History
+
+VERDICT_COLOURS = {"PASS": "#c8f0c8", "FAIL": "#f5c0c0", "UNFINISHED": "#f0e0a0"}
+COLUMNS = ("started", "unit", "procedure", "verdict", "key figures", "record")
+
+
+class HistoryPanel(QWidget):
+    report_ready = pyqtSignal(str)
+    log = pyqtSignal(str, str)
+
+    def __init__(self, history: Path, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.history = history
+        self.entries: list[Entry] = []
+        self.table = QTableWidget(0, len(COLUMNS))
+        self.table.setHorizontalHeaderLabels(COLUMNS)
+        self.table.setSelectionBehavior(QAbstractItemView.SelectionBehavior.SelectRows)
+        self.table.setSelectionMode(QAbstractItemView.SelectionMode.SingleSelection)
+        self.table.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
+        self.table.horizontalHeader().setStretchLastSection(True)
+        self.refresh_button = QPushButton("Refresh")
+        self.open_button = QPushButton("Open report")
+        self.regenerate_button = QPushButton("Regenerate report")
+        self.refresh_button.clicked.connect(self.refresh)
+        self.open_button.clicked.connect(self.open_report)
+        self.regenerate_button.clicked.connect(self.regenerate)
+        self.opener = lambda path: QDesktopServices.openUrl(QUrl.fromLocalFile(str(path)))
+        """How a report is shown (tests replace it)."""
+        buttons = QHBoxLayout()
+        for b in (self.refresh_button, self.open_button, self.regenerate_button):
+            buttons.addWidget(b)
+        buttons.addStretch(1)
+        layout = QVBoxLayout(self)
+        layout.addWidget(self.table)
+        layout.addLayout(buttons)
+        self._renders: list[object] = []
+        self.refresh()
+
+    def refresh(self) -> None:
+        try:
+            self.entries = list(reversed(History(self.history).entries()))  # newest first
+        except Exception as exc:  # a locked or broken database is reported, not raised
+            self.log.emit("error", f"history {self.history}: {type(exc).__name__}: {exc}")
+            return
+        self.table.setRowCount(len(self.entries))
+        for row, e in enumerate(self.entries):
+            figures = "  ".join(f"{k} {v:.4f}" for k, v in e.key_figures.items())
+            for column, text in enumerate((e.started, e.unit_serial, e.procedure, e.verdict, figures, e.record_path)):
+                item = QTableWidgetItem(text)
+                if column == 3:
+                    item.setBackground(QColor(VERDICT_COLOURS.get(e.verdict, "#ffffff")))
+                self.table.setItem(row, column, item)
+        self.table.resizeColumnsToContents()
+
+    def selected(self) -> Entry | None:
+        rows = self.table.selectionModel().selectedRows()
+        return self.entries[rows[0].row()] if rows else None
+
+    def open_report(self) -> None:
+        entry = self.selected()
+        if entry is None:
+            self.log.emit("warning", "select a campaign first")
+            return
+        directory = Path(entry.record_path)
+        for name in ("report.pdf", "report.html"):
+            if (directory / name).exists():
+                self.opener(directory / name)
+                return
+        self.log.emit("warning", f"{directory} has no report yet: press Regenerate report")
+
+    def regenerate(self) -> None:
+        entry = self.selected()
+        if entry is None:
+            self.log.emit("warning", "select a campaign first")
+            return
+        if not (Path(entry.record_path) / "results.json").exists():
+            self.log.emit("warning", f"{entry.record_path}: unfinished campaign, no results to report")
+            return
+        self.log.emit("info", f"rendering the report of {entry.record_path} …")
+        self._renders.append(render_in_thread(Path(entry.record_path), self.report_ready, self.log))

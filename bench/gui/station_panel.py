@@ -1,0 +1,222 @@
+"""The station: which file, the CAN bus, each axis (state, angle, faults), the unit; jog and homing.
+
+The panel reads the drivers' cached state (the axes' last TPDO samples, the parser's counts, the
+live feed's last attitude) on a 5-Hz timer: reading them never waits on the bus. Jog and homing
+are confirmed by the operator and then queued to the station thread; a target outside the soft
+limits is refused before anything is asked.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+from PyQt6.QtCore import QTimer
+from PyQt6.QtWidgets import (
+    QDoubleSpinBox, QGridLayout, QGroupBox, QHBoxLayout, QLabel, QMessageBox, QPushButton, QVBoxLayout, QWidget,
+)
+
+from bench.config import ConfigError
+from bench.gui.live_feed import LiveFeed
+from bench.gui.station import StationConnection
+from bench.sgunit.messages import Stage, StatusFlags
+from bench.station import AXIS_NAMES
+from bench.turntable.limits import check_position
+
+POLL_MS = 200
+
+
+def ask(parent: QWidget, text: str) -> bool:
+    """The operator's confirmation (a modal question)."""
+    answer = QMessageBox.question(parent, "Confirm", text)
+    return answer == QMessageBox.StandardButton.Yes
+
+
+def stage_name(stage: int) -> str:
+    try:
+        return Stage(stage).name.replace("_", " ").lower()
+    except ValueError:
+        return f"stage {stage}"
+
+
+def flags_text(flags: int) -> str:
+    names = [f.name.lower().replace("_", " ") for f in StatusFlags if f & flags]
+    return ", ".join(names) or "none"
+
+
+class StationPanel(QWidget):
+    def __init__(self, connection: StationConnection, feed: LiveFeed, source: Callable[[], tuple[Any, Any]],
+                 parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.connection = connection
+        self.feed = feed
+        self.source = source
+        """() -> (table, unit) now in use (the idle station's or the running campaign's), or (None, None)."""
+        self.confirm: Callable[[str], bool] = lambda text: ask(self, text)
+        self.station_file = QLabel("–")
+        self.station_file.setObjectName("station-file")
+        self.connect_button = QPushButton("Connect")
+        self.disconnect_button = QPushButton("Disconnect")
+        self.activity = QLabel("")
+        self.bus = QLabel("closed")
+        self.bus.setObjectName("can-bus")
+        top = QGridLayout()
+        top.addWidget(QLabel("station file"), 0, 0)
+        top.addWidget(self.station_file, 0, 1, 1, 3)
+        top.addWidget(QLabel("CAN bus"), 1, 0)
+        top.addWidget(self.bus, 1, 1, 1, 3)
+        top.addWidget(self.connect_button, 2, 0)
+        top.addWidget(self.disconnect_button, 2, 1)
+        top.addWidget(self.activity, 2, 2, 1, 2)
+
+        axes_box = QGroupBox("Turntable")
+        grid = QGridLayout(axes_box)
+        for column, title in enumerate(("axis", "state", "angle (deg)", "rate (deg/s)", "fault", "jog step (deg)")):
+            grid.addWidget(QLabel(f"<b>{title}</b>"), 0, column)
+        self.axis_labels: dict[str, dict[str, QLabel]] = {}
+        self.jog_steps: dict[str, QDoubleSpinBox] = {}
+        self.jog_buttons: list[QPushButton] = []
+        for row, name in enumerate(AXIS_NAMES, start=1):
+            labels = {key: QLabel("–") for key in ("state", "angle", "rate", "fault")}
+            for key, label in labels.items():
+                label.setObjectName(f"{name}-{key}")
+            self.axis_labels[name] = labels
+            grid.addWidget(QLabel(name), row, 0)
+            for column, key in enumerate(("state", "angle", "rate", "fault"), start=1):
+                grid.addWidget(labels[key], row, column)
+            step = QDoubleSpinBox()
+            step.setRange(0.001, 360.0)
+            step.setDecimals(3)
+            step.setValue(10.0)
+            self.jog_steps[name] = step
+            grid.addWidget(step, row, 5)
+            for column, sign in ((6, -1), (7, +1)):
+                button = QPushButton("−" if sign < 0 else "+")
+                button.setObjectName(f"jog-{name}-{'minus' if sign < 0 else 'plus'}")
+                button.clicked.connect(lambda _=False, n=name, s=sign: self.jog(n, s * self.jog_steps[n].value()))
+                self.jog_buttons.append(button)
+                grid.addWidget(button, row, column)
+        self.home_button = QPushButton("Home all axes")
+        self.reset_button = QPushButton("Reset / enable")
+        grid.addWidget(self.home_button, len(AXIS_NAMES) + 1, 0, 1, 2)
+        grid.addWidget(self.reset_button, len(AXIS_NAMES) + 1, 2, 1, 2)
+
+        unit_box = QGroupBox("Unit")
+        unit_grid = QGridLayout(unit_box)
+        self.unit_labels = {}
+        for row, key in enumerate(("identity", "stage", "status", "frames", "errors")):
+            label = QLabel("–")
+            label.setObjectName(f"unit-{key}")
+            label.setWordWrap(True)
+            self.unit_labels[key] = label
+            unit_grid.addWidget(QLabel(key), row, 0)
+            unit_grid.addWidget(label, row, 1)
+
+        layout = QVBoxLayout(self)
+        layout.addLayout(top)
+        layout.addWidget(axes_box)
+        layout.addWidget(unit_box)
+        layout.addStretch(1)
+
+        self.home_button.clicked.connect(self.home)
+        self.reset_button.clicked.connect(self.reset)
+        connection.busy.connect(self.activity.setText)
+        connection.opened.connect(self._opened)
+        self.identity_text = "–"
+        self.campaign_running = False
+        self.timer = QTimer(self)
+        self.timer.timeout.connect(self.refresh)
+        self.timer.start(POLL_MS)
+        self._enable_commands()
+
+    # --- commands ------------------------------------------------------------------------------------
+    def jog(self, axis: str, delta_deg: float) -> bool:
+        table, _ = self.source()
+        if table is None or self.campaign_running:
+            self.connection.error.emit("jog: the idle station is not open" if table is None
+                                       else "jog: a campaign is running")
+            return False
+        current = table.axes[axis].angle()
+        try:
+            check_position(table.axes[axis].config, current + math.radians(delta_deg))
+        except ConfigError as exc:
+            self.connection.error.emit(str(exc))
+            return False
+        target = math.degrees(current) + delta_deg
+        if not self.confirm(f"Move the {axis} axis by {delta_deg:+g} deg, to {target:.3f} deg?"):
+            return False
+        try:
+            self.connection.jog(axis, delta_deg)
+        except ConfigError as exc:
+            self.connection.error.emit(str(exc))
+            return False
+        return True
+
+    def home(self) -> bool:
+        if not self.connection.is_open or self.campaign_running:
+            self.connection.error.emit("homing: the idle station is not open")
+            return False
+        if not self.confirm("Home all three axes (each drive's homing method from the station file)?"):
+            return False
+        self.connection.home()
+        return True
+
+    def reset(self) -> None:
+        if self.connection.is_open and not self.campaign_running:
+            self.connection.reset()
+
+    def set_campaign_running(self, running: bool) -> None:
+        self.campaign_running = running
+        self._enable_commands()
+
+    def _enable_commands(self) -> None:
+        idle = self.connection.is_open and not self.campaign_running
+        for button in (*self.jog_buttons, self.home_button, self.reset_button):
+            button.setEnabled(idle)
+        self.connect_button.setEnabled(not self.campaign_running)
+        self.disconnect_button.setEnabled(idle)
+
+    def _opened(self, table: Any, unit: Any, identity: Any) -> None:
+        self.identity_text = (f"{identity.serial_number} — {identity.model}, firmware {identity.firmware}, "
+                              f"calibration v{identity.calibration_version}, {identity.sample_rate_hz:g} Hz")
+        self._enable_commands()
+
+    def set_identity(self, identity: Any) -> None:
+        self._opened(None, None, identity)
+
+    # --- the 5-Hz view ------------------------------------------------------------------------------
+    def refresh(self) -> None:
+        self._enable_commands()
+        table, unit = self.source()
+        if table is None:
+            self.bus.setText("closed")
+            for labels in self.axis_labels.values():
+                for label in labels.values():
+                    label.setText("–")
+        else:
+            master = table.master
+            can = table.station.can
+            fault = str(master.fault) if master.fault else "no fault"
+            self.bus.setText(f"{can.interface} {can.channel} — SYNC cycle {master.completed}, "
+                             f"station time {master.time:.1f} s — {fault}")
+            reading = table.read()
+            for name, axis in reading.axes.items():
+                labels = self.axis_labels[name]
+                labels["state"].setText(axis.state.replace("_", " ").lower())
+                labels["angle"].setText(f"{math.degrees(axis.angle):.4f}")
+                labels["rate"].setText(f"{math.degrees(axis.rate):.3f}")
+                faulty = master.fault is not None and getattr(master.fault, "axis", None) == name
+                labels["fault"].setText(str(master.fault) if faulty else ("FAULT" if axis.statusword & 0x0008 else "–"))
+        if unit is None:
+            for label in self.unit_labels.values():
+                label.setText("–")
+            return
+        self.unit_labels["identity"].setText(self.identity_text)
+        latest = self.feed.latest
+        self.unit_labels["stage"].setText(stage_name(latest.stage) if latest else "no output yet")
+        self.unit_labels["status"].setText(flags_text(latest.flags) if latest else "–")
+        stats = unit.stats
+        self.unit_labels["frames"].setText(f"{stats.frames} frames, {stats.bytes_received} bytes")
+        self.unit_labels["errors"].setText(f"{stats.crc_errors} CRC errors, {stats.resyncs} resyncs, "
+                                           f"{stats.frames_lost} frames lost, {stats.unknown_frames} unknown")

@@ -1,0 +1,197 @@
+"""The main window: procedure panel on the left; live plots, the station and the history on the right;
+the log pane below. It runs campaigns through :class:`CampaignController` and keeps the idle station
+open between them through :class:`StationConnection`."""
+
+from __future__ import annotations
+
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+
+from PyQt6.QtCore import Qt
+from PyQt6.QtWidgets import QDockWidget, QMainWindow, QSplitter, QTabWidget
+
+from bench.campaign.runner import HISTORY, Outcome
+from bench.engine.events import Event, LogLine, StateChanged
+from bench.gui.campaign import CampaignController, CampaignRequest
+from bench.gui.history_panel import HistoryPanel
+from bench.gui.live_feed import LiveFeed
+from bench.gui.live_panel import LivePanel
+from bench.gui.log_pane import LogPane
+from bench.gui.procedure_panel import ProcedurePanel
+from bench.gui.station import IDLE_RAW_HZ, StationConnection
+from bench.gui.station_panel import StationPanel
+from bench.records.record import campaign_id
+from bench.station import DEFAULT_STATION
+
+
+@dataclass
+class GuiSettings:
+    station: Path = DEFAULT_STATION
+    sim_unit: Path | None = None
+    history: Path = HISTORY
+    records: Path | None = None
+    """Folder for new records (each campaign a subfolder); None: reports/<serial>/<campaign id>."""
+    connect: bool = True
+    """Open the idle station at start-up and again after each campaign."""
+    idle_speed: float = 1.0
+    """Pace of a simulated idle station, x real time (campaigns run it unthrottled)."""
+    raw_rate_hz: int = IDLE_RAW_HZ
+    render_reports: bool = True
+    procedure: str = "run_to_run"
+
+
+class MainWindow(QMainWindow):
+    def __init__(self, settings: GuiSettings | None = None) -> None:
+        super().__init__()
+        self.settings = settings = settings or GuiSettings()
+        self.setWindowTitle(f"bench — {settings.station}")
+        self.feed = LiveFeed()
+        self.connection = StationConnection(self)
+        self.connection.add_unit_listener(self.feed.attach)
+        self.controller = CampaignController(self)
+        self.controller.add_unit_listener(self.feed.attach)
+
+        self.log = LogPane()
+        self.procedure = ProcedurePanel(settings.procedure)
+        self.live = LivePanel(self.feed)
+        self.station = StationPanel(self.connection, self.feed, self.current_station)
+        self.station.station_file.setText(str(settings.station))
+        self.history = HistoryPanel(settings.history)
+        self.tabs = QTabWidget()
+        self.tabs.addTab(self.live, "Live")
+        self.tabs.addTab(self.station, "Station")
+        self.tabs.addTab(self.history, "History")
+        splitter = QSplitter(Qt.Orientation.Horizontal)
+        splitter.addWidget(self.procedure)
+        splitter.addWidget(self.tabs)
+        splitter.setSizes([480, 820])
+        self.setCentralWidget(splitter)
+        dock = QDockWidget("Log", self)
+        dock.setObjectName("log-dock")
+        dock.setWidget(self.log)
+        self.addDockWidget(Qt.DockWidgetArea.BottomDockWidgetArea, dock)
+        self.resize(1300, 900)
+
+        self.procedure.start_requested.connect(self.start_campaign)
+        self.procedure.pause_button.clicked.connect(self.controller.pause)
+        self.procedure.resume_button.clicked.connect(self.controller.resume)
+        self.procedure.stop_button.clicked.connect(self.controller.stop)
+        self.procedure.abort_button.clicked.connect(self.controller.abort)
+        self.procedure.picker.currentTextChanged.connect(lambda _: self._limit_from_form())
+        self.controller.event.connect(self.on_event)
+        self.controller.finished.connect(self.on_finished)
+        self.controller.failed.connect(self.on_failed)
+        self.controller.log.connect(self.log.add)
+        self.controller.opened.connect(lambda table, unit: self.log.add("info", "campaign station open"))
+        self.controller.report_ready.connect(lambda path: self.log.add("info", f"report {path}"))
+        self.history.log.connect(self.log.add)
+        self.history.report_ready.connect(self._report_regenerated)
+        self.connection.error.connect(self._station_error)
+        self.connection.done.connect(lambda text: self.log.add("info", text))
+        self.connection.opened.connect(lambda table, unit, identity: self._idle_opened(identity))
+        self.connection.closed.connect(self._idle_closed)
+        self.station.connect_button.clicked.connect(self.connect_station)
+        self.station.disconnect_button.clicked.connect(self.connection.close)
+        self._pending: CampaignRequest | None = None
+        self._limit_from_form()
+        if settings.connect:
+            self.connect_station()
+
+    # --- the station --------------------------------------------------------------------------------
+    def current_station(self):  # noqa: ANN201
+        """(table, unit) in use now: the campaign's while one runs, else the idle station's."""
+        if self.controller.running and self.controller.table is not None:
+            return self.controller.table, self.controller.unit
+        if self.controller.running:
+            return None, None
+        return self.connection.table, self.connection.unit
+
+    def connect_station(self) -> None:
+        self.log.add("info", f"opening the station {self.settings.station} …")
+        self.connection.open(self.settings.station, sim_unit=self.settings.sim_unit, speed=self.settings.idle_speed,
+                             raw_rate_hz=self.settings.raw_rate_hz)
+
+    def _idle_opened(self, identity) -> None:  # noqa: ANN001
+        self.live.clear()
+        if not self.procedure.serial.text():
+            self.procedure.serial.setPlaceholderText(f"required (the unit on the station reports {identity.serial_number})")
+
+    def _idle_closed(self) -> None:
+        if self._pending is not None:
+            request, self._pending = self._pending, None
+            self._launch(request)
+
+    def _station_error(self, text: str) -> None:
+        self.log.add("error", text)
+        self.statusBar().showMessage(text, 15000)
+        if self._pending is not None and not self.connection.is_open:
+            self._idle_closed()
+
+    # --- campaigns ----------------------------------------------------------------------------------
+    def start_campaign(self, procedure: str, assignments: list[str], serial: str) -> None:
+        out = None
+        if self.settings.records is not None:
+            out = self.settings.records / f"{serial}-{campaign_id()}-{uuid.uuid4().hex[:6]}"
+        request = CampaignRequest(procedure, self.settings.station, serial, list(assignments), self.settings.sim_unit,
+                                  out, self.settings.history, self.settings.render_reports)
+        self._limit_from_form()
+        self.station.set_campaign_running(True)
+        self.procedure.set_starting()
+        self.log.add("info", f"starting {procedure} {' '.join(assignments)} on unit {serial}")
+        if self.connection.is_open:  # the campaign opens the station itself: the idle connection lets go first
+            self._pending = request
+            self.connection.close()
+        else:
+            self._launch(request)
+
+    def _launch(self, request: CampaignRequest) -> None:
+        self.live.clear()
+        self.controller.start(request)
+
+    def on_event(self, event: Event) -> None:
+        self.procedure.on_event(event)
+        if isinstance(event, LogLine):
+            self.log.add(event.level, event.text)
+        elif isinstance(event, StateChanged):
+            self.log.add("info", f"campaign {event.state.value}" + (f": {event.detail}" if event.detail else ""))
+
+    def on_finished(self, outcome: Outcome) -> None:
+        self.procedure.show_outcome(outcome)
+        verdict = outcome.results["verdict"] if outcome.results else "UNFINISHED"
+        self.log.add("info", f"campaign ended: {verdict} — record {outcome.directory}")
+        self._campaign_over()
+
+    def on_failed(self, text: str) -> None:
+        self.procedure.show_failure(text)
+        self.log.add("error", text)
+        self._campaign_over()
+
+    def _campaign_over(self) -> None:
+        self.station.set_campaign_running(False)
+        self.history.refresh()
+        if self.settings.connect:
+            self.connect_station()
+
+    def _report_regenerated(self, path: str) -> None:
+        self.log.add("info", f"report regenerated: {path}")
+        self.history.refresh()
+
+    def _limit_from_form(self) -> None:
+        params = self.procedure.parameters() or {}
+        self.live.set_limit(float(params.get("limit_deg", 0.34)))
+
+    # --- shutdown -----------------------------------------------------------------------------------
+    def closeEvent(self, event) -> None:  # noqa: ANN001, N802
+        self.shutdown()
+        super().closeEvent(event)
+
+    def shutdown(self, timeout: float = 30.0) -> None:
+        """Abort a running campaign (quick stop, record kept), close the station, end the threads."""
+        self.live.timer.stop()
+        self.station.timer.stop()
+        if self.controller.running:
+            self.controller.abort()
+            self.controller.wait(timeout)
+        self.connection.shutdown(timeout)
+

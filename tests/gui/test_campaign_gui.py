@@ -1,0 +1,123 @@
+"""Campaigns from the GUI with the real engine on the simulated station: verdict, pause, stop, abort."""
+
+import json
+
+from PyQt6.QtCore import Qt
+
+from bench.engine.events import State
+from bench.turntable.cia402 import PowerState
+from bench.turntable.table import STOPPED_RATE
+from gui_helpers import CAMPAIGN_S, SERIAL, engine_state, fill, screenshot, states
+
+
+def click(qtbot, button) -> None:
+    assert button.isEnabled(), button.text()
+    qtbot.mouseClick(button, Qt.MouseButton.LeftButton)
+
+
+def test_a_short_campaign_runs_to_the_end_and_shows_the_verdict_of_results_json(make_window, qtbot, artifacts):
+    window = make_window()
+    panel = window.procedure
+    fill(window, runs=2, average_s=5)
+    screenshot(window, artifacts, "1-ready")
+    with qtbot.waitSignal(window.controller.finished, timeout=CAMPAIGN_S) as finished:
+        click(qtbot, panel.start_button)
+    outcome = finished.args[0]
+    qtbot.waitUntil(lambda: panel.verdict is not None, timeout=5000)
+    results = json.loads((outcome.directory / "results.json").read_text())
+    assert panel.verdict == results["verdict"] == results["run_to_run"]["verdict"]
+    assert panel.banner.text().startswith(results["verdict"])
+    assert "Decision rule" in panel.rule.text() and str(outcome.directory) in panel.rule.text()
+    lamps = [panel.measurements.item(i).text() for i in range(panel.measurements.count())]
+    section = results["run_to_run"]
+    assert len(lamps) == 2
+    assert lamps[0].startswith("PASS" if section["sigma_heading_deg"] <= section["limit_sigma_deg"] else "FAIL")
+    assert f"{section['sigma_heading_deg']:.4g}" in lamps[0]
+    steps = [panel.steps.item(i).text() for i in range(panel.steps.count())]
+    assert steps == ["✔ position the table", "✔ run 1", "✔ run 2"]
+    assert panel.progress.value() == panel.progress.maximum() == 3
+    assert panel.state.text() == "finished"
+    assert results["unit_serial"] == SERIAL and outcome.directory.parent == window.settings.records
+    history = window.history
+    assert [(e.record_path, e.verdict) for e in history.entries] == [(str(outcome.directory), results["verdict"])]
+    assert window.feed.messages > 0 and window.live.readouts["stage"].text() == "operational"
+    assert panel.start_button.isEnabled() and not panel.abort_button.isEnabled()
+    screenshot(window, artifacts, "2-finished")
+    window.tabs.setCurrentWidget(window.history)
+    screenshot(window, artifacts, "3-history")
+
+    # open the record's report from the history: there is none yet, so regenerate it
+    opened = []
+    history.opener = opened.append
+    history.table.selectRow(0)
+    history.open_report()
+    assert not opened and "Regenerate" in window.log.toPlainText()
+    with qtbot.waitSignal(history.report_ready, timeout=60_000) as ready:
+        click(qtbot, history.regenerate_button)
+    assert ready.args[0] == str(outcome.directory / "report.pdf")
+    assert (outcome.directory / "report.pdf").stat().st_size > 0
+    history.open_report()
+    assert opened == [outcome.directory / "report.pdf"]
+
+
+def test_pause_holds_at_a_step_boundary_and_resume_goes_on_to_the_end(make_window, qtbot, artifacts):
+    window = make_window()
+    panel = window.procedure
+    fill(window, runs=4, average_s=5)
+    click(qtbot, panel.start_button)
+    qtbot.waitUntil(lambda: engine_state(window) is State.RUNNING and panel.pause_button.isEnabled(), timeout=CAMPAIGN_S)
+    click(qtbot, panel.pause_button)
+    qtbot.waitUntil(lambda: engine_state(window) is State.PAUSED, timeout=CAMPAIGN_S)
+    qtbot.waitUntil(lambda: panel.state.text() == "paused", timeout=5000)
+    assert panel.resume_button.isEnabled() and not panel.pause_button.isEnabled()
+    assert panel.stop_button.isEnabled() and panel.abort_button.isEnabled()
+    steps = [panel.steps.item(i).text() for i in range(panel.steps.count())]
+    assert steps and all(text.startswith("✔") for text in steps)  # paused between steps, none half done
+    screenshot(window, artifacts, "4-paused")
+    with qtbot.waitSignal(window.controller.finished, timeout=CAMPAIGN_S) as finished:
+        click(qtbot, panel.resume_button)
+    outcome = finished.args[0]
+    results = json.loads((outcome.directory / "results.json").read_text())
+    qtbot.waitUntil(lambda: panel.verdict == results["verdict"], timeout=5000)
+    assert results["run_to_run"]["n_runs"] == 4
+    assert states(outcome.directory) == ["running", "pausing", "paused", "running", "finished"]
+
+
+def test_abort_quick_stops_the_table_and_keeps_the_record(make_window, qtbot, artifacts):
+    window = make_window()
+    panel = window.procedure
+    fill(window, runs=6, average_s=5)
+    click(qtbot, panel.start_button)
+    qtbot.waitUntil(lambda: panel.steps.count() >= 2 and panel.abort_button.isEnabled(), timeout=CAMPAIGN_S)
+    with qtbot.waitSignal(window.controller.finished, timeout=CAMPAIGN_S) as finished:
+        click(qtbot, panel.abort_button)
+    outcome = finished.args[0]
+    qtbot.waitUntil(lambda: panel.verdict == "UNFINISHED", timeout=5000)
+    assert outcome.results is None and "aborted by the operator" in panel.banner.text()
+    assert (outcome.directory / "snapshot.json").exists() and not (outcome.directory / "results.json").exists()
+    assert json.loads((outcome.directory / "snapshot.json").read_text())["unit"]["serial_number"] == SERIAL
+    assert states(outcome.directory)[-2:] == ["aborting", "failed"]
+    table = window.controller.table  # the campaign's table as its drives last reported (now closed)
+    for axis in table.axes.values():
+        assert axis.state is PowerState.SWITCH_ON_DISABLED, axis.name  # where a CiA 402 quick stop ends
+        assert abs(axis.rate()) < STOPPED_RATE
+    assert [e.verdict for e in window.history.entries] == ["UNFINISHED"]
+    assert any(panel.steps.item(i).text().startswith("✖") for i in range(panel.steps.count()))
+    screenshot(window, artifacts, "5-aborted")
+
+
+def test_a_safe_stop_ends_after_the_step_without_a_quick_stop(make_window, qtbot):
+    window = make_window()
+    panel = window.procedure
+    fill(window, runs=6, average_s=5)
+    click(qtbot, panel.start_button)
+    qtbot.waitUntil(lambda: panel.steps.count() >= 2 and panel.stop_button.isEnabled(), timeout=CAMPAIGN_S)
+    with qtbot.waitSignal(window.controller.finished, timeout=CAMPAIGN_S) as finished:
+        click(qtbot, panel.stop_button)
+    outcome = finished.args[0]
+    assert outcome.results is None and outcome.detail == "stopped by the operator"
+    assert states(outcome.directory)[-2:] == ["stopping", "failed"]
+    recorded = [json.loads(line)["key"] for line in (outcome.directory / "results.jsonl").read_text().splitlines()]
+    assert recorded and len(recorded) < 6          # the step in progress was finished and recorded, no more
+    for axis in window.controller.table.axes.values():
+        assert axis.state is PowerState.OPERATION_ENABLED, axis.name  # no quick stop
