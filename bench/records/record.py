@@ -104,6 +104,10 @@ class Record:
     def write_json(self, name: str, data: dict[str, Any]) -> None:
         self._write_json(name, data)
 
+    def write_text(self, name: str, text: str) -> None:
+        """A derived file beside the results (e.g. a station file with a measured installation)."""
+        self._replace(name, text)
+
     def _append(self, name: str, entry: dict[str, Any], durable: bool = True) -> None:
         with (self.directory / name).open("a") as handle:
             handle.write(json.dumps(entry, sort_keys=True) + "\n")

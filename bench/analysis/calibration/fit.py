@@ -1,0 +1,143 @@
+"""Weighted least squares of the calibration model on scipy, with the covariance of every estimate.
+
+Each window's mean is weighted by its own noise-implied uncertainty, so the covariance
+(J^T W J)^-1 is what the noise and the test's durations imply; the chi-square of the residuals
+says whether the model explains the data to that noise (a table that crept, an unmodelled error).
+Groups not estimated are held at given values (zero unless stated): a short verification check
+estimates the biases only, with the gains just written held at zero.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from bench.analysis.calibration import model
+from bench.analysis.calibration.windows import Window
+
+SIGMA_FLOOR_RATE = 1e-10
+"""rad/s (2e-5 deg/h): the least uncertainty a window mean is given, so a noise-free simulated unit
+still has finite weights."""
+SIGMA_FLOOR_FORCE = 1e-7
+"""m/s^2 (0.01 micro-g)."""
+
+
+class NotObservable(ValueError):
+    """The windows do not determine some parameters; names them."""
+
+
+@dataclass(frozen=True)
+class Estimate:
+    theta: np.ndarray
+    """Full parameter vector (SI), held groups at their given values."""
+    covariance: np.ndarray
+    """Full covariance; zero rows and columns for held groups."""
+    free: tuple[str, ...]
+    chi2: float
+    dof: int
+    residuals: np.ndarray = field(repr=False)
+    """(n, 6) gyro then accelerometer residuals in units of their (scaled) sigma."""
+    birge_ratios: tuple[float, float] = (1.0, 1.0)
+    """Factors on the gyro and accelerometer window sigmas (see _birge_ratios)."""
+
+    @property
+    def sigma(self) -> np.ndarray:
+        return np.sqrt(np.diag(self.covariance))
+
+    def value(self, group: str) -> np.ndarray:
+        return model.split(self.theta)[group]
+
+    def uncertainty(self, group: str) -> np.ndarray:
+        return model.split(self.sigma)[group]
+
+    def correlation(self, a: str, b: str) -> float:
+        i, j = model.NAMES.index(a), model.NAMES.index(b)
+        return float(self.covariance[i, j] / np.sqrt(self.covariance[i, i] * self.covariance[j, j]))
+
+
+def estimate(windows: list[Window], geometry: model.Geometry, free: tuple[str, ...] = tuple(model.GROUPS),
+             held: dict[str, np.ndarray] | None = None) -> Estimate:
+    """Fit the ``free`` groups to the windows' means; raise NotObservable if the windows cannot fix them."""
+    unknown = [g for g in free if g not in model.GROUPS] + [g for g in (held or {}) if g not in model.GROUPS]
+    if unknown:
+        raise ValueError(f"unknown parameter groups {unknown} (known: {', '.join(model.GROUPS)})")
+    start = np.zeros(model.SIZE)
+    for group, value in (held or {}).items():
+        start[model.SLICES[group]] = np.asarray(value, float).ravel()
+    index = np.concatenate([np.arange(model.SIZE)[model.SLICES[g]] for g in model.GROUPS if g in free])
+    observed = np.hstack([np.array([w.mean_rate for w in windows]), np.array([w.mean_force for w in windows])])
+    sigma = np.hstack([np.maximum([w.sigma_rate for w in windows], SIGMA_FLOOR_RATE),
+                       np.maximum([w.sigma_force for w in windows], SIGMA_FLOOR_FORCE)])
+
+    index_groups = [g for g in model.GROUPS if g in free]
+    first = _solve(windows, geometry, start, index, observed, sigma)
+    scale = _birge_ratios(first[2], index_groups, len(windows))
+    theta, covariance, r = _solve(windows, geometry, start, index, observed, sigma * scale)
+    return Estimate(theta, covariance, tuple(index_groups), float(r @ r), r.size - index.size,
+                    r.reshape(len(windows), 6), (float(scale[0, 0]), float(scale[0, 3])))
+
+
+def _solve(windows: list[Window], geometry: model.Geometry, start: np.ndarray, index: np.ndarray,
+           observed: np.ndarray, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(theta, covariance, normalized residuals) of one weighted fit."""
+
+    def theta_of(x: np.ndarray) -> np.ndarray:
+        theta = start.copy()
+        theta[index] = x
+        return theta
+
+    def residuals(x: np.ndarray) -> np.ndarray:
+        rates, forces = model.predict(theta_of(x), windows, geometry)
+        return ((observed - np.hstack([rates, forces])) / sigma).ravel()
+
+    jacobian = _jacobian(residuals, start[index])
+    _check_observable(jacobian, index, windows)
+    solution = least_squares(residuals, start[index], jac=lambda x: _jacobian(residuals, x), method="lm",
+                             xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=50)
+    jacobian = _jacobian(residuals, solution.x)
+    covariance = np.zeros((model.SIZE, model.SIZE))
+    covariance[np.ix_(index, index)] = np.linalg.inv(jacobian.T @ jacobian)
+    return theta_of(solution.x), covariance, residuals(solution.x)
+
+
+def _birge_ratios(residuals: np.ndarray, groups: list[str], windows: int) -> np.ndarray:
+    """Per sensor, sqrt(chi2 / dof) where above 1, as a (1, 6) factor on the window sigmas.
+
+    A window's sigma comes from the noise inside it; in-run bias instability moves the bias from
+    window to window and shows only in the residuals between windows. Scaling a sensor's sigmas by
+    its Birge ratio makes the covariance match that scatter.
+    """
+    r = residuals.reshape(windows, 6)
+    sizes = {"gyro": sum(model.GROUPS[g] for g in groups if g.startswith("gyro")) + ("table.azimuth_offset" in groups),
+             "accel": sum(model.GROUPS[g] for g in groups if g.startswith("accel"))
+             + ("table.level_pitch" in groups) + ("table.level_roll" in groups)}
+    ratios = []
+    for columns, sensor in ((slice(0, 3), "gyro"), (slice(3, 6), "accel")):
+        dof = max(r[:, columns].size - sizes[sensor], 1)
+        ratios.append(max(1.0, float(np.sqrt((r[:, columns] ** 2).sum() / dof))))
+    return np.repeat(ratios, 3)[None, :]
+
+
+def _jacobian(residuals, x: np.ndarray) -> np.ndarray:  # noqa: ANN001 - the residual function
+    """Central differences: the model is linear in the sensor errors, nearly so in the table's small angles."""
+    step = 1e-6
+    columns = []
+    for k in range(x.size):
+        dx = np.zeros_like(x)
+        dx[k] = step
+        columns.append((residuals(x + dx) - residuals(x - dx)) / (2.0 * step))
+    return np.array(columns).T
+
+
+def _check_observable(jacobian: np.ndarray, index: np.ndarray, windows: list[Window]) -> None:
+    """Name the parameters the windows leave undetermined (a null direction of the weighted Jacobian)."""
+    normalized = jacobian / np.maximum(np.linalg.norm(jacobian, axis=0), 1e-300)
+    _, singular, vt = np.linalg.svd(normalized, full_matrices=False)
+    weak = singular < 1e-8 * singular[0]
+    if not weak.any():
+        return
+    involved = sorted({model.NAMES[index[k]] for row in vt[weak] for k in np.flatnonzero(np.abs(row) > 0.1)})
+    hint = "" if any(w.is_rate for w in windows) else " (gyro gains need rate windows)"
+    raise NotObservable(f"the windows do not determine {', '.join(involved)}{hint}")

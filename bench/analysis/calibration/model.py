@@ -1,0 +1,87 @@
+"""The observation model of a calibration: what each window's mean outputs should be, given the errors.
+
+Errors are those of the unit's output as it stands (its stored coefficients applied), in the
+convention ``measured = (I + K) true + b (+ G f for gyros)``, K = S + M holding the scale-factor
+errors on its diagonal and the misalignments off it, plus the table's installation errors
+relative to what the station file states. The Earth rate at the site and the local gravity, seen
+through the table's attitude, are in the model: leaving the Earth rate out would turn U cos(phi)
+into fictitious biases and U sin(phi) into a fictitious g-sensitivity.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from bench.analysis.calibration.windows import Window
+from bench.physics.earth import Site, earth_rate_ned, specific_force_ned
+
+GROUPS: dict[str, int] = {
+    "gyro.bias": 3, "gyro.gain": 9, "gyro.g_sensitivity": 9,
+    "accel.bias": 3, "accel.gain": 9,
+    "table.azimuth_offset": 1, "table.level_pitch": 1, "table.level_roll": 1,
+}
+"""Parameter groups in the order of the parameter vector (matrices row-major), SI units."""
+
+SLICES: dict[str, slice] = {}
+_start = 0
+for _name, _size in GROUPS.items():
+    SLICES[_name] = slice(_start, _start + _size)
+    _start += _size
+SIZE = _start
+
+NAMES: list[str] = [name if GROUPS[name] == 1 else f"{name}[{i}]" for name in GROUPS for i in range(GROUPS[name])]
+"""One name per parameter, e.g. ``gyro.gain[5]`` (row 1, column 2)."""
+
+DOWN = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """What the bench knows of the station: its site, installation and mount as the station file states."""
+
+    site: Site
+    installation: np.ndarray
+    """(azimuth offset, level pitch, level roll), rad: ZYX Euler angles of the table base in NED."""
+    mount: Rotation
+    """Unit body -> table platform (inner axis)."""
+
+
+def split(theta: np.ndarray) -> dict[str, np.ndarray]:
+    """The parameter vector by group; matrices as 3x3."""
+    parts = {name: theta[s] for name, s in SLICES.items()}
+    for name in ("gyro.gain", "gyro.g_sensitivity", "accel.gain"):
+        parts[name] = parts[name].reshape(3, 3)
+    return parts
+
+
+def installation(theta: np.ndarray, geometry: Geometry) -> Rotation:
+    p = split(theta)
+    correction = np.array([p["table.azimuth_offset"][0], p["table.level_pitch"][0], p["table.level_roll"][0]])
+    return Rotation.from_euler("ZYX", geometry.installation + correction)
+
+
+def true_inputs(window: Window, base: Rotation, geometry: Geometry) -> tuple[np.ndarray, np.ndarray]:
+    """(angular rate, specific force) the unit's body truly senses on average over the window."""
+    omega_n, force_n = earth_rate_ned(geometry.site.latitude), specific_force_ned(geometry.site.gravity)
+    platform = window.platform(geometry.mount)
+    if not window.is_rate:
+        to_body = (base * platform).inv()
+        return to_body.apply(omega_n), to_body.apply(force_n)
+    axis_body = platform.inv().apply(DOWN)  # the outer axis, +rate turns the heading clockwise
+    axis_ned = base.apply(DOWN)
+    return (window.rate + axis_ned @ omega_n) * axis_body, (axis_ned @ force_n) * axis_body
+
+
+def predict(theta: np.ndarray, windows: list[Window], geometry: Geometry) -> tuple[np.ndarray, np.ndarray]:
+    """(n, 3) predicted mean gyro outputs and (n, 3) mean accelerometer outputs."""
+    p = split(theta)
+    base = installation(theta, geometry)
+    rates, forces = [], []
+    for window in windows:
+        omega, force = true_inputs(window, base, geometry)
+        rates.append(omega + p["gyro.gain"] @ omega + p["gyro.bias"] + p["gyro.g_sensitivity"] @ force)
+        forces.append(force + p["accel.gain"] @ force + p["accel.bias"])
+    return np.array(rates), np.array(forces)

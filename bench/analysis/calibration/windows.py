@@ -1,0 +1,76 @@
+"""What one calibration window observed: the table's geometry and the unit's mean outputs.
+
+A static window is the unit at rest in one table position. A rate window is the outer axis
+turning at a constant rate for a whole number of revolutions with the middle and inner axes
+fixed: over whole revolutions the Earth rate and gravity average to their components along the
+turning axis, so the window's mean needs no time alignment between the table and the unit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from bench.campaign.raw import RawWindow
+
+
+@dataclass(frozen=True)
+class Window:
+    outer: float
+    middle: float
+    inner: float
+    """Table angles, rad (the outer angle is irrelevant in a rate window)."""
+    rate: float
+    """Outer-axis rate, rad/s (0 for a static window)."""
+    duration: float
+    """Unit seconds the means cover."""
+    mean_rate: np.ndarray
+    """Mean gyro output, rad/s (body)."""
+    mean_force: np.ndarray
+    """Mean accelerometer output, m/s^2 (body)."""
+    sigma_rate: np.ndarray
+    """Standard uncertainty of each mean_rate component, rad/s (from the window's own noise)."""
+    sigma_force: np.ndarray
+
+    @property
+    def is_rate(self) -> bool:
+        return self.rate != 0.0
+
+    @classmethod
+    def from_raw(cls, raw: RawWindow, angles: np.ndarray, rate: float = 0.0) -> Window:
+        """The window's means and their noise-implied uncertainties.
+
+        The noise of a period is estimated from first differences, which a slow signal (Earth
+        rate turning with the table, a drifting bias) barely touches: sigma = std(diff)/sqrt(2).
+        The mean of n periods of white noise then has sigma/sqrt(n) (periods of equal length).
+        """
+        n = raw.samples
+        if n < 3:
+            raise ValueError(f"a calibration window needs at least 3 raw periods (got {n})")
+        def sigma_of_mean(signal: np.ndarray) -> np.ndarray:
+            return np.std(np.diff(signal, axis=0), axis=0, ddof=1) / np.sqrt(2.0) / np.sqrt(n)
+        return cls(float(angles[0]), float(angles[1]), float(angles[2]), rate, raw.duration_s,
+                   raw.mean_rate(), raw.mean_specific_force(), sigma_of_mean(raw.rates()),
+                   sigma_of_mean(raw.specific_forces()))
+
+    def platform(self, mount: Rotation) -> Rotation:
+        """Unit body -> table base at this window's angles (the outer angle left out of a rate window)."""
+        outer = 0.0 if self.is_rate else self.outer
+        return Rotation.from_euler("ZYX", [outer, self.middle, self.inner]) * mount
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready record of the window (degrees for the angles, SI otherwise)."""
+        return {"outer_deg": float(np.degrees(self.outer)), "middle_deg": float(np.degrees(self.middle)),
+                "inner_deg": float(np.degrees(self.inner)), "rate_deg_s": float(np.degrees(self.rate)),
+                "duration_s": self.duration, "mean_rate_rad_s": self.mean_rate.tolist(),
+                "mean_force_m_s2": self.mean_force.tolist(), "sigma_rate_rad_s": self.sigma_rate.tolist(),
+                "sigma_force_m_s2": self.sigma_force.tolist()}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Window:
+        return cls(*(float(np.radians(data[k])) for k in ("outer_deg", "middle_deg", "inner_deg", "rate_deg_s")),
+                   float(data["duration_s"]), *(np.asarray(data[k], float) for k in (
+                       "mean_rate_rad_s", "mean_force_m_s2", "sigma_rate_rad_s", "sigma_force_m_s2")))
