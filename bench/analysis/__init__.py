@@ -1,0 +1,1 @@
+"""Estimators that turn campaign records into instrument and table errors."""
