@@ -45,3 +45,8 @@ SECTIONS: list[Section] = []
 def register(section: Section) -> Section:
     SECTIONS.append(section)
     return section
+
+
+from bench.reports.sections import error_inversion  # noqa: E402,F401
+from bench.reports.sections import noise  # noqa: E402,F401
+from bench.reports.sections import calibration  # noqa: E402,F401
