@@ -81,7 +81,8 @@ class ProcedurePanel(QWidget):
         self.stop_button.setToolTip("finish the current step, run the clean-up; no quick stop")
         self.abort_button = QPushButton("ABORT")
         self.abort_button.setToolTip("quick stop of the table now, then clean-up; the record is kept")
-        self.abort_button.setStyleSheet("QPushButton { background: #c62828; color: white; font-weight: bold; }")
+        self.abort_button.setStyleSheet("QPushButton { background: #c62828; color: white; font-weight: bold; } "
+                                        "QPushButton:disabled { background: #e8c4c4; color: #f8f0f0; }")
         buttons = QHBoxLayout()
         for b in (self.start_button, self.pause_button, self.resume_button, self.stop_button, self.abort_button):
             buttons.addWidget(b)
