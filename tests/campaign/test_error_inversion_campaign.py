@@ -1,7 +1,8 @@
 """Instrument errors from the attitude errors alone, end to end through the simulated station.
 
-Deterministic units (no noise, no turn-on repeatability), realign mode on the coarse plan: what the
-inversion recovers is compared with the unit file.
+Units without noise or turn-on repeatability, realign mode on the coarse plan: what the inversion
+recovers is compared with the unit file. What still varies from run to run is the simulated table's
+position noise (0.3 arcsec), at the µg level.
 """
 
 import numpy as np
@@ -51,7 +52,8 @@ def test_a_bias_only_unit_gives_its_biases_back(tmp_path):
     truth = np.concatenate([definition.gyro.bias, definition.accel.bias]) / UNITS
     assert section["rank"] == 6 and section["unobservable"] == [] and "verdict" not in section
     assert np.all(np.abs(estimate - truth) < 3.0 * sigma), (estimate, truth, sigma)
-    assert np.all(np.abs(estimate - truth) < [0.001] * 3 + [1.0] * 3)  # 1 mdeg/h, 1 µg
+    # 1 mdeg/h, 3 µg: the simulated table's 0.3-arcsec position noise (1.5 µrad) varies from run to run
+    assert np.all(np.abs(estimate - truth) < [0.001] * 3 + [3.0] * 3)
 
 
 def test_scale_factor_and_misalignment_show_as_their_constant_share(tmp_path):
