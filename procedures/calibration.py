@@ -77,7 +77,7 @@ def run(session: Session, p: dict) -> dict:
         ctx.log(f"estimate: chi2/dof {estimate.chi2 / estimate.dof:.2f}, Birge ratios {estimate.birge_ratios}")
     section = {**results.triad_errors(estimate, "gyro"), **results.triad_errors(estimate, "accel"),
                **results.g_sensitivity(estimate), "chi2": estimate.chi2, "dof": estimate.dof,
-               "birge_ratios": list(estimate.birge_ratios), "coefficients_before": calfile.to_dict(stored),
+               "birge_ratios": estimate.birge_ratios, "coefficients_before": calfile.to_dict(stored),
                "coefficients_computed": calfile.to_dict(new), "written": False, "limits": _limits(p),
                "windows": len(windows)}
     checked = section

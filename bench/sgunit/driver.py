@@ -33,9 +33,12 @@ from bench.sgunit.recorder import TO_UNIT, Recorder
 READ_TIMEOUT_S = 0.02
 """Longest the reader blocks in one read: bounds command latency and shutdown time."""
 READ_CHUNK = 4096
-MIN_SILENCE_WALL_S = 1.0
-"""Floor of the wall-clock silence limit on a fast simulated unit: below it scheduling jitter, or a
-simulated station held back while its table starts up on a loaded machine, would trip it."""
+MIN_SILENCE_WALL_S = 5.0
+"""Floor of the wall-clock silence limit on a unit running faster than real time (a simulated one):
+below it scheduling jitter, or a simulated station held back on a loaded machine (a CI runner, a
+GUI plotting), would trip it. 1 s was seen to trip with four simulations on two cores."""
+FAST_UNIT_SPEED = 2.0
+"""Above this many unit seconds per wall second a unit is simulated; hardware runs at 1x."""
 _SPEED_WINDOW_S = 0.25
 _STREAMING = (Attitude, RawData, NmeaSentence)
 
@@ -294,9 +297,11 @@ class UnitDriver:
 
     @property
     def silence_limit_s(self) -> float:
-        """Wall seconds of silence that make the unit silent: ``silence_s`` unit seconds at the observed
-        speed (1x on hardware), but not below MIN_SILENCE_WALL_S."""
-        return max(min(MIN_SILENCE_WALL_S, self.silence_s), self.silence_s / self._speed)
+        """Wall seconds of silence that make the unit silent: ``silence_s`` (unit seconds) on hardware;
+        on a unit faster than real time, ``silence_s`` at its speed but not below MIN_SILENCE_WALL_S."""
+        if self._speed <= FAST_UNIT_SPEED:
+            return self.silence_s
+        return max(self.silence_s / self._speed, MIN_SILENCE_WALL_S)
 
     def _track_speed(self, now: float, time_us: int) -> None:
         ref = self._speed_ref

@@ -122,7 +122,7 @@ def test_silent_unit_is_detected_and_reconnect_recovers(server: SerialServer, dr
         t0 = time.monotonic()
         with pytest.raises(UnitSilent, match="no valid frame"):
             while True:
-                sub.get(3.0)
+                sub.get(2.0 * MIN_SILENCE_WALL_S)
         assert MIN_SILENCE_WALL_S - 0.05 < time.monotonic() - t0 < MIN_SILENCE_WALL_S + 0.5
     server.resume()
     driver.reconnect()

@@ -39,8 +39,8 @@ class Estimate:
     dof: int
     residuals: np.ndarray = field(repr=False)
     """(n, 6) gyro then accelerometer residuals in units of their (scaled) sigma."""
-    birge_ratios: tuple[float, float] = (1.0, 1.0)
-    """Factors on the gyro and accelerometer window sigmas (see _birge_ratios)."""
+    birge_ratios: dict[str, float] = field(default_factory=dict)
+    """Factors on the window sigmas per sensor and kind of window, e.g. "gyro rate" (see _birge_ratios)."""
 
     @property
     def sigma(self) -> np.ndarray:
@@ -73,10 +73,14 @@ def estimate(windows: list[Window], geometry: model.Geometry, free: tuple[str, .
 
     index_groups = [g for g in model.GROUPS if g in free]
     first = _solve(windows, geometry, start, index, observed, sigma)
-    scale = _birge_ratios(first[2], index_groups, len(windows))
+    scale = _birge_ratios(first[2], index_groups, windows)
     theta, covariance, r = _solve(windows, geometry, start, index, observed, sigma * scale)
+    is_rate = np.array([w.is_rate for w in windows])
+    ratios = {f"{sensor} {kind}": float(scale[rows, column].max())
+              for kind, rows in (("static", ~is_rate), ("rate", is_rate)) if rows.any()
+              for sensor, column in (("gyro", 0), ("accel", 3))}
     return Estimate(theta, covariance, tuple(index_groups), float(r @ r), r.size - index.size,
-                    r.reshape(len(windows), 6), (float(scale[0, 0]), float(scale[0, 3])))
+                    r.reshape(len(windows), 6), ratios)
 
 
 def _solve(windows: list[Window], geometry: model.Geometry, start: np.ndarray, index: np.ndarray,
@@ -102,22 +106,32 @@ def _solve(windows: list[Window], geometry: model.Geometry, start: np.ndarray, i
     return theta_of(solution.x), covariance, residuals(solution.x)
 
 
-def _birge_ratios(residuals: np.ndarray, groups: list[str], windows: int) -> np.ndarray:
-    """Per sensor, sqrt(chi2 / dof) where above 1, as a (1, 6) factor on the window sigmas.
+def _birge_ratios(residuals: np.ndarray, groups: list[str], windows: list[Window]) -> np.ndarray:
+    """Per sensor and kind of window, sqrt(chi2 / dof) where above 1, as an (n, 6) factor on the sigmas.
 
-    A window's sigma comes from the noise inside it; in-run bias instability moves the bias from
-    window to window and shows only in the residuals between windows. Scaling a sensor's sigmas by
-    its Birge ratio makes the covariance match that scatter.
+    A window's sigma comes from the noise inside it. In-run bias instability moves the bias from
+    window to window, and in a rate window the table's angle jitter at the window's ends adds
+    jitter / T to the mean rate: both show only in the residuals between windows. Scaling each
+    group's sigmas by its Birge ratio makes the covariance match that scatter; static and rate
+    windows are scaled apart, so a table's rate jitter does not dilute the static biases.
     """
-    r = residuals.reshape(windows, 6)
-    sizes = {"gyro": sum(model.GROUPS[g] for g in groups if g.startswith("gyro")) + ("table.azimuth_offset" in groups),
-             "accel": sum(model.GROUPS[g] for g in groups if g.startswith("accel"))
-             + ("table.level_pitch" in groups) + ("table.level_roll" in groups)}
-    ratios = []
-    for columns, sensor in ((slice(0, 3), "gyro"), (slice(3, 6), "accel")):
-        dof = max(r[:, columns].size - sizes[sensor], 1)
-        ratios.append(max(1.0, float(np.sqrt((r[:, columns] ** 2).sum() / dof))))
-    return np.repeat(ratios, 3)[None, :]
+    r = residuals.reshape(len(windows), 6)
+    is_rate = np.array([w.is_rate for w in windows])
+    free = {g: model.GROUPS[g] for g in groups}
+    parameters = {  # which group's data mostly determine which parameters, for the degrees of freedom
+        ("gyro", False): free.get("gyro.bias", 0) + free.get("gyro.g_sensitivity", 0) + free.get("table.azimuth_offset", 0),
+        ("gyro", True): free.get("gyro.gain", 0),
+        ("accel", False): free.get("accel.bias", 0) + free.get("accel.gain", 0) + free.get("table.level_pitch", 0)
+        + free.get("table.level_roll", 0),
+        ("accel", True): 0,
+    }
+    factors = np.ones_like(r)
+    for (sensor, rate), count in parameters.items():
+        rows, columns = is_rate == rate, slice(0, 3) if sensor == "gyro" else slice(3, 6)
+        observations = r[rows, columns]
+        if observations.size > count:
+            factors[rows, columns] = max(1.0, float(np.sqrt((observations ** 2).sum() / (observations.size - count))))
+    return factors
 
 
 def _jacobian(residuals, x: np.ndarray) -> np.ndarray:  # noqa: ANN001 - the residual function
