@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -115,6 +116,32 @@ class Session:
         finally:
             self.unit.set_output(attitude_rate_hz=ATTITUDE_RATE_HZ)
         return RawWindow.from_messages(window)
+
+    def stream_raw(self, seconds: float, chunk_s: float, rate_hz: int = 10) -> Iterator[RawWindow]:
+        """Like :meth:`capture_raw`, cut into consecutive windows of ``chunk_s`` with no period lost
+        between them (raw output stays on), so a long record can be checkpointed as it goes.
+        """
+        self.unit.set_output(attitude_rate_hz=ATTITUDE_RATE_HZ, raw_rate_hz=rate_hz)
+        try:
+            with self.unit.subscribe([RawData]) as subscription:
+                start = self.now()
+                cut, window = min(start + chunk_s, start + seconds), []
+                while True:
+                    message = subscription.get(timeout=30.0)
+                    if message.time_s - message.period_us * 1e-6 < start - 1e-6:
+                        continue  # a period that began before the record
+                    if message.time_s > cut + 1e-6:
+                        if subscription.dropped:
+                            raise RuntimeError(f"{subscription.dropped} raw periods were lost (subscriber too slow)")
+                        yield RawWindow.from_messages(window)
+                        if cut >= start + seconds - 1e-6:
+                            return
+                        cut, window = min(cut + chunk_s, start + seconds), []
+                    window.append(message)
+                    if len(window) % 100 == 0:
+                        self.ctx.check()
+        finally:
+            self.unit.set_output(attitude_rate_hz=ATTITUDE_RATE_HZ)
 
 
 def circular_mean_deg(angles: list[float]) -> float:

@@ -1,0 +1,103 @@
+"""Sensor noise (IEEE 952/1293): a long static record of raw data, its Allan deviation and noise terms.
+
+At one position at rest: record the unit's raw increments in chunks (each kept in the record as
+``noise-NNN.npz``, so an interrupted campaign resumes and the analysis can be redone from the
+record), then the overlapping Allan deviation of each gyro and accelerometer with 1σ intervals,
+the IEEE 952 noise model fitted to each whole curve (angle/velocity random walk, bias
+instability, rate random walk, quantization), and the gyros' σ at 1 s and after the unit's
+moving-average filter against the seed paper's figures (0.06-0.5 °/h raw, 0.01-0.02 °/h
+filtered; the upper ends are the limits). Durations are in unit time.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+
+import numpy as np
+
+from bench.analysis.sensor_noise import analyze
+from bench.campaign.raw import RawWindow
+from bench.campaign.session import Session
+from bench.engine.parameters import Parameter, Parameters
+from bench.physics.earth import DEG_PER_HOUR
+from bench.records.record import Record
+
+PAPER_SIGMA_RAW_DPH = (0.06, 0.5)
+PAPER_SIGMA_FILTERED_DPH = (0.01, 0.02)
+
+PARAMETERS = Parameters(
+    Parameter("duration_s", float, 43200.0, unit="s", minimum=600.0, maximum=14 * 86400.0,
+              doc="length of the static record"),
+    Parameter("chunk_s", float, 1800.0, unit="s", minimum=60.0, doc="record checkpointed every chunk_s"),
+    Parameter("rate_hz", int, 10, unit="Hz", minimum=1, maximum=100,
+              doc="raw-data rate (increments are summed over each period: exact for tau >= 1/rate_hz)"),
+    Parameter("moving_average_s", float, 100.0, unit="s", minimum=1.0, maximum=3600.0,
+              doc="length of the unit's moving-average filter for the filtered sigma"),
+    Parameter("settle_s", float, 60.0, unit="s", minimum=0.0, doc="unit time after the table settled"),
+    Parameter("outer_deg", float, 0.0, unit="deg", minimum=-360.0, maximum=360.0, doc="table position"),
+    Parameter("middle_deg", float, 0.0, unit="deg", minimum=-90.0, maximum=90.0),
+    Parameter("inner_deg", float, 0.0, unit="deg", minimum=-360.0, maximum=360.0),
+    Parameter("limit_sigma_raw_dph", float, PAPER_SIGMA_RAW_DPH[1], unit="deg/h", minimum=0.0,
+              doc="limit on each gyro's sigma at 1 s"),
+    Parameter("limit_sigma_filtered_dph", float, PAPER_SIGMA_FILTERED_DPH[1], unit="deg/h", minimum=0.0,
+              doc="limit on each gyro's sigma after the moving average"),
+)
+
+
+def chunks(p: dict) -> list[float]:
+    """Lengths of the record's chunks: chunk_s each, the last one what is left."""
+    n = max(1, math.ceil(p["duration_s"] / p["chunk_s"] - 1e-9))
+    return [min(p["chunk_s"], p["duration_s"] - i * p["chunk_s"]) for i in range(n)]
+
+
+def run(session: Session, p: dict) -> dict:
+    ctx = session.ctx
+    lengths = chunks(p)
+    ctx.plan(len(lengths) + 2)
+    with ctx.step("position the table"):
+        session.table.move_to(outer=math.radians(p["outer_deg"]), middle=math.radians(p["middle_deg"]),
+                              inner=math.radians(p["inner_deg"]))
+        session.wait(p["settle_s"])
+    remaining = [n for n in range(1, len(lengths) + 1) if f"chunk {n}" not in session.record.finished]
+    # one stream, so consecutive chunks join without a lost period (a resumed record starts a new segment)
+    with contextlib.closing(session.stream_raw(sum(lengths[n - 1] for n in remaining), p["chunk_s"],
+                                               p["rate_hz"])) as windows:
+        for n in remaining:
+            key = f"chunk {n}"
+            with ctx.step(key):
+                window = next(windows)
+                name = f"noise-{n:03d}.npz"
+                np.savez(session.record.directory / name, **window.to_arrays())
+                session.record.add(key, {"file": name, "samples": window.samples,
+                                         "start_s": float(window.time_s[0]), "end_s": float(window.time_s[-1]),
+                                         "mean_rate_dph": (window.mean_rate() / DEG_PER_HOUR).tolist()})
+                ctx.log(f"{key}: {window.samples} raw periods, {window.duration_s:.0f} s")
+    with ctx.step("Allan analysis"):
+        results = summarize(session.record, p)
+    section = results["noise"]
+    for axis, raw, filtered in zip("xyz", section["gyro_sigma_raw_1s_dph"], section["gyro_sigma_filtered_dph"]):
+        ctx.measure(f"gyro {axis} sigma at 1 s", raw, "deg/h", high=p["limit_sigma_raw_dph"])
+        ctx.measure(f"gyro {axis} sigma after {p['moving_average_s']:g}-s moving average", filtered, "deg/h",
+                    high=p["limit_sigma_filtered_dph"])
+    for axis, arw, instability in zip("xyz", section["gyro_arw_deg_rth"], section["gyro_bias_instability_dph"]):
+        ctx.measure(f"gyro {axis} angle random walk", arw, "deg/sqrt(h)")
+        ctx.measure(f"gyro {axis} bias instability", instability, "deg/h")
+    return results
+
+
+def summarize(record: Record, p: dict) -> dict:
+    """The noise section of results.json from the chunks kept in the record."""
+    keys = [f"chunk {n}" for n in range(1, len(chunks(p)) + 1)]
+    windows = []
+    for key in keys:
+        with np.load(record.directory / record.finished[key]["file"]) as arrays:
+            windows.append(RawWindow.from_arrays(arrays))
+    section = analyze(windows, p["moving_average_s"])
+    passed = (max(section["gyro_sigma_raw_1s_dph"]) <= p["limit_sigma_raw_dph"]
+              and max(section["gyro_sigma_filtered_dph"]) <= p["limit_sigma_filtered_dph"])
+    return {"noise": {
+        **section, "rate_hz": p["rate_hz"], "files": [record.finished[key]["file"] for key in keys],
+        "limit_sigma_raw_dph": p["limit_sigma_raw_dph"], "limit_sigma_filtered_dph": p["limit_sigma_filtered_dph"],
+        "paper_sigma_raw_dph": list(PAPER_SIGMA_RAW_DPH), "paper_sigma_filtered_dph": list(PAPER_SIGMA_FILTERED_DPH),
+        "verdict": "PASS" if passed else "FAIL"}}
