@@ -121,3 +121,16 @@ def test_a_safe_stop_ends_after_the_step_without_a_quick_stop(make_window, qtbot
     assert recorded and len(recorded) < 6          # the step in progress was finished and recorded, no more
     for axis in window.controller.table.axes.values():
         assert axis.state is PowerState.OPERATION_ENABLED, axis.name  # no quick stop
+
+
+def test_a_campaign_on_another_unit_than_the_serial_entered_is_refused_with_a_message(make_window, qtbot):
+    window = make_window()
+    panel = window.procedure
+    fill(window, runs=2, average_s=5, serial="SG-0042")
+    with qtbot.waitSignal(window.controller.failed, timeout=CAMPAIGN_S) as failed:
+        click(qtbot, panel.start_button)
+    assert failed.args[0] == ("unit: serial_number: expected the serial number of the unit on the station "
+                              f"({SERIAL}), got 'SG-0042'")
+    assert panel.message.text() == failed.args[0] and "Traceback" not in window.log.toPlainText()
+    assert not list(window.settings.records.glob("*/snapshot.json"))   # no record was begun
+    assert window.history.entries == [] and panel.start_button.isEnabled()
