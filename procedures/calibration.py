@@ -30,7 +30,9 @@ PARAMETERS = Parameters(
     Parameter("static_s", float, 120.0, unit="s", minimum=1.0, maximum=7200.0, doc="raw data per static position"),
     Parameter("rate_deg_s", float, 30.0, unit="deg/s", minimum=1.0, maximum=60.0, doc="rate-test rate"),
     Parameter("revolutions", int, 2, minimum=1, maximum=100, doc="whole revolutions recorded per rate test"),
-    Parameter("raw_rate_hz", int, 10, minimum=1, maximum=100, doc="raw-data output rate (increments are summed)"),
+    Parameter("raw_rate_hz", int, 10, minimum=10, maximum=100,
+              doc="raw-data output rate (increments are summed); at least 10 Hz so that the noise of a rate window "
+                  "can be told from the Earth rate turning in it"),
     Parameter("settle_s", float, 5.0, unit="s", minimum=0.0, doc="unit time after the table settled"),
     Parameter("write", bool, False, doc="write the corrected coefficients into the unit, store and verify them"),
     Parameter("verify_s", float, 60.0, unit="s", minimum=1.0, maximum=7200.0, doc="raw data per verification position"),

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import stats
 from scipy.optimize import least_squares
 
 from bench.analysis.calibration import model
@@ -22,6 +23,10 @@ SIGMA_FLOOR_RATE = 1e-10
 still has finite weights."""
 SIGMA_FLOOR_FORCE = 1e-7
 """m/s^2 (0.01 micro-g)."""
+
+
+EXCESS_SCATTER_RISK = 0.01
+"""Chance that white noise alone makes a group's sigmas be scaled (see _birge_ratios)."""
 
 
 class NotObservable(ValueError):
@@ -96,11 +101,13 @@ def _solve(windows: list[Window], geometry: model.Geometry, start: np.ndarray, i
         rates, forces = model.predict(theta_of(x), windows, geometry)
         return ((observed - np.hstack([rates, forces])) / sigma).ravel()
 
-    jacobian = _jacobian(residuals, start[index])
-    _check_observable(jacobian, index, windows)
-    solution = least_squares(residuals, start[index], jac=lambda x: _jacobian(residuals, x), method="lm",
-                             xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=50)
-    jacobian = _jacobian(residuals, solution.x)
+    def jacobian_of(x: np.ndarray) -> np.ndarray:
+        return -model.jacobian(theta_of(x), windows, geometry)[:, index] / sigma.ravel()[:, None]
+
+    _check_observable(jacobian_of(start[index]), index, windows)
+    solution = least_squares(residuals, start[index], jac=jacobian_of, method="lm", xtol=1e-15, ftol=1e-15,
+                             gtol=1e-15, max_nfev=50)
+    jacobian = jacobian_of(solution.x)
     covariance = np.zeros((model.SIZE, model.SIZE))
     covariance[np.ix_(index, index)] = np.linalg.inv(jacobian.T @ jacobian)
     return theta_of(solution.x), covariance, residuals(solution.x)
@@ -113,7 +120,9 @@ def _birge_ratios(residuals: np.ndarray, groups: list[str], windows: list[Window
     window to window, and in a rate window the table's angle jitter at the window's ends adds
     jitter / T to the mean rate: both show only in the residuals between windows. Scaling each
     group's sigmas by its Birge ratio makes the covariance match that scatter; static and rate
-    windows are scaled apart, so a table's rate jitter does not dilute the static biases.
+    windows are scaled apart, so a table's rate jitter does not dilute the static biases. Only a
+    chi-square beyond its 99th percentile counts as excess: with a few degrees of freedom a ratio
+    drawn from white noise alone would otherwise make the uncertainties noisy.
     """
     r = residuals.reshape(len(windows), 6)
     is_rate = np.array([w.is_rate for w in windows])
@@ -129,20 +138,11 @@ def _birge_ratios(residuals: np.ndarray, groups: list[str], windows: list[Window
     for (sensor, rate), count in parameters.items():
         rows, columns = is_rate == rate, slice(0, 3) if sensor == "gyro" else slice(3, 6)
         observations = r[rows, columns]
-        if observations.size > count:
-            factors[rows, columns] = max(1.0, float(np.sqrt((observations ** 2).sum() / (observations.size - count))))
+        dof = observations.size - count
+        chi2 = float((observations ** 2).sum())
+        if dof > 0 and chi2 > stats.chi2.ppf(1.0 - EXCESS_SCATTER_RISK, dof):
+            factors[rows, columns] = np.sqrt(chi2 / dof)
     return factors
-
-
-def _jacobian(residuals, x: np.ndarray) -> np.ndarray:  # noqa: ANN001 - the residual function
-    """Central differences: the model is linear in the sensor errors, nearly so in the table's small angles."""
-    step = 1e-6
-    columns = []
-    for k in range(x.size):
-        dx = np.zeros_like(x)
-        dx[k] = step
-        columns.append((residuals(x + dx) - residuals(x - dx)) / (2.0 * step))
-    return np.array(columns).T
 
 
 def _check_observable(jacobian: np.ndarray, index: np.ndarray, windows: list[Window]) -> None:

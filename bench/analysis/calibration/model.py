@@ -75,13 +75,48 @@ def true_inputs(window: Window, base: Rotation, geometry: Geometry) -> tuple[np.
     return (window.rate + axis_ned @ omega_n) * axis_body, (axis_ned @ force_n) * axis_body
 
 
+def _inputs(theta: np.ndarray, windows: list[Window], geometry: Geometry) -> tuple[np.ndarray, np.ndarray]:
+    base = installation(theta, geometry)
+    pairs = [true_inputs(window, base, geometry) for window in windows]
+    return np.array([omega for omega, _ in pairs]), np.array([force for _, force in pairs])
+
+
 def predict(theta: np.ndarray, windows: list[Window], geometry: Geometry) -> tuple[np.ndarray, np.ndarray]:
     """(n, 3) predicted mean gyro outputs and (n, 3) mean accelerometer outputs."""
     p = split(theta)
-    base = installation(theta, geometry)
-    rates, forces = [], []
-    for window in windows:
-        omega, force = true_inputs(window, base, geometry)
-        rates.append(omega + p["gyro.gain"] @ omega + p["gyro.bias"] + p["gyro.g_sensitivity"] @ force)
-        forces.append(force + p["accel.gain"] @ force + p["accel.bias"])
-    return np.array(rates), np.array(forces)
+    omega, force = _inputs(theta, windows, geometry)
+    rates = omega + omega @ p["gyro.gain"].T + p["gyro.bias"] + force @ p["gyro.g_sensitivity"].T
+    forces = force + force @ p["accel.gain"].T + p["accel.bias"]
+    return rates, forces
+
+
+TABLE_GROUPS = ("table.azimuth_offset", "table.level_pitch", "table.level_roll")
+_ANGLE_STEP = 1e-7
+"""rad: central differences in the table's angles (the only non-linear parameters)."""
+
+
+def jacobian(theta: np.ndarray, windows: list[Window], geometry: Geometry) -> np.ndarray:
+    """d(prediction)/d(theta), (6 n, SIZE), rows ordered as ``hstack(predict(...)).ravel()``.
+
+    Analytic in the sensor errors (the model is linear in them), central differences in the
+    table's three small angles.
+    """
+    n = len(windows)
+    omega, force = _inputs(theta, windows, geometry)
+    rows = np.zeros((n, 6, SIZE))
+    eye = np.eye(3)
+    rows[:, :3, SLICES["gyro.bias"]] = eye
+    rows[:, 3:, SLICES["accel.bias"]] = eye
+    for i in range(3):  # row i of a matrix parameter multiplies the input vector
+        rows[:, i, SLICES["gyro.gain"].start + 3 * i:SLICES["gyro.gain"].start + 3 * i + 3] = omega
+        rows[:, i, SLICES["gyro.g_sensitivity"].start + 3 * i:SLICES["gyro.g_sensitivity"].start + 3 * i + 3] = force
+        rows[:, 3 + i, SLICES["accel.gain"].start + 3 * i:SLICES["accel.gain"].start + 3 * i + 3] = force
+    for group in TABLE_GROUPS:
+        k = SLICES[group].start
+        plus, minus = theta.copy(), theta.copy()
+        plus[k] += _ANGLE_STEP
+        minus[k] -= _ANGLE_STEP
+        (r1, f1), (r0, f0) = predict(plus, windows, geometry), predict(minus, windows, geometry)
+        rows[:, :3, k] = (r1 - r0) / (2 * _ANGLE_STEP)
+        rows[:, 3:, k] = (f1 - f0) / (2 * _ANGLE_STEP)
+    return rows.reshape(6 * n, SIZE)

@@ -43,15 +43,18 @@ class Window:
     def from_raw(cls, raw: RawWindow, angles: np.ndarray, rate: float = 0.0) -> Window:
         """The window's means and their noise-implied uncertainties.
 
-        The noise of a period is estimated from first differences, which a slow signal (Earth
-        rate turning with the table, a drifting bias) barely touches: sigma = std(diff)/sqrt(2).
-        The mean of n periods of white noise then has sigma/sqrt(n) (periods of equal length).
+        The noise of a period is estimated from second differences, which a slow signal barely
+        touches: a drifting bias not at all, the Earth rate turning with the table at w by (w dt)^2
+        of its size (first differences would leave w dt, at 30 deg/s and 10 Hz more than the noise).
+        For white noise var(second difference) = 6 sigma^2, and the mean of n periods of equal
+        length has sigma / sqrt(n).
         """
         n = raw.samples
-        if n < 3:
-            raise ValueError(f"a calibration window needs at least 3 raw periods (got {n})")
+        if n < 4:
+            raise ValueError(f"a calibration window needs at least 4 raw periods (got {n})")
+
         def sigma_of_mean(signal: np.ndarray) -> np.ndarray:
-            return np.std(np.diff(signal, axis=0), axis=0, ddof=1) / np.sqrt(2.0) / np.sqrt(n)
+            return np.std(np.diff(signal, n=2, axis=0), axis=0, ddof=1) / np.sqrt(6.0) / np.sqrt(n)
         return cls(float(angles[0]), float(angles[1]), float(angles[2]), rate, raw.duration_s,
                    raw.mean_rate(), raw.mean_specific_force(), sigma_of_mean(raw.rates()),
                    sigma_of_mean(raw.specific_forces()))
