@@ -19,7 +19,6 @@ from PyQt6.QtCore import QObject, pyqtSignal
 from bench.campaign.runner import HISTORY, Outcome, run_campaign
 from bench.config import ConfigError
 from bench.engine.engine import Engine
-from bench.engine.events import Event
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
 from bench.turntable import TurntableFault

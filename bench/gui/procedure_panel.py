@@ -20,7 +20,7 @@ from PyQt6.QtWidgets import (
 
 from bench.campaign.runner import Outcome, load_procedure
 from bench.config import ConfigError
-from bench.engine.events import Event, LogLine, Measurement, Progress, State, StateChanged, StepFinished, StepStarted
+from bench.engine.events import Event, Measurement, Progress, State, StateChanged, StepFinished, StepStarted
 from bench.gui.form import ParameterForm
 from bench.station import REPO_ROOT
 

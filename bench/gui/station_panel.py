@@ -14,7 +14,7 @@ from typing import Any
 
 from PyQt6.QtCore import QTimer
 from PyQt6.QtWidgets import (
-    QDoubleSpinBox, QGridLayout, QGroupBox, QHBoxLayout, QLabel, QMessageBox, QPushButton, QVBoxLayout, QWidget,
+    QDoubleSpinBox, QGridLayout, QGroupBox, QLabel, QMessageBox, QPushButton, QVBoxLayout, QWidget,
 )
 
 from bench.config import ConfigError

@@ -114,8 +114,6 @@ class MainWindow(QMainWindow):
 
     def _idle_opened(self, identity) -> None:  # noqa: ANN001
         self.live.clear()
-        if not self.procedure.serial.text():
-            self.procedure.serial.setPlaceholderText(f"required (the unit on the station reports {identity.serial_number})")
 
     def _idle_closed(self) -> None:
         if self._pending is not None:
