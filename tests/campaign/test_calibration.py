@@ -1,0 +1,113 @@
+"""The calibration procedure through the simulated station: CAN table, serial unit, the record, the report."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).parents[2]
+TRUE_TABLE = {"azimuth_offset_deg": 0.08, "level_pitch_arcmin": 4.0, "level_roll_arcmin": -3.0}
+
+CONSTANT_UNIT = """
+[unit]
+serial = "CONST-CAL-1"
+[gyro]
+bias_dph = [0.25, -0.30, 0.20]
+scale_factor_ppm = [400.0, -300.0, 350.0]
+misalignment_mrad = [[0.0, 0.8, -0.5], [-0.6, 0.0, 0.7], [0.5, -0.9, 0.0]]
+g_sensitivity_dph_per_g = [[0.01, 0.003, 0.0], [0.0, -0.02, 0.0], [0.004, 0.0, 0.015]]
+[accel]
+bias_ug = [600.0, -500.0, 400.0]
+scale_factor_ppm = [500.0, -400.0, 300.0]
+misalignment_mrad = [[0.0, 0.6, 0.4], [-0.5, 0.0, 0.5], [0.3, -0.6, 0.0]]
+"""
+"""Noise-free, no turn-on repeatability: the errors are constants the calibration must find exactly."""
+
+
+def station_with_table_errors(tmp_path: Path) -> Path:
+    """sim-kpa5 (table installed within its certificate, believed perfect), truth 0.08 deg off north, exact encoders."""
+    lines = []
+    for line in (ROOT / "fixtures" / "stations" / "sim-kpa5.toml").read_text().splitlines():
+        key = line.split("=")[0].strip()
+        if line.startswith(("mount_misalignment_arcsec", "position_noise_arcsec")):
+            line = f"{key} = {'[0.0, 0.0, 0.0]' if key.startswith('mount') else 0.0}"
+        lines.append(line)
+    text = "\n".join(lines) + "\n"
+    truth_start = text.index("[simulation]")
+    simulation = text[truth_start:]
+    for key, value in TRUE_TABLE.items():
+        simulation = "\n".join(f"{key} = {value}" if line.startswith(key) else line for line in simulation.splitlines())
+    path = tmp_path / "station.toml"
+    path.write_text(text[:truth_start] + simulation + "\n")
+    return path
+
+
+def bench_run(tmp_path: Path, name: str, procedure: str, *options: str) -> tuple[int, dict, Path]:
+    out = tmp_path / name
+    done = subprocess.run([sys.executable, "-m", "bench.cli.main", "run", procedure, "--out", str(out),
+                           "--history", str(tmp_path / "history.sqlite"), *options],
+                          cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert done.returncode in (0, 1), done.stderr
+    return done.returncode, json.loads((out / "results.json").read_text()), out
+
+
+def test_a_noise_free_unit_and_the_table_installation_are_recovered(tmp_path):
+    unit = tmp_path / "unit.toml"
+    unit.write_text(CONSTANT_UNIT)
+    station = station_with_table_errors(tmp_path)
+    code, results, record = bench_run(tmp_path, "cal", "calibration", "--station", str(station), "--sim-unit", str(unit),
+                                      "--param", "static_s=10")
+    truth = tomllib.loads(CONSTANT_UNIT)
+    calibration, table = results["calibration"], results["table"]
+    for sensor, bias_key in (("gyro", "bias_dph"), ("accel", "bias_ug")):
+        expected = {f"{sensor}_{bias_key}": truth[sensor][bias_key],
+                    f"{sensor}_scale_factor_ppm": truth[sensor]["scale_factor_ppm"],
+                    f"{sensor}_misalignment_mrad": truth[sensor]["misalignment_mrad"]}
+        floors = {"bias_dph": 0.001, "bias_ug": 2.0, "scale_factor_ppm": 5.0, "misalignment_mrad": 0.01}
+        for key, value in expected.items():
+            floor = next(f for suffix, f in floors.items() if key.endswith(suffix))
+            np.testing.assert_allclose(calibration[key], value, rtol=0.02, atol=floor, err_msg=key)
+    np.testing.assert_allclose(calibration["gyro_g_sensitivity_dph_per_g"], truth["gyro"]["g_sensitivity_dph_per_g"],
+                               rtol=0.02, atol=0.001)
+    assert abs(table["azimuth_offset_deg"] - TRUE_TABLE["azimuth_offset_deg"]) < 0.01
+    np.testing.assert_allclose(np.array(table["level_error_deg"]) * 60.0,
+                               [TRUE_TABLE["level_pitch_arcmin"], TRUE_TABLE["level_roll_arcmin"]], atol=0.05)
+    # the errors are large, nothing was written: the unit is out of calibration
+    assert code == 1 and calibration["verdict"] == "FAIL" and calibration["written"] is False
+    assert calibration["coefficients_before"]["gyro"]["bias_deg_h"] == [0.0, 0.0, 0.0]
+    measured = tomllib.loads((record / "station-measured.toml").read_text())["installation"]
+    assert abs(measured["azimuth_offset_deg"] - 0.08) < 0.01 and abs(measured["level_pitch_arcmin"] - 4.0) < 0.05
+    html = (record / "report.html").read_text()
+    assert "Calibration of the instrument errors" in html and "Table installation measured" in html
+
+
+def test_the_degraded_unit_fails_acceptance_until_calibrated_then_passes(tmp_path):
+    """The issue's proof: one unit (its memory kept between campaigns), before and after `write=true`."""
+    degraded = ["--sim-unit", str(ROOT / "fixtures" / "units" / "sim-degraded.toml")]
+    code, before, _ = bench_run(tmp_path, "before", "acceptance", *degraded, "--param", "passes=1",
+                                "--param", "runs=4")
+    assert code == 1 and before["static_characteristic"]["verdict"] == "FAIL"
+
+    code, calibrated, record = bench_run(tmp_path, "calibration", "calibration", *degraded, "--param", "write=true",
+                                         "--param", "static_s=60")
+    section = calibrated["calibration"]
+    assert code == 0 and section["written"] is True and section["verdict"] == "PASS"
+    after = section["coefficients_after"]
+    assert after["version"] == section["coefficients_before"]["version"] + 1
+    np.testing.assert_allclose(after["gyro"]["bias_deg_h"], [0.25, -0.30, 0.20], atol=0.015)  # + turn-on draw
+    np.testing.assert_allclose(after["accel"]["scale_ppm"], [500.0, -400.0, 300.0], atol=5.0)
+    residual = section["verification"]
+    assert max(map(abs, residual["gyro_bias_dph"])) < 0.02 and max(map(abs, residual["accel_bias_ug"])) < 5.0
+    assert "residual errors after the write" in (record / "report.html").read_text()
+
+    code, accepted, _ = bench_run(tmp_path, "after", "acceptance", *degraded)
+    assert accepted["unit_serial"] == before["unit_serial"]
+    assert accepted["static_characteristic"]["max_abs_heading_error_deg"] < 0.34
+    assert code == 0 and accepted["verdict"] == "PASS"
+    assert math.isclose(accepted["latitude_deg"], 51.53)
