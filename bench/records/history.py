@@ -41,6 +41,15 @@ def key_figures(results: dict[str, Any] | None) -> dict[str, Any]:
     if "run_to_run" in results:
         figures["sigma_heading_deg"] = results["run_to_run"]["sigma_heading_deg"]
         figures["spread_heading_deg"] = results["run_to_run"]["spread_heading_deg"]
+    if "calibration" in results:
+        calibration = results["calibration"]
+        figures["max_abs_gyro_bias_dph"] = max(map(abs, calibration["gyro_bias_dph"]))
+        figures["max_abs_accel_bias_ug"] = max(map(abs, calibration["accel_bias_ug"]))
+    if "table" in results:
+        figures["table_azimuth_offset_deg"] = results["table"]["azimuth_offset_deg"]
+    if "noise" in results:
+        figures["max_gyro_arw_deg_rth"] = max(results["noise"]["gyro_arw_deg_rth"])
+        figures["max_gyro_bias_instability_dph"] = max(results["noise"]["gyro_bias_instability_dph"])
     return figures
 
 

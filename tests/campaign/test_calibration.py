@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import json
 import math
+import signal
 import subprocess
 import sys
+import time
 import tomllib
 from pathlib import Path
 
@@ -111,3 +113,33 @@ def test_the_degraded_unit_fails_acceptance_until_calibrated_then_passes(tmp_pat
     assert accepted["static_characteristic"]["max_abs_heading_error_deg"] < 0.34
     assert code == 0 and accepted["verdict"] == "PASS"
     assert math.isclose(accepted["latitude_deg"], 51.53)
+
+
+def test_a_killed_calibration_resumes_and_estimates_what_a_run_through_does(tmp_path):
+    unit = tmp_path / "unit.toml"
+    unit.write_text(CONSTANT_UNIT)
+    options = ["--sim-unit", str(unit), "--param", "headings=2", "--param", "static_s=5",
+               "--history", str(tmp_path / "h.sqlite")]
+    _, through, _ = bench_run(tmp_path, "through", "calibration", *options[:-2])
+    resumed = tmp_path / "resumed"
+    process = subprocess.Popen([sys.executable, "-m", "bench.cli.main", "run", "calibration", "--out", str(resumed),
+                                *options], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        if (resumed / "results.jsonl").exists() and len((resumed / "results.jsonl").read_text().splitlines()) >= 5:
+            break
+        time.sleep(0.02)
+    process.send_signal(signal.SIGKILL)
+    process.wait(timeout=30)
+    done = subprocess.run([sys.executable, "-m", "bench.cli.main", "run", "calibration", "--resume", str(resumed),
+                           "--history", str(tmp_path / "h.sqlite")], cwd=ROOT, capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode in (0, 1), done.stderr
+    lines = (resumed / "results.jsonl").read_text().splitlines()
+    keys = [json.loads(line)["key"] for line in lines]
+    assert len(keys) == len(set(keys)) == 12 + 6  # every window once, nothing measured twice
+    again = json.loads((resumed / "results.json").read_text())["calibration"]
+    # the same within the recovery bounds: the table's encoder noise (0.3 arcsec) differs between the runs
+    for key, bound in (("gyro_bias_dph", 0.001), ("gyro_scale_factor_ppm", 5.0), ("accel_bias_ug", 2.0),
+                       ("accel_misalignment_mrad", 0.01)):
+        np.testing.assert_allclose(again[key], through["calibration"][key], rtol=0, atol=bound, err_msg=key)
