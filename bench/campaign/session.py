@@ -99,23 +99,11 @@ class Session:
         Raw output is switched on for the window only (the attitude output stays on), and off
         again afterwards, also on an abort.
         """
-        self.unit.set_output(attitude_rate_hz=ATTITUDE_RATE_HZ, raw_rate_hz=rate_hz)
+        stream = self.stream_raw(seconds, seconds, rate_hz)
         try:
-            with self.unit.subscribe([RawData]) as subscription:
-                start = self.now()
-                window: list[RawData] = []
-                while True:
-                    message = subscription.get(timeout=30.0)
-                    if message.time_s - message.period_us * 1e-6 < start - 1e-6:
-                        continue  # a period that began before the window
-                    if message.time_s > start + seconds + 1e-6:
-                        break
-                    window.append(message)
-                    if len(window) % 100 == 0:
-                        self.ctx.check()
+            return next(stream)
         finally:
-            self.unit.set_output(attitude_rate_hz=ATTITUDE_RATE_HZ)
-        return RawWindow.from_messages(window)
+            stream.close()
 
     def stream_raw(self, seconds: float, chunk_s: float, rate_hz: int = 10) -> Iterator[RawWindow]:
         """Like :meth:`capture_raw`, cut into consecutive windows of ``chunk_s`` with no period lost
