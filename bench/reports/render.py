@@ -24,6 +24,9 @@ from bench.reports.record import (
 )
 
 TEMPLATE = "acceptance.html.j2"
+KINDS = {"calibration": ("CAL", "Calibration"), "noise": ("NOI", "Noise characterisation")}
+"""Report id prefix and title word per procedure; any other procedure is an acceptance test."""
+ACCEPTANCE = ("ACC", "Acceptance test")
 RECOMMENDED_TUR = 4.0
 """The usual minimum test uncertainty ratio; below it the report says so beside the verdict."""
 
@@ -50,7 +53,8 @@ def context(record_dir: Path, results: dict[str, Any], snapshot: dict[str, Any])
     ended, logged_deviations = event_log(record_dir)
     static, runs = results.get("static_characteristic"), results.get("run_to_run")
     return {
-        "report_id": report_id(results["unit_serial"], campaign),
+        "report_id": report_id(results["unit_serial"], campaign, results["procedure"]),
+        "report_kind": KINDS.get(results["procedure"], ACCEPTANCE)[1],
         "campaign_id": campaign,
         "results": results,
         "get": lambda dotted, default=NOT_RECORDED: lookup(snapshot, dotted, default),
@@ -83,9 +87,10 @@ def parameters(snapshot: dict[str, Any]) -> list[tuple[str, str]]:
     raise ConfigError(SNAPSHOT, "parameters", "an object of name: value or a list of {name, value, unit}", given)
 
 
-def report_id(serial: str, campaign: str) -> str:
-    """A unique, CSS-safe id: the unit and its campaign (one record directory per campaign)."""
-    return re.sub(r"[^A-Za-z0-9._-]+", "_", f"ACC-{serial}-{campaign}")
+def report_id(serial: str, campaign: str, procedure: str = "acceptance") -> str:
+    """A unique, CSS-safe id: the kind of report, the unit and its campaign (one record directory per campaign)."""
+    prefix = KINDS.get(procedure, ACCEPTANCE)[0]
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", f"{prefix}-{serial}-{campaign}")
 
 
 def _decision(limit: float, u_ref: float | None) -> dict[str, Any]:
