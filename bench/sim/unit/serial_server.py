@@ -18,6 +18,7 @@ An output configuration that needs more than 90 % of baud/10 bytes/s is refused
 
 from __future__ import annotations
 
+import logging
 import os
 import select
 import socket
@@ -35,6 +36,8 @@ from bench.sgunit.messages import (
 )
 from bench.sgunit.parser import FrameParser
 from bench.sim.unit.core_interface import OutputConfig, UnitCore
+
+_log = logging.getLogger(__name__)
 
 _POLL_S = 0.02
 
@@ -219,6 +222,8 @@ class SerialServer:
             self._serve()
         except BaseException as exc:  # kept for the test or CLI that owns the server to report
             self.error = exc
+            # the bench sees only a silent unit: say here why the simulated one went silent
+            _log.error("the simulated unit stopped: %s", exc, exc_info=exc)
 
     def _serve(self) -> None:
         wall0 = time.monotonic()
