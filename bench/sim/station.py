@@ -52,6 +52,9 @@ class TableMotion:
 
     def increments(self, site: Site, t0: float, n: int, dt: float) -> tuple[np.ndarray, np.ndarray]:
         self._advance_table(t0 + n * dt)
+        if self.closed:  # the station is shutting down: the table no longer advances, the unit sees it at rest
+            angles, _ = self.table.axis_motion(np.array([self.table.clock.now]))
+            return self._at_rest(tuple(angles[0])).increments(site, t0, n, dt)
         times = t0 + dt * np.arange(n + 1)
         angles, rates = self.table.axis_motion(times)
         if not np.any(rates) and not np.any(np.ptp(angles, axis=0)):  # at rest: one attitude for the block
