@@ -87,13 +87,14 @@ def test_damaged_streams_lose_only_the_damaged_frames(items: list, cuts: list[in
         for seq, item in parser.feed_with_sequence(chunk):
             rendered.append(item.text.encode() + b"\r\n" if seq is None else encode_frame(item, seq))
     # every intact item comes out, in order; anything else that comes out was a valid frame on the
-    # line (damage can splice one, e.g. a frame cut after its first byte followed by one missing it)
+    # line (damage can splice one, e.g. a frame cut after its first byte followed by one missing it,
+    # or a frame whose last CRC byte is 0x00 cut by that byte and completed by the zeros that flush)
     remaining = iter(rendered)
     assert all(any(got == want for got in remaining) for want in expected)
     extras = list(rendered)
     for want in expected:
         extras.remove(want)
-    assert all(extra in stream for extra in extras)
+    assert all(extra in stream + FLUSH for extra in extras)
     assert parser.stats.frames + parser.stats.nmea_sentences == len(rendered)
 
 
