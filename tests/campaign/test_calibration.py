@@ -143,3 +143,49 @@ def test_a_killed_calibration_resumes_and_estimates_what_a_run_through_does(tmp_
     for key, bound in (("gyro_bias_dph", 0.001), ("gyro_scale_factor_ppm", 5.0), ("accel_bias_ug", 2.0),
                        ("accel_misalignment_mrad", 0.01)):
         np.testing.assert_allclose(again[key], through["calibration"][key], rtol=0, atol=bound, err_msg=key)
+
+
+def white_noise_unit_text() -> str:
+    """The paper's unit with only its white noise: the same constant errors in every window and run."""
+    lines = [line for line in (ROOT / "fixtures" / "units" / "sim-paper.toml").read_text().splitlines()
+             if not line.startswith(("bias_repeatability", "bias_instability"))]
+    return "\n".join(lines).replace('serial = "SIM-PAPER-0001"', 'serial = "SIM-WHITE-0001"') + "\n"
+
+
+def test_the_procedure_on_many_seeds_is_unbiased_and_efficient(tmp_path):
+    """Through the station on 6 seeds: estimates within 3 u of the truth, u as the unit's noise implies."""
+    from bench.analysis.calibration import fit, model
+    from bench.analysis.calibration.windows import Window
+    from bench.sim.unit.definition import load_unit
+    from bench.station import load_station
+
+    unit_file = tmp_path / "white.toml"
+    unit_file.write_text(white_noise_unit_text())
+    unit = load_unit(unit_file)
+    base = (ROOT / "fixtures" / "stations" / "sim.toml").read_text().replace("position_noise_arcsec = 0.3",
+                                                                            "position_noise_arcsec = 0.0")
+    truth = np.concatenate([unit.gyro.bias, (unit.gyro.gain - np.eye(3)).ravel(), unit.gyro.g_sensitivity.ravel(),
+                            unit.accel.bias, (unit.accel.gain - np.eye(3)).ravel(), np.zeros(3)])
+    z, ratios = [], []
+    for seed in range(1, 7):
+        station_file = tmp_path / f"station-{seed}.toml"
+        station_file.write_text(base.replace("seed = 1", f"seed = {seed}"))
+        _, results, record = bench_run(tmp_path, f"seed-{seed}", "calibration", "--station", str(station_file),
+                                       "--sim-unit", str(unit_file), "--param", "static_s=30")
+        windows = [Window.from_dict(json.loads(line)["window"])
+                   for line in (record / "results.jsonl").read_text().splitlines()]
+        station = load_station(station_file)
+        geometry = model.Geometry(station.site, np.zeros(3), station.mount.body_to_platform())
+        estimate = fit.estimate(windows, geometry)  # the record alone gives the estimate back
+        np.testing.assert_allclose(estimate.value("gyro.bias") / (math.pi / 180 / 3600),
+                                   results["calibration"]["gyro_bias_dph"], rtol=1e-9, atol=1e-12)
+        sigma = np.array([np.concatenate([unit.gyro.white_noise, unit.accel.white_noise]) / math.sqrt(w.duration)
+                          for w in windows]).ravel()
+        jacobian = model.jacobian(truth, windows, geometry) / sigma[:, None]
+        implied = np.sqrt(np.diag(np.linalg.inv(jacobian.T @ jacobian)))
+        z.append((estimate.theta - truth) / estimate.sigma)
+        ratios.append(estimate.sigma / implied)
+    z, ratios = np.array(z), np.array(ratios)
+    assert np.mean(np.abs(z) > 3.0) < 0.02 and np.abs(z).max() < 4.5, np.abs(z).max()
+    assert 0.6 < math.sqrt(np.mean(z ** 2)) < 1.4
+    assert np.all((ratios > 1 / 1.5) & (ratios < 1.5)), (ratios.min(), ratios.max())
