@@ -1,13 +1,17 @@
 """Benchmark: the GUI's event-loop latency while the live plots update at 100 Hz.
 
-Two phases in one main window (offscreen by default; ``--platform xcb`` under a real X server):
-1. the idle simulated station at real time, raw output at 100 Hz and attitude at 10 Hz;
-2. a run-to-run campaign from the GUI (unthrottled simulated station, thousands of attitude messages
-   a second) while the raw plots are fed 100 rows/s of synthetic raw data too, so that all three
-   plots redraw on every 10-ms tick.
+Three phases in one main window (offscreen by default; ``--platform xcb`` under a real X server):
+1. ``idle``: the idle simulated station at real time (in the GUI's process), raw output at 100 Hz and
+   attitude at 10 Hz;
+2. ``campaign``: a run-to-run campaign from the GUI (in its child process: an unthrottled simulated
+   station, thousands of attitude messages a second over the pipe) while the raw plots are fed
+   100 rows/s of synthetic raw data too, so that all three plots redraw on every 10-ms tick;
+3. ``loaded``: phase 2 again while a second, longer campaign runs in another process (``bench run``'s
+   ``run_campaign``, its own history and NVM), so that the 2 cores are busy.
 A 5-ms probe timer measures how late the event loop runs it: latency = gap between two probes - 5 ms.
 Prints figures; asserts nothing. Target (issue 7): event-loop latency under 50 ms.
-Run: .venv/bin/python benchmarks/gui_latency.py [--runs N] [--idle-s S] [--platform offscreen|xcb]
+Run: .venv/bin/python benchmarks/gui_latency.py [--runs N] [--idle-s S] [--phases idle,campaign,loaded]
+     [--platform offscreen|xcb]
 """
 
 from __future__ import annotations
@@ -15,6 +19,8 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -65,8 +71,8 @@ def timed_ticks(panel) -> list[float]:  # noqa: ANN001
     return durations
 
 
-def report(name: str, latency: np.ndarray, ticks: list[float], seconds: float, drawn: int) -> None:
-    print(f"{name}: {seconds:.1f} s wall, {len(latency)} probes")
+def report(name: str, latency: np.ndarray, ticks: list[float], seconds: float, drawn: int, cpu_s: float) -> None:
+    print(f"{name}: {seconds:.1f} s wall, {len(latency)} probes, GUI process CPU {100 * cpu_s / seconds:.0f}%")
     print(f"  event-loop latency: max {latency.max():.1f} ms, p99 {np.percentile(latency, 99):.1f} ms, "
           f"median {np.median(latency):.2f} ms")
     print(f"  plot ticks: {len(ticks) / seconds:.0f}/s, redraw max {max(ticks):.1f} ms, mean {np.mean(ticks):.2f} ms; "
@@ -82,12 +88,25 @@ def synthetic_raw(feed, stop: threading.Event) -> None:  # noqa: ANN001
         time.sleep(0.1)
 
 
+def background_campaign(tmp: Path, runs: int) -> subprocess.Popen:
+    """A second campaign in a process of its own: the CPU load of another ``bench run``."""
+    code = ("import sys; from pathlib import Path; from bench.campaign.runner import run_campaign; "
+            "from bench.station import DEFAULT_STATION; "
+            "run_campaign('run_to_run', DEFAULT_STATION, assignments=[f'runs={sys.argv[1]}'], "
+            "out=Path(sys.argv[2]) / 'background', history=Path(sys.argv[2]) / 'background.sqlite')")
+    env = {**os.environ, "BENCH_SIM_NVM": str(tmp / "nvm-background")}
+    return subprocess.Popen([sys.executable, "-c", code, str(runs), str(tmp)], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--runs", type=int, default=26)
     parser.add_argument("--idle-s", type=float, default=10.0)
+    parser.add_argument("--phases", default="idle,campaign,loaded")
     parser.add_argument("--platform", default="offscreen")
     args = parser.parse_args()
+    phases = args.phases.split(",")
     os.environ["QT_QPA_PLATFORM"] = args.platform
     from PyQt6.QtWidgets import QApplication
 
@@ -110,38 +129,52 @@ def main() -> None:
 
         spin(lambda: window.connection.is_open, 30)
         spin(lambda: window.live.raw.count > 0, 10)
-        ticks.clear()
-        drawn0 = window.live.samples_drawn
-        probe.start()
-        start = time.monotonic()
-        spin(lambda: False, args.idle_s)
-        report("idle station at 1x, raw 100 Hz", probe.stop(), ticks, time.monotonic() - start,
-               window.live.samples_drawn - drawn0)
+        if "idle" in phases:
+            ticks.clear()
+            drawn0 = window.live.samples_drawn
+            probe.start()
+            start, cpu0 = time.monotonic(), time.process_time()
+            spin(lambda: False, args.idle_s)
+            report("idle station at 1x, raw 100 Hz", probe.stop(), ticks, time.monotonic() - start,
+                   window.live.samples_drawn - drawn0, time.process_time() - cpu0)
 
-        panel = window.procedure
-        panel.picker.setCurrentText("run_to_run")
-        panel.form.set_value("runs", args.runs)
-        panel.serial.setText("SIM-PAPER-0001")
-        stop = threading.Event()
-        feeder = threading.Thread(target=synthetic_raw, args=(window.feed, stop), daemon=True)
-        ticks.clear()
-        drawn0 = window.live.samples_drawn
-        probe.start()
-        start = time.monotonic()
-        assert panel.request_start(), panel.message.text()
-        feeder.start()
-        spin(lambda: panel.verdict is not None, 600)
-        seconds = time.monotonic() - start
-        stop.set()
-        latency = probe.stop()
-        outcome = window.controller.outcome
-        report(f"run_to_run campaign ({args.runs} runs) + synthetic raw 100 rows/s", latency, ticks, seconds,
-               window.live.samples_drawn - drawn0)
-        if outcome is not None:
-            print(f"  campaign: {panel.verdict}, {outcome.unit_seconds / 3600:.1f} h of unit time in {seconds:.0f} s "
-                  f"({outcome.unit_seconds / seconds:.0f}x)")
+        def campaign(name: str) -> None:
+            spin(lambda: window.connection.is_open, 30)  # reopened after the previous campaign
+            panel = window.procedure
+            panel.picker.setCurrentText("run_to_run")
+            panel.form.set_value("runs", args.runs)
+            panel.serial.setText("SIM-PAPER-0001")
+            stop = threading.Event()
+            feeder = threading.Thread(target=synthetic_raw, args=(window.feed, stop), daemon=True)
+            ticks.clear()
+            drawn0 = window.live.samples_drawn
+            probe.start()
+            start, cpu0 = time.monotonic(), time.process_time()
+            assert panel.request_start(), panel.message.text()
+            feeder.start()
+            spin(lambda: panel.verdict is not None, 600)
+            seconds = time.monotonic() - start
+            stop.set()
+            latency = probe.stop()
+            outcome = window.controller.outcome
+            report(f"{name}: run_to_run campaign ({args.runs} runs) + synthetic raw 100 rows/s", latency, ticks,
+                   seconds, window.live.samples_drawn - drawn0, time.process_time() - cpu0)
+            if outcome is not None:
+                print(f"  campaign: {panel.verdict}, {outcome.unit_seconds / 3600:.1f} h of unit time in "
+                      f"{seconds:.0f} s ({outcome.unit_seconds / seconds:.0f}x)")
+
+        if "campaign" in phases:
+            campaign("campaign")
+        if "loaded" in phases:
+            background = background_campaign(Path(tmp), 4 * args.runs)
+            try:
+                campaign("loaded, a second campaign in another process")
+                print(f"  load average {os.getloadavg()[0]:.1f}; background campaign "
+                      f"{'still running' if background.poll() is None else 'ended early'}")
+            finally:
+                background.terminate()
+                background.wait(30)
         window.shutdown()
-
 
 if __name__ == "__main__":
     main()

@@ -1,143 +1,167 @@
-"""A campaign on a worker thread: ``run_campaign`` with its engine events bridged into Qt signals.
+"""A campaign in a child process (:mod:`bench.gui.campaign_process`), its pipe bridged into Qt signals.
 
-Signals are emitted from the campaign's threads and delivered on the GUI thread (queued
-connections: the controller lives on the GUI thread). Pause and resume only flip the engine's
-state; a safe stop and an abort (whose quick stop waits for the drives) are sent from a short
-thread of their own, so the GUI never waits on the table.
+A reader thread receives the child's messages: live rows go straight into the window's
+:class:`LiveFeed` (drained by the plot timer), engine events and the end become signals delivered on
+the GUI thread (queued connections: the controller lives there). Commands are one short write on
+the pipe, so the GUI never waits on the table. If the child dies, :attr:`failed` says so with its
+exit code and the last error it reported; whatever it recorded stays on disk.
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import threading
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import can
 from PyQt6.QtCore import QObject, pyqtSignal
 
-from bench.campaign.runner import HISTORY, Outcome, run_campaign
+from bench.campaign.runner import Outcome
 from bench.config import ConfigError
-from bench.engine.engine import Engine
-from bench.sgunit.driver import UnitDriver
-from bench.sgunit.errors import UnitError
-from bench.turntable import TurntableFault
+from bench.engine.events import LogLine, State, StateChanged
+from bench.gui import campaign_process
+from bench.gui.campaign_process import Batch, CampaignRequest, Failed, Finished, Opened
+from bench.gui.live_feed import LiveFeed
+from bench.gui.station_view import StationView
 
-
-@dataclass(frozen=True)
-class CampaignRequest:
-    procedure: str
-    station: Path
-    unit_serial: str
-    """The serial number the operator entered: the campaign refuses any other unit."""
-    assignments: list[str] = field(default_factory=list)
-    sim_unit: Path | None = None
-    out: Path | None = None
-    history: Path = HISTORY
-    render_report: bool = True
+EXIT_WAIT_S = 10.0
+"""How long a child that has reported its end gets to exit before it is killed."""
 
 
 class CampaignController(QObject):
     """One campaign at a time. Connect to the signals, then :meth:`start`."""
 
-    opened = pyqtSignal(object, object)
-    """(table, unit): the campaign's station is open (emitted from the campaign thread's hook)."""
+    opened = pyqtSignal(object)
+    """The unit's Identity: the campaign's station is open and its unit is the one named."""
     event = pyqtSignal(object)
     """Every engine event (:mod:`bench.engine.events`)."""
     finished = pyqtSignal(object)
     """The :class:`~bench.campaign.runner.Outcome` (finished or not)."""
     failed = pyqtSignal(str)
-    """The campaign could not run: bad input (ConfigError text) or the station failed."""
+    """The campaign could not run (bad input, the station failed) or its process died."""
     report_ready = pyqtSignal(str)
     log = pyqtSignal(str, str)
     """(level, text) from the controller itself."""
 
-    def __init__(self, parent: QObject | None = None) -> None:
+    def __init__(self, feed: LiveFeed, parent: QObject | None = None) -> None:
         super().__init__(parent)
-        self.engine: Engine | None = None
+        self.feed = feed
+        self.state: State | None = None
+        """The engine's state as its last StateChanged said (None before the engine starts)."""
+        self.view: StationView | None = None
+        """The campaign's station as the child last sent it (after the end: as its drivers last reported)."""
         self.outcome: Outcome | None = None
-        self.table: Any = None
-        self.unit: UnitDriver | None = None
-        self._thread: threading.Thread | None = None
-        self._listeners: list[Any] = []
+        self.process: multiprocessing.process.BaseProcess | None = None
+        self._conn: Any = None
+        self._reader: threading.Thread | None = None
+        self._active = False
 
     @property
     def running(self) -> bool:
-        return self._thread is not None and self._thread.is_alive()
-
-    def add_unit_listener(self, attach: Any) -> None:
-        """``attach(table, unit)`` runs on the campaign thread as soon as its station is open, before any
-        step (e.g. :meth:`bench.gui.live.LiveFeed.attach`)."""
-        self._listeners.append(attach)
+        """From :meth:`start` until the end is reported (finished or failed)."""
+        return self._active
 
     def start(self, request: CampaignRequest) -> None:
         if self.running:
             raise RuntimeError("a campaign is running")
-        self.engine, self.outcome, self.table, self.unit = None, None, None, None
-        self._thread = threading.Thread(target=self._run, args=(request,), name="bench-gui-campaign", daemon=True)
-        self._thread.start()
+        self.state, self.view, self.outcome = None, None, None
+        context = multiprocessing.get_context("spawn")  # Qt and fork do not mix
+        ours, theirs = context.Pipe()
+        process = context.Process(target=campaign_process.main, args=(request, theirs), name="bench-gui-campaign",
+                                  daemon=True)
+        process.start()
+        theirs.close()
+        self.process, self._conn, self._active = process, ours, True
+        self._reader = threading.Thread(target=self._read, args=(request, ours, process), name="bench-gui-pipe",
+                                        daemon=True)
+        self._reader.start()
 
     def wait(self, timeout: float | None = None) -> bool:
-        """Join the campaign thread (tests, shutdown); True when it has ended."""
-        if self._thread is not None:
-            self._thread.join(timeout)
-        return not self.running
+        """Join the reader (and so the child); True when the campaign has ended."""
+        if self._reader is not None:
+            self._reader.join(timeout)
+        return not (self._reader is not None and self._reader.is_alive())
 
-    # --- operator's commands (GUI thread; none of them waits on hardware) -----------------------------
+    def shutdown(self, timeout: float = 30.0) -> None:
+        """Abort a running campaign and join its process; kill it if it does not end in ``timeout``."""
+        if self.process is None:
+            return
+        self.abort()
+        if not self.wait(timeout) and self.process.is_alive():
+            self.process.kill()
+            self.wait(EXIT_WAIT_S)
+
+    # --- operator's commands (GUI thread; a write on the pipe, no wait) ---------------------------------
     def pause(self) -> None:
-        if self.engine is not None:
-            self.engine.pause()
+        self._send("pause")
 
     def resume(self) -> None:
-        if self.engine is not None:
-            self.engine.resume()
+        self._send("resume")
 
     def stop(self) -> None:
         """Safe stop: the current step finishes, clean-up runs, no quick stop."""
-        if self.engine is not None:
-            self.engine.stop()
+        self._send("stop")
 
     def abort(self) -> None:
-        """Quick stop now (from a thread of its own: it waits for the drives), then clean-up."""
-        engine = self.engine
-        if engine is not None:
-            threading.Thread(target=engine.abort, name="bench-gui-abort", daemon=True).start()
+        """Quick stop now (the child calls engine.abort at once), then clean-up."""
+        self._send("abort")
 
-    # --- campaign thread ----------------------------------------------------------------------------
-    def _run(self, request: CampaignRequest) -> None:
+    def _send(self, command: str) -> None:
+        if not self.running:
+            return
         try:
-            outcome = run_campaign(request.procedure, request.station, sim_unit=request.sim_unit,
-                                   assignments=request.assignments, out=request.out, history=request.history,
-                                   subscribers=[self.event.emit], on_open=self._on_open(request.unit_serial),
-                                   on_engine=self._on_engine)
-        except ConfigError as exc:
-            self.failed.emit(str(exc))
-            return
-        except (UnitError, TurntableFault, can.CanError, OSError) as exc:
-            self.failed.emit(f"could not finish: {exc}")
-            return
-        except Exception as exc:  # a front end reports, it does not crash
-            self.failed.emit(f"{type(exc).__name__}: {exc}")
-            return
-        self.outcome = outcome
-        self.finished.emit(outcome)
-        if outcome.results is not None and request.render_report:
-            render_in_thread(outcome.directory, self.report_ready, self.log)
+            self._conn.send(command)
+        except OSError:  # the child is gone; the reader reports how it ended
+            pass
 
-    def _on_open(self, serial: str):
-        def opened(table: Any, unit: UnitDriver) -> None:
-            actual = unit.identity().serial_number
-            if actual != serial.strip():
-                raise ConfigError("unit", "serial_number", f"the serial number of the unit on the station ({actual})",
-                                  serial)
-            self.table, self.unit = table, unit
-            for attach in self._listeners:
-                attach(table, unit)
-            self.opened.emit(table, unit)
-        return opened
+    # --- reader thread ----------------------------------------------------------------------------------
+    def _read(self, request: CampaignRequest, conn: Any, process: multiprocessing.process.BaseProcess) -> None:
+        end: Finished | Failed | None = None
+        last_error = ""
+        try:
+            while end is None:
+                message = conn.recv()
+                if isinstance(message, Batch):
+                    last_error = self._take(message) or last_error
+                elif isinstance(message, Opened):
+                    self.opened.emit(message.identity)
+                else:
+                    end = message
+        except (EOFError, OSError):
+            pass  # the child closed the pipe: it ended or died
+        except Exception as exc:  # a message that cannot be read is the child's last word
+            last_error = f"{type(exc).__name__}: {exc}"
+        conn.close()
+        process.join(EXIT_WAIT_S)
+        if process.is_alive():
+            process.kill()
+            process.join()
+        self._active = False
+        if isinstance(end, Finished):
+            self.outcome, self.view = end.outcome, end.view or self.view
+            self.finished.emit(end.outcome)
+            if end.outcome.results is not None and request.render_report:
+                render_in_thread(end.outcome.directory, self.report_ready, self.log)
+        elif isinstance(end, Failed):
+            self.failed.emit(end.text)
+        else:
+            where = f" in {request.out}" if request.out is not None else ""
+            self.failed.emit(f"the campaign process died (exit code {process.exitcode}); last error: "
+                             f"{last_error or 'none reported'}; what it recorded stays on disk{where}")
 
-    def _on_engine(self, engine: Engine) -> None:
-        self.engine = engine
+    def _take(self, batch: Batch) -> str:
+        """A batch into the feed and the signals; the last error line it held, if any."""
+        self.feed.extend(batch.attitude, batch.raw)
+        if batch.view is not None:
+            self.view = batch.view
+        last_error = ""
+        for event in batch.events:
+            if isinstance(event, StateChanged):
+                self.state = event.state
+            elif isinstance(event, LogLine) and event.level == "error" and event.text.strip():
+                last_error = event.text.strip().splitlines()[-1]  # a traceback's last line says what
+            self.event.emit(event)
+        return last_error
 
 
 def render_in_thread(directory: Path, ready: Any, log: Any) -> threading.Thread:

@@ -3,7 +3,8 @@
 The listener runs on the unit driver's reader thread: it only converts a message to a tuple and
 appends it to a bounded buffer (the reference attitude, 2 ms to compute, is refreshed at most
 every ``REFERENCE_INTERVAL_S`` of wall time and only when the table has moved). The GUI drains the
-buffers on a timer, never per message.
+buffers on a timer, never per message. A campaign's child process runs a feed of its own and sends
+what it drains over its pipe; the GUI's feed takes those rows in with :meth:`LiveFeed.extend`.
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ REFERENCE_INTERVAL_S = 0.05
 MOVED_RAD = 1e-5
 """Table angles that changed by less than this (about 2 arcsec) keep the reference as it is."""
 BUFFER = 50_000
+ATTITUDE_COLUMNS = ("time_s", "heading_deg", "pitch_deg", "roll_deg", "stage", "flags", "heading_error_deg")
+RAW_COLUMNS = ("time_s", "gx_deg_s", "gy_deg_s", "gz_deg_s", "ax_mps2", "ay_mps2", "az_mps2")
 
 
 @dataclass(frozen=True)
@@ -42,7 +45,7 @@ class LiveFeed:
 
     def __init__(self) -> None:
         self._lock = threading.Lock()
-        self._attitude: collections.deque[AttitudeSample] = collections.deque(maxlen=BUFFER)
+        self._attitude: collections.deque[tuple[float, ...]] = collections.deque(maxlen=BUFFER)
         self._raw: collections.deque[tuple[float, ...]] = collections.deque(maxlen=BUFFER)
         self._generation = 0
         self.latest: AttitudeSample | None = None
@@ -63,7 +66,8 @@ class LiveFeed:
                 sample = AttitudeSample(message.time_s, message.heading_deg, message.pitch_deg, message.roll_deg,
                                         int(message.stage), int(message.flags), error)
                 self.latest = sample
-                self._attitude.append(sample)
+                self._attitude.append((message.time_s, message.heading_deg, message.pitch_deg, message.roll_deg,
+                                       sample.stage, sample.flags, error))
                 self.messages += 1
             elif isinstance(message, RawData):
                 period = message.period_us * 1e-6 or 1.0
@@ -74,11 +78,23 @@ class LiveFeed:
 
         unit.add_listener(listen)
 
-    def drain(self) -> tuple[list[AttitudeSample], np.ndarray]:
-        """What arrived since the last drain: attitude samples, raw rows (t, gx, gy, gz deg/s, ax, ay, az m/s²)."""
-        attitude = _take(self._attitude)
-        raw = _take(self._raw)
-        return attitude, (np.array(raw) if raw else np.empty((0, 7)))
+    def drain(self) -> tuple[np.ndarray, np.ndarray]:
+        """What arrived since the last drain: attitude rows (``ATTITUDE_COLUMNS``), raw rows (``RAW_COLUMNS``)."""
+        return _rows(_take(self._attitude), len(ATTITUDE_COLUMNS)), _rows(_take(self._raw), len(RAW_COLUMNS))
+
+    def extend(self, attitude: np.ndarray, raw: np.ndarray) -> None:
+        """Rows drained by another feed (a campaign's child process), as if they had arrived here (any thread)."""
+        if len(attitude):
+            self._attitude.extend(attitude.tolist())
+            t, heading, pitch, roll, stage, flags, error = attitude[-1].tolist()
+            self.latest = AttitudeSample(t, heading, pitch, roll, int(stage), int(flags), error)
+        if len(raw):
+            self._raw.extend(raw.tolist())
+        self.messages += len(attitude) + len(raw)
+
+
+def _rows(rows: list, columns: int) -> np.ndarray:
+    return np.array(rows, dtype=float) if rows else np.empty((0, columns))
 
 
 def _take(buffer: collections.deque) -> list:

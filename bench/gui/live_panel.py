@@ -15,7 +15,7 @@ from PyQt6.QtCore import Qt, QTimer
 from PyQt6.QtGui import QFont
 from PyQt6.QtWidgets import QGridLayout, QLabel, QVBoxLayout, QWidget
 
-from bench.gui.live_feed import AttitudeSample, LiveFeed
+from bench.gui.live_feed import LiveFeed
 from bench.gui.station_panel import stage_name
 from bench.sgunit.messages import Stage
 
@@ -143,11 +143,11 @@ class LivePanel(QWidget):
         """One redraw: drain what arrived, update readouts and curves (GUI thread, 100 Hz)."""
         self.ticks += 1
         attitude, raw = self.feed.drain()
-        if attitude:
+        if len(attitude):
             self._show_attitude(attitude[-1])
-            rows = np.array([(a.time_s, a.heading_error_deg if a.stage >= Stage.FINE_ALIGNMENT else np.nan)
-                             for a in attitude[-WINDOW:]])
-            rows[:, 0] = self.clock(rows[:, 0])
+            recent = attitude[-WINDOW:]
+            rows = np.column_stack((self.clock(recent[:, 0]),
+                                    np.where(recent[:, 4] >= Stage.FINE_ALIGNMENT, recent[:, 6], np.nan)))
             self.errors.extend(rows)
             view = self.errors.view()
             self.error_curve.setData(view[:, 0], view[:, 1], connect="finite", skipFiniteCheck=True)
@@ -163,8 +163,10 @@ class LivePanel(QWidget):
                 curve.setData(view[:, 0], view[:, 4 + k], skipFiniteCheck=True)
             self.samples_drawn += len(raw)
 
-    def _show_attitude(self, a: AttitudeSample) -> None:
-        self.readouts["heading"].setText(f"{a.heading_deg:.3f}")
-        self.readouts["pitch"].setText(f"{a.pitch_deg:+.3f}")
-        self.readouts["roll"].setText(f"{a.roll_deg:+.3f}")
-        self.readouts["stage"].setText(stage_name(a.stage))
+    def _show_attitude(self, row: np.ndarray) -> None:
+        """One attitude row (``ATTITUDE_COLUMNS``)."""
+        _, heading, pitch, roll, stage = row[:5].tolist()
+        self.readouts["heading"].setText(f"{heading:.3f}")
+        self.readouts["pitch"].setText(f"{pitch:+.3f}")
+        self.readouts["roll"].setText(f"{roll:+.3f}")
+        self.readouts["stage"].setText(stage_name(int(stage)))

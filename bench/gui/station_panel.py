@@ -1,7 +1,7 @@
 """The station: which file, the CAN bus, each axis (state, angle, faults), the unit; jog and homing.
 
-The panel reads the drivers' cached state (the axes' last TPDO samples, the parser's counts, the
-live feed's last attitude) on a 5-Hz timer: reading them never waits on the bus. Jog and homing
+The panel shows a :class:`StationView` on a 5-Hz timer: the idle station's drivers' cached state, or
+the view a campaign's process last sent; taking one never waits on the bus. Jog and homing
 are confirmed by the operator and then queued to the station thread; a target outside the soft
 limits is refused before anything is asked.
 """
@@ -20,6 +20,7 @@ from PyQt6.QtWidgets import (
 from bench.config import ConfigError
 from bench.gui.live_feed import LiveFeed
 from bench.gui.station import StationConnection
+from bench.gui.station_view import StationView
 from bench.sgunit.messages import Stage, StatusFlags
 from bench.station import AXIS_NAMES
 from bench.turntable.limits import check_position
@@ -46,13 +47,13 @@ def flags_text(flags: int) -> str:
 
 
 class StationPanel(QWidget):
-    def __init__(self, connection: StationConnection, feed: LiveFeed, source: Callable[[], tuple[Any, Any]],
+    def __init__(self, connection: StationConnection, feed: LiveFeed, source: Callable[[], StationView | None],
                  parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.connection = connection
         self.feed = feed
         self.source = source
-        """() -> (table, unit) now in use (the idle station's or the running campaign's), or (None, None)."""
+        """() -> the station now in use (the idle one or the running campaign's), or None."""
         self.confirm: Callable[[str], bool] = lambda text: ask(self, text)
         self.station_file = QLabel("–")
         self.station_file.setObjectName("station-file")
@@ -132,7 +133,7 @@ class StationPanel(QWidget):
 
     # --- commands ------------------------------------------------------------------------------------
     def jog(self, axis: str, delta_deg: float) -> bool:
-        table, _ = self.source()
+        table = self.connection.table
         if table is None or self.campaign_running:
             self.connection.error.emit("jog: the idle station is not open" if table is None
                                        else "jog: a campaign is running")
@@ -188,35 +189,30 @@ class StationPanel(QWidget):
     # --- the 5-Hz view ------------------------------------------------------------------------------
     def refresh(self) -> None:
         self._enable_commands()
-        table, unit = self.source()
-        if table is None:
+        view = self.source()
+        if view is None:
             self.bus.setText("closed")
             for labels in self.axis_labels.values():
                 for label in labels.values():
                     label.setText("–")
-        else:
-            master = table.master
-            can = table.station.can
-            fault = str(master.fault) if master.fault else "no fault"
-            self.bus.setText(f"{can.interface} {can.channel} — SYNC cycle {master.completed}, "
-                             f"station time {master.time:.1f} s — {fault}")
-            reading = table.read()
-            for name, axis in reading.axes.items():
-                labels = self.axis_labels[name]
-                labels["state"].setText(axis.state.replace("_", " ").lower())
-                labels["angle"].setText(f"{math.degrees(axis.angle):.4f}")
-                labels["rate"].setText(f"{math.degrees(axis.rate):.3f}")
-                faulty = master.fault is not None and getattr(master.fault, "axis", None) == name
-                labels["fault"].setText(str(master.fault) if faulty else ("FAULT" if axis.statusword & 0x0008 else "–"))
-        if unit is None:
             for label in self.unit_labels.values():
                 label.setText("–")
             return
+        fault = view.fault or "no fault"
+        self.bus.setText(f"{view.can} — SYNC cycle {view.sync_cycles}, "
+                         f"station time {view.station_time_s:.1f} s — {fault}")
+        for name, axis in view.reading.axes.items():
+            labels = self.axis_labels[name]
+            labels["state"].setText(axis.state.replace("_", " ").lower())
+            labels["angle"].setText(f"{math.degrees(axis.angle):.4f}")
+            labels["rate"].setText(f"{math.degrees(axis.rate):.3f}")
+            drive_fault = "FAULT" if axis.statusword & 0x0008 else "–"
+            labels["fault"].setText(view.fault if view.fault_axis == name else drive_fault)
         self.unit_labels["identity"].setText(self.identity_text)
         latest = self.feed.latest
         self.unit_labels["stage"].setText(stage_name(latest.stage) if latest else "no output yet")
         self.unit_labels["status"].setText(flags_text(latest.flags) if latest else "–")
-        stats = unit.stats
+        stats = view.unit_stats
         self.unit_labels["frames"].setText(f"{stats.frames} frames, {stats.bytes_received} bytes")
         self.unit_labels["errors"].setText(f"{stats.crc_errors} CRC errors, {stats.resyncs} resyncs, "
                                            f"{stats.frames_lost} frames lost, {stats.unknown_frames} unknown")

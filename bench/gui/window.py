@@ -1,6 +1,6 @@
 """The main window: procedure panel on the left; live plots, the station and the history on the right;
-the log pane below. It runs campaigns through :class:`CampaignController` and keeps the idle station
-open between them through :class:`StationConnection`."""
+the log pane below. It runs campaigns through :class:`CampaignController` (each in a child process)
+and keeps the idle station open between them through :class:`StationConnection`."""
 
 from __future__ import annotations
 
@@ -13,7 +13,8 @@ from PyQt6.QtWidgets import QDockWidget, QMainWindow, QSplitter, QTabWidget
 
 from bench.campaign.runner import HISTORY, Outcome
 from bench.engine.events import Event, LogLine, StateChanged
-from bench.gui.campaign import CampaignController, CampaignRequest
+from bench.gui.campaign import CampaignController
+from bench.gui.campaign_process import CampaignRequest
 from bench.gui.history_panel import HistoryPanel
 from bench.gui.live_feed import LiveFeed
 from bench.gui.live_panel import LivePanel
@@ -21,6 +22,7 @@ from bench.gui.log_pane import LogPane
 from bench.gui.procedure_panel import ProcedurePanel
 from bench.gui.station import IDLE_RAW_HZ, StationConnection
 from bench.gui.station_panel import StationPanel
+from bench.gui.station_view import StationView
 from bench.records.record import campaign_id
 from bench.station import DEFAULT_STATION
 
@@ -49,8 +51,7 @@ class MainWindow(QMainWindow):
         self.feed = LiveFeed()
         self.connection = StationConnection(self)
         self.connection.add_unit_listener(self.feed.attach)
-        self.controller = CampaignController(self)
-        self.controller.add_unit_listener(self.feed.attach)
+        self.controller = CampaignController(self.feed, self)
 
         self.log = LogPane()
         self.procedure = ProcedurePanel(settings.procedure)
@@ -83,7 +84,7 @@ class MainWindow(QMainWindow):
         self.controller.finished.connect(self.on_finished)
         self.controller.failed.connect(self.on_failed)
         self.controller.log.connect(self.log.add)
-        self.controller.opened.connect(lambda table, unit: self.log.add("info", "campaign station open"))
+        self.controller.opened.connect(self._campaign_opened)
         self.controller.report_ready.connect(lambda path: self.log.add("info", f"report {path}"))
         self.history.log.connect(self.log.add)
         self.history.report_ready.connect(self._report_regenerated)
@@ -99,13 +100,12 @@ class MainWindow(QMainWindow):
             self.connect_station()
 
     # --- the station --------------------------------------------------------------------------------
-    def current_station(self):  # noqa: ANN201
-        """(table, unit) in use now: the campaign's while one runs, else the idle station's."""
-        if self.controller.running and self.controller.table is not None:
-            return self.controller.table, self.controller.unit
+    def current_station(self) -> StationView | None:
+        """The station in use now: the campaign's as its process last sent it while one runs, else the idle one."""
         if self.controller.running:
-            return None, None
-        return self.connection.table, self.connection.unit
+            return self.controller.view
+        table, unit = self.connection.table, self.connection.unit
+        return StationView.of(table, unit) if table is not None and unit is not None else None
 
     def connect_station(self) -> None:
         self.log.add("info", f"opening the station {self.settings.station} …")
@@ -127,6 +127,10 @@ class MainWindow(QMainWindow):
             self._idle_closed()
 
     # --- campaigns ----------------------------------------------------------------------------------
+    def _campaign_opened(self, identity) -> None:  # noqa: ANN001
+        self.station.set_identity(identity)
+        self.log.add("info", "campaign station open")
+
     def start_campaign(self, procedure: str, assignments: list[str], serial: str) -> None:
         out = None
         if self.settings.records is not None:
@@ -188,8 +192,6 @@ class MainWindow(QMainWindow):
         """Abort a running campaign (quick stop, record kept), close the station, end the threads."""
         self.live.timer.stop()
         self.station.timer.stop()
-        if self.controller.running:
-            self.controller.abort()
-            self.controller.wait(timeout)
+        self.controller.shutdown(timeout)
         self.connection.shutdown(timeout)
 

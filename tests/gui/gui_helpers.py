@@ -32,5 +32,5 @@ def states(record: Path) -> list[str]:
 
 
 def engine_state(window) -> State | None:
-    engine = window.controller.engine
-    return engine.state if engine is not None else None
+    """The engine's state as the campaign's process last reported it."""
+    return window.controller.state

@@ -1,10 +1,12 @@
-"""Campaigns from the GUI with the real engine on the simulated station: verdict, pause, stop, abort."""
+"""Campaigns from the GUI with the real engine on the simulated station (in the campaign's child process):
+verdict, pause, stop, abort, the child dying, the window closed during a campaign."""
 
 import json
 
 from PyQt6.QtCore import Qt
 
 from bench.engine.events import State
+from bench.records.history import History
 from bench.turntable.cia402 import PowerState
 from bench.turntable.table import STOPPED_RATE
 from gui_helpers import CAMPAIGN_S, SERIAL, engine_state, fill, screenshot, states
@@ -98,10 +100,10 @@ def test_abort_quick_stops_the_table_and_keeps_the_record(make_window, qtbot, ar
     assert (outcome.directory / "snapshot.json").exists() and not (outcome.directory / "results.json").exists()
     assert json.loads((outcome.directory / "snapshot.json").read_text())["unit"]["serial_number"] == SERIAL
     assert states(outcome.directory)[-2:] == ["aborting", "failed"]
-    table = window.controller.table  # the campaign's table as its drives last reported (now closed)
-    for axis in table.axes.values():
-        assert axis.state is PowerState.SWITCH_ON_DISABLED, axis.name  # where a CiA 402 quick stop ends
-        assert abs(axis.rate()) < STOPPED_RATE
+    axes = window.controller.view.reading.axes  # the child's table as its drives last reported (now closed)
+    for name, axis in axes.items():
+        assert axis.state == PowerState.SWITCH_ON_DISABLED.name, name  # where a CiA 402 quick stop ends
+        assert abs(axis.rate) < STOPPED_RATE
     assert [e.verdict for e in window.history.entries] == ["UNFINISHED"]
     assert any(panel.steps.item(i).text().startswith("✖") for i in range(panel.steps.count()))
     screenshot(window, artifacts, "5-aborted")
@@ -120,8 +122,8 @@ def test_a_safe_stop_ends_after_the_step_without_a_quick_stop(make_window, qtbot
     assert states(outcome.directory)[-2:] == ["stopping", "failed"]
     recorded = [json.loads(line)["key"] for line in (outcome.directory / "results.jsonl").read_text().splitlines()]
     assert recorded and len(recorded) < 6          # the step in progress was finished and recorded, no more
-    for axis in window.controller.table.axes.values():
-        assert axis.state is PowerState.OPERATION_ENABLED, axis.name  # no quick stop
+    for name, axis in window.controller.view.reading.axes.items():
+        assert axis.state == PowerState.OPERATION_ENABLED.name, name  # no quick stop
 
 
 def test_a_campaign_on_another_unit_than_the_serial_entered_is_refused_with_a_message(make_window, qtbot):
@@ -135,3 +137,32 @@ def test_a_campaign_on_another_unit_than_the_serial_entered_is_refused_with_a_me
     assert panel.message.text() == failed.args[0] and "Traceback" not in window.log.toPlainText()
     assert not list(window.settings.records.glob("*/snapshot.json"))   # no record was begun
     assert window.history.entries == [] and panel.start_button.isEnabled()
+
+
+def test_a_campaign_process_that_dies_is_reported_with_its_exit_code_and_the_window_goes_on(make_window, qtbot):
+    window = make_window()
+    panel = window.procedure
+    fill(window, runs=6, average_s=5)
+    click(qtbot, panel.start_button)
+    qtbot.waitUntil(lambda: panel.steps.count() >= 2, timeout=CAMPAIGN_S)
+    with qtbot.waitSignal(window.controller.failed, timeout=CAMPAIGN_S) as failed:
+        window.controller.process.kill()
+    assert failed.args[0].startswith("the campaign process died (exit code -9)")
+    assert str(window.settings.records) in failed.args[0] and panel.message.text() == failed.args[0]
+    assert not window.controller.running and panel.start_button.isEnabled()
+    record = next(window.settings.records.glob("*/snapshot.json")).parent   # what it recorded stays on disk
+    assert states(record)[0] == "running" and not (record / "results.json").exists()
+
+
+def test_closing_the_window_during_a_campaign_aborts_it_and_joins_its_process(make_window, qtbot):
+    window = make_window()
+    panel = window.procedure
+    fill(window, runs=6, average_s=5)
+    click(qtbot, panel.start_button)
+    qtbot.waitUntil(lambda: panel.steps.count() >= 2, timeout=CAMPAIGN_S)
+    process = window.controller.process
+    window.close()
+    assert not process.is_alive() and process.exitcode == 0
+    record = next(window.settings.records.glob("*/snapshot.json")).parent
+    assert states(record)[-2:] == ["aborting", "failed"]
+    assert [e.verdict for e in History(window.settings.history).entries()] == ["UNFINISHED"]

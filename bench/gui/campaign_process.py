@@ -1,0 +1,220 @@
+"""A campaign from the GUI, in a child process: ``run_campaign`` with its events, live samples and
+station view sent over a pipe, and the operator's commands obeyed.
+
+A campaign's threads (simulated table and unit, CAN, serial reader, engine) would share the GUI's
+interpreter lock and stall its event loop; in a process of their own they cannot. The child is
+started with the "spawn" method (Qt and fork do not mix) and this module imports no Qt.
+
+Child to GUI: :class:`Opened`, then :class:`Batch` every ``BATCH_S`` (engine events in order, the
+attitude and raw rows a :class:`LiveFeed` drained, a :class:`StationView` every ``VIEW_S``), and
+last :class:`Finished` or :class:`Failed`. GUI to child: one of ``COMMANDS`` at a time.
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import signal
+import threading
+import time
+from dataclasses import dataclass, field
+from multiprocessing.connection import Connection
+from pathlib import Path
+from typing import Any
+
+import can
+import numpy as np
+
+from bench.campaign.runner import HISTORY, Outcome, run_campaign
+from bench.config import ConfigError
+from bench.engine.engine import Engine
+from bench.engine.events import Event, LogLine
+from bench.gui.live_feed import LiveFeed
+from bench.gui.station_view import StationView
+from bench.sgunit.driver import UnitDriver
+from bench.sgunit.errors import UnitError
+from bench.sgunit.messages import Identity
+from bench.turntable import TurntableFault
+
+BATCH_S = 0.03
+VIEW_S = 0.2
+COMMANDS = ("pause", "resume", "stop", "abort")
+
+
+@dataclass(frozen=True)
+class CampaignRequest:
+    procedure: str
+    station: Path
+    unit_serial: str
+    """The serial number the operator entered: the campaign refuses any other unit."""
+    assignments: list[str] = field(default_factory=list)
+    sim_unit: Path | None = None
+    out: Path | None = None
+    history: Path = HISTORY
+    render_report: bool = True
+
+
+@dataclass(frozen=True)
+class Opened:
+    """The campaign's station is open and its unit is the one the operator named."""
+    identity: Identity
+
+
+@dataclass(frozen=True)
+class Batch:
+    events: list[Event]
+    """Engine events, and the child's Python logging (warnings and up) as LogLine."""
+    attitude: np.ndarray
+    raw: np.ndarray
+    view: StationView | None
+
+
+@dataclass(frozen=True)
+class Finished:
+    outcome: Outcome
+    view: StationView | None
+    """The table and unit as their drivers last reported them, after the station closed."""
+
+
+@dataclass(frozen=True)
+class Failed:
+    text: str
+    """Why the campaign could not run: bad input (ConfigError text) or the station failed."""
+
+
+class Cancelled(Exception):
+    """A safe stop or an abort arrived before the engine started: the campaign is not begun."""
+
+
+def main(request: CampaignRequest, conn: Connection) -> None:
+    """The child's entry point: run the campaign, report its end, exit."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C in the terminal is the GUI's to handle, not ours
+    _Child(request, conn).run()
+
+
+class _Child:
+    def __init__(self, request: CampaignRequest, conn: Connection) -> None:
+        self.request = request
+        self.conn = conn
+        self.feed = LiveFeed()
+        self.events: queue.SimpleQueue[Event | Opened] = queue.SimpleQueue()
+        self.table: Any = None
+        self.unit: UnitDriver | None = None
+        self.engine: Engine | None = None
+        self.started = threading.Event()
+        """Set at the engine's first state change: from then on it obeys commands."""
+        self.cancelled = False
+        self.done = threading.Event()
+
+    def run(self) -> None:
+        logging.getLogger().addHandler(_EventHandler(self.events))
+        sender = threading.Thread(target=self._send_batches, name="bench-campaign-pipe", daemon=True)
+        sender.start()
+        threading.Thread(target=self._obey, name="bench-campaign-commands", daemon=True).start()
+        end = self._campaign()
+        self.done.set()
+        sender.join()
+        try:
+            self.conn.send(end)
+        except OSError:  # the window is gone; the record and history say how it ended
+            pass
+
+    def _campaign(self) -> Finished | Failed:
+        r = self.request
+        try:
+            outcome = run_campaign(r.procedure, r.station, sim_unit=r.sim_unit, assignments=r.assignments, out=r.out,
+                                   history=r.history, subscribers=[self._event], on_open=self._opened,
+                                   on_engine=self._engine)
+        except Cancelled:
+            return Failed("cancelled before the campaign started")
+        except ConfigError as exc:
+            return Failed(str(exc))
+        except (UnitError, TurntableFault, can.CanError, OSError) as exc:
+            return Failed(f"could not finish: {exc}")
+        except Exception as exc:  # reported to the window, which shows it as a message
+            return Failed(f"{type(exc).__name__}: {exc}")
+        return Finished(outcome, self._view())
+
+    # --- run_campaign's hooks ------------------------------------------------------------------------
+    def _opened(self, table: Any, unit: UnitDriver) -> None:
+        identity = unit.identity()
+        if identity.serial_number != self.request.unit_serial.strip():
+            raise ConfigError("unit", "serial_number", f"the serial number of the unit on the station "
+                              f"({identity.serial_number})", self.request.unit_serial)
+        if self.cancelled:
+            raise Cancelled()
+        self.table, self.unit = table, unit
+        self.feed.attach(table, unit)
+        self.events.put(Opened(identity))
+
+    def _engine(self, engine: Engine) -> None:
+        self.engine = engine
+
+    def _event(self, event: Event) -> None:
+        self.events.put(event)
+        self.started.set()
+
+    # --- the pipe --------------------------------------------------------------------------------------
+    def _obey(self) -> None:
+        """Commands from the window, applied once the engine runs; the window gone is an abort."""
+        gone = False
+        while not gone:
+            try:
+                command = self.conn.recv()
+            except (EOFError, OSError):
+                command, gone = "abort", True  # nobody watches the table any more
+            if command not in COMMANDS:
+                continue
+            if command in ("stop", "abort"):
+                self.cancelled = True
+            self.started.wait()
+            getattr(self.engine, command)()  # an abort quick-stops the table here, at once
+
+    def _send_batches(self) -> None:
+        next_view = 0.0
+        while True:
+            last = self.done.wait(BATCH_S)
+            items = _take(self.events)
+            messages: list[object] = [item for item in items if isinstance(item, Opened)]  # before any event
+            events = [item for item in items if not isinstance(item, Opened)]
+            attitude, raw = self.feed.drain()
+            view = None
+            if self.table is not None and (last or time.monotonic() >= next_view):
+                view, next_view = self._view(), time.monotonic() + VIEW_S
+            if events or len(attitude) or len(raw) or view is not None:
+                messages.append(Batch(events, attitude, raw, view))
+            try:
+                for message in messages:
+                    self.conn.send(message)
+            except OSError:  # the window is gone: the command reader sees it too and aborts
+                return
+            if last:
+                return
+
+    def _view(self) -> StationView | None:
+        if self.table is None or self.unit is None:
+            return None
+        try:
+            return StationView.of(self.table, self.unit)
+        except Exception:  # a view is a courtesy: the campaign's end must reach the window regardless
+            return None
+
+
+def _take(events: queue.SimpleQueue) -> list:
+    out = []
+    while True:
+        try:
+            out.append(events.get_nowait())
+        except queue.Empty:
+            return out
+
+
+class _EventHandler(logging.Handler):
+    """The child's Python logging (warnings and up) as LogLine events for the window's log pane."""
+
+    def __init__(self, events: queue.SimpleQueue) -> None:
+        super().__init__(logging.WARNING)
+        self.events = events
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.events.put(LogLine(record.levelname.lower(), f"{record.name}: {record.getMessage()}"))
