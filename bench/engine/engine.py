@@ -98,6 +98,8 @@ class Engine:
         self._state = State.IDLE
         self._cond = threading.Condition()
         self._thread = threading.Thread(target=self._run, name="bench-procedure", daemon=True)
+        self._no_quick_stop_running = threading.Event()
+        self._no_quick_stop_running.set()
         self.error: BaseException | None = None
         self.detail = ""
         """Why the run is in its state (the last StateChanged's detail), e.g. "stopped by the operator"."""
@@ -136,12 +138,15 @@ class Engine:
         with self._cond:
             if self._state not in (State.RUNNING, State.PAUSING, State.PAUSED, State.STOPPING):
                 return
+            self._no_quick_stop_running.clear()
             self._set(State.ABORTING)
-        if self._quick_stop is not None:
-            try:
+        try:
+            if self._quick_stop is not None:
                 self._quick_stop()
-            except Exception as exc:  # the stop still happened or the fault says why; the run ends anyway
-                self.bus.publish(LogLine("error", f"quick stop: {type(exc).__name__}: {exc}"))
+        except Exception as exc:  # the stop still happened or the fault says why; the run ends anyway
+            self.bus.publish(LogLine("error", f"quick stop: {type(exc).__name__}: {exc}"))
+        finally:
+            self._no_quick_stop_running.set()
 
     def wait(self, timeout: float | None = None) -> State:
         """Block until the run has ended (or ``timeout``); return its state."""
@@ -173,6 +178,9 @@ class Engine:
             end, detail = State.FAILED, f"{type(exc).__name__}: {exc}"
             self.bus.publish(LogLine("error", "".join(traceback.format_exception(exc)).rstrip()))
         finally:
+            # the procedure may see the abort before the quick stop has done: the station is not
+            # cleaned up (or closed by the caller) under a table still stopping
+            self._no_quick_stop_running.wait()
             self._run_cleanup()
         with self._cond:
             if self._state is State.ABORTING:

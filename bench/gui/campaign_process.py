@@ -13,6 +13,7 @@ last :class:`Finished` or :class:`Failed`. GUI to child: one of ``COMMANDS`` at 
 from __future__ import annotations
 
 import logging
+import os
 import queue
 import signal
 import threading
@@ -34,6 +35,7 @@ from bench.gui.station_view import StationView
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
 from bench.sgunit.messages import Identity
+from bench.station import load_station
 from bench.turntable import TurntableFault
 
 BATCH_S = 0.03
@@ -86,10 +88,25 @@ class Cancelled(Exception):
     """A safe stop or an abort arrived before the engine started: the campaign is not begun."""
 
 
+SIMULATION_NICENESS = 10
+"""How much lower a simulated campaign runs than the window: an unthrottled simulation takes every cycle it
+gets, and on two busy cores the window's event loop would wait its turn. Hardware keeps its priority (the
+table's SYNC timing must not suffer); a simulated station's time is data time, so it only runs slower."""
+
+
 def main(request: CampaignRequest, conn: Connection) -> None:
     """The child's entry point: run the campaign, report its end, exit."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C in the terminal is the GUI's to handle, not ours
+    if _simulated(request.station):
+        os.nice(SIMULATION_NICENESS)
     _Child(request, conn).run()
+
+
+def _simulated(station: Path) -> bool:
+    try:
+        return load_station(station).simulation is not None
+    except ConfigError:
+        return False  # run_campaign reports the bad file to the window
 
 
 class _Child:

@@ -99,6 +99,29 @@ def test_abort_quick_stops_at_once_and_cleanup_still_runs():
     assert not gate.entered.acquire(timeout=0.2)  # no step after the abort
 
 
+def test_a_run_that_sees_the_abort_first_waits_for_the_quick_stop_before_it_cleans_up():
+    """The station must not be cleaned up (and closed) under a table still stopping."""
+    stopping, calls = threading.Event(), []
+
+    def slow_quick_stop() -> None:
+        stopping.set()
+        threading.Event().wait(0.3)  # the drives decelerating
+        calls.append("quick stop done")
+
+    def procedure(ctx, p) -> None:  # noqa: ANN001
+        while True:
+            ctx.check()  # sees ABORTING at once, long before the quick stop returns
+
+    engine = Engine(procedure, {}, quick_stop=slow_quick_stop, cleanup=lambda: calls.append("cleanup"))
+    engine.start()
+    aborter = threading.Thread(target=engine.abort)
+    aborter.start()
+    assert stopping.wait(10)
+    assert engine.wait(10) is State.FAILED
+    aborter.join(10)
+    assert calls == ["quick stop done", "cleanup"]
+
+
 def test_abort_while_paused_ends_the_run():
     gate = Gate()
     engine = Engine(stepping(gate, 3), {})
