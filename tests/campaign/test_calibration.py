@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from bench.station import load_station
+
 ROOT = Path(__file__).parents[2]
 TRUE_TABLE = {"azimuth_offset_deg": 0.08, "level_pitch_arcmin": 4.0, "level_roll_arcmin": -3.0}
 
@@ -83,8 +85,10 @@ def test_a_noise_free_unit_and_the_table_installation_are_recovered(tmp_path):
     # the errors are large, nothing was written: the unit is out of calibration
     assert code == 1 and calibration["verdict"] == "FAIL" and calibration["written"] is False
     assert calibration["coefficients_before"]["gyro"]["bias_deg_h"] == [0.0, 0.0, 0.0]
-    measured = tomllib.loads((record / "station-measured.toml").read_text())["installation"]
-    assert abs(measured["azimuth_offset_deg"] - 0.08) < 0.01 and abs(measured["level_pitch_arcmin"] - 4.0) < 0.05
+    measured = load_station(record / "station-measured.toml")  # a station file the bench takes as it is
+    assert abs(math.degrees(measured.installation.azimuth_offset) - 0.08) < 0.01
+    assert abs(math.degrees(measured.installation.level_pitch) * 60.0 - 4.0) < 0.05
+    assert measured.turntable == load_station(station).turntable  # nothing else changed
     html = (record / "report.html").read_text()
     assert "Calibration of the instrument errors" in html and "Table installation measured" in html
 
@@ -157,7 +161,6 @@ def test_the_procedure_on_many_seeds_is_unbiased_and_efficient(tmp_path):
     from bench.analysis.calibration import fit, model
     from bench.analysis.calibration.windows import Window
     from bench.sim.unit.definition import load_unit
-    from bench.station import load_station
 
     unit_file = tmp_path / "white.toml"
     unit_file.write_text(white_noise_unit_text())
