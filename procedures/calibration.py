@@ -1,7 +1,8 @@
 """Calibration of the unit's gyros and accelerometers, and of the table's installation.
 
 A multi-position static test (every face of the unit up and down at several headings) and rate
-tests (the outer axis turning clockwise and anticlockwise with each body axis on it) record the
+tests (the outer axis turning clockwise and anticlockwise with each body axis on it, the inner axis
+with the unit level on it) record the
 unit's raw data. One weighted least-squares fit estimates, with the covariance of every
 estimate: per triad the biases, scale factors and misalignments, the gyros' g-sensitivity, and
 the table's azimuth offset and level errors, with the Earth rate at the known table attitude and
@@ -59,17 +60,17 @@ def run(session: Session, p: dict) -> dict:
         if name not in record.finished:
             with ctx.step(name):
                 _static_window(session, name, (outer, middle, inner), p["static_s"], p)
-    for name, rate, middle, inner in rates:
+    for name, axis, rate, middle, inner in rates:
         if name not in record.finished:
             with ctx.step(name):
                 table.move_to(outer=0.0, middle=math.radians(middle), inner=math.radians(inner))
-                moved = table.read().angles
-                table.run_rate("outer", _commanded_rate(session, rate))
+                held = table.read().angles
+                commanded = _commanded_rate(session, axis, rate)
+                table.run_rate(axis, commanded)
                 session.wait(p["settle_s"])
                 raw = session.capture_raw(rate_s, p["raw_rate_hz"])
-                table.stop("outer")
-                window = Window.from_raw(raw, moved, _commanded_rate(session, rate))
-                record.add(name, {"window": window.to_dict()})
+                table.stop(axis)
+                record.add(name, {"window": Window.from_raw(raw, held, commanded, axis).to_dict()})
     geometry = _geometry(session)
     with ctx.step("estimate"):
         windows = [Window.from_dict(record.finished[name]["window"]) for name, *_ in statics + rates]
@@ -130,9 +131,9 @@ def _rate_window_s(session: Session, p: dict) -> float:
     return seconds
 
 
-def _commanded_rate(session: Session, rate_deg_s: float) -> float:
+def _commanded_rate(session: Session, axis: str, rate_deg_s: float) -> float:
     """The rate the drive runs: a whole number of encoder counts per second (rad/s)."""
-    per_count = session.station.turntable.axes["outer"].rad_per_count
+    per_count = session.station.turntable.axes[axis].rad_per_count
     return round(math.radians(rate_deg_s) / per_count) * per_count
 
 

@@ -23,8 +23,8 @@ SITE = Site(math.radians(51.53), 9.8118)
 TABLE_ERRORS = np.radians([0.08, 2.0 / 60.0, -1.5 / 60.0])
 """True azimuth offset and level errors of the table (the bench believes zero)."""
 GEOMETRY = model.Geometry(SITE, np.zeros(3), Rotation.identity())
-FULL_PLAN = ([(o, m, i, 0.0) for _, o, m, i in plan.static_positions(4)]
-             + [(0.0, m, i, r) for _, r, m, i in plan.rate_tests(30.0)])
+FULL_PLAN = ([(o, m, i, 0.0, "outer") for _, o, m, i in plan.static_positions(4)]
+             + [(0.0, m, i, r, axis) for _, axis, r, m, i in plan.rate_tests(30.0)])
 
 
 def truth(unit: UnitDefinition) -> np.ndarray:
@@ -100,7 +100,8 @@ def test_with_noise_the_estimates_scatter_as_their_uncertainties_say_and_those_a
 
 
 def test_positions_that_leave_a_parameter_undetermined_are_named():
-    level_only = [(o, 0.0, 0.0, 0.0) for o in (0.0, 90.0, 180.0, 270.0)] + FULL_PLAN[-6:]
+    outer_rates = [window for window in FULL_PLAN if window[3] and window[4] == "outer"]
+    level_only = [(o, 0.0, 0.0, 0.0, "outer") for o in (0.0, 90.0, 180.0, 270.0)] + outer_rates
     windows = sensed_windows(constant_errors_unit(1), SITE, Rotation.identity(), level_only, 10.0, 24.0, 1)
     with pytest.raises(fit.NotObservable, match=r"accel\.bias\[2\].*accel\.gain\[8\]|accel\.gain\[8\]"):
         fit.estimate(windows, GEOMETRY)

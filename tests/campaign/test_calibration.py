@@ -141,7 +141,7 @@ def test_a_killed_calibration_resumes_and_estimates_what_a_run_through_does(tmp_
     assert done.returncode in (0, 1), done.stderr
     lines = (resumed / "results.jsonl").read_text().splitlines()
     keys = [json.loads(line)["key"] for line in lines]
-    assert len(keys) == len(set(keys)) == 12 + 6  # every window once, nothing measured twice
+    assert len(keys) == len(set(keys)) == 12 + 8  # every window once, nothing measured twice
     again = json.loads((resumed / "results.json").read_text())["calibration"]
     # the same within the recovery bounds: the table's encoder noise (0.3 arcsec) differs between the runs
     for key, bound in (("gyro_bias_dph", 0.001), ("gyro_scale_factor_ppm", 5.0), ("accel_bias_ug", 2.0),

@@ -35,8 +35,6 @@ SIZE = _start
 NAMES: list[str] = [name if GROUPS[name] == 1 else f"{name}[{i}]" for name in GROUPS for i in range(GROUPS[name])]
 """One name per parameter, e.g. ``gyro.gain[5]`` (row 1, column 2)."""
 
-DOWN = np.array([0.0, 0.0, 1.0])
-
 
 @dataclass(frozen=True)
 class Geometry:
@@ -66,12 +64,10 @@ def installation(theta: np.ndarray, geometry: Geometry) -> Rotation:
 def true_inputs(window: Window, base: Rotation, geometry: Geometry) -> tuple[np.ndarray, np.ndarray]:
     """(angular rate, specific force) the unit's body truly senses on average over the window."""
     omega_n, force_n = earth_rate_ned(geometry.site.latitude), specific_force_ned(geometry.site.gravity)
-    platform = window.platform(geometry.mount)
     if not window.is_rate:
-        to_body = (base * platform).inv()
+        to_body = (base * window.platform(geometry.mount)).inv()
         return to_body.apply(omega_n), to_body.apply(force_n)
-    axis_body = platform.inv().apply(DOWN)  # the outer axis, +rate turns the heading clockwise
-    axis_ned = base.apply(DOWN)
+    axis_body, axis_ned = window.turning_axis(base, geometry.mount)
     return (window.rate + axis_ned @ omega_n) * axis_body, (axis_ned @ force_n) * axis_body
 
 

@@ -5,8 +5,10 @@ scale factors and g-sensitivity, the headings put the Earth rate's horizontal pa
 axis and turn the table's level error against the unit's. Turning the unit over about its roll
 axis (inner 0 / 180) reverses the unit's heading errors but not the table's azimuth offset;
 0 / 180 about the vertical reverses the Earth rate in the body but not the biases. Rate tests turn
-the outer (vertical) axis both ways with each body axis on it: their difference holds the gain
-column of that axis alone, bias and Earth rate cancelling.
+the outer (vertical) axis both ways with each body axis on it, and the inner axis both ways with the
+unit level on it (the middle axis has limited travel: no whole revolutions): the difference of a
+pair holds the gain column of that body axis alone, bias and Earth rate cancelling, and the x axis
+seen through both continuous axes checks one against the other.
 """
 
 from __future__ import annotations
@@ -17,8 +19,10 @@ FACES: tuple[tuple[str, float, float], ...] = (
 )
 """(name, middle, inner) in degrees: the body axis that points along the vertical."""
 
-RATE_AXES: tuple[tuple[str, float, float], ...] = (("z", 0.0, 0.0), ("y", 0.0, 90.0), ("x", 90.0, 0.0))
-"""(body axis, middle, inner) that puts that axis on the outer axis."""
+RATE_TESTS: tuple[tuple[str, str, float, float], ...] = (
+    ("z", "outer", 0.0, 0.0), ("y", "outer", 0.0, 90.0), ("x", "outer", 90.0, 0.0), ("x", "inner", 0.0, 0.0),
+)
+"""(body axis, table axis, middle, inner) that puts that body axis on that (continuous) table axis."""
 
 
 def static_positions(headings: int) -> list[tuple[str, float, float, float]]:
@@ -29,7 +33,7 @@ def static_positions(headings: int) -> list[tuple[str, float, float, float]]:
     return [(f"{face}, outer {outer:g}", outer, middle, inner) for face, middle, inner in FACES for outer in outers]
 
 
-def rate_tests(rate_deg_s: float) -> list[tuple[str, float, float, float]]:
-    """(name, rate, middle, inner): each body axis on the outer axis, turning clockwise then anticlockwise."""
-    return [(f"{axis} axis, {sign * rate_deg_s:+g} deg/s", sign * rate_deg_s, middle, inner)
-            for axis, middle, inner in RATE_AXES for sign in (1.0, -1.0)]
+def rate_tests(rate_deg_s: float) -> list[tuple[str, str, float, float, float]]:
+    """(name, table axis, rate, middle, inner): each test turning one way, then the other."""
+    return [(f"{body} axis on the {table} axis, {sign * rate_deg_s:+g} deg/s", table, sign * rate_deg_s, middle, inner)
+            for body, table, middle, inner in RATE_TESTS for sign in (1.0, -1.0)]
