@@ -67,8 +67,9 @@ def test_pause_holds_at_a_step_boundary_and_resume_goes_on_to_the_end(make_windo
     panel = window.procedure
     fill(window, runs=4, average_s=5)
     click(qtbot, panel.start_button)
-    qtbot.waitUntil(lambda: engine_state(window) is State.RUNNING and panel.pause_button.isEnabled(),
-                    timeout=CAMPAIGN_S)
+    # once a step has begun: a pause asked for before the first step holds before it, with no step to show
+    qtbot.waitUntil(lambda: engine_state(window) is State.RUNNING and panel.pause_button.isEnabled()
+                    and panel.steps.count() >= 1, timeout=CAMPAIGN_S)
     click(qtbot, panel.pause_button)
     qtbot.waitUntil(lambda: engine_state(window) is State.PAUSED, timeout=CAMPAIGN_S)
     qtbot.waitUntil(lambda: panel.state.text() == "paused", timeout=5000)
