@@ -15,7 +15,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-_STYLE = {"font.family": "DejaVu Sans", "font.size": 9, "svg.fonttype": "path"}
+STYLE = {"font.family": "DejaVu Sans", "font.size": 9, "svg.fonttype": "path"}
+"""matplotlib settings of every report figure (the section figures too)."""
 
 
 def static_figure(static: dict[str, Any]) -> str:
@@ -23,7 +24,7 @@ def static_figure(static: dict[str, Any]) -> str:
     errors = [p["heading_error_deg"] for p in static["positions"]]
     limit = static["limit_deg"]
     index = np.arange(1, len(errors) + 1)
-    with matplotlib.rc_context({**_STYLE, "svg.hashsalt": "static"}):
+    with matplotlib.rc_context({**STYLE, "svg.hashsalt": "static"}):
         fig, ax = _axes()
         ax.plot(index, errors, "o-", color="tab:blue", label="heading error")
         for sign in (1, -1):
@@ -35,7 +36,7 @@ def static_figure(static: dict[str, Any]) -> str:
         ax.set_ylim(-span, span)
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right", fontsize=8)
-        return _svg(fig)
+        return svg(fig)
 
 
 def run_to_run_figure(runs: dict[str, Any]) -> str:
@@ -43,7 +44,7 @@ def run_to_run_figure(runs: dict[str, Any]) -> str:
     headings = np.asarray(runs["headings_deg"])
     mean, sigma = float(headings.mean()), runs["sigma_heading_deg"]
     index = np.arange(1, len(headings) + 1)
-    with matplotlib.rc_context({**_STYLE, "svg.hashsalt": "run_to_run"}):
+    with matplotlib.rc_context({**STYLE, "svg.hashsalt": "run_to_run"}):
         fig, ax = _axes()
         ax.axhspan(mean - sigma, mean + sigma, color="tab:orange", alpha=0.2, label=f"mean ± σ (σ = {sigma:.4f}°)")
         ax.axhline(mean, color="tab:orange", label=f"mean {mean:.4f}°")
@@ -53,7 +54,7 @@ def run_to_run_figure(runs: dict[str, Any]) -> str:
         ax.ticklabel_format(axis="y", useOffset=False)
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right", fontsize=8)
-        return _svg(fig)
+        return svg(fig)
 
 
 def _axes() -> tuple[Figure, Any]:
@@ -63,7 +64,7 @@ def _axes() -> tuple[Figure, Any]:
     return fig, fig.add_subplot()
 
 
-def _svg(fig: Figure) -> str:
+def svg(fig: Figure) -> str:
     """The figure as an <svg> element (no XML prolog)."""
     buffer = io.StringIO()
     fig.tight_layout()

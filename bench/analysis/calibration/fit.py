@@ -23,8 +23,6 @@ SIGMA_FLOOR_RATE = 1e-10
 still has finite weights."""
 SIGMA_FLOOR_FORCE = 1e-7
 """m/s^2 (0.01 micro-g)."""
-
-
 EXCESS_SCATTER_RISK = 0.01
 """Chance that white noise alone makes a group's sigmas be scaled (see _birge_ratios)."""
 
@@ -71,12 +69,12 @@ def estimate(windows: list[Window], geometry: model.Geometry, free: tuple[str, .
     start = np.zeros(model.SIZE)
     for group, value in (held or {}).items():
         start[model.SLICES[group]] = np.asarray(value, float).ravel()
-    index = np.concatenate([np.arange(model.SIZE)[model.SLICES[g]] for g in model.GROUPS if g in free])
+    index_groups = [g for g in model.GROUPS if g in free]
+    index = np.concatenate([np.arange(model.SIZE)[model.SLICES[g]] for g in index_groups])
     observed = np.hstack([np.array([w.mean_rate for w in windows]), np.array([w.mean_force for w in windows])])
     sigma = np.hstack([np.maximum([w.sigma_rate for w in windows], SIGMA_FLOOR_RATE),
                        np.maximum([w.sigma_force for w in windows], SIGMA_FLOOR_FORCE)])
 
-    index_groups = [g for g in model.GROUPS if g in free]
     first = _solve(windows, geometry, start, index, observed, sigma)
     scale = _birge_ratios(first[2], index_groups, windows)
     theta, covariance, r = _solve(windows, geometry, start, index, observed, sigma * scale)

@@ -32,6 +32,9 @@ for _name, _size in GROUPS.items():
     _start += _size
 SIZE = _start
 
+TABLE_GROUPS = ("table.azimuth_offset", "table.level_pitch", "table.level_roll")
+"""The installation's three angles, in the order of its ZYX Euler angles."""
+
 NAMES: list[str] = [name if GROUPS[name] == 1 else f"{name}[{i}]" for name in GROUPS for i in range(GROUPS[name])]
 """One name per parameter, e.g. ``gyro.gain[5]`` (row 1, column 2)."""
 
@@ -56,8 +59,8 @@ def split(theta: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def installation(theta: np.ndarray, geometry: Geometry) -> Rotation:
-    p = split(theta)
-    correction = np.array([p["table.azimuth_offset"][0], p["table.level_pitch"][0], p["table.level_roll"][0]])
+    """Table base -> NED: the station file's installation plus the estimated correction."""
+    correction = np.array([theta[SLICES[group]][0] for group in TABLE_GROUPS])
     return Rotation.from_euler("ZYX", geometry.installation + correction)
 
 
@@ -86,7 +89,6 @@ def predict(theta: np.ndarray, windows: list[Window], geometry: Geometry) -> tup
     return rates, forces
 
 
-TABLE_GROUPS = ("table.azimuth_offset", "table.level_pitch", "table.level_roll")
 _ANGLE_STEP = 1e-7
 """rad: central differences in the table's angles (the only non-linear parameters)."""
 

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from bench.analysis.calibration.fit import Estimate
-from bench.analysis.calibration.model import Geometry
+from bench.analysis.calibration.model import TABLE_GROUPS, Geometry
 from bench.physics.earth import DEG_PER_HOUR, MICRO_G, STANDARD_GRAVITY
 
 BIAS_UNITS = {"gyro": ("dph", DEG_PER_HOUR), "accel": ("ug", MICRO_G)}
@@ -46,8 +46,8 @@ def g_sensitivity(estimate: Estimate) -> dict[str, Any]:
 def table_section(estimate: Estimate, geometry: Geometry) -> dict[str, Any]:
     """The table's installation: what the station file states plus what the calibration found."""
     stated = np.degrees(geometry.installation)
-    found = [estimate.value(g)[0] for g in ("table.azimuth_offset", "table.level_pitch", "table.level_roll")]
-    u = [estimate.uncertainty(g)[0] for g in ("table.azimuth_offset", "table.level_pitch", "table.level_roll")]
+    found = [estimate.value(g)[0] for g in TABLE_GROUPS]
+    u = [estimate.uncertainty(g)[0] for g in TABLE_GROUPS]
     return {
         "azimuth_offset_deg": float(stated[0] + math.degrees(found[0])),
         "azimuth_offset_u_deg": math.degrees(u[0]),

@@ -27,20 +27,22 @@ def _rows(table: Table, residual: Table | None) -> list[dict[str, Any]]:
             for i in range(3):
                 rows.append({"sensor": sensor, "name": f"{label} {AXES[i]}", "value": values[i], "u": u[i],
                              "unit": unit, "residual": None if after is None else after[i]})
-        key, u_key = f"{sensor}_misalignment_mrad", f"{sensor}_misalignment_u_mrad"
-        values, u = table.matrix(key, 3), table.matrix(u_key, 3)
+        key = f"{sensor}_misalignment_mrad"
         after = residual.matrix(key, 3) if residual is not None and residual.has(key) else None
-        for i in range(3):
-            for j in range(3):
-                if i != j:
-                    rows.append({"sensor": sensor, "name": f"misalignment {AXES[i]}{AXES[j]}", "value": values[i][j],
-                                 "u": u[i][j], "unit": "mrad", "residual": None if after is None else after[i][j]})
-    g, u_g = table.matrix("gyro_g_sensitivity_dph_per_g", 3), table.matrix("gyro_g_sensitivity_u_dph_per_g", 3)
-    for i in range(3):
-        for j in range(3):
-            rows.append({"sensor": "gyro", "name": f"g-sensitivity {AXES[i]}/{AXES[j]}", "value": g[i][j],
-                         "u": u_g[i][j], "unit": "°/h/g", "residual": None})
+        rows += _matrix_rows(table, sensor, "misalignment {}{}", key, f"{sensor}_misalignment_u_mrad", "mrad", after,
+                             off_diagonal_only=True)
+    rows += _matrix_rows(table, "gyro", "g-sensitivity {}/{}", "gyro_g_sensitivity_dph_per_g",
+                         "gyro_g_sensitivity_u_dph_per_g", "°/h/g", None, off_diagonal_only=False)
     return rows
+
+
+def _matrix_rows(table: Table, sensor: str, name: str, key: str, u_key: str, unit: str, after: Any,
+                 off_diagonal_only: bool) -> list[dict[str, Any]]:
+    """Rows of a 3 x 3 parameter (``after``: the verified residuals, or None)."""
+    values, u = table.matrix(key, 3), table.matrix(u_key, 3)
+    return [{"sensor": sensor, "name": name.format(AXES[i], AXES[j]), "value": values[i][j], "u": u[i][j],
+             "unit": unit, "residual": None if after is None else after[i][j]}
+            for i in range(3) for j in range(3) if not (off_diagonal_only and i == j)]
 
 
 def _coefficients(table: Table, key: str) -> dict[str, Any] | None:

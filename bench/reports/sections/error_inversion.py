@@ -15,7 +15,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from bench.config import Table
-from bench.reports.figures import _STYLE, _svg
+from bench.reports.figures import STYLE, svg
 from bench.reports.sections import Section, register
 
 CHANNELS = ("heading", "pitch", "roll")
@@ -57,7 +57,7 @@ def figures(section: dict[str, Any]) -> dict[str, str]:
     """Measured and predicted heading error per position, and their residuals."""
     rows = section["positions"]
     index = np.arange(1, len(rows) + 1)
-    with matplotlib.rc_context({**_STYLE, "svg.hashsalt": "error_inversion"}):
+    with matplotlib.rc_context({**STYLE, "svg.hashsalt": "error_inversion"}):
         fig = Figure(figsize=(6.6, 3.6))
         FigureCanvasAgg(fig)
         top, bottom = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [2, 1]})
@@ -73,7 +73,7 @@ def figures(section: dict[str, Any]) -> dict[str, str]:
         bottom.set_xticks(index)
         for ax in (top, bottom):
             ax.grid(alpha=0.3)
-        return {"heading": _svg(fig)}
+        return {"heading": svg(fig)}
 
 
 def _optional(row: Table, key: str) -> float | None:

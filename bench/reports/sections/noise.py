@@ -12,7 +12,7 @@ from matplotlib.figure import Figure
 from bench.analysis.noise_model import FLICKER_FLOOR, basis
 from bench.analysis.sensor_noise import READ_OFFS
 from bench.config import Table
-from bench.reports.figures import _STYLE, _svg
+from bench.reports.figures import STYLE, svg
 from bench.reports.sections import Section, register
 
 SIGMAS = ("gyro_sigma_raw_1s_dph", "gyro_sigma_filtered_dph")
@@ -76,7 +76,7 @@ def figures(section: dict[str, Any]) -> dict[str, str]:
     allan = section["allan"]
     tau = np.array(allan["tau_s"])
     smooth = np.logspace(np.log10(tau[0]), np.log10(tau[-1]), 200)
-    with matplotlib.rc_context({**_STYLE, "svg.hashsalt": "noise"}):
+    with matplotlib.rc_context({**STYLE, "svg.hashsalt": "noise"}):
         fig = Figure(figsize=(6.6, 3.0))
         FigureCanvasAgg(fig)
         for column, (sensor, unit, title) in enumerate((("gyro", "dph", "gyros, °/h"), ("accel", "ug", "accelerometers, µg"))):
@@ -91,7 +91,7 @@ def figures(section: dict[str, Any]) -> dict[str, str]:
             ax.set_title(title.split(",")[0], fontsize=9)
             ax.grid(alpha=0.3, which="both")
             ax.legend(loc="upper right", fontsize=7)
-        return {"allan": _svg(fig)}
+        return {"allan": svg(fig)}
 
 
 def conformity(section: dict[str, Any]) -> list[dict[str, Any]]:
