@@ -138,9 +138,8 @@ def _commanded_rate(session: Session, axis: str, rate_deg_s: float) -> float:
 
 
 def _geometry(session: Session) -> model.Geometry:
-    inst = session.station.installation
-    return model.Geometry(session.station.site, np.array([inst.azimuth_offset, inst.level_pitch, inst.level_roll]),
-                          session.station.mount.body_to_platform())
+    station = session.station
+    return model.Geometry(station.site, station.installation.euler, station.mount.body_to_platform())
 
 
 def _write(session: Session, new) -> dict:  # noqa: ANN001 - a protocol Calibration

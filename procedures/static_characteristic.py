@@ -19,7 +19,7 @@ from bench.analysis import error_inversion
 from bench.analysis.error_inversion_section import section as inversion_section
 from bench.campaign.session import Session, wrap_deg
 from bench.engine.parameters import Parameter, Parameters
-from bench.physics.earth import Site
+from bench.station import Station
 
 PARAMETERS = Parameters(
     Parameter("passes", int, 3, minimum=1, maximum=20),
@@ -74,13 +74,13 @@ def run(session: Session, p: dict) -> dict:
                     "pitch_error_deg": mean.pitch_deg - reference["pitch_deg"],
                     "roll_error_deg": wrap_deg(mean.roll_deg - reference["roll_deg"]),
                     "u_reference_heading_deg": reference["u_heading_deg"]})
-    results = summarize(session.record.finished, plan, p, session.station.site)
+    results = summarize(session.record.finished, plan, p, session.station)
     ctx.measure("static max |heading error|", results["static_characteristic"]["max_abs_heading_error_deg"], "deg",
                 high=p["limit_deg"])
     return results
 
 
-def summarize(finished: dict, plan: list, p: dict, site: Site) -> dict:
+def summarize(finished: dict, plan: list, p: dict, station: Station) -> dict:
     """The static_characteristic section of results.json (mean and spread over the passes per position),
     and the error_inversion section: gyro drift and accelerometer bias from those means alone."""
     rows = []
@@ -97,14 +97,16 @@ def summarize(finished: dict, plan: list, p: dict, site: Site) -> dict:
         "max_abs_heading_error_deg": worst, "limit_deg": p["limit_deg"],
         "verdict": "PASS" if worst <= p["limit_deg"] else "FAIL", "mode": p["mode"], "passes": p["passes"],
         "u_reference_heading_deg": u_reference, "positions": rows},
-        "error_inversion": invert(rows, p, site)}
+        "error_inversion": invert(rows, p, station)}
 
 
-def invert(rows: list[dict], p: dict, site: Site) -> dict:
-    """The paper's error equations inverted over the positions (bench/analysis/error_inversion.py)."""
-    model = error_inversion.ErrorModel.for_unit(p["mode"], site)
+def invert(rows: list[dict], p: dict, station: Station) -> dict:
+    """The paper's error equations inverted over the positions (bench/analysis/error_inversion.py), at the
+    attitudes the station file's installation and mount give the table angles."""
+    model = error_inversion.ErrorModel.for_unit(p["mode"], station.site)
     angles = [(r["outer_deg"], r["middle_deg"], r["inner_deg"]) for r in rows]
     measured = np.radians([[r["heading_error_deg"], r["pitch_error_deg"], r["roll_error_deg"]] for r in rows])
-    inversion = error_inversion.invert(model, error_inversion.table_attitudes(angles), measured)
+    attitudes = error_inversion.table_attitudes(angles, station.installation.euler, station.mount.body_to_platform())
+    inversion = error_inversion.invert(model, attitudes, measured)
     labels = [{"outer_deg": o, "middle_deg": m, "inner_deg": i} for o, m, i in angles]
     return inversion_section(model, inversion, labels, p["dwell_s"] if p["mode"] == "tracking" else None)

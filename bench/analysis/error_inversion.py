@@ -31,6 +31,7 @@ from bench.gyrocompass import error_equations as ee
 from bench.gyrocompass.config import AlgorithmConfig
 from bench.gyrocompass.loop_gains import operational_gains
 from bench.physics.earth import DEG_PER_HOUR, MICRO_G, Site, schuler_frequency
+from bench.turntable.reference import body_to_ned
 
 PARAMETERS = ("gyro x", "gyro y", "gyro z", "accel x", "accel y", "accel z")
 CHANNELS = ("heading", "pitch", "roll")
@@ -251,10 +252,10 @@ def _rref(m: np.ndarray) -> np.ndarray:
     return m[:row]
 
 
-def table_attitudes(angles_deg: list[tuple[float, float, float]]) -> list[Rotation]:
-    """Unit attitudes of a level, north-aligned table with an aligned mount: the (outer, middle, inner) angles.
-
-    Installation errors of arcminutes change the design matrix only at second order in the errors.
+def table_attitudes(angles_deg: list[tuple[float, float, float]], installation: np.ndarray = np.zeros(3),
+                    mount: Rotation = Rotation.identity()) -> list[Rotation]:
+    """Unit attitudes at the (outer, middle, inner) angles on a table installed and a unit mounted as stated
+    (``installation``: azimuth offset, level pitch, level roll, rad; default a level, north-aligned table
+    with an aligned mount). Installation errors of arcminutes change the design matrix only at second order.
     """
-    return [Rotation.from_euler("ZYX", np.radians(angles)) for angles in angles_deg]
-
+    return [body_to_ned(installation, np.radians(angles), mount) for angles in angles_deg]

@@ -84,8 +84,13 @@ class Installation:
     certificate: str = ""
     certificate_due: str = ""
 
+    @property
+    def euler(self) -> np.ndarray:
+        """(azimuth offset, level pitch, level roll), rad: the ZYX Euler angles of base_to_ned."""
+        return np.array([self.azimuth_offset, self.level_pitch, self.level_roll])
+
     def base_to_ned(self) -> Rotation:
-        return Rotation.from_euler("ZYX", [self.azimuth_offset, self.level_pitch, self.level_roll])
+        return Rotation.from_euler("ZYX", self.euler)
 
 
 @dataclass(frozen=True)

@@ -58,7 +58,7 @@ def euler(rotation: Rotation) -> np.ndarray:
 def reference_attitude(station: Station, angles: np.ndarray) -> ReferenceAttitude:
     inst, mount = station.installation, station.mount
     nominal = Rotation.from_euler("ZYX", mount.nominal)
-    x0 = np.concatenate([[inst.azimuth_offset, inst.level_pitch, inst.level_roll], np.asarray(angles, float),
+    x0 = np.concatenate([inst.euler, np.asarray(angles, float),
                          mount.misalignment])
     resolution = [axis.rad_per_count / math.sqrt(12.0) for axis in station.axes]
     u_axes = [math.hypot(inst.u_axis, q) for q in resolution]
