@@ -112,6 +112,7 @@ class UnitDriver:
         self._data_replies: dict[type, Message] = {}
         self._subscriptions: list[Subscription] = []
         self._listeners: list[Callable[[Message], None]] = []
+        self._fault_listeners: list[Callable[[UnitError], None]] = []
         self._armed = False
         self._last_frame = time.monotonic()
         self._speed = 1.0
@@ -311,11 +312,19 @@ class UnitDriver:
             self._speed = max(1.0, (time_us - ref[1]) * 1e-6 / (now - ref[0]))
             self._speed_ref = (now, time_us)
 
+    def add_fault_listener(self, callback: Callable[[UnitError], None]) -> None:
+        """``callback(error)`` runs on the reader thread when the link fails (silence, a lost port):
+        keep it short, never block (a station supervisor's hook)."""
+        with self._cond:
+            self._fault_listeners = [*self._fault_listeners, callback]
+
     def _fail(self, error: UnitError) -> None:
         with self._cond:
             self.failure = error
             self._cond.notify_all()
         self.clock.fail(error)
+        for listener in self._fault_listeners:
+            listener(error)
 
     def _dispatch(self, message: Message) -> None:
         now = self._last_frame = time.monotonic()

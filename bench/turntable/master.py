@@ -60,6 +60,7 @@ class Master:
         self._drive_us: int | None = None  # unwrapped drive time stamp (Pacing.drive_time)
         self._last_stamp = 0
         self._waiters = 0
+        self._fault_listeners: list[Callable[[TurntableFault], None]] = []
         self.axes: dict[str, Axis] = {}
         for config in station.axes:
             node = canopen.RemoteNode(config.node_id, drive_dictionary())
@@ -209,10 +210,17 @@ class Master:
                 return
 
     # --- faults --------------------------------------------------------------------------------------
+    def add_fault_listener(self, callback: Callable[[TurntableFault], None]) -> None:
+        """``callback(fault)`` runs once, on the thread that latched the first fault, after the quick
+        stop was sent: keep it short and never block (a station supervisor's hook)."""
+        self._fault_listeners.append(callback)
+
     def trip(self, axis: str | None, cause: str) -> TurntableFault:
         """Quick-stop every axis and latch the first fault; later ones add nothing."""
+        first = False
         with self._tripping:
             if self.fault is None:
+                first = True
                 self.fault = TurntableFault(axis, cause, self.time)
                 for each in self.axes.values():
                     try:
@@ -221,6 +229,9 @@ class Master:
                         pass
         with self._cycle_done:
             self._cycle_done.notify_all()
+        if first:
+            for listener in list(self._fault_listeners):
+                listener(self.fault)
         return self.fault
 
     def fail(self, axis: str | None, cause: str) -> TurntableFault:
