@@ -11,28 +11,37 @@ from __future__ import annotations
 import contextlib
 import importlib.util
 import math
+import re
 import shutil
+import time
 import uuid
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, astuple, dataclass, replace
 from pathlib import Path
 from types import ModuleType
 from typing import Any, Callable
 
 from bench.campaign.session import Session
+from bench.campaign.supervisor import Supervisor
 from bench.config import ConfigError
 from bench.engine.engine import Engine
 from bench.engine.events import Event, State
 from bench.engine.parameters import parse_assignments
 from bench.records.history import Entry, History, key_figures
+from bench.records.lock import RecordLock
 from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, Record, campaign_id, software_identity
 from bench.sgunit import calfile
 from bench.sgunit.driver import UnitDriver
-from bench.station import REPO_ROOT, Station, load_station
+from bench.sgunit.errors import UnitError
+from bench.station import DEFAULT_STATION, REPO_ROOT, Station, load_station
 from bench.turntable.connect import open_turntable
+from bench.turntable.errors import TurntableFault
 
 EXIT_PASS, EXIT_FAIL, EXIT_UNFINISHED = 0, 1, 2
 
 HISTORY = REPO_ROOT / "reports" / "history.sqlite"
+
+STATION_COPY = "station.toml"
+"""A resumed campaign's station, written from the snapshot's text when no --station is given."""
 
 
 @dataclass(frozen=True)
@@ -43,6 +52,8 @@ class Outcome:
     detail: str = ""
     unit_seconds: float = 0.0
     """Unit time the campaign took (this attempt)."""
+    warning: str = ""
+    """Something the operator must know that did not stop the campaign (e.g. a history not written)."""
 
 
 def load_procedure(name: str) -> ModuleType:
@@ -60,68 +71,186 @@ def load_procedure(name: str) -> ModuleType:
     return module
 
 
-def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = None,
+def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: Path | None = None,
                  assignments: list[str] = (), out: Path | None = None, resume: Path | None = None,
                  subscribers: list[Callable[[Event], None]] = (), history: Path = HISTORY,
                  on_open: Callable[[Any, UnitDriver], None] | None = None,
                  on_engine: Callable[[Engine], None] | None = None) -> Outcome:
     """The campaign, start to end (blocks). ``on_open(table, unit)`` runs once the station is open and
     before the record is created (it may raise ConfigError to refuse the unit); ``on_engine(engine)``
-    runs just before the engine starts (a front end's handle for pause, stop and abort)."""
-    station = load_station(station_path)
+    runs just before the engine starts (a front end's handle for pause, stop and abort).
+
+    ``station_path`` None is the default station, or on ``--resume`` the station the campaign started
+    with (its text from the snapshot). A resume re-reads the unit's identity and refuses another unit,
+    and refuses a station other than the snapshot's. The record is locked before the station opens.
+    """
     module = load_procedure(procedure)
     record, params = _record_and_parameters(module, procedure, assignments, resume)
     if record is None and out is not None and (out / RESULTS).exists():
         raise ConfigError(out, "", "a new record directory (this one holds a campaign: use --resume)")
+    station = _station(record, station_path)
     if record is not None and sim_unit is None and "simulated_unit" in record.snapshot:
         sim_unit = Path(record.snapshot["simulated_unit"]["file"])  # resume with the unit it started with
-    with contextlib.ExitStack() as stack:
-        table, unit, directory = _open(station, sim_unit, record, out, stack)
+    closing = _Closing()
+    with closing as stack:
+        lock_directory = record.directory if record is not None else out or _incoming()
+        stack.enter_context(RecordLock(lock_directory))
+        table, unit, directory = _open(station, sim_unit, record, lock_directory, out is not None, stack)
+        if record is not None:
+            _check_unit(record, unit)
         if on_open is not None:
             on_open(table, unit)
         if record is None:
-            snapshot = _snapshot(station, station_path, module, procedure, params, unit)
+            snapshot = _snapshot(station, module, procedure, params, unit)
             if station.simulation is not None:
                 unit_file = Path(sim_unit or station.simulation.unit)
                 snapshot["simulated_unit"] = {"file": str(unit_file), "text": unit_file.read_text()}
             record = Record.create(directory, snapshot)
         results: dict[str, Any] = {}
+        engine_box: list[Engine] = []
+        supervisor = Supervisor(table, unit, lambda event: engine_box[0].bus.publish(event))
 
         def procedure_run(ctx, p):  # noqa: ANN001
-            results.update(module.run(Session(station, table, unit, record, ctx), p))
+            try:
+                results.update(module.run(Session(station, table, unit, record, ctx, supervisor), p))
+            except UnitError as exc:  # seen first by the procedure (a time-out, the data clock's watchdog)
+                supervisor.report("unit", str(exc))
+                raise
+            except TurntableFault as exc:
+                supervisor.report("table", str(exc))
+                raise
 
-        engine = Engine(procedure_run, params, quick_stop=table.quick_stop, unit_clock=lambda: unit.clock.now() or 0.0)
+        def quick_stop() -> None:
+            try:
+                table.quick_stop()
+            except TurntableFault:
+                if table.master.fault is None:
+                    raise  # a latched fault means the master's own quick stop has done: nothing to add
+
+        engine = Engine(procedure_run, params, quick_stop=quick_stop, unit_clock=lambda: unit.clock.now() or 0.0)
+        engine_box.append(engine)
+        supervisor.attach(engine.abort)
         engine.bus.subscribe(record.log_event)
+        engine.bus.subscribe(supervisor.on_event)
         for subscriber in subscribers:
             engine.bus.subscribe(subscriber)
         started = unit.clock.now() or 0.0
         if on_engine is not None:
             on_engine(engine)
         engine.start()
-        try:
-            state = engine.wait()
-        except KeyboardInterrupt:  # Ctrl-C is the operator's abort: quick stop, clean-up, record kept
-            engine.abort()
-            state = engine.wait()
+        state = _wait_for(engine, supervisor)
         spent = (unit.clock.now() or 0.0) - started
-        if state is not State.FINISHED:
-            _remember(history, record, procedure, None)
-            return Outcome(EXIT_UNFINISHED, record.directory, None, str(engine.error or engine.detail or "aborted"), spent)
-        summary = {"procedure": procedure, "unit_serial": record.snapshot["unit"]["serial_number"],
-                   "latitude_deg": math.degrees(station.site.latitude), **results}
-        sections = [v for v in results.values() if isinstance(v, dict) and "verdict" in v]
-        summary["verdict"] = "PASS" if sections and all(s["verdict"] == "PASS" for s in sections) else "FAIL"
-        record.write_json("results.json", summary)
-        _remember(history, record, procedure, summary)
-        return Outcome(EXIT_PASS if summary["verdict"] == "PASS" else EXIT_FAIL, record.directory, summary, "", spent)
+        if state is not State.FINISHED or supervisor.fault is not None:
+            cause = str(supervisor.fault) if supervisor.fault is not None else str(engine.error or engine.detail)
+            record.log_fault({"source": supervisor.fault.source if supervisor.fault else "procedure",
+                              "cause": cause, "station_time": supervisor.fault.station_time if supervisor.fault
+                              else None, "wall_time": time.time()})
+            warning = _remember(history, record, procedure, None)
+            outcome = Outcome(EXIT_UNFINISHED, record.directory, None, cause or "aborted", spent, warning)
+        else:
+            summary = {"procedure": procedure, "unit_serial": record.snapshot["unit"]["serial_number"],
+                       "latitude_deg": math.degrees(station.site.latitude), **results}
+            sections = [v for v in results.values() if isinstance(v, dict) and "verdict" in v]
+            summary["verdict"] = "PASS" if sections and all(s["verdict"] == "PASS" for s in sections) else "FAIL"
+            record.write_json("results.json", summary)
+            warning = _remember(history, record, procedure, summary)
+            outcome = Outcome(EXIT_PASS if summary["verdict"] == "PASS" else EXIT_FAIL, record.directory, summary,
+                              "", spent, warning)
+    if closing.problems:
+        outcome = replace(outcome, warning="; ".join(filter(None, [outcome.warning, *closing.problems])))
+    return outcome
 
 
-def _remember(history: Path, record: Record, procedure: str, results: dict[str, Any] | None) -> None:
-    """One row in the campaign history (default reports/history.sqlite)."""
+class _Closing(contextlib.ExitStack):
+    """The station's closing after a campaign: an error while closing (a CAN bus already gone, a unit
+    server that died) is kept as a warning, never raised over the campaign's own end or cause."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.problems: list[str] = []
+
+    def __exit__(self, *exc: object) -> bool:
+        try:
+            return super().__exit__(*exc)
+        except Exception as error:
+            self.problems.append(f"closing the station: {type(error).__name__}: {error}")
+            return False  # an exception of the campaign itself still propagates, unchanged
+
+
+CTRL_C = "aborted by the operator (Ctrl-C)"
+
+
+def _wait_for(engine: Engine, supervisor: Supervisor) -> State:
+    """The run's end. A first Ctrl-C aborts (quick stop) and waits until the procedure thread has really
+    ended; a further one sends the quick stop again and waits once more, so the station is never closed
+    under a procedure still running, and the record stays resumable. A Ctrl-C may land anywhere here,
+    even inside the abort: every step is inside the ``try``."""
+    abort = False
+    while True:
+        try:
+            if abort:
+                abort = False
+                supervisor.report("operator", CTRL_C, abort=False)
+                engine.abort(CTRL_C)
+            return engine.wait()
+        except KeyboardInterrupt:
+            abort = True
+
+
+def _remember(history: Path, record: Record, procedure: str, results: dict[str, Any] | None) -> str:
+    """One row in the campaign history (default reports/history.sqlite); a history that cannot be
+    written loses nothing (the record holds all of it) and is said, never raised."""
     snapshot = record.snapshot
-    History(history).add(Entry(str(record.directory), snapshot["unit"]["serial_number"], procedure,
-                               snapshot["started"], campaign_id(),
-                               results["verdict"] if results else "UNFINISHED", key_figures(results)))
+    try:
+        History(history).add(Entry(str(record.directory), snapshot["unit"]["serial_number"], procedure,
+                                   snapshot["started"], campaign_id(),
+                                   results["verdict"] if results else "UNFINISHED", key_figures(results)))
+    except Exception as exc:  # a locked or damaged database must not cost a finished campaign
+        return f"the history {history} was not updated ({type(exc).__name__}: {exc}); the record has everything"
+    return ""
+
+
+def _station(record: Record | None, station_path: Path | None) -> Station:
+    """The station to run on: the one named; on a resume without one, the snapshot's own text."""
+    if record is None:
+        return load_station(station_path or DEFAULT_STATION)
+    snapshot = record.snapshot
+    saved = record.directory / STATION_COPY
+    if not saved.exists() or saved.read_text() != snapshot["station_text"]:
+        record.write_text(STATION_COPY, snapshot["station_text"])
+    started = load_station(saved)
+    if station_path is None:
+        return started
+    station = load_station(station_path)
+    differs = [key for key, (a, b) in _station_identity(started, station).items() if a != b]
+    if differs:
+        raise ConfigError(station_path, ", ".join(differs), "the station the campaign started with "
+                          f"({snapshot.get('station_file')}; leave --station out to use it)")
+    return station
+
+
+def _station_identity(a: Station, b: Station) -> dict[str, tuple[Any, Any]]:
+    """What makes two station files the same station for a resume."""
+    return {"station.name": (a.name, b.name),
+            "site": (astuple(a.site), astuple(b.site)),
+            "can": ((a.can.interface, a.can.channel), (b.can.interface, b.can.channel)),
+            "axes": ([(x.name, x.node_id) for x in a.axes], [(x.name, x.node_id) for x in b.axes]),
+            "simulation": (a.simulation is None, b.simulation is None)}
+
+
+def _check_unit(record: Record, unit: UnitDriver) -> None:
+    """A resumed campaign goes on with the very unit it started with (read again at every attempt)."""
+    started = record.snapshot["unit"]
+    written = record.finished.get("write", {}).get("coefficients", {}).get("version")
+    expected = {"serial_number": started["serial_number"], "model": started["model"],
+                "firmware": started["firmware"],
+                "calibration_version": started["calibration_version"] if written is None else written}
+    found = asdict(unit.identity())
+    differs = [f"{key} {found[key]!r} (the campaign's: {value!r})" for key, value in expected.items()
+               if found[key] != value]
+    if differs:
+        raise ConfigError(record.directory, "unit", "the unit the campaign started with; this one differs in "
+                          + ", ".join(differs))
 
 
 def _record_and_parameters(module: ModuleType, procedure: str, assignments: list[str],
@@ -142,26 +271,40 @@ def _record_and_parameters(module: ModuleType, procedure: str, assignments: list
     return record, params
 
 
-def _open(station: Station, sim_unit: Path | None, record: Record | None, out: Path | None,
+def _incoming() -> Path:
+    """A private directory for a new record until the unit's serial names the record's place."""
+    return REPO_ROOT / "reports" / ".incoming" / f"{campaign_id()}-{uuid.uuid4().hex[:8]}"
+
+
+def _open(station: Station, sim_unit: Path | None, record: Record | None, incoming: Path, named: bool,
           stack: contextlib.ExitStack) -> tuple[Any, UnitDriver, Path]:
     """The station's table, then its unit (so the table's start-up does not stall an unthrottled unit
     being watched for silence), both logging into the record directory, named once the unit is known."""
-    if record is not None:
-        incoming = record.directory
-    else:  # --out, or a private directory until the unit's serial names the record's place
-        incoming = out or REPO_ROOT / "reports" / ".incoming" / f"{campaign_id()}-{uuid.uuid4().hex[:8]}"
     incoming.mkdir(parents=True, exist_ok=True)
     attempt = sum(1 for _ in incoming.glob("unit*.sgraw"))
     suffix = f"-{attempt}" if attempt else ""
     serial_log = incoming / SERIAL_LOG.replace(".sgraw", f"{suffix}.sgraw")
     can_log = incoming / CAN_LOG.replace(".asc", f"{suffix}.asc")
-    table, unit = open_station(station, stack, sim_unit=sim_unit, can_log=can_log, serial_log=serial_log)
+    try:
+        table, unit = open_station(station, stack, sim_unit=sim_unit, can_log=can_log, serial_log=serial_log)
+    except BaseException:
+        if record is None and not named:
+            shutil.rmtree(incoming, ignore_errors=True)  # a refused start leaves no empty record behind
+        raise
     directory = incoming
-    if record is None and out is None:
-        directory = _free(REPO_ROOT / "reports" / unit.identity().serial_number / incoming.name.split("-")[0])
+    if record is None and not named:
+        directory = _free(REPO_ROOT / "reports" / path_segment(unit.identity().serial_number)
+                          / incoming.name.split("-")[0])
         directory.parent.mkdir(parents=True, exist_ok=True)
-        shutil.move(incoming, directory)  # the open serial and CAN logs follow the rename
+        shutil.move(incoming, directory)  # the open serial and CAN logs (and the lock) follow the rename
     return table, unit, directory
+
+
+def path_segment(serial: str) -> str:
+    """A unit serial as one safe directory name: the serial comes from the unit (untrusted), and
+    ``../x`` or ``/abs`` must never place a record outside reports/."""
+    segment = re.sub(r"[^A-Za-z0-9._-]", "_", serial).strip(".")
+    return segment or "unnamed-unit"
 
 
 def open_station(station: Station, stack: contextlib.ExitStack, *, sim_unit: Path | None = None,
@@ -196,9 +339,9 @@ def _free(directory: Path) -> Path:
     return candidate
 
 
-def _snapshot(station: Station, station_path: Path, module: ModuleType, procedure: str, params: dict[str, Any],
+def _snapshot(station: Station, module: ModuleType, procedure: str, params: dict[str, Any],
               unit: UnitDriver) -> dict[str, Any]:
     return {"procedure": procedure, "procedure_doc": (module.__doc__ or "").strip(), "parameters": params,
-            "station_file": str(station_path), "station_text": Path(station_path).read_text(),
+            "station_file": str(station.source), "station_text": Path(station.source).read_text(),
             "unit": asdict(unit.identity()), "unit_calibration": calfile.to_dict(unit.read_calibration()),
             "software": software_identity(REPO_ROOT), "started": campaign_id()}

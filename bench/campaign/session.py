@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bench.campaign.raw import RawWindow
+from bench.campaign.supervisor import Supervisor
 from bench.engine.engine import StepContext
 from bench.records.record import Record
 from bench.sgunit.driver import UnitDriver
@@ -41,6 +42,14 @@ class Session:
     unit: UnitDriver
     record: Record
     ctx: StepContext
+    supervisor: Supervisor | None = None
+    """The campaign's fault supervisor: asked before and after every wait and window."""
+
+    def guard(self) -> None:
+        """Raise if the run is aborting or the station has a fault (call it around every window)."""
+        self.ctx.check()
+        if self.supervisor is not None:
+            self.supervisor.check()
 
     def now(self) -> float:
         """Unit time, s (data time: it moves only as the unit's data arrives)."""
@@ -49,9 +58,11 @@ class Session:
     def wait(self, seconds: float) -> None:
         """Wait ``seconds`` of unit time, checking for an abort every WAIT_SLICE_S."""
         end = self.now() + seconds
+        self.guard()
         while self.now() < end - 1e-6:
-            self.ctx.check()
+            self.guard()
             self.unit.clock.wait_until(min(end, self.now() + WAIT_SLICE_S))
+        self._verify_table()
 
     def restart_and_align(self, limit_s: float) -> None:
         """Power-cycle the unit and wait for its alignment to finish, at most ``limit_s`` of unit time.
@@ -59,21 +70,25 @@ class Session:
         Output from before the restart may still be on its way (stage OPERATIONAL already): the
         alignment counts only once the unit has been seen back in its first stage.
         """
+        self.guard()
         with self.unit.subscribe([Attitude]) as subscription:
             self.unit.restart()
             end = self.now() + limit_s
             restarted = False
             while True:
-                self.ctx.check()
+                self.guard()
                 message = subscription.get(timeout=30.0)
                 restarted = restarted or message.stage == Stage.COARSE_ALIGNMENT
                 if restarted and message.stage >= Stage.OPERATIONAL:
-                    return
+                    break
                 if message.time_s > end:
                     raise TimeoutError(f"the unit did not finish its alignment within {limit_s:g} s of unit time")
+        self._verify_table()  # the unit aligned on a table that stayed still and fault-free throughout
 
     def average(self, seconds: float) -> MeanAttitude:
-        """The unit's heading, pitch and roll averaged over the next ``seconds`` of unit time."""
+        """The unit's heading, pitch and roll averaged over the next ``seconds`` of unit time; a fault
+        anywhere on the station before, during or at the end of the window raises instead."""
+        self.guard()
         with self.unit.subscribe([Attitude]) as subscription:
             start = self.now()
             window: list[Attitude] = []
@@ -85,13 +100,19 @@ class Session:
                     break
                 window.append(message)
                 if len(window) % 100 == 0:
-                    self.ctx.check()
+                    self.guard()
+        self._verify_table()
         if not window:
             raise TimeoutError("the unit sent no attitude during the averaging window")
         return MeanAttitude(circular_mean_deg([m.heading_deg for m in window]) % 360.0,
                             float(np.mean([m.pitch_deg for m in window])),
                             circular_mean_deg([m.roll_deg for m in window]), len(window), window[-1].stage)
 
+    def _verify_table(self) -> None:
+        """The end of a measurement window: no fault, and every drive still answering."""
+        self.ctx.check()
+        if self.supervisor is not None:
+            self.supervisor.verify_table()
 
     def capture_raw(self, seconds: float, rate_hz: int = 10) -> RawWindow:
         """The unit's raw data over the next ``seconds`` of unit time, ``rate_hz`` periods a second.
@@ -109,6 +130,7 @@ class Session:
         """Like :meth:`capture_raw`, cut into consecutive windows of ``chunk_s`` with no period lost
         between them (raw output stays on), so a long record can be checkpointed as it goes.
         """
+        self.guard()
         self.unit.set_output(attitude_rate_hz=ATTITUDE_RATE_HZ, raw_rate_hz=rate_hz)
         try:
             with self.unit.subscribe([RawData]) as subscription:
@@ -121,13 +143,14 @@ class Session:
                     if message.time_s > cut + 1e-6:
                         if subscription.dropped:
                             raise RuntimeError(f"{subscription.dropped} raw periods were lost (subscriber too slow)")
+                        self._verify_table()
                         yield RawWindow.from_messages(window)
                         if cut >= start + seconds - 1e-6:
                             return
                         cut, window = min(cut + chunk_s, start + seconds), []
                     window.append(message)
                     if len(window) % 100 == 0:
-                        self.ctx.check()
+                        self.guard()
         finally:
             self.unit.set_output(attitude_rate_hz=ATTITUDE_RATE_HZ)
 

@@ -5,7 +5,12 @@ from __future__ import annotations
 import argparse
 import importlib
 import logging
+import os
 import sys
+import tempfile
+import time
+import traceback
+from pathlib import Path
 from collections.abc import Sequence
 
 from bench.config import ConfigError
@@ -37,6 +42,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("bench: interrupted", file=sys.stderr)
         return 2
+    except Exception as exc:  # a bug or an unforeseen fault: one line for the user, the trace kept in a file
+        print(f"bench: error: {type(exc).__name__}: {exc} (details in {_keep_trace(exc)})", file=sys.stderr)
+        return 2
+
+
+def _keep_trace(exc: BaseException) -> Path:
+    """The traceback of an unexpected error, in a file a maintainer can ask for (never on the terminal)."""
+    folder = Path(tempfile.gettempdir()) / "bench-errors"
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{time.strftime('%Y%m%dT%H%M%S')}-{os.getpid()}.txt"
+    path.write_text("".join(traceback.format_exception(exc)))
+    return path
 
 
 if __name__ == "__main__":

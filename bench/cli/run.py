@@ -12,7 +12,7 @@ from bench.campaign.runner import EXIT_UNFINISHED, HISTORY, run_campaign
 from bench.engine.events import Event, LogLine, Progress, StateChanged
 from bench.reports import render_report
 from bench.sgunit.errors import UnitError
-from bench.station import DEFAULT_STATION
+from bench.station import DEFAULT_STATION, REPO_ROOT
 from bench.turntable import TurntableFault
 
 
@@ -22,7 +22,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                                                "it finished and passed, 1 when it finished and failed, 2 when it "
                                                "could not finish (the record is kept; --resume DIR goes on).")
     parser.add_argument("procedure", help="procedure name (procedures/NAME.py) or a script path")
-    parser.add_argument("--station", type=Path, default=DEFAULT_STATION, help="station file")
+    parser.add_argument("--station", type=Path, help=f"station file (default {DEFAULT_STATION.relative_to(REPO_ROOT)};"
+                        " on --resume the station the campaign started with)")
     parser.add_argument("--sim-unit", type=Path, help="simulated unit definition (overrides a simulated station's)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="a procedure parameter")
     parser.add_argument("--out", type=Path, help="record directory (default reports/<serial>/<campaign id>)")
@@ -37,10 +38,13 @@ def run(args: argparse.Namespace) -> int:
                                out=args.out, resume=args.resume, subscribers=[ProgressPrinter(sys.stderr)],
                                history=args.history)
     except (UnitError, TurntableFault, can.CanError, OSError) as exc:
-        print(f"bench run: could not finish: {exc}", file=sys.stderr)
+        print(f"\nbench run: could not start: {exc}", file=sys.stderr)
         return EXIT_UNFINISHED
+    if outcome.warning:
+        print(f"\nbench run: warning: {outcome.warning}", file=sys.stderr)
     if outcome.results is None:
-        print(f"bench run: could not finish: {outcome.detail}; record kept in {outcome.directory}", file=sys.stderr)
+        print(f"\nbench run: unfinished: {outcome.detail}\n  record kept in {outcome.directory}\n"
+              f"  resume with: bench run {args.procedure} --resume {outcome.directory}", file=sys.stderr)
         return outcome.exit_code
     html, pdf = render_report(outcome.directory)
     print(f"{outcome.results['verdict']}  record {outcome.directory}\n      report {pdf} ({html.name})")

@@ -4,7 +4,9 @@ States: idle -> running <-> pausing -> paused -> running ... -> finished | faile
 live state goes through aborting to failed, a safe stop through stopping to failed. Pause waits for
 the end of the current step; so does a safe stop, which then ends the run without a quick stop. Abort
 calls the station's quick stop at once, from the caller's thread, and the procedure stops at its
-next step boundary or check. Clean-up always runs, whatever the end.
+next step boundary or check; a procedure that fails with an exception is quick-stopped the same way
+before its clean-up (a table must never be left turning). The first cause of an abort is the one the
+run ends with. Clean-up always runs, whatever the end.
 """
 
 from __future__ import annotations
@@ -100,6 +102,8 @@ class Engine:
         self._thread = threading.Thread(target=self._run, name="bench-procedure", daemon=True)
         self._no_quick_stop_running = threading.Event()
         self._no_quick_stop_running.set()
+        self._ended = threading.Event()
+        self._abort_cause: str | None = None
         self.error: BaseException | None = None
         self.detail = ""
         """Why the run is in its state (the last StateChanged's detail), e.g. "stopped by the operator"."""
@@ -133,25 +137,56 @@ class Engine:
             if self._state in (State.RUNNING, State.PAUSING, State.PAUSED):
                 self._set(State.STOPPING)
 
-    def abort(self) -> None:
-        """Quick-stop the station now; the procedure stops at its next boundary; clean-up runs."""
+    def abort(self, cause: str = "aborted by the operator") -> None:
+        """Quick-stop the station now; the procedure stops at its next boundary; clean-up runs.
+
+        ``cause`` is why (a fault's description for a supervisor's abort); the first abort's cause is
+        the one the run ends with. A second abort while the first is still stopping the table sends the
+        quick stop again.
+        """
         with self._cond:
-            if self._state not in (State.RUNNING, State.PAUSING, State.PAUSED, State.STOPPING):
+            if self._state is State.ABORTING:
+                again = True
+            elif self._state in (State.RUNNING, State.PAUSING, State.PAUSED, State.STOPPING):
+                again = False
+                self._abort_cause = cause
+                self._no_quick_stop_running.clear()
+                self._set(State.ABORTING, cause)
+            else:
                 return
-            self._no_quick_stop_running.clear()
-            self._set(State.ABORTING)
+        if again:
+            self._send_quick_stop()
+            return
+        try:
+            self._send_quick_stop()
+        finally:
+            self._no_quick_stop_running.set()
+
+    def wait(self, timeout: float | None = None) -> State:
+        """Block until the run has ended, clean-up included (or ``timeout``); return its state.
+
+        Waits on an event in short slices rather than ``Thread.join``: on CPython 3.11 a join
+        interrupted by Ctrl-C returns at once when called again, before the thread has ended.
+        """
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while not self._ended.is_set():
+            remaining = 0.2 if deadline is None else min(0.2, deadline - time.monotonic())
+            if remaining <= 0:
+                break
+            self._ended.wait(remaining)
+        return self._state
+
+    @property
+    def ended(self) -> bool:
+        """The procedure thread has returned and the run's final state is set."""
+        return self._ended.is_set()
+
+    def _send_quick_stop(self) -> None:
         try:
             if self._quick_stop is not None:
                 self._quick_stop()
         except Exception as exc:  # the stop still happened or the fault says why; the run ends anyway
             self.bus.publish(LogLine("error", f"quick stop: {type(exc).__name__}: {exc}"))
-        finally:
-            self._no_quick_stop_running.set()
-
-    def wait(self, timeout: float | None = None) -> State:
-        """Block until the run has ended (or ``timeout``); return its state."""
-        self._thread.join(timeout)
-        return self._state
 
     def _boundary(self) -> None:
         """A step boundary: become paused while asked to, raise Aborted when aborting."""
@@ -173,19 +208,21 @@ class Engine:
             end, detail = State.FAILED, "stopped by the operator"
         except Aborted:
             end, detail = State.FAILED, "aborted by the operator"
-        except Exception as exc:  # the run fails; the record keeps why
+        except Exception as exc:  # the run fails; the record keeps why; the table is quick-stopped
             self.error = exc
             end, detail = State.FAILED, f"{type(exc).__name__}: {exc}"
             self.bus.publish(LogLine("error", "".join(traceback.format_exception(exc)).rstrip()))
+            self.abort(detail)
         finally:
             # the procedure may see the abort before the quick stop has done: the station is not
             # cleaned up (or closed by the caller) under a table still stopping
             self._no_quick_stop_running.wait()
             self._run_cleanup()
         with self._cond:
-            if self._state is State.ABORTING:
-                end, detail = State.FAILED, detail or "aborted by the operator"
+            if self._abort_cause is not None:
+                end, detail = State.FAILED, self._abort_cause
             self._set(end, detail)
+        self._ended.set()
 
     def _run_cleanup(self) -> None:
         if self._cleanup is None:

@@ -25,6 +25,7 @@ from bench.engine.events import Event, StepFinished, StepStarted
 RESULTS = "results.jsonl"
 SNAPSHOT = "snapshot.json"
 EVENTS = "events.jsonl"
+FAULTS = "faults.jsonl"
 SERIAL_LOG = "unit.sgraw"
 CAN_LOG = "can.asc"
 
@@ -100,6 +101,10 @@ class Record:
         """An engine subscriber: every event as one line of events.jsonl."""
         self._append(EVENTS, {"type": type(event).__name__, **_plain(dataclasses.asdict(event))},
                      durable=isinstance(event, (StepStarted, StepFinished)))
+
+    def log_fault(self, fault: dict[str, Any]) -> None:
+        """The fault that ended one attempt (source, cause, times), appended to faults.jsonl."""
+        self._append(FAULTS, fault)
 
     def write_json(self, name: str, data: dict[str, Any]) -> None:
         self._write_json(name, data)

@@ -14,6 +14,7 @@ otherwise the table runs freely.
 from __future__ import annotations
 
 import os
+import threading
 import time
 import uuid
 from pathlib import Path
@@ -69,6 +70,10 @@ class TableMotion:
     def close(self) -> None:
         self.closed = True
 
+    def advance_to(self, t: float) -> None:
+        """Bring the table to ``t`` without the unit (see :meth:`SimulatedStation._keep_table_running`)."""
+        self._advance_table(t)
+
     def _advance_table(self, t: float) -> None:
         """Bring the table to ``t``, in steps that keep it near an attentive master's samples."""
         while self.table.clock.now < t - 1e-9 and not self.closed:
@@ -84,6 +89,12 @@ class TableMotion:
             elif attentive:
                 time.sleep(0)  # let the master's threads take their sample
 
+
+KEEPER_PERIOD_S = 0.01
+"""Wall seconds between the table keeper's steps while the unit serves nothing."""
+
+UNPACED_TABLE_SPEED = 10.0
+"""The table's pace (x real time) without its unit, on a station whose unit is served unthrottled."""
 
 NVM_DIRECTORY_ENV = "BENCH_SIM_NVM"
 """Environment variable naming the folder of the simulated units' memories (default reports/sim-nvm):
@@ -116,6 +127,19 @@ class SimulatedStation:
         self.server = SerialServer(self.core, transport=transport, baudrate=station.unit.baudrate, speed=pace,
                                    port=port)
         self.unit_url = self.server.start()
+        self._keeper_stop = threading.Event()
+        self._keeper = threading.Thread(target=self._keep_table_running, args=(pace or UNPACED_TABLE_SPEED,),
+                                        name="sim-table-keeper", daemon=True)
+        self._keeper.start()
+
+    def _keep_table_running(self, speed: float) -> None:
+        """A table does not stop because the unit on it did: while the unit serves nothing (silent,
+        unplugged, its computer crashed) the table's clock goes on at ``speed`` x real time, so a quick
+        stop still brings the drives to rest and supervision still sees them."""
+        while not self._keeper_stop.wait(KEEPER_PERIOD_S):
+            if self.server.serving:
+                continue
+            self.motion.advance_to(self.table.clock.now + KEEPER_PERIOD_S * speed)
 
     def open_turntable(self, log_path: Path | None = None, *, start: bool = True) -> Turntable:
         """The bench's turntable driver on this station's CAN channel."""
@@ -127,8 +151,10 @@ class SimulatedStation:
         return UnitDriver(self.unit_url, self.station.unit.baudrate, record_to=record_to).open()
 
     def close(self) -> None:
+        self._keeper_stop.set()
         self.motion.close()
         self.server.stop()
+        self._keeper.join(timeout=2.0)
         self.table.close()
 
     def __enter__(self) -> "SimulatedStation":

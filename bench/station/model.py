@@ -14,7 +14,7 @@ AXIS_NAMES = ("outer", "middle", "inner")
 """Gimbal order: outer = heading (about z), middle = pitch (about y), inner = roll (about x)."""
 
 FAULT_KINDS = ("emcy", "drive_fault", "heartbeat_loss", "following_error", "limit_switch",
-               "sdo_timeout", "sdo_abort")
+               "sdo_timeout", "sdo_abort", "reboot")
 
 
 @dataclass(frozen=True)

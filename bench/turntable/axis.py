@@ -49,6 +49,8 @@ class Axis:
         self._raw: int | None = None
         self._last_heartbeat: float | None = None
         self._heartbeat_pending = False
+        self._nmt_state: int | None = None
+        self._operational_seen = False
         self._emcy: list[canopen.emcy.EmcyError] = []
         self._controlword = 0
         self._profile: tuple[int, int] | None = None
@@ -116,6 +118,9 @@ class Axis:
 
     # --- PDO traffic --------------------------------------------------------------------------------
     def _on_heartbeat(self, state: int) -> None:
+        self._nmt_state = state
+        if state == 5:
+            self._operational_seen = True
         if state == 0:
             self.booted = True
         if state != 5:  # not OPERATIONAL: it sends no PDOs
@@ -129,6 +134,7 @@ class Axis:
     def supervise_heartbeat(self, since: float | None) -> None:
         """Start heartbeat supervision from station time ``since``; None suspends it (NMT reset)."""
         self._last_heartbeat = since
+        self._operational_seen = False  # a drive leaving OPERATIONAL counts only once it was in it
 
     def _on_tpdo1(self, pdo) -> None:
         raw = pdo[c.POSITION_ACTUAL].raw
@@ -184,6 +190,9 @@ class Axis:
             if emcy.code & 0xFF00:  # 0x00xx is "error reset / no error"
                 return (f"EMCY 0x{emcy.code:04X} ({describe_emcy(emcy.code)}), "
                         f"error register 0x{emcy.register:02X}")
+        if self._last_heartbeat is not None and self._operational_seen and self._nmt_state != 5:
+            return ("drive rebooted (boot-up message): unconfigured, its motor off" if self._nmt_state == 0
+                    else f"drive left OPERATIONAL (NMT state 0x{self._nmt_state:02X})")
         if self._last_heartbeat is not None and now - self._last_heartbeat > heartbeat_timeout:
             return f"heartbeat lost (none for {now - self._last_heartbeat:.3f} s, limit {heartbeat_timeout:.3f} s)"
         if self.statusword is None:

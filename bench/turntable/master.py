@@ -250,8 +250,9 @@ class Master:
                 return self.fault
             self._fault_reported = True
             deadline = self.time + STOP_TIMEOUT
+            wall_deadline = time.monotonic() + STOP_TIMEOUT + self.silence_timeout  # station time may stall
             while self.time < deadline and not all(a.at_rest(self.time) for a in self.axes.values()):
-                if not self._cycle_done.wait(self.silence_timeout):
+                if not self._cycle_done.wait(self.silence_timeout) or time.monotonic() > wall_deadline:
                     break
         self._add_error_code()  # SDO: outside the lock the notifier thread needs
         return self.fault

@@ -33,7 +33,7 @@ _PDO_DISABLED = 1 << 31
 _NMT_CODES = {name: code for code, name in NMT_STATES.items()}
 _REFUSED = 0x08000022  # "data cannot be transferred because of the present device state"
 INJECTABLE = ("emcy", "drive_fault", "heartbeat_loss", "following_error", "limit_switch",
-              "sdo_timeout", "sdo_abort")
+              "sdo_timeout", "sdo_abort", "reboot")
 
 
 class SimulatedDrive:
@@ -417,6 +417,9 @@ class SimulatedDrive:
             self.raise_fault(0x8612)
         elif kind == "sdo_timeout":
             self.network.unsubscribe(self.node.sdo.rx_cobid, self.node.sdo.on_request)
+        elif kind == "reboot":  # a power glitch: the drive boots again, unconfigured, its motor off
+            self._reset_application()
+            self._power_on()
         elif kind == "sdo_abort":
             self.network.unsubscribe(self.node.sdo.rx_cobid, self.node.sdo.on_request)
             self.network.subscribe(self.node.sdo.rx_cobid, self._refuse_sdo)

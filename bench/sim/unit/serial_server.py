@@ -202,6 +202,12 @@ class SerialServer:
     vanish = stop
     """Pull the cable: the port disappears under the bench."""
 
+    @property
+    def serving(self) -> bool:
+        """The unit is running and sending (not stopped, paused, or dead of an error)."""
+        return self._thread is not None and self._thread.is_alive() and not self._stop.is_set() \
+            and not self._paused.is_set()
+
     def pause(self) -> None:
         """Go silent with the port still open (a hung unit)."""
         self._paused.set()

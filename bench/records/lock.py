@@ -1,0 +1,52 @@
+"""An exclusive lock on a record directory for the whole of a campaign.
+
+A second ``bench run --out DIR`` or ``--resume DIR`` on a record that a live process holds is refused
+before it opens the station (on hardware an NMT reset of the drives under a running campaign), and
+the refusal names the holder's pid. The lock is ``fcntl.flock`` on ``.lock`` in the directory: the
+kernel drops it when its holder dies, however it dies, so a SIGKILLed campaign never leaves a stale
+lock; the pid written in the file is only for the message.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+from pathlib import Path
+
+from bench.config import ConfigError
+
+LOCK = ".lock"
+
+
+class RecordLock:
+    """Held from :meth:`acquire` to :meth:`release` (or the process's end)."""
+
+    def __init__(self, directory: Path) -> None:
+        self.directory = directory
+        self._fd: int | None = None
+
+    def acquire(self) -> RecordLock:
+        self.directory.mkdir(parents=True, exist_ok=True)
+        fd = os.open(self.directory / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.read(fd, 32).decode(errors="replace").strip() or "unknown"
+            os.close(fd)
+            raise ConfigError(self.directory, "", "a record no other campaign is using "
+                              f"(process {holder} holds it: wait for it to end, or stop it)") from None
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        self._fd = fd
+        return self
+
+    def release(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)  # closing the descriptor drops the flock
+            self._fd = None
+
+    def __enter__(self) -> RecordLock:
+        return self.acquire()
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
