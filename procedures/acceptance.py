@@ -1,23 +1,24 @@
 """Acceptance: the static characteristic and the run-to-run repeatability in one campaign, one verdict.
 
-Both parts as in their own scripts (static_characteristic.py, run_to_run.py), with their
-parameters; the campaign passes only when both do.
+Both parts as in their own scripts (static_characteristic.py, run_to_run.py), each with its own
+parameters (``static.average_s``, ``run_to_run.average_s``); the campaign passes only when both do.
 """
 
 from __future__ import annotations
 
-from bench.campaign.runner import load_procedure
 from bench.campaign.session import Session
-from bench.engine.parameters import Parameters
+from bench.engine.parameters import Parameters, Values
+from bench.engine.procedure import load_procedure
 
-STATIC = load_procedure("static_characteristic")
-RUN_TO_RUN = load_procedure("run_to_run")
+PARTS = {"static": load_procedure("static_characteristic"), "run_to_run": load_procedure("run_to_run")}
 
-PARAMETERS = Parameters(*{p.name: p for part in (STATIC, RUN_TO_RUN) for p in part.PARAMETERS}.values())
+PARAMETERS = Parameters.compose({name: part.PARAMETERS for name, part in PARTS.items()})
 
 
-def run(session: Session, p: dict) -> dict:
-    def own(part) -> dict:  # noqa: ANN001
-        return {name: p[name] for name in part.PARAMETERS.declared}
+def plan(p: Values) -> list[str]:
+    return [key for name, part in PARTS.items() for key in part.plan(getattr(p, name))]
 
-    return {**STATIC.run(session, own(STATIC)), **RUN_TO_RUN.run(session, own(RUN_TO_RUN))}
+
+def run(session: Session, p: Values) -> dict:
+    return {key: value for name, part in PARTS.items()
+            for key, value in part.run(session.part(getattr(p, name)), getattr(p, name)).items()}

@@ -14,15 +14,18 @@ Durations are unit time.
 
 from __future__ import annotations
 
-import math
+import dataclasses
 
 import numpy as np
 
-from bench.analysis.calibration import coefficients, fit, model, plan, results
+from bench.analysis.calibration import coefficients, fit, model, results
+from bench.analysis.calibration import plan as plan_
 from bench.analysis.calibration.windows import Window
 from bench.campaign.session import Session
 from bench.config import ConfigError
-from bench.engine.parameters import Parameter, Parameters
+from bench.engine.measurements import Spec
+from bench.engine.parameters import Parameter, Parameters, Values
+from bench.errors import ProcedureError
 from bench.sgunit import calfile
 from bench.station.measured import with_installation
 
@@ -41,6 +44,7 @@ PARAMETERS = Parameters(
     Parameter("limit_accel_bias_ug", float, 100.0, unit="ug", minimum=0.0),
     Parameter("limit_scale_factor_ppm", float, 100.0, unit="ppm", minimum=0.0),
     Parameter("limit_misalignment_mrad", float, 0.2, unit="mrad", minimum=0.0),
+    check=lambda p: _rate_window_s(p),
 )
 
 STATION_MEASURED = "station-measured.toml"
@@ -49,92 +53,100 @@ STATION_MEASURED = "station-measured.toml"
 VERIFY_GROUPS = ("gyro.bias", "accel.bias", "accel.gain")
 """What the short static check re-estimates: static positions fix these; gyro gains need rate tests."""
 
+ERRORS = [(Spec(f"max |{label}|", unit, high=limit, section="calibration", figure=figure), key, f"{key[:-len(suffix)]}u_{suffix}")
+          for label, key, suffix, unit, limit, figure in (
+              ("gyro bias", "gyro_bias_dph", "dph", "deg/h", "limit_gyro_bias_dph", "max_abs_gyro_bias_dph"),
+              ("accel bias", "accel_bias_ug", "ug", "ug", "limit_accel_bias_ug", "max_abs_accel_bias_ug"),
+              ("gyro scale factor", "gyro_scale_factor_ppm", "ppm", "ppm", "limit_scale_factor_ppm", None),
+              ("accel scale factor", "accel_scale_factor_ppm", "ppm", "ppm", "limit_scale_factor_ppm", None),
+              ("gyro misalignment", "gyro_misalignment_mrad", "mrad", "mrad", "limit_misalignment_mrad", None),
+              ("accel misalignment", "accel_misalignment_mrad", "mrad", "mrad", "limit_misalignment_mrad", None))]
+AZIMUTH = Spec("table azimuth offset", "deg", figure="table_azimuth_offset_deg")
+WRITE = "write and store the coefficients"
 
-def run(session: Session, p: dict) -> dict:
-    ctx, table, record = session.ctx, session.table, session.record
-    rate_s = _rate_window_s(session, p)
-    statics, rates = plan.static_positions(p["headings"]), plan.rate_tests(p["rate_deg_s"])
-    verifications = plan.static_positions(2) if p["write"] else []
-    ctx.plan(len(statics) + len(rates) + 1 + (1 + len(verifications) if p["write"] else 0))
-    for name, outer, middle, inner in statics:
-        if name not in record.finished:
-            with ctx.step(name):
-                _static_window(session, name, (outer, middle, inner), p["static_s"], p)
-    for name, axis, rate, middle, inner in rates:
-        if name not in record.finished:
-            with ctx.step(name):
-                table.move_to(outer=0.0, middle=math.radians(middle), inner=math.radians(inner))
-                held = table.read().angles
-                commanded = _commanded_rate(session, axis, rate)
-                table.run_rate(axis, commanded)
-                session.wait(p["settle_s"])
-                raw = session.capture_raw(rate_s, p["raw_rate_hz"])
-                table.stop(axis)
-                record.add(name, {"window": Window.from_raw(raw, held, commanded, axis).to_dict()})
+
+def plan(p: Values) -> list[str]:
+    statics = [name for name, *_ in plan_.static_positions(p.headings)]
+    rates = [name for name, *_ in plan_.rate_tests(p.rate_deg_s)]
+    verify = [f"verify: {name}" for name, *_ in plan_.static_positions(2)] + ["verification"] if p.write else []
+    return [*statics, *rates, "estimate", *([WRITE] if p.write else []), *verify]
+
+
+def run(session: Session, p: Values) -> dict:
+    rate_s = _rate_window_s(p)
+    for name, outer, middle, inner in plan_.static_positions(p.headings):
+        session.step(name, lambda: _static_window(session, (outer, middle, inner), p.static_s, p))
+    for name, axis, rate, middle, inner in plan_.rate_tests(p.rate_deg_s):
+        session.step(name, lambda: _rate_window(session, axis, rate, middle, inner, rate_s, p))
     geometry = _geometry(session)
-    with ctx.step("estimate"):
-        windows = [Window.from_dict(record.finished[name]["window"]) for name, *_ in statics + rates]
-        estimate = fit.estimate(windows, geometry)
-        stored = session.unit.read_calibration()
-        new = coefficients.corrected(stored, estimate)
-        ctx.log(f"estimate: chi2/dof {estimate.chi2 / estimate.dof:.2f}, Birge ratios {estimate.birge_ratios}")
+    statics_and_rates = plan(p)[:plan(p).index("estimate")]
+    estimate, stored, new = session.step("estimate", lambda: _estimate(session, statics_and_rates, geometry),
+                                         repeat=True)
     section = {**results.triad_errors(estimate, "gyro"), **results.triad_errors(estimate, "accel"),
                **results.g_sensitivity(estimate), "chi2": estimate.chi2, "dof": estimate.dof,
                "birge_ratios": estimate.birge_ratios, "coefficients_before": calfile.to_dict(stored),
-               "coefficients_computed": calfile.to_dict(new), "written": False, "limits": _limits(p),
-               "windows": len(windows)}
-    checked = section
-    if p["write"]:
-        section["coefficients_after"] = _write(session, new)
-        section["written"] = True
+               "coefficients_computed": calfile.to_dict(new), "written": p.write, "limits": _limits(p),
+               "windows": len(statics_and_rates)}
+    _measure(session, section, verified=False, judged=not p.write)
+    if p.write:
+        section["coefficients_after"] = session.step(WRITE, lambda: _write(session, new))["coefficients"]
         held = {g: estimate.value(g) for g in model.GROUPS if g not in VERIFY_GROUPS and g != "gyro.gain"}
-        for name, outer, middle, inner in verifications:
-            key = f"verify: {name}"
-            if key not in record.finished:
-                with ctx.step(key):
-                    _static_window(session, key, (outer, middle, inner), p["verify_s"], p)
-        residual = fit.estimate([Window.from_dict(record.finished[f"verify: {name}"]["window"])
-                                 for name, *_ in verifications], geometry, VERIFY_GROUPS, held)
+        keys = []
+        for name, outer, middle, inner in plan_.static_positions(2):
+            keys.append(session.step(f"verify: {name}", lambda: _static_window(session, (outer, middle, inner),
+                                                                                 p.verify_s, p))["key"])
+        residual = session.step("verification", lambda: fit.estimate(
+            [Window.from_dict(session.record.finished[key]["window"]) for key in keys], geometry, VERIFY_GROUPS,
+            held), repeat=True)
         checked = {key: value for key, value in {**results.triad_errors(residual, "gyro"),
                                                  **results.triad_errors(residual, "accel")}.items()
                    if not key.startswith(("gyro_scale", "gyro_misalignment"))}
-        section["verification"] = {**checked, "windows": len(verifications), "estimated": list(VERIFY_GROUPS)}
-    failures = _check(session, checked, p, verified=p["write"])
-    section["verdict"] = "FAIL" if failures else "PASS"
-    section["failures"] = failures
+        section["verification"] = {**checked, "windows": len(keys), "estimated": list(VERIFY_GROUPS)}
+        _measure(session, checked, verified=True, judged=True)
     table_section = results.table_section(estimate, geometry)
-    record.write_text(STATION_MEASURED, with_installation(
+    session.measure(AZIMUTH, table_section["azimuth_offset_deg"], uncertainty=table_section["azimuth_offset_u_deg"])
+    session.record.write_text(STATION_MEASURED, with_installation(
         session.station.source.read_text(), table_section["azimuth_offset_deg"],
         table_section["level_error_deg"][0] * 60.0, table_section["level_error_deg"][1] * 60.0,
-        f"measured by the calibration in {record.directory.name}: azimuth offset "
+        f"measured by the calibration in {session.record.directory.name}: azimuth offset "
         f"{table_section['azimuth_offset_deg']:.4f} ± {table_section['azimuth_offset_u_deg']:.4f} deg (1 sigma)"))
     return {"calibration": section, "table": table_section}
 
 
-def _static_window(session: Session, key: str, angles_deg: tuple[float, float, float], seconds: float,
-                   p: dict) -> None:
-    outer, middle, inner = (math.radians(a) for a in angles_deg)
-    moved = session.table.move_to(outer=outer, middle=middle, inner=inner)
-    session.wait(p["settle_s"])
-    raw = session.capture_raw(seconds, p["raw_rate_hz"])
-    session.record.add(key, {"window": Window.from_raw(raw, moved.angles).to_dict()})
+def _static_window(session: Session, angles_deg: tuple[float, float, float], seconds: float, p: Values) -> dict:
+    moved = session.move_to(*angles_deg)
+    session.wait(p.settle_s)
+    raw = session.capture_raw(seconds, p.raw_rate_hz)
+    return {"window": Window.from_raw(raw, np.radians(moved.angles_deg)).to_dict()}
 
 
-def _rate_window_s(session: Session, p: dict) -> float:
+def _rate_window(session: Session, axis: str, rate_deg_s: float, middle: float, inner: float, seconds: float,
+                 p: Values) -> dict:
+    session.move_to(0.0, middle, inner)
+    held = np.radians(session.angles_deg())
+    commanded = np.radians(session.run_rate(axis, rate_deg_s))
+    session.wait(p.settle_s)
+    raw = session.capture_raw(seconds, p.raw_rate_hz)
+    session.stop(axis)
+    return {"window": Window.from_raw(raw, held, commanded, axis).to_dict()}
+
+
+def _estimate(session: Session, keys: list[str], geometry: model.Geometry) -> tuple:
+    estimate = fit.estimate([Window.from_dict(session.record.finished[key]["window"]) for key in keys], geometry)
+    stored = session.unit.read_calibration()
+    session.ctx.log(f"estimate: chi2/dof {estimate.chi2 / estimate.dof:.2f}, Birge ratios {estimate.birge_ratios}")
+    return estimate, stored, coefficients.corrected(stored, estimate)
+
+
+def _rate_window_s(p: Values) -> float:
     """Whole revolutions in whole raw periods: the Earth rate and gravity average out exactly."""
-    seconds = p["revolutions"] * 360.0 / p["rate_deg_s"]
-    periods = seconds * p["raw_rate_hz"]
+    seconds = p.revolutions * 360.0 / p.rate_deg_s
+    periods = seconds * p.raw_rate_hz
     if abs(periods - round(periods)) > 1e-6:
         raise ConfigError("parameters", "rate_deg_s",
-                          f"a rate whose {p['revolutions']} revolutions last a whole number of "
-                          f"1/{p['raw_rate_hz']}-s raw periods ({seconds:g} s do not)", p["rate_deg_s"])
+                          f"a rate whose {p.revolutions} revolutions last a whole number of "
+                          f"1/{p.raw_rate_hz}-s raw periods ({seconds:g} s do not)", p.rate_deg_s)
     return seconds
-
-
-def _commanded_rate(session: Session, axis: str, rate_deg_s: float) -> float:
-    """The rate the drive runs: a whole number of encoder counts per second (rad/s)."""
-    per_count = session.station.turntable.axes[axis].rad_per_count
-    return round(math.radians(rate_deg_s) / per_count) * per_count
 
 
 def _geometry(session: Session) -> model.Geometry:
@@ -144,55 +156,42 @@ def _geometry(session: Session) -> model.Geometry:
 
 def _write(session: Session, new) -> dict:  # noqa: ANN001 - a protocol Calibration
     """Write and store the coefficients, then read them back: what the unit holds is what was written."""
-    if "write" in session.record.finished:
-        return session.record.finished["write"]["coefficients"]
-    with session.ctx.step("write and store the coefficients"):
-        session.unit.write_calibration(new)
-        session.unit.store_calibration()
-        back = session.unit.read_calibration()
-        written, read = calfile.to_dict(new), calfile.to_dict(back)
-        read.pop("version"), written.pop("version")
-        if not np.allclose(_flatten(read), _flatten(written), rtol=1e-6, atol=1e-9):
-            raise RuntimeError(f"the unit holds other coefficients than were written: {read} != {written}")
-        session.record.add("write", {"coefficients": calfile.to_dict(back)})
-        session.ctx.log(f"coefficients written and stored (version {back.version})")
-    return calfile.to_dict(back)
+    session.unit.write_calibration(new)
+    session.unit.store_calibration()
+    back = session.unit.read_calibration()
+    written, read = calfile.to_dict(new), calfile.to_dict(back)
+    read.pop("version"), written.pop("version")
+    if not np.allclose(_flatten(read), _flatten(written), rtol=1e-6, atol=1e-9):
+        raise ProcedureError(f"the unit holds other coefficients than were written: {read} != {written}")
+    session.ctx.log(f"coefficients written and stored (version {back.version})")
+    return {"coefficients": calfile.to_dict(back)}
 
 
 def _flatten(data) -> list[float]:  # noqa: ANN001 - nested dicts and lists of numbers
-    if isinstance(data, dict):
-        return [v for key in sorted(data) for v in _flatten(data[key])]
-    if isinstance(data, (list, tuple)):
-        return [v for item in data for v in _flatten(item)]
+    if isinstance(data, (dict, list, tuple)):
+        items = [data[key] for key in sorted(data)] if isinstance(data, dict) else data
+        return [v for item in items for v in _flatten(item)]
     return [float(data)]
 
 
-def _limits(p: dict) -> dict[str, float]:
-    return {"gyro_bias_dph": p["limit_gyro_bias_dph"], "accel_bias_ug": p["limit_accel_bias_ug"],
-            "scale_factor_ppm": p["limit_scale_factor_ppm"], "misalignment_mrad": p["limit_misalignment_mrad"]}
+def _limits(p: Values) -> dict[str, float]:
+    return {"gyro_bias_dph": p.limit_gyro_bias_dph, "accel_bias_ug": p.limit_accel_bias_ug,
+            "scale_factor_ppm": p.limit_scale_factor_ppm, "misalignment_mrad": p.limit_misalignment_mrad}
 
 
-def _check(session: Session, errors: dict, p: dict, verified: bool) -> list[str]:
-    """Each error against its limit; after a write, a residual must also be zero within 3 u + 10 % of the limit."""
-    failures = []
-    rows = [("gyro bias", "gyro_bias_dph", "gyro_bias_u_dph", p["limit_gyro_bias_dph"], "deg/h"),
-            ("accel bias", "accel_bias_ug", "accel_bias_u_ug", p["limit_accel_bias_ug"], "ug"),
-            ("gyro scale factor", "gyro_scale_factor_ppm", "gyro_scale_factor_u_ppm", p["limit_scale_factor_ppm"], "ppm"),
-            ("accel scale factor", "accel_scale_factor_ppm", "accel_scale_factor_u_ppm", p["limit_scale_factor_ppm"],
-             "ppm"),
-            ("gyro misalignment", "gyro_misalignment_mrad", "gyro_misalignment_u_mrad", p["limit_misalignment_mrad"],
-             "mrad"),
-            ("accel misalignment", "accel_misalignment_mrad", "accel_misalignment_u_mrad",
-             p["limit_misalignment_mrad"], "mrad")]
-    for label, key, u_key, limit, unit in rows:
+def _measure(session: Session, errors: dict, verified: bool, judged: bool) -> None:
+    """Each error (its worst axis) against its limit; after a write, a residual must also be zero within
+    3 u + 10 % of the limit. Not ``judged``: the estimate before a write, a figure only."""
+    for spec, key, u_key in ERRORS:
         if key not in errors:
             continue  # not re-estimated by the verification (gyro gains need rate tests)
+        limit = getattr(session.params, spec.high)
         values, uncertainties = np.abs(np.ravel(errors[key])), np.ravel(errors[u_key])
         bound = np.minimum(limit, 3.0 * uncertainties + 0.1 * limit) if verified else np.full_like(values, limit)
         worst = int(np.argmax(values - bound))
-        prefix = "residual " if verified else ""
-        session.ctx.measure(f"{prefix}max |{label}|", float(values.max()), unit, high=float(bound[worst]))
-        if values[worst] > bound[worst]:
-            failures.append(f"{prefix}{label} {values[worst]:.4g} {unit} exceeds {bound[worst]:.4g} {unit}")
-    return failures
-
+        if verified:
+            spec = dataclasses.replace(spec, name=f"residual {spec.name}", figure=None)
+        elif not judged:
+            spec = dataclasses.replace(spec, high=None, section=None)
+        session.measure(spec, values[worst], uncertainty=uncertainties[worst],
+                        **({"high": float(bound[worst])} if judged else {}))

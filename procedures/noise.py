@@ -19,9 +19,9 @@ import numpy as np
 from bench.analysis.sensor_noise import analyze
 from bench.campaign.raw import RawWindow
 from bench.campaign.session import Session
-from bench.engine.parameters import Parameter, Parameters
+from bench.engine.measurements import Spec
+from bench.engine.parameters import Parameter, Parameters, Values
 from bench.physics.earth import DEG_PER_HOUR
-from bench.records.record import Record
 
 PAPER_SIGMA_RAW_DPH = (0.06, 0.5)
 PAPER_SIGMA_FILTERED_DPH = (0.01, 0.02)
@@ -44,60 +44,57 @@ PARAMETERS = Parameters(
               doc="limit on each gyro's sigma after the moving average"),
 )
 
+RAW = Spec("gyro {axis} sigma at 1 s", "deg/h", high="limit_sigma_raw_dph", section="noise")
+FILTERED = Spec("gyro {axis} sigma after {seconds:g}-s moving average", "deg/h", high="limit_sigma_filtered_dph",
+                section="noise")
+ARW = Spec("gyro {axis} angle random walk", "deg/sqrt(h)", figure="max_gyro_arw_deg_rth")
+INSTABILITY = Spec("gyro {axis} bias instability", "deg/h", figure="max_gyro_bias_instability_dph")
 
-def chunks(p: dict) -> list[float]:
+
+def chunks(p: Values) -> list[float]:
     """Lengths of the record's chunks: chunk_s each, the last one what is left."""
-    n = max(1, math.ceil(p["duration_s"] / p["chunk_s"] - 1e-9))
-    return [min(p["chunk_s"], p["duration_s"] - i * p["chunk_s"]) for i in range(n)]
+    n = max(1, math.ceil(p.duration_s / p.chunk_s - 1e-9))
+    return [min(p.chunk_s, p.duration_s - i * p.chunk_s) for i in range(n)]
 
 
-def run(session: Session, p: dict) -> dict:
-    ctx = session.ctx
-    lengths = chunks(p)
-    ctx.plan(len(lengths) + 2)
-    with ctx.step("position the table"):
-        session.table.move_to(outer=math.radians(p["outer_deg"]), middle=math.radians(p["middle_deg"]),
-                              inner=math.radians(p["inner_deg"]))
-        session.wait(p["settle_s"])
-    remaining = [n for n in range(1, len(lengths) + 1) if f"chunk {n}" not in session.record.finished]
+def plan(p: Values) -> list[str]:
+    return ["position the table", *(f"chunk {n}" for n in range(1, len(chunks(p)) + 1)), "Allan analysis"]
+
+
+def run(session: Session, p: Values) -> dict:
+    first, *keys, last = plan(p)
+    session.step(first, lambda: (session.move_to(p.outer_deg, p.middle_deg, p.inner_deg), session.wait(p.settle_s)),
+                 repeat=True)
+    lengths = dict(zip(keys, chunks(p)))
+    remaining = session.ctx.pending(keys)
     # one stream, so consecutive chunks join without a lost period (a resumed record starts a new segment)
-    with contextlib.closing(session.stream_raw(sum(lengths[n - 1] for n in remaining), p["chunk_s"],
-                                               p["rate_hz"])) as windows:
-        for n in remaining:
-            key = f"chunk {n}"
-            with ctx.step(key):
-                window = next(windows)
-                name = f"noise-{n:03d}.npz"
-                np.savez(session.record.directory / name, **window.to_arrays())
-                session.record.add(key, {"file": name, "samples": window.samples,
-                                         "start_s": float(window.time_s[0]), "end_s": float(window.time_s[-1]),
-                                         "mean_rate_dph": (window.mean_rate() / DEG_PER_HOUR).tolist()})
-                ctx.log(f"{key}: {window.samples} raw periods, {window.duration_s:.0f} s")
-    with ctx.step("Allan analysis"):
-        results = summarize(session.record, p)
-    section = results["noise"]
-    for axis, raw, filtered in zip("xyz", section["gyro_sigma_raw_1s_dph"], section["gyro_sigma_filtered_dph"]):
-        ctx.measure(f"gyro {axis} sigma at 1 s", raw, "deg/h", high=p["limit_sigma_raw_dph"])
-        ctx.measure(f"gyro {axis} sigma after {p['moving_average_s']:g}-s moving average", filtered, "deg/h",
-                    high=p["limit_sigma_filtered_dph"])
-    for axis, arw, instability in zip("xyz", section["gyro_arw_deg_rth"], section["gyro_bias_instability_dph"]):
-        ctx.measure(f"gyro {axis} angle random walk", arw, "deg/sqrt(h)")
-        ctx.measure(f"gyro {axis} bias instability", instability, "deg/h")
-    return results
+    with contextlib.closing(session.stream_raw(sum(lengths[k] for k in remaining), p.chunk_s, p.rate_hz)) as windows:
+        files = [session.step(key, lambda: _keep(session, next(windows), key))["file"] for key in keys]
+    return session.step(last, lambda: summarize(session, files, p), repeat=True)
 
 
-def summarize(record: Record, p: dict) -> dict:
-    """The noise section of results.json from the chunks kept in the record."""
-    keys = [f"chunk {n}" for n in range(1, len(chunks(p)) + 1)]
+def _keep(session: Session, window: RawWindow, key: str) -> dict:
+    name = f"noise-{int(key.split()[1]):03d}.npz"
+    np.savez(session.record.directory / name, **window.to_arrays())
+    session.ctx.log(f"{key}: {window.samples} raw periods, {window.duration_s:.0f} s")
+    return {"file": name, "samples": window.samples, "start_s": float(window.time_s[0]),
+            "end_s": float(window.time_s[-1]), "mean_rate_dph": (window.mean_rate() / DEG_PER_HOUR).tolist()}
+
+
+def summarize(session: Session, files: list[str], p: Values) -> dict:
+    """The noise section of results.json from the chunks kept in the record, and its measurements."""
     windows = []
-    for key in keys:
-        with np.load(record.directory / record.finished[key]["file"]) as arrays:
+    for name in files:
+        with np.load(session.record.directory / name) as arrays:
             windows.append(RawWindow.from_arrays(arrays))
-    section = analyze(windows, p["moving_average_s"])
-    passed = (max(section["gyro_sigma_raw_1s_dph"]) <= p["limit_sigma_raw_dph"]
-              and max(section["gyro_sigma_filtered_dph"]) <= p["limit_sigma_filtered_dph"])
+    section = analyze(windows, p.moving_average_s)
+    for axis, raw, filtered in zip("xyz", section["gyro_sigma_raw_1s_dph"], section["gyro_sigma_filtered_dph"]):
+        session.measure(RAW, raw, axis=axis)
+        session.measure(FILTERED, filtered, axis=axis, seconds=p.moving_average_s)
+    for axis, arw, instability in zip("xyz", section["gyro_arw_deg_rth"], section["gyro_bias_instability_dph"]):
+        session.measure(ARW, arw, axis=axis)
+        session.measure(INSTABILITY, instability, axis=axis)
     return {"noise": {
-        **section, "rate_hz": p["rate_hz"], "files": [record.finished[key]["file"] for key in keys],
-        "limit_sigma_raw_dph": p["limit_sigma_raw_dph"], "limit_sigma_filtered_dph": p["limit_sigma_filtered_dph"],
-        "paper_sigma_raw_dph": list(PAPER_SIGMA_RAW_DPH), "paper_sigma_filtered_dph": list(PAPER_SIGMA_FILTERED_DPH),
-        "verdict": "PASS" if passed else "FAIL"}}
+        **section, "rate_hz": p.rate_hz, "files": files,
+        "limit_sigma_raw_dph": p.limit_sigma_raw_dph, "limit_sigma_filtered_dph": p.limit_sigma_filtered_dph,
+        "paper_sigma_raw_dph": list(PAPER_SIGMA_RAW_DPH), "paper_sigma_filtered_dph": list(PAPER_SIGMA_FILTERED_DPH)}}

@@ -14,7 +14,8 @@ import numpy as np
 from scipy.stats import chi2
 
 from bench.campaign.session import Session, wrap_deg
-from bench.engine.parameters import Parameter, Parameters
+from bench.engine.measurements import Spec
+from bench.engine.parameters import Parameter, Parameters, Values
 
 PARAMETERS = Parameters(
     Parameter("runs", int, 26, minimum=2, maximum=500, doc="power-on runs"),
@@ -30,43 +31,40 @@ PARAMETERS = Parameters(
     Parameter("limit_spread_deg", float, 0.3, unit="deg", minimum=0.0, doc="acceptance limit on max - min"),
 )
 
-
-def run(session: Session, p: dict) -> dict:
-    ctx = session.ctx
-    ctx.plan(p["runs"] + 1)
-    with ctx.step("position the table"):
-        session.table.move_to(outer=math.radians(p["outer_deg"]), middle=math.radians(p["middle_deg"]),
-                              inner=math.radians(p["inner_deg"]))
-        session.wait(p["settle_s"])
-    for n in range(1, p["runs"] + 1):
-        key = f"run {n}"
-        if key in session.record.finished:
-            continue
-        with ctx.step(key):
-            session.restart_and_align(p["alignment_limit_s"])
-            mean = session.average(p["average_s"])
-            session.record.add(key, {"heading_deg": mean.heading_deg, "pitch_deg": mean.pitch_deg,
-                                     "roll_deg": mean.roll_deg, "samples": mean.samples})
-            ctx.log(f"{key}: heading {mean.heading_deg:.4f} deg")
-    results = summarize(session.record.finished, p)
-    section = results["run_to_run"]
-    ctx.measure("run-to-run sigma of heading", section["sigma_heading_deg"], "deg", high=p["limit_sigma_deg"])
-    ctx.measure("run-to-run spread of heading", section["spread_heading_deg"], "deg", high=p["limit_spread_deg"])
-    return results
+SIGMA = Spec("run-to-run sigma of heading", "deg", high="limit_sigma_deg", section="run_to_run",
+             figure="sigma_heading_deg")
+SPREAD = Spec("run-to-run spread of heading", "deg", high="limit_spread_deg", section="run_to_run",
+              figure="spread_heading_deg")
 
 
-def summarize(finished: dict, p: dict) -> dict:
-    """The run_to_run section of results.json from the recorded runs."""
-    headings = [finished[f"run {n}"]["heading_deg"] for n in range(1, p["runs"] + 1)]
-    reference = headings[0]
-    deviations = np.array([wrap_deg(h - reference) for h in headings])  # unwrapped around the first run
+def plan(p: Values) -> list[str]:
+    return ["position the table", *(f"run {n}" for n in range(1, p.runs + 1)), "statistics"]
+
+
+def run(session: Session, p: Values) -> dict:
+    first, *runs, last = plan(p)
+    session.step(first, lambda: (session.move_to(p.outer_deg, p.middle_deg, p.inner_deg), session.wait(p.settle_s)),
+                 repeat=True)
+    headings = [session.step(key, lambda: _run(session, p))["heading_deg"] for key in runs]
+    return session.step(last, lambda: summarize(session, headings, p), repeat=True)
+
+
+def _run(session: Session, p: Values) -> dict:
+    session.restart_and_align(p.alignment_limit_s)
+    mean = session.average(p.average_s)
+    return {"heading_deg": mean.heading_deg, "pitch_deg": mean.pitch_deg, "roll_deg": mean.roll_deg,
+            "samples": mean.samples}
+
+
+def summarize(session: Session, headings: list[float], p: Values) -> dict:
+    deviations = np.array([wrap_deg(h - headings[0]) for h in headings])  # unwrapped around the first run
     n = len(headings)
     sigma = float(np.std(deviations, ddof=1))
     spread = float(np.ptp(deviations))
     low = sigma * math.sqrt((n - 1) / chi2.ppf(0.975, n - 1))
     high = sigma * math.sqrt((n - 1) / chi2.ppf(0.025, n - 1))
-    passed = sigma <= p["limit_sigma_deg"] and spread <= p["limit_spread_deg"]
+    session.measure(SIGMA, sigma)
+    session.measure(SPREAD, spread)
     return {"run_to_run": {
         "n_runs": n, "sigma_heading_deg": sigma, "spread_heading_deg": spread, "sigma_ci95_deg": [low, high],
-        "limit_sigma_deg": p["limit_sigma_deg"], "limit_spread_deg": p["limit_spread_deg"],
-        "verdict": "PASS" if passed else "FAIL", "headings_deg": headings}}
+        "limit_sigma_deg": p.limit_sigma_deg, "limit_spread_deg": p.limit_spread_deg, "headings_deg": headings}}

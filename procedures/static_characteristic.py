@@ -18,7 +18,8 @@ import numpy as np
 from bench.analysis import error_inversion
 from bench.analysis.error_inversion_section import section as inversion_section
 from bench.campaign.session import Session, wrap_deg
-from bench.engine.parameters import Parameter, Parameters
+from bench.engine.measurements import Spec
+from bench.engine.parameters import Parameter, Parameters, Values
 from bench.station import Station
 
 PARAMETERS = Parameters(
@@ -37,76 +38,72 @@ PARAMETERS = Parameters(
     Parameter("limit_deg", float, 0.34, unit="deg", minimum=0.0, doc="limit on the max |heading error|"),
 )
 
+MAX_ERROR = Spec("static max |heading error|", "deg", high="limit_deg", section="static_characteristic",
+                 figure="max_abs_heading_error_deg")
 
-def positions(p: dict) -> list[tuple[float, float, float]]:
+
+def positions(p: Values) -> list[tuple[float, float, float]]:
     """The start, then each angle in turn through its positions (outer, middle, inner), degrees."""
-    outer = [(a, 0.0, 0.0) for a in np.arange(0.0, 360.0 - 1e-9, p["outer_step_deg"])]
-    middle = [(0.0, m, 0.0) for m in np.arange(-p["middle_max_deg"], p["middle_max_deg"] + 1e-9, p["middle_step_deg"])
+    outer = [(a, 0.0, 0.0) for a in np.arange(0.0, 360.0 - 1e-9, p.outer_step_deg)]
+    middle = [(0.0, m, 0.0) for m in np.arange(-p.middle_max_deg, p.middle_max_deg + 1e-9, p.middle_step_deg)
               if abs(m) > 1e-9]
-    inner = [(0.0, 0.0, r) for r in np.arange(p["inner_step_deg"], 360.0 - 1e-9, p["inner_step_deg"])]
+    inner = [(0.0, 0.0, r) for r in np.arange(p.inner_step_deg, 360.0 - 1e-9, p.inner_step_deg)]
     return [tuple(float(v) for v in pos) for pos in outer + middle + inner]
 
 
-def run(session: Session, p: dict) -> dict:
-    ctx, table = session.ctx, session.table
-    plan = positions(p)
-    ctx.plan(1 + p["passes"] * len(plan))
-    with ctx.step("align at the start"):
-        table.move_to(outer=0.0, middle=0.0, inner=0.0)
-        session.wait(p["settle_s"])
-        session.restart_and_align(p["alignment_limit_s"])
-    for n in range(1, p["passes"] + 1):
-        for i, (outer, middle, inner) in enumerate(plan):
-            key = f"pass {n} position {i + 1}"
-            if key in session.record.finished:
-                continue
-            with ctx.step(key):
-                moved = table.move_to(outer=math.radians(outer), middle=math.radians(middle), inner=math.radians(inner))
-                session.wait(p["settle_s"])
-                if p["mode"] == "realign":
-                    session.restart_and_align(p["alignment_limit_s"])
-                session.wait(p["dwell_s"])
-                mean = session.average(p["average_s"])
-                reference = table.reference(moved.angles).as_degrees()
-                session.record.add(key, {
-                    "pass": n, "position": i + 1, "outer_deg": outer, "middle_deg": middle, "inner_deg": inner,
-                    "heading_error_deg": wrap_deg(mean.heading_deg - reference["heading_deg"]),
-                    "pitch_error_deg": mean.pitch_deg - reference["pitch_deg"],
-                    "roll_error_deg": wrap_deg(mean.roll_deg - reference["roll_deg"]),
-                    "u_reference_heading_deg": reference["u_heading_deg"]})
-    results = summarize(session.record.finished, plan, p, session.station)
-    ctx.measure("static max |heading error|", results["static_characteristic"]["max_abs_heading_error_deg"], "deg",
-                high=p["limit_deg"])
-    return results
+def plan(p: Values) -> list[str]:
+    return ["align at the start", *(f"pass {n} position {i}" for n in range(1, p.passes + 1)
+                                    for i in range(1, len(positions(p)) + 1)), "analysis"]
 
 
-def summarize(finished: dict, plan: list, p: dict, station: Station) -> dict:
-    """The static_characteristic section of results.json (mean and spread over the passes per position),
-    and the error_inversion section: gyro drift and accelerometer bias from those means alone."""
-    rows = []
+def run(session: Session, p: Values) -> dict:
+    first, *keys, last = plan(p)
+    session.step(first, lambda: (session.move_to(0.0, 0.0, 0.0), session.wait(p.settle_s),
+                                 session.restart_and_align(p.alignment_limit_s)), repeat=True)
+    at = positions(p) * p.passes
+    entries = [session.step(key, lambda: _measure(session, at[k], p)) for k, key in enumerate(keys)]
+    return session.step(last, lambda: summarize(session, entries, p), repeat=True)
+
+
+def _measure(session: Session, angles: tuple[float, float, float], p: Values) -> dict:
+    moved = session.move_to(*angles)
+    session.wait(p.settle_s)
+    if p.mode == "realign":
+        session.restart_and_align(p.alignment_limit_s)
+    session.wait(p.dwell_s)
+    mean, reference = session.average(p.average_s), moved.reference
+    return {"heading_error_deg": wrap_deg(mean.heading_deg - reference["heading_deg"]),
+            "pitch_error_deg": mean.pitch_deg - reference["pitch_deg"],
+            "roll_error_deg": wrap_deg(mean.roll_deg - reference["roll_deg"]),
+            "u_reference_heading_deg": reference["u_heading_deg"]}
+
+
+def summarize(session: Session, entries: list[dict], p: Values) -> dict:
+    """The static_characteristic section (mean and spread over the passes per position), and the
+    error_inversion section: gyro drift and accelerometer bias from those means alone."""
+    plan, rows = positions(p), []
     for i, (outer, middle, inner) in enumerate(plan):
-        entries = [finished[f"pass {n} position {i + 1}"] for n in range(1, p["passes"] + 1)]
-        heading = [e["heading_error_deg"] for e in entries]
+        at = entries[i::len(plan)]
+        heading = [e["heading_error_deg"] for e in at]
         rows.append({"outer_deg": outer, "middle_deg": middle, "inner_deg": inner,
                      "heading_error_deg": float(np.mean(heading)), "heading_spread_deg": float(np.ptp(heading)),
-                     "pitch_error_deg": float(np.mean([e["pitch_error_deg"] for e in entries])),
-                     "roll_error_deg": float(np.mean([e["roll_error_deg"] for e in entries]))})
+                     "pitch_error_deg": float(np.mean([e["pitch_error_deg"] for e in at])),
+                     "roll_error_deg": float(np.mean([e["roll_error_deg"] for e in at]))})
     worst = max(abs(r["heading_error_deg"]) for r in rows)
-    u_reference = max(e["u_reference_heading_deg"] for e in finished.values() if "u_reference_heading_deg" in e)
+    session.measure(MAX_ERROR, worst)
     return {"static_characteristic": {
-        "max_abs_heading_error_deg": worst, "limit_deg": p["limit_deg"],
-        "verdict": "PASS" if worst <= p["limit_deg"] else "FAIL", "mode": p["mode"], "passes": p["passes"],
-        "u_reference_heading_deg": u_reference, "positions": rows},
-        "error_inversion": invert(rows, p, station)}
+        "max_abs_heading_error_deg": worst, "limit_deg": p.limit_deg, "mode": p.mode, "passes": p.passes,
+        "u_reference_heading_deg": max(e["u_reference_heading_deg"] for e in entries), "positions": rows},
+        "error_inversion": invert(rows, p, session.station)}
 
 
-def invert(rows: list[dict], p: dict, station: Station) -> dict:
+def invert(rows: list[dict], p: Values, station: Station) -> dict:
     """The paper's error equations inverted over the positions (bench/analysis/error_inversion.py), at the
     attitudes the station file's installation and mount give the table angles."""
-    model = error_inversion.ErrorModel.for_unit(p["mode"], station.site)
+    model = error_inversion.ErrorModel.for_unit(p.mode, station.site)
     angles = [(r["outer_deg"], r["middle_deg"], r["inner_deg"]) for r in rows]
     measured = np.radians([[r["heading_error_deg"], r["pitch_error_deg"], r["roll_error_deg"]] for r in rows])
     attitudes = error_inversion.table_attitudes(angles, station.installation.euler, station.mount.body_to_platform())
     inversion = error_inversion.invert(model, attitudes, measured)
     labels = [{"outer_deg": o, "middle_deg": m, "inner_deg": i} for o, m, i in angles]
-    return inversion_section(model, inversion, labels, p["dwell_s"] if p["mode"] == "tracking" else None)
+    return inversion_section(model, inversion, labels, p.dwell_s if p.mode == "tracking" else None)

@@ -9,7 +9,6 @@ directory it names, with the parameters it was started with, and measures nothin
 from __future__ import annotations
 
 import contextlib
-import importlib.util
 import math
 import shutil
 import uuid
@@ -23,8 +22,12 @@ from bench.config import ConfigError
 from bench.engine.engine import Engine
 from bench.engine.events import Event, State
 from bench.engine.parameters import parse_assignments
-from bench.records.history import Entry, History, key_figures
-from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, Record, campaign_id, software_identity
+from bench.engine.procedure import load_procedure
+from bench.records.history import Entry, History
+from bench.records.record import (
+    CAN_LOG, RESULTS, SERIAL_LOG, SUMMARY, Record, campaign_id, safe_segment, software_identity,
+)
+from bench.records.summary import key_figures, results_view
 from bench.sgunit import calfile
 from bench.sgunit.driver import UnitDriver
 from bench.station import REPO_ROOT, Station, load_station
@@ -43,21 +46,6 @@ class Outcome:
     detail: str = ""
     unit_seconds: float = 0.0
     """Unit time the campaign took (this attempt)."""
-
-
-def load_procedure(name: str) -> ModuleType:
-    """``procedures/<name>.py`` (or a path to a script): it must declare PARAMETERS and run()."""
-    path = Path(name) if name.endswith(".py") else REPO_ROOT / "procedures" / f"{name}.py"
-    if not path.is_file():
-        known = ", ".join(sorted(p.stem for p in (REPO_ROOT / "procedures").glob("*.py")))
-        raise ConfigError("command line", "PROCEDURE", f"a procedure script (known: {known})", name)
-    spec = importlib.util.spec_from_file_location(f"procedures.{path.stem}", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    for attribute in ("PARAMETERS", "run"):
-        if not hasattr(module, attribute):
-            raise ConfigError(path, attribute, "a procedure script that declares PARAMETERS and run(session, p)")
-    return module
 
 
 def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = None,
@@ -88,9 +76,11 @@ def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = 
         results: dict[str, Any] = {}
 
         def procedure_run(ctx, p):  # noqa: ANN001
-            results.update(module.run(Session(station, table, unit, record, ctx), p))
+            ctx.plan(module.plan(p))
+            results.update(module.run(Session(station, table, unit, record, ctx, p), p) or {})
 
-        engine = Engine(procedure_run, params, quick_stop=table.quick_stop, unit_clock=lambda: unit.clock.now() or 0.0)
+        engine = Engine(procedure_run, params, quick_stop=table.quick_stop, unit_clock=lambda: unit.clock.now() or 0.0,
+                        store=record)
         engine.bus.subscribe(record.log_event)
         for subscriber in subscribers:
             engine.bus.subscribe(subscriber)
@@ -107,11 +97,9 @@ def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = 
         if state is not State.FINISHED:
             _remember(history, record, procedure, None)
             return Outcome(EXIT_UNFINISHED, record.directory, None, str(engine.error or engine.detail or "aborted"), spent)
-        summary = {"procedure": procedure, "unit_serial": record.snapshot["unit"]["serial_number"],
-                   "latitude_deg": math.degrees(station.site.latitude), **results}
-        sections = [v for v in results.values() if isinstance(v, dict) and "verdict" in v]
-        summary["verdict"] = "PASS" if sections and all(s["verdict"] == "PASS" for s in sections) else "FAIL"
-        record.write_json("results.json", summary)
+        summary = results_view(procedure, record.snapshot["unit"]["serial_number"],
+                               math.degrees(station.site.latitude), results, engine.context.measurements)
+        record.write_json(SUMMARY, summary)
         _remember(history, record, procedure, summary)
         return Outcome(EXIT_PASS if summary["verdict"] == "PASS" else EXIT_FAIL, record.directory, summary, "", spent)
 
@@ -158,7 +146,8 @@ def _open(station: Station, sim_unit: Path | None, record: Record | None, out: P
     table, unit = open_station(station, stack, sim_unit=sim_unit, can_log=can_log, serial_log=serial_log)
     directory = incoming
     if record is None and out is None:
-        directory = _free(REPO_ROOT / "reports" / unit.identity().serial_number / incoming.name.split("-")[0])
+        serial = safe_segment(unit.identity().serial_number)
+        directory = _free(REPO_ROOT / "reports" / serial / incoming.name.split("-")[0])
         directory.parent.mkdir(parents=True, exist_ok=True)
         shutil.move(incoming, directory)  # the open serial and CAN logs follow the rename
     return table, unit, directory
@@ -198,7 +187,7 @@ def _free(directory: Path) -> Path:
 
 def _snapshot(station: Station, station_path: Path, module: ModuleType, procedure: str, params: dict[str, Any],
               unit: UnitDriver) -> dict[str, Any]:
-    return {"procedure": procedure, "procedure_doc": (module.__doc__ or "").strip(), "parameters": params,
+    return {"procedure": procedure, "procedure_doc": (module.__doc__ or "").strip(), "parameters": dict(params),
             "station_file": str(station_path), "station_text": Path(station_path).read_text(),
             "unit": asdict(unit.identity()), "unit_calibration": calfile.to_dict(unit.read_calibration()),
             "software": software_identity(REPO_ROOT), "started": campaign_id()}

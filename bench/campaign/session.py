@@ -1,15 +1,22 @@
-"""What a procedure script works with: the station's table and unit, the record, the step context."""
+"""What a procedure script works with: the station's table and unit in the bench's units (degrees,
+°/s, unit seconds), keyed steps and declared measurements through the engine, its parameters."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from bench.campaign.raw import RawWindow
 from bench.engine.engine import StepContext
+from bench.engine.events import Measurement
+from bench.engine.measurements import Spec
+from bench.engine.parameters import Values
+from bench.errors import ProcedureError
 from bench.records.record import Record
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.messages import Attitude, RawData, Stage
@@ -34,6 +41,16 @@ class MeanAttitude:
     stage: int
 
 
+@dataclass(frozen=True)
+class Position:
+    """Where a move settled: the table's mean actual angles and the unit's true attitude there, degrees."""
+
+    angles_deg: tuple[float, float, float]
+    """(outer, middle, inner)."""
+    reference: dict[str, float]
+    """heading_deg, pitch_deg, roll_deg and their standard uncertainties u_heading_deg, … (k = 1)."""
+
+
 @dataclass
 class Session:
     station: Station
@@ -41,6 +58,41 @@ class Session:
     unit: UnitDriver
     record: Record
     ctx: StepContext
+    params: Values | None = None
+    """The parameters of the procedure (or of the part of a composition) this session serves."""
+
+    def step(self, key: str, take: Callable[[], Any], *, repeat: bool = False) -> Any:
+        """A keyed step (:meth:`StepContext.step`): skipped and its recorded result returned when recorded."""
+        return self.ctx.step(key, take, repeat=repeat)
+
+    def measure(self, spec: Spec, value: float, **options: Any) -> Measurement:
+        """Take the declared measurement ``spec`` (its limits read from this session's parameters)."""
+        return self.ctx.measure(spec, value, parameters=self.params, **options)
+
+    def part(self, params: Values) -> Session:
+        """This session for one part of a composition, with that part's parameters."""
+        return dataclasses.replace(self, params=params)
+
+    def move_to(self, outer: float | None = None, middle: float | None = None, inner: float | None = None) -> Position:
+        """Move the given axes to absolute angles (degrees; shortest way on continuous axes) and settle."""
+        moved = self.table.move_to(*(None if a is None else math.radians(a) for a in (outer, middle, inner)))
+        return Position(tuple(float(a) for a in np.degrees(moved.angles)),
+                        {k: float(v) for k, v in self.table.reference(moved.angles).as_degrees().items()})
+
+    def angles_deg(self) -> tuple[float, float, float]:
+        """The table's actual (outer, middle, inner) now, degrees."""
+        return tuple(float(a) for a in np.degrees(self.table.read().angles))
+
+    def run_rate(self, axis: str, rate_deg_s: float) -> float:
+        """Turn ``axis`` at the rate nearest ``rate_deg_s`` that is a whole number of encoder counts per
+        second (what the drive can hold exactly); returns that rate, °/s."""
+        per_count = self.station.turntable.axes[axis].rad_per_count
+        commanded = round(math.radians(rate_deg_s) / per_count) * per_count
+        self.table.run_rate(axis, commanded)
+        return math.degrees(commanded)
+
+    def stop(self, axis: str) -> None:
+        self.table.stop(axis)
 
     def now(self) -> float:
         """Unit time, s (data time: it moves only as the unit's data arrives)."""
@@ -70,7 +122,7 @@ class Session:
                 if restarted and message.stage >= Stage.OPERATIONAL:
                     return
                 if message.time_s > end:
-                    raise TimeoutError(f"the unit did not finish its alignment within {limit_s:g} s of unit time")
+                    raise ProcedureError(f"the unit did not finish its alignment within {limit_s:g} s of unit time")
 
     def average(self, seconds: float) -> MeanAttitude:
         """The unit's heading, pitch and roll averaged over the next ``seconds`` of unit time."""
@@ -87,11 +139,10 @@ class Session:
                 if len(window) % 100 == 0:
                     self.ctx.check()
         if not window:
-            raise TimeoutError("the unit sent no attitude during the averaging window")
+            raise ProcedureError("the unit sent no attitude during the averaging window")
         return MeanAttitude(circular_mean_deg([m.heading_deg for m in window]) % 360.0,
                             float(np.mean([m.pitch_deg for m in window])),
                             circular_mean_deg([m.roll_deg for m in window]), len(window), window[-1].stage)
-
 
     def capture_raw(self, seconds: float, rate_hz: int = 10) -> RawWindow:
         """The unit's raw data over the next ``seconds`` of unit time, ``rate_hz`` periods a second.
@@ -120,7 +171,7 @@ class Session:
                         continue  # a period that began before the record
                     if message.time_s > cut + 1e-6:
                         if subscription.dropped:
-                            raise RuntimeError(f"{subscription.dropped} raw periods were lost (subscriber too slow)")
+                            raise ProcedureError(f"{subscription.dropped} raw periods were lost (subscriber too slow)")
                         yield RawWindow.from_messages(window)
                         if cut >= start + seconds - 1e-6:
                             return

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from bench.errors import BenchError
 
-class ConfigError(ValueError):
+
+class ConfigError(BenchError, ValueError):
     """A definition file or a parameter is wrong; the message says where and what was expected."""
 
     def __init__(self, source: str | Path, key: str, expected: str, got: object = None) -> None:

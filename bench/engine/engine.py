@@ -9,18 +9,20 @@ next step boundary or check. Clean-up always runs, whatever the end.
 
 from __future__ import annotations
 
-import contextlib
 import threading
 import time
 import traceback
-from collections.abc import Callable, Iterator
-from typing import Any
+from collections.abc import Callable, Mapping
+from typing import Any, Protocol
 
 from bench.engine.events import (
-    EventBus, LogLine, Measurement, Progress, State, StateChanged, StepFinished, StepStarted,
+    EventBus, LogLine, Measurement, Progress, State, StateChanged, StepFinished, StepStarted, verdict,
 )
+from bench.engine.measurements import Spec
+from bench.engine.parameters import Values
+from bench.errors import ProcedureError
 
-Procedure = Callable[["StepContext", dict[str, Any]], None]
+Procedure = Callable[["StepContext", Values], None]
 
 
 class Aborted(Exception):
@@ -31,64 +33,136 @@ class Stopped(Aborted):
     """Raised inside the procedure at the first step boundary after a safe stop."""
 
 
-class StepContext:
-    """What a procedure sees of the engine: steps, measurements, log lines, abort checks."""
+class StepStore(Protocol):
+    """Where finished steps are kept (a campaign's :class:`~bench.records.record.Record`)."""
 
-    def __init__(self, engine: Engine) -> None:
+    finished: Mapping[str, dict[str, Any]]
+
+    def add(self, key: str, result: dict[str, Any]) -> None: ...
+
+
+class MemoryStore:
+    """Steps kept in memory only (a run without a record)."""
+
+    def __init__(self) -> None:
+        self.finished: dict[str, dict[str, Any]] = {}
+
+    def add(self, key: str, result: dict[str, Any]) -> None:
+        self.finished[key] = {"key": key, **result}
+
+
+class StepContext:
+    """What a procedure sees of the engine: keyed steps, measurements, log lines, abort checks.
+
+    A step is keyed; one already in the store (a resumed campaign) is not taken again, and
+    counts as done. The plan (every key the procedure will take) makes the total exact from the
+    start and after a resume; a step outside the plan is a ProcedureError.
+    """
+
+    def __init__(self, engine: Engine, store: StepStore) -> None:
         self._engine = engine
+        self.store = store
+        self.plan_keys: list[str] = []
         self.total_steps = 0
         self.done_steps = 0
+        self.measurements: list[Measurement] = [m for entry in store.finished.values()
+                                                for m in map(Measurement.from_dict, entry.get("measurements", ()))]
+        """Every measurement of the campaign: those of steps recorded before, then this attempt's."""
+        self._step: str | None = None
+        self._taken: list[Measurement] | None = None
         self._unit_spent = 0.0
         self._wall_spent = 0.0
+        self._ran = 0
 
-    def plan(self, steps: int) -> None:
-        """Announce ``steps`` more steps (for progress and time remaining); parts of a campaign add up."""
-        self.total_steps += steps
-        self._publish_progress()
+    def plan(self, keys: list[str]) -> None:
+        """The steps the procedure will take, in order (the engine calls it with the procedure's ``plan(p)``)."""
+        if len(set(keys)) != len(keys):
+            raise ProcedureError(f"the plan names a step twice: {sorted(k for k in keys if keys.count(k) > 1)[0]!r}")
+        self.plan_keys = list(keys)
+        self.total_steps = len(keys)
+        self.done_steps = sum(1 for key in keys if key in self.store.finished)
+        self._publish_progress("")
 
-    @contextlib.contextmanager
-    def step(self, name: str) -> Iterator[None]:
-        """One step: pause and abort take effect before it starts, never inside it."""
+    def pending(self, keys: list[str]) -> list[str]:
+        """Those of ``keys`` not recorded yet (for work that spans steps, e.g. one raw stream)."""
+        return [key for key in keys if key not in self.store.finished]
+
+    def step(self, key: str, take: Callable[[], Any], *, repeat: bool = False) -> Any:
+        """Take step ``key``: ``take()`` returns its result (a dict), recorded with the measurements taken in it.
+
+        A recorded step is not taken again: its recorded result is returned. A ``repeat`` step
+        (positioning the table, aligning, analysing what is recorded) runs at every attempt and
+        records nothing, and returns what ``take()`` returns. Pause and abort take effect before a step starts, never inside it.
+        """
+        if key not in self.plan_keys:
+            raise ProcedureError(f"step {key!r} is not in the procedure's plan")
+        if not repeat and key in self.store.finished:
+            return self.store.finished[key]
+        if self._step is not None:
+            raise ProcedureError(f"step {key!r} started inside step {self._step!r}")
         self._engine._boundary()
         index = self.done_steps
-        self._engine.bus.publish(StepStarted(name, index))
+        self._engine.bus.publish(StepStarted(key, index))
         unit_start, wall_start = self._engine.unit_clock(), time.monotonic()
-        yield
+        self._step, self._taken = key, []
+        try:
+            result = take()
+            if not repeat:
+                if result is not None and not isinstance(result, dict):
+                    raise ProcedureError(f"step {key!r} returned {type(result).__name__}, not a dict to record")
+                self.store.add(key, {**(result or {}), "measurements": [m.to_dict() for m in self._taken]})
+        finally:
+            self._step, self._taken = None, None
         self._unit_spent += self._engine.unit_clock() - unit_start
         self._wall_spent += time.monotonic() - wall_start
+        self._ran += 1
         self.done_steps += 1
-        self._engine.bus.publish(StepFinished(name, index))
-        self._publish_progress()
+        self._engine.bus.publish(StepFinished(key, index))
+        self._publish_progress(key)
+        return result if repeat else self.store.finished[key]
 
     def check(self) -> None:
         """Raise :class:`Aborted` if the run is being aborted (call it inside long waits)."""
         if self._engine.state is State.ABORTING:
             raise Aborted()
 
-    def measure(self, name: str, value: float, unit: str, low: float | None = None,
-                high: float | None = None) -> Measurement:
-        measurement = Measurement(name, float(value), unit, low, high)
+    def measure(self, name: str | Spec, value: float, unit: str = "", low: float | None = None,
+                high: float | None = None, *, parameters: Any = None, uncertainty: float | None = None,
+                **names: Any) -> Measurement:
+        """Take a measurement (a declared :class:`Spec`, or ad hoc by name, unit and limits): its verdict is
+        decided here, it is published, and kept with the step it is taken in."""
+        spec = name if isinstance(name, Spec) else Spec(name, unit)
+        measurement = spec.take(value, parameters, step=self._step, uncertainty=uncertainty, low=low, high=high,
+                                **names)
+        if self._taken is not None:
+            self._taken.append(measurement)
+        self.measurements.append(measurement)
         self._engine.bus.publish(measurement)
         return measurement
+
+    @property
+    def verdict(self) -> str:
+        """The campaign's verdict, from all its measurements."""
+        return verdict(self.measurements)
 
     def log(self, text: str, level: str = "info") -> None:
         self._engine.bus.publish(LogLine(level, text))
 
-    def _publish_progress(self) -> None:
+    def _publish_progress(self, phase: str) -> None:
         left = self.total_steps - self.done_steps
         unit_left = wall_left = None
-        if self.done_steps:
-            unit_left = self._unit_spent / self.done_steps * left
-            wall_left = self._wall_spent / self.done_steps * left
-        self._engine.bus.publish(Progress(self.done_steps, self.total_steps, unit_left, wall_left))
+        if self._ran:
+            unit_left = self._unit_spent / self._ran * left
+            wall_left = self._wall_spent / self._ran * left
+        self._engine.bus.publish(Progress(self.done_steps, self.total_steps, unit_left, wall_left, phase))
 
 
 class Engine:
     """One run of one procedure."""
 
-    def __init__(self, procedure: Procedure, parameters: dict[str, Any], *, bus: EventBus | None = None,
+    def __init__(self, procedure: Procedure, parameters: Values | dict[str, Any], *, bus: EventBus | None = None,
                  quick_stop: Callable[[], None] | None = None, cleanup: Callable[[], None] | None = None,
-                 unit_clock: Callable[[], float] = time.monotonic) -> None:
+                 unit_clock: Callable[[], float] = time.monotonic, store: StepStore | None = None) -> None:
         self.procedure = procedure
         self.parameters = parameters
         self.bus = bus or EventBus()
@@ -103,7 +177,7 @@ class Engine:
         self.error: BaseException | None = None
         self.detail = ""
         """Why the run is in its state (the last StateChanged's detail), e.g. "stopped by the operator"."""
-        self.context = StepContext(self)
+        self.context = StepContext(self, store if store is not None else MemoryStore())
 
     @property
     def state(self) -> State:

@@ -7,7 +7,7 @@ import logging
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 log = logging.getLogger(__name__)
 
@@ -50,29 +50,73 @@ class StepFinished(Event):
 @dataclass(frozen=True)
 class Progress(Event):
     done: int
+    """Steps done, those recorded by an earlier attempt included."""
     total: int
+    """Steps in the procedure's plan: exact from the start, and after a resume."""
     unit_seconds_left: float | None
-    """Estimated unit time to the end (None until a step has finished)."""
+    """Estimated unit time to the end (None until a step has run in this attempt)."""
     wall_seconds_left: float | None
+    phase: str = ""
+    """The step running or last done."""
+
+
+PASS, FAIL, INFO = "PASS", "FAIL", "INFO"
+"""A measurement's verdict; INFO: a figure with no limit, which decides nothing."""
 
 
 @dataclass(frozen=True)
 class Measurement(Event):
-    """A measured value with its limits and verdict, decided once, here, for the record and report."""
+    """A measured value with its limits and its verdict: the unit of the record.
+
+    The verdict is decided once, when the measurement is made (from its limits, or given by its
+    declared validator); the campaign's verdict, results.json, the history, the GUI and the
+    report all read it from here.
+    """
 
     name: str
     value: float
     unit: str
-    low: float | None
-    high: float | None
+    low: float | None = None
+    high: float | None = None
+    verdict: str = ""
+    """PASS, FAIL or INFO; decided from the limits when not given."""
+    step: str | None = None
+    """The step it was taken in (None: outside a recorded step)."""
+    uncertainty: float | None = None
+    """Standard uncertainty (k = 1) where known, in ``unit``."""
+    rule: str = ""
+    """The decision rule."""
+    doc: str = ""
+    section: str | None = None
+    """The results section it belongs to (its verdict is that of its measurements)."""
+    figure: str | None = None
+    """Its key among the history's key figures (several sharing one: the largest magnitude)."""
+
+    def __post_init__(self) -> None:
+        if not self.verdict:
+            judged = self.low is not None or self.high is not None
+            passed = (self.low is None or self.value >= self.low) and (self.high is None or self.value <= self.high)
+            object.__setattr__(self, "verdict", (PASS if passed else FAIL) if judged else INFO)
 
     @property
     def passed(self) -> bool:
-        return (self.low is None or self.value >= self.low) and (self.high is None or self.value <= self.high)
+        return self.verdict != FAIL
 
-    @property
-    def verdict(self) -> str:
-        return "PASS" if self.passed else "FAIL"
+    def to_dict(self) -> dict:
+        """The measurement as the record keeps it (no wall time: it is in events.jsonl)."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "wall_time"}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Measurement:
+        return cls(**{f.name: data[f.name] for f in fields(cls) if f.name in data and f.name != "wall_time"})
+
+
+def verdict(measurements: list[Measurement]) -> str:
+    """PASS when every judged measurement passed and at least one was judged; otherwise FAIL.
+
+    The one place a verdict is decided from measurements: the campaign's, and each results section's."""
+    judged = [m for m in measurements if m.verdict != INFO]
+    return PASS if judged and all(m.verdict == PASS for m in judged) else FAIL
 
 
 @dataclass(frozen=True)

@@ -1,13 +1,19 @@
 """Typed procedure parameters, declared once: they validate input and describe the GUI form.
 
 A value arrives as text (``--param NAME=VALUE`` or a form field); it is converted to the
-declared type and checked against its limits, and a bad one is a :class:`ConfigError` that
-names the parameter and what was expected, before anything moves.
+declared type (a number must be finite) and checked against its limits, then the procedure's
+cross-parameter check runs; a bad one is a :class:`ConfigError` that names the parameter and
+what was expected, before the record exists and before anything moves. The procedure gets a
+:class:`Values`: attributes in the declared types (``p.dwell_s``, a float in seconds). A
+composition (``Parameters.compose``) namespaces its parts' parameters (``static.average_s``)
+except those it declares shared, and gives each part its own ``Values`` (``p.static``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import dataclasses
+import math
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -57,6 +63,8 @@ class Parameter:
     def _convert(self, text: str | Any) -> Any:
         if not isinstance(text, str):
             if self.kind is float and isinstance(text, (int, float)) and not isinstance(text, bool):
+                if not math.isfinite(text):
+                    raise ValueError(text)
                 return float(text)
             if isinstance(text, self.kind) and not (self.kind is int and isinstance(text, bool)):
                 return text
@@ -67,7 +75,7 @@ class Parameter:
                 return lowered in _TRUE
             raise ValueError(text)
         value = self.kind(text.strip())
-        if self.kind is float and value != value:  # NaN
+        if self.kind is float and not math.isfinite(value):  # nan, inf
             raise ValueError(text)
         return value
 
@@ -75,18 +83,82 @@ class Parameter:
         return ConfigError("parameter", self.name, self.describe(), got)
 
 
+class Values(Mapping[str, Any]):
+    """A procedure's resolved parameters: ``p.name`` (or ``p["name"]``), and ``p.part`` for a composition's part."""
+
+    def __init__(self, values: dict[str, Any], parts: dict[str, Values] | None = None) -> None:
+        self._values = values
+        self._parts = parts or {}
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("_"):
+            raise AttributeError(name)
+        if name in self._values:
+            return self._values[name]
+        if name in self._parts:
+            return self._parts[name]
+        raise AttributeError(f"no parameter {name!r} (declared: {', '.join([*self._values, *self._parts])})")
+
+    def __getitem__(self, name: str) -> Any:
+        return self._values[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def __repr__(self) -> str:
+        return f"Values({self._values!r})"
+
+
+Check = Callable[[Values], None]
+"""A cross-parameter check: raises ConfigError naming a parameter and what was expected."""
+
+
 class Parameters:
-    """The declared parameters of one procedure, in declaration order."""
+    """The declared parameters of one procedure, in declaration order, and its cross-parameter check."""
 
-    def __init__(self, *parameters: Parameter) -> None:
+    def __init__(self, *parameters: Parameter, check: Check | None = None) -> None:
         self.declared = {p.name: p for p in parameters}
+        self.check = check
+        self._parts: dict[str, tuple[Parameters, frozenset[str]]] = {}
 
-    def resolve(self, given: Mapping[str, Any]) -> dict[str, Any]:
-        """Defaults overridden by ``given``; an unknown name or a bad value is a ConfigError."""
+    @classmethod
+    def compose(cls, parts: dict[str, Parameters], shared: tuple[str, ...] = (), check: Check | None = None
+                ) -> Parameters:
+        """The parameters of parts run in one campaign: ``part.name`` each, one ``name`` for each shared one
+        (declared alike in every part that has it: a different declaration is a ConfigError)."""
+        declared: dict[str, Parameter] = {}
+        for name in shared:
+            having = [part.declared[name] for part in parts.values() if name in part.declared]
+            if not having:
+                raise ConfigError("parameters", name, "a shared parameter some part declares")
+            if any(dataclasses.replace(p, doc="") != dataclasses.replace(having[0], doc="") for p in having):
+                raise ConfigError("parameters", name, "one declaration in every part that shares it")
+            declared[name] = having[0]
+        for prefix, part in parts.items():
+            for name, parameter in part.declared.items():
+                if name not in shared:
+                    declared[f"{prefix}.{name}"] = dataclasses.replace(parameter, name=f"{prefix}.{name}")
+        composed = cls(*declared.values(), check=check)
+        composed._parts = {prefix: (part, frozenset(shared) & set(part.declared)) for prefix, part in parts.items()}
+        return composed
+
+    def resolve(self, given: Mapping[str, Any]) -> Values:
+        """Defaults overridden by ``given``, then the checks; an unknown name or a bad value is a ConfigError."""
         unknown = sorted(set(given) - set(self.declared))
         if unknown:
             raise ConfigError("parameter", unknown[0], "one of " + ", ".join(self.declared))
-        return {name: p.parse(given[name]) if name in given else p.default for name, p in self.declared.items()}
+        flat = {name: p.parse(given[name]) if name in given else p.default for name, p in self.declared.items()}
+        parts = {}
+        for prefix, (part, shared) in self._parts.items():
+            parts[prefix] = part.resolve({name: flat[name if name in shared else f"{prefix}.{name}"]
+                                          for name in part.declared})
+        values = Values(flat, parts)
+        if self.check is not None:
+            self.check(values)
+        return values
 
     def __iter__(self):
         return iter(self.declared.values())

@@ -8,6 +8,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from bench.records.summary import key_figures  # noqa: F401 - a view of the measurements, kept there
+
 SCHEMA = """CREATE TABLE IF NOT EXISTS campaigns (
     record_path TEXT PRIMARY KEY,
     unit_serial TEXT NOT NULL,
@@ -29,28 +31,6 @@ class Entry:
     verdict: str
     """PASS, FAIL or UNFINISHED."""
     key_figures: dict[str, Any]
-
-
-def key_figures(results: dict[str, Any] | None) -> dict[str, Any]:
-    """The numbers a history row shows: each section's headline figures against their limits."""
-    if not results:
-        return {}
-    figures: dict[str, Any] = {}
-    if "static_characteristic" in results:
-        figures["max_abs_heading_error_deg"] = results["static_characteristic"]["max_abs_heading_error_deg"]
-    if "run_to_run" in results:
-        figures["sigma_heading_deg"] = results["run_to_run"]["sigma_heading_deg"]
-        figures["spread_heading_deg"] = results["run_to_run"]["spread_heading_deg"]
-    if "calibration" in results:
-        calibration = results["calibration"]
-        figures["max_abs_gyro_bias_dph"] = max(map(abs, calibration["gyro_bias_dph"]))
-        figures["max_abs_accel_bias_ug"] = max(map(abs, calibration["accel_bias_ug"]))
-    if "table" in results:
-        figures["table_azimuth_offset_deg"] = results["table"]["azimuth_offset_deg"]
-    if "noise" in results:
-        figures["max_gyro_arw_deg_rth"] = max(results["noise"]["gyro_arw_deg_rth"])
-        figures["max_gyro_bias_instability_dph"] = max(results["noise"]["gyro_bias_instability_dph"])
-    return figures
 
 
 class History:

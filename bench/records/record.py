@@ -1,10 +1,17 @@
-"""A campaign's record directory: snapshot, append-only results, raw logs, and resume.
+"""A campaign's record directory, and the one definition of its file layout.
 
 ``reports/<unit serial>/<campaign id>/`` holds ``snapshot.json`` (what the campaign ran with),
-``results.jsonl`` (one line per finished position or run, flushed and fsynced before the
-campaign goes on), ``events.jsonl`` (the engine's event stream), the raw serial bytes and the
-CAN log. A campaign killed at any moment loses at most the position it was measuring:
-``Record.open`` on the same directory lists what is finished, and the procedure skips it.
+``results.jsonl`` (one line per finished step with the measurements taken in it, flushed and
+fsynced before the campaign goes on), ``events.jsonl`` (the engine's event stream), the raw
+serial bytes, the CAN log, and at the end ``results.json`` (a view of the results and the
+measurements) and the report. A campaign killed at any moment loses at most the step it was
+taking: ``Record.open`` on the same directory lists what is finished, and the engine skips it.
+
+``results.jsonl`` is only ever appended to: a torn last line (a write a crash interrupted) is
+left in place and skipped, a missing final newline is repaired by appending one, a key recorded
+twice keeps its first value; each is listed in :attr:`Record.problems`. A campaign holds
+:meth:`Record.lock` on its directory from before the station opens to its end, so a second run
+or resume on it is refused.
 """
 
 from __future__ import annotations
@@ -12,21 +19,34 @@ from __future__ import annotations
 import dataclasses
 import datetime as dt
 import enum
+import fcntl
 import json
 import os
+import re
 import subprocess
 from pathlib import Path
 from typing import Any
 
 from bench import __version__
 from bench.config import ConfigError
-from bench.engine.events import Event, StepFinished, StepStarted
+from bench.engine.events import Event, Measurement, StepFinished, StepStarted
+from bench.errors import RecordError
 
 RESULTS = "results.jsonl"
+"""The append-only log of finished steps (the record of the results)."""
+SUMMARY = "results.json"
+"""The campaign's results at its end: a view of RESULTS and the measurements."""
 SNAPSHOT = "snapshot.json"
 EVENTS = "events.jsonl"
 SERIAL_LOG = "unit.sgraw"
 CAN_LOG = "can.asc"
+LOCK = ".lock"
+"""Held (flock) by the campaign running on the record; holds its pid."""
+REPORTS = ("report.html", "report.pdf")
+NOT_DIGESTED = (LOCK, *REPORTS)
+"""Files of a record that its report does not digest (the report itself, the lock)."""
+
+_SAFE_SEGMENT = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
 
 
 def software_identity(repo: Path) -> dict[str, str]:
@@ -46,12 +66,86 @@ def campaign_id(now: dt.datetime | None = None) -> str:
     return now.strftime("%Y%m%dT%H%M%SZ")
 
 
+def safe_segment(name: str, what: str = "unit serial number") -> str:
+    """``name`` if it can name one directory (letters, digits, ``._-``, not starting with a dot);
+    anything else (``../x``, ``/abs``, empty, control characters) is refused before it names a path.
+    The unit's serial comes from its IDENTITY frame: untrusted input."""
+    if not isinstance(name, str) or not _SAFE_SEGMENT.fullmatch(name):
+        raise ConfigError(what, "", "1-64 letters, digits, '.', '_' or '-', not starting with '.' or '-' "
+                                    "(it names a record directory)", name)
+    return name
+
+
+def read_json(path: Path) -> dict[str, Any]:
+    """The JSON object in ``path``; missing, empty, truncated or garbage is a ConfigError naming the file."""
+    try:
+        data = json.loads(path.read_bytes().decode("utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(path, "", "an existing JSON file") from None
+    except UnicodeDecodeError:
+        raise ConfigError(path, "", "UTF-8 JSON text (the file holds other bytes: damaged?)") from None
+    except json.JSONDecodeError as exc:
+        raise ConfigError(path, "", f"a complete JSON object ({exc.msg} at line {exc.lineno}: "
+                                    "truncated or damaged?)") from None
+    except OSError as exc:
+        raise ConfigError(path, "", f"a readable file ({exc.strerror})") from None
+    if not isinstance(data, dict):
+        raise ConfigError(path, "", "a JSON object", type(data).__name__)
+    return data
+
+
+class RecordLock:
+    """An exclusive ``flock`` on a record directory's lock file, held until :meth:`release`.
+
+    The lock belongs to the open file, so it follows the directory when it is renamed, and the
+    kernel drops it when the holder dies (a killed campaign never leaves a stale lock)."""
+
+    def __init__(self, directory: Path) -> None:
+        self.directory = directory
+        directory.mkdir(parents=True, exist_ok=True)
+        path = directory / LOCK
+        self._handle = path.open("a+")
+        try:
+            fcntl.flock(self._handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self._handle.seek(0)
+            holder = self._handle.read().strip() or "unknown"
+            self._handle.close()
+            raise RecordError(directory, f"in use by another campaign (pid {holder}): one run at a time on "
+                                         "a record") from None
+        self._handle.seek(0)
+        self._handle.truncate()
+        self._handle.write(str(os.getpid()))
+        self._handle.flush()
+
+    def release(self) -> None:
+        if not self._handle.closed:
+            fcntl.flock(self._handle, fcntl.LOCK_UN)
+            self._handle.close()
+
+    def __enter__(self) -> RecordLock:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
 class Record:
-    """One campaign's directory; ``finished`` holds the results already recorded, by key."""
+    """One campaign's directory; ``finished`` holds the steps already recorded, by key."""
 
     def __init__(self, directory: Path) -> None:
         self.directory = directory
         self.finished: dict[str, dict[str, Any]] = {}
+        self.problems: list[str] = []
+        """What opening the results log found and skipped (torn lines, duplicated keys)."""
+        self._snapshot: dict[str, Any] | None = None
+        self._unterminated = False
+
+    @staticmethod
+    def lock(directory: Path) -> RecordLock:
+        """Hold ``directory`` for one campaign (take it before the station opens); a held one is a RecordError
+        naming the holder's pid."""
+        return RecordLock(Path(directory))
 
     @classmethod
     def create(cls, directory: Path, snapshot: dict[str, Any]) -> Record:
@@ -61,35 +155,32 @@ class Record:
         record = cls(directory)
         record._write_json(SNAPSHOT, snapshot)
         (directory / RESULTS).touch()
+        record._snapshot = snapshot
         return record
 
     @classmethod
     def open(cls, directory: Path) -> Record:
-        """An existing record, to resume: its finished results are read back (a torn last line is dropped)."""
+        """An existing record, to resume or to report: its snapshot checked, its finished steps read back."""
+        directory = Path(directory)
         if not (directory / SNAPSHOT).is_file() or not (directory / RESULTS).is_file():
             raise ConfigError(directory, "", f"a campaign record ({SNAPSHOT} and {RESULTS})")
         record = cls(directory)
-        lines = (directory / RESULTS).read_text().splitlines()
-        for number, line in enumerate(lines, 1):
-            try:
-                entry = json.loads(line)
-            except json.JSONDecodeError:
-                if number == len(lines):  # the write a crash interrupted: that position is measured again
-                    break
-                raise ConfigError(directory / RESULTS, f"line {number}", "one JSON object a line") from None
-            record.finished[entry["key"]] = entry
-        record._truncate_torn_tail(lines)
+        record._snapshot = read_json(directory / SNAPSHOT)
+        record._read_results()
         return record
 
     @property
     def snapshot(self) -> dict[str, Any]:
-        return json.loads((self.directory / SNAPSHOT).read_text())
+        if self._snapshot is None:
+            self._snapshot = read_json(self.directory / SNAPSHOT)
+        return self._snapshot
 
-    def path(self, name: str) -> Path:
-        return self.directory / name
+    def measurements(self) -> list[Measurement]:
+        """The measurements taken in the finished steps, in the order they were taken."""
+        return [Measurement.from_dict(m) for entry in self.finished.values() for m in entry.get("measurements", ())]
 
     def add(self, key: str, result: dict[str, Any]) -> None:
-        """Append one finished position or run; durable before this returns."""
+        """Append one finished step; durable before this returns."""
         if key in self.finished:
             raise ValueError(f"{key!r} is recorded already: nothing is measured twice")
         entry = {"key": key, **result}
@@ -108,23 +199,46 @@ class Record:
         """A derived file beside the results (e.g. a station file with a measured installation)."""
         self._replace(name, text)
 
+    def _read_results(self) -> None:
+        path = self.directory / RESULTS
+        try:
+            text = path.read_bytes().decode("utf-8", errors="replace")
+        except OSError as exc:
+            raise ConfigError(path, "", f"a readable file ({exc.strerror})") from None
+        self._unterminated = bool(text) and not text.endswith("\n")
+        lines = text.split("\n")
+        if not self._unterminated:
+            lines = lines[:-1]
+        for number, line in enumerate(lines, 1):
+            try:
+                entry = json.loads(line)
+                if not isinstance(entry, dict) or not isinstance(entry.get("key"), str):
+                    raise ValueError(line)
+            except ValueError:
+                # a write a crash interrupted (the writer's lines all begin so); kept in place, measured again
+                if number == len(lines) or line.startswith('{"'):
+                    self.problems.append(f"{path.name} line {number}: a torn write, skipped")
+                    continue
+                raise ConfigError(path, f"line {number}", "one JSON object with a \"key\" a line "
+                                                          "(the file is damaged)", line[:60]) from None
+            if entry["key"] in self.finished:
+                self.problems.append(f"{path.name} line {number}: {entry['key']!r} recorded again, "
+                                     "the first value kept")
+                continue
+            self.finished[entry["key"]] = entry
+
     def _append(self, name: str, entry: dict[str, Any], durable: bool = True) -> None:
         with (self.directory / name).open("a") as handle:
+            if name == RESULTS and self._unterminated:  # never glue a result onto a torn or unterminated line
+                handle.write("\n")
+                self._unterminated = False
             handle.write(json.dumps(entry, sort_keys=True) + "\n")
             handle.flush()
             if durable:
                 os.fsync(handle.fileno())
 
     def _write_json(self, name: str, data: dict[str, Any]) -> None:
-        temporary = self.directory / (name + ".tmp")
-        temporary.write_text(json.dumps(data, indent=2, sort_keys=True))
-        os.replace(temporary, self.directory / name)  # never a half-written file under the real name
-
-    def _truncate_torn_tail(self, lines: list[str]) -> None:
-        """Rewrite results.jsonl without a torn last line, so the next append starts clean."""
-        good = [json.dumps(entry, sort_keys=True) for entry in self.finished.values()]
-        if len(good) != len(lines):
-            self._replace(RESULTS, "".join(line + "\n" for line in good))
+        self._replace(name, json.dumps(data, indent=2, sort_keys=True))  # never a half-written file
 
     def _replace(self, name: str, text: str) -> None:
         temporary = self.directory / (name + ".tmp")

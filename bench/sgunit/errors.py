@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+from bench.errors import BenchError
 from bench.sgunit.messages import NakReason
 
 
-class UnitError(RuntimeError):
+class UnitError(BenchError, RuntimeError):
     """Anything that went wrong talking to the SG unit."""
 
 

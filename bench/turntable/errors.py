@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from bench.config import ConfigError
+from bench.errors import BenchError
 
 
 class SoftLimitError(ConfigError):
@@ -13,7 +14,7 @@ class SoftLimitError(ConfigError):
         self.axis = axis
 
 
-class TurntableFault(RuntimeError):
+class TurntableFault(BenchError, RuntimeError):
     """The table was quick-stopped because of ``cause`` on ``axis`` (None: the bus as a whole)."""
 
     def __init__(self, axis: str | None, cause: str, station_time: float) -> None:

@@ -1,0 +1,62 @@
+"""Declared measurements: name, unit, limits or a validator, decision rule and description, once.
+
+A procedure declares each of its measurements at module level and takes it with
+``session.measure(SPEC, value)``; the engine decides its verdict there and records it with the
+step it belongs to. A limit may name one of the procedure's parameters (``high="limit_sigma_deg"``),
+read when the measurement is taken; a limit computed from the data (a residual bound that
+depends on the estimate's uncertainty) is given at the take as ``high=``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from bench.engine.events import FAIL, PASS, Measurement
+from bench.errors import ProcedureError
+
+SIMPLE_ACCEPTANCE = "simple acceptance (ILAC-G8, guard band w = 0): PASS when the measured value is within its limits"
+
+Limit = float | str | None
+"""A number, the name of a parameter holding it, or None (no limit on that side)."""
+
+
+@dataclass(frozen=True)
+class Spec:
+    name: str
+    """May hold ``{placeholders}`` filled at the take (``"gyro {axis} sigma at 1 s"``)."""
+    unit: str
+    low: Limit = None
+    high: Limit = None
+    validator: Callable[[float, Any], bool] | None = None
+    """``(value, parameters) -> passed``, for a rule limits cannot state; replaces low and high."""
+    rule: str = SIMPLE_ACCEPTANCE
+    doc: str = ""
+    section: str | None = None
+    """The results section whose verdict it counts in."""
+    figure: str | None = None
+    """Its key among the history's key figures."""
+
+    def take(self, value: float, parameters: Any, *, step: str | None = None, uncertainty: float | None = None,
+             low: float | None = None, high: float | None = None, **names: Any) -> Measurement:
+        """The measurement of ``value``, judged now (``low``/``high``: limits computed from the data)."""
+        value = float(value)
+        if not math.isfinite(value):
+            raise ProcedureError(f"measurement {self.name.format(**names)!r}: the value is not a finite number "
+                                 f"({value})")
+        low = low if low is not None else _limit(self.low, parameters)
+        high = high if high is not None else _limit(self.high, parameters)
+        verdict = ""
+        if self.validator is not None:
+            verdict = PASS if self.validator(value, parameters) else FAIL
+        return Measurement(self.name.format(**names), value, self.unit, low, high, verdict, step,
+                           None if uncertainty is None else float(uncertainty), self.rule, self.doc,
+                           self.section, self.figure.format(**names) if self.figure else None)
+
+
+def _limit(limit: Limit, parameters: Any) -> float | None:
+    if isinstance(limit, str):
+        return float(getattr(parameters, limit))
+    return None if limit is None else float(limit)

@@ -1,0 +1,27 @@
+"""The one root of the bench's own errors, so each front end catches ``BenchError`` once.
+
+Beneath it: :class:`~bench.config.ConfigError` (bad files and parameters),
+:class:`~bench.sgunit.errors.UnitError` (the unit's link), :class:`~bench.turntable.errors.TurntableFault`
+(the table was quick-stopped), :class:`RecordError` (a record on disk that cannot be used) and
+:class:`ProcedureError` (a procedure that breaks the engine's rules or finds the station
+misbehaving). Each message says what is wrong and where, for an operator to act on.
+"""
+
+from __future__ import annotations
+
+
+class BenchError(Exception):
+    """Anything the bench itself reports as wrong (never a programming error)."""
+
+
+class RecordError(BenchError):
+    """A campaign record that cannot be used as it is (locked by another run, or damaged)."""
+
+    def __init__(self, path: object, problem: str) -> None:
+        super().__init__(f"{path}: {problem}")
+        self.path = str(path)
+        self.problem = problem
+
+
+class ProcedureError(BenchError):
+    """A procedure broke the engine's rules, or the station did not deliver what a step needs."""
