@@ -26,6 +26,8 @@ from bench.physics.earth import DEG_PER_HOUR
 PAPER_SIGMA_RAW_DPH = (0.06, 0.5)
 PAPER_SIGMA_FILTERED_DPH = (0.01, 0.02)
 
+REPORT_KIND = ("NOI", "Noise characterisation")
+
 PARAMETERS = Parameters(
     Parameter("duration_s", float, 43200.0, unit="s", minimum=600.0, maximum=14 * 86400.0,
               doc="length of the static record"),

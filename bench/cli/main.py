@@ -8,7 +8,7 @@ import logging
 import sys
 from collections.abc import Sequence
 
-from bench.config import ConfigError
+from bench.errors import BenchError
 
 # Sub-command modules under bench.cli; each defines add_parser(subparsers) and run(args) -> int.
 COMMANDS = ("simulate", "unit", "table", "sim", "run", "history", "report", "gui")
@@ -31,7 +31,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.run(args))
-    except ConfigError as exc:
+    except BenchError as exc:
         print(f"bench: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

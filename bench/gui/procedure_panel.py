@@ -18,14 +18,15 @@ from PyQt6.QtWidgets import (
     QScrollArea, QVBoxLayout, QWidget,
 )
 
-from bench.campaign.runner import Outcome, load_procedure
+from bench.campaign.runner import Outcome
+from bench.engine.procedure import load_procedure
 from bench.config import ConfigError
 from bench.engine.events import Event, Measurement, Progress, State, StateChanged, StepFinished, StepStarted
 from bench.gui.form import ParameterForm
 from bench.station import REPO_ROOT
 
 LIVE = (State.RUNNING, State.PAUSING, State.PAUSED, State.STOPPING, State.ABORTING)
-LAMP = {"PASS": "#2e9d2e", "FAIL": "#c62828", "UNFINISHED": "#c79100"}
+LAMP = {"PASS": "#2e9d2e", "FAIL": "#c62828", "UNFINISHED": "#c79100", "INFO": "#607d8b"}
 DECISION_RULE = ("the campaign passes only when every section passes, and a section passes only when each of "
                  "its measurements is within its limits")
 

@@ -2,7 +2,8 @@
 
 The report is regenerated from the record alone, so everything it states comes from here.
 ``results.json`` is validated strictly (a wrong key is a :class:`ConfigError` naming the file and
-key); ``snapshot.json`` (written by :mod:`bench.records`) is descriptive, so an absent field reads
+key): the campaign's identity and verdict, its measurements, and the sections a procedure wrote
+(the acceptance sections here, any other with its section plug-in); ``snapshot.json`` (written by :mod:`bench.records`) is descriptive, so an absent field reads
 as "not recorded". From the snapshot the report reads ``unit.{model,serial_number,firmware,
 calibration_version}``, ``procedure_doc``, ``parameters``, ``station_file`` and ``station_text``
 (the station file itself, for the station's name and its reference's uncertainty and
@@ -22,35 +23,23 @@ from pathlib import Path
 from typing import Any
 
 from bench.config import ConfigError, Table
+from bench.engine.events import FAIL, INFO, PASS
+from bench.records.record import EVENTS, NOT_DIGESTED, read_json
 
-RESULTS = "results.json"
-SNAPSHOT = "snapshot.json"
-EVENTS = "events.jsonl"
-OUTPUTS = ("report.html", "report.pdf")
 NOT_RECORDED = "not recorded"
+VERDICTS = (PASS, FAIL)
 
 
-def read_json(path: Path) -> dict[str, Any]:
-    """The JSON object in ``path``; a missing file or bad JSON is a :class:`ConfigError`."""
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(path, "", "an existing JSON file") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise ConfigError(path, "", f"valid JSON ({exc})") from None
-    if not isinstance(data, dict):
-        raise ConfigError(path, "", "a JSON object", type(data).__name__)
-    return data
-
-
-def load_results(path: Path) -> dict[str, Any]:
-    """``results.json`` checked against the campaign schema (degrees); absent sections stay absent."""
+def load_results(path: Path, sections: list = ()) -> dict[str, Any]:
+    """``results.json`` checked against the campaign schema (degrees); absent sections stay absent;
+    ``sections``: the plug-ins (:class:`bench.reports.sections.Section`) that read the others."""
     root = Table(read_json(path), path)
     results: dict[str, Any] = {
         "procedure": root.str("procedure"),
         "unit_serial": root.str("unit_serial"),
         "latitude_deg": root.float("latitude_deg", minimum=-90.0, maximum=90.0),
-        "verdict": root.str("verdict", choices=("PASS", "FAIL")),
+        "verdict": root.str("verdict", choices=VERDICTS),
+        "measurements": _measurements(root),
         "reference_uncertainty_deg": root.float("reference_uncertainty_deg", minimum=0.0)
         if root.data.get("reference_uncertainty_deg") is not None else None,
         "deviations": _strings(root, "deviations"),
@@ -61,15 +50,29 @@ def load_results(path: Path) -> dict[str, Any]:
         results["static_characteristic"] = _static(root.table("static_characteristic"))
     if root.has("run_to_run"):
         results["run_to_run"] = _run_to_run(root.table("run_to_run"))
-    from bench.reports.sections import SECTIONS  # the section modules import this module's helpers
-
-    for section in SECTIONS:
+    for section in sections:
         if root.has(section.key):
             results[section.key] = section.load(root.table(section.key))
-    known = ["static_characteristic", "run_to_run", *(section.key for section in SECTIONS)]
-    if not any(key in results for key in known):
-        raise root.error(known[0], f"one of the procedure results {', '.join(known)}")
     return results
+
+
+def _measurements(root: Table) -> list[dict[str, Any]]:
+    """The measurements, each checked: name, value and unit, its limits, and a verdict they agree with."""
+    given = root.data.get("measurements", [])
+    if not isinstance(given, list):
+        raise root.error("measurements", "a list of measurements", given)
+    rows = []
+    for i, item in enumerate(given):
+        if not isinstance(item, dict):
+            raise root.error(f"measurements[{i}]", "an object", item)
+        m = Table(item, root.source, root.key_path(f"measurements[{i}]"))
+        row = {"name": m.str("name"), "value": m.float("value"), "unit": m.str("unit", ""),
+               "verdict": m.str("verdict", choices=(*VERDICTS, INFO)), "step": item.get("step"),
+               "rule": m.str("rule", "")}
+        for key in ("low", "high", "uncertainty"):
+            row[key] = m.float(key) if item.get(key) is not None else None
+        rows.append(row)
+    return rows
 
 
 def _static(table: Table) -> dict[str, Any]:
@@ -86,7 +89,7 @@ def _static(table: Table) -> dict[str, Any]:
     return {
         "max_abs_heading_error_deg": table.float("max_abs_heading_error_deg", minimum=0.0),
         "limit_deg": table.float("limit_deg", minimum=0.0, exclusive_minimum=True),
-        "verdict": table.str("verdict", choices=("PASS", "FAIL")),
+        "verdict": table.str("verdict", choices=VERDICTS),
         "positions": rows,
     }
 
@@ -102,7 +105,7 @@ def _run_to_run(table: Table) -> dict[str, Any]:
         "sigma_ci95_deg": [float(x) for x in table.vector("sigma_ci95_deg", 2, minimum=0.0)],
         "limit_sigma_deg": table.float("limit_sigma_deg", minimum=0.0, exclusive_minimum=True),
         "limit_spread_deg": table.float("limit_spread_deg", minimum=0.0, exclusive_minimum=True),
-        "verdict": table.str("verdict", choices=("PASS", "FAIL")),
+        "verdict": table.str("verdict", choices=VERDICTS),
         "headings_deg": [float(x) for x in table.vector("headings_deg", len(headings))],
     }
 
@@ -202,7 +205,7 @@ def digests(record_dir: Path) -> list[tuple[str, str]]:
     rows = []
     for path in sorted(record_dir.rglob("*")):
         relative = path.relative_to(record_dir).as_posix()
-        if path.is_file() and relative not in OUTPUTS:
+        if path.is_file() and relative not in NOT_DIGESTED:
             rows.append((relative, _sha256(path)))
     return rows
 

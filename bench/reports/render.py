@@ -16,29 +16,31 @@ import weasyprint
 
 import bench
 from bench.config import ConfigError
+from bench.engine.procedure import PROCEDURES, load_procedure
+from bench.records.record import SNAPSHOT, SUMMARY
 from bench.reports import figures, offline
-from bench.reports.sections import SECTIONS
+from bench.reports.sections import SECTIONS, Section
 from bench.reports.record import (
-    NOT_RECORDED, RESULTS, SNAPSHOT, digests, event_log, load_results, load_snapshot, lookup,
-    reference_uncertainty_deg, utc_text,
+    NOT_RECORDED, digests, event_log, load_results, load_snapshot, lookup, reference_uncertainty_deg, utc_text,
 )
 
 TEMPLATE = "acceptance.html.j2"
-KINDS = {"calibration": ("CAL", "Calibration"), "noise": ("NOI", "Noise characterisation")}
-"""Report id prefix and title word per procedure; any other procedure is an acceptance test."""
 ACCEPTANCE = ("ACC", "Acceptance test")
+"""Report id prefix and title word of a procedure that declares no REPORT_KIND."""
 RECOMMENDED_TUR = 4.0
 """The usual minimum test uncertainty ratio; below it the report says so beside the verdict."""
 
 
 def render_report(record_dir: Path) -> tuple[Path, Path]:
     """Write ``report.html`` and ``report.pdf`` into ``record_dir``; return their paths."""
-    record_dir = Path(record_dir)
+    record_dir = Path(record_dir).resolve()  # a relative path has no file URI
     if not record_dir.is_dir():
         raise ConfigError(record_dir, "", "a campaign record directory")
-    results = load_results(record_dir / RESULTS)
     snapshot = load_snapshot(record_dir / SNAPSHOT)
-    html = _environment().get_template(TEMPLATE).render(**context(record_dir, results, snapshot))
+    kind, sections = procedure_report(str(snapshot.get("procedure", "")))
+    results = load_results(record_dir / SUMMARY, sections)
+    html = _environment(sections).get_template(TEMPLATE).render(**context(record_dir, results, snapshot, kind,
+                                                                          sections))
     html_path, pdf_path = record_dir / "report.html", record_dir / "report.pdf"
     html_path.write_text(html, encoding="utf-8")
     document = weasyprint.HTML(string=html, base_url=record_dir.as_uri() + "/", url_fetcher=offline.offline_fetcher())
@@ -46,15 +48,26 @@ def render_report(record_dir: Path) -> tuple[Path, Path]:
     return html_path, pdf_path
 
 
-def context(record_dir: Path, results: dict[str, Any], snapshot: dict[str, Any]) -> dict[str, Any]:
-    """The template's variables: identity, conditions, verdicts with uncertainty, figures, digests."""
+def procedure_report(procedure: str) -> tuple[tuple[str, str], list[Section]]:
+    """The report kind and the sections of ``procedure``: the built-in sections, then those its script brings
+    (``REPORT_KIND``, ``SECTIONS``); a procedure no longer in procedures/ gets the built-in ones."""
+    if not (PROCEDURES / f"{procedure}.py").is_file():
+        return ACCEPTANCE, list(SECTIONS)
+    module = load_procedure(procedure)
+    return getattr(module, "REPORT_KIND", ACCEPTANCE), [*SECTIONS, *getattr(module, "SECTIONS", ())]
+
+
+def context(record_dir: Path, results: dict[str, Any], snapshot: dict[str, Any],
+            kind: tuple[str, str] = ACCEPTANCE, sections: list[Section] = SECTIONS) -> dict[str, Any]:
+    """The template's variables: identity, conditions, measurements and verdicts with uncertainty, figures,
+    digests."""
     u_ref = reference_uncertainty_deg(results, snapshot)
     campaign = str(lookup(snapshot, "started", record_dir.name))  # the campaign id is its start, UTC
     ended, logged_deviations = event_log(record_dir)
     static, runs = results.get("static_characteristic"), results.get("run_to_run")
     return {
-        "report_id": report_id(results["unit_serial"], campaign, results["procedure"]),
-        "report_kind": KINDS.get(results["procedure"], ACCEPTANCE)[1],
+        "report_id": report_id(results["unit_serial"], campaign, kind[0]),
+        "report_kind": kind[1],
         "campaign_id": campaign,
         "results": results,
         "get": lambda dotted, default=NOT_RECORDED: lookup(snapshot, dotted, default),
@@ -68,8 +81,8 @@ def context(record_dir: Path, results: dict[str, Any], snapshot: dict[str, Any])
         "static_figure": figures.static_figure(static) if static else None,
         "run_figure": figures.run_to_run_figure(runs) if runs else None,
         "sections": [{"title": s.title, "template": s.template, "section": results[s.key],
-                      "figures": s.figures(results[s.key])} for s in SECTIONS if s.key in results],
-        "conformity_rows": [row for s in SECTIONS if s.key in results for row in s.conformity(results[s.key])],
+                      "figures": s.figures(results[s.key])} for s in sections if s.key in results],
+        "conformity_rows": [row for s in sections if s.key in results for row in s.conformity(results[s.key])],
         "digests": digests(record_dir),
         "renderer": bench.__version__,
         "recommended_tur": RECOMMENDED_TUR,
@@ -78,18 +91,15 @@ def context(record_dir: Path, results: dict[str, Any], snapshot: dict[str, Any])
 
 
 def parameters(snapshot: dict[str, Any]) -> list[tuple[str, str]]:
-    """(name, value with unit) rows from ``{name: value}`` or ``[{"name", "value", "unit"}, …]``."""
+    """(name, value) rows from the snapshot's ``{name: value}``."""
     given = snapshot.get("parameters") or {}
-    if isinstance(given, dict):
-        return [(str(name), str(value)) for name, value in sorted(given.items())]
-    if isinstance(given, list) and all(isinstance(p, dict) and "name" in p for p in given):
-        return [(str(p["name"]), f"{p.get('value', NOT_RECORDED)} {p.get('unit', '')}".strip()) for p in given]
-    raise ConfigError(SNAPSHOT, "parameters", "an object of name: value or a list of {name, value, unit}", given)
+    if not isinstance(given, dict):
+        raise ConfigError(SNAPSHOT, "parameters", "an object of name: value", given)
+    return [(str(name), str(value)) for name, value in sorted(given.items())]
 
 
-def report_id(serial: str, campaign: str, procedure: str = "acceptance") -> str:
+def report_id(serial: str, campaign: str, prefix: str = ACCEPTANCE[0]) -> str:
     """A unique, CSS-safe id: the kind of report, the unit and its campaign (one record directory per campaign)."""
-    prefix = KINDS.get(procedure, ACCEPTANCE)[0]
     return re.sub(r"[^A-Za-z0-9._-]+", "_", f"{prefix}-{serial}-{campaign}")
 
 
@@ -100,8 +110,10 @@ def _decision(limit: float, u_ref: float | None) -> dict[str, Any]:
     return {"tur": limit / u_ref, "guarded_limit": max(limit - u_ref, 0.0)}
 
 
-def _environment() -> jinja2.Environment:
+def _environment(sections: list[Section] = SECTIONS) -> jinja2.Environment:
+    """The report's templates, and those of the plug-in sections a procedure brings (``Section.html``)."""
+    plugins = {s.template: s.html for s in sections if s.html is not None}
     return jinja2.Environment(
-        loader=jinja2.PackageLoader("bench.reports", "templates"),
+        loader=jinja2.ChoiceLoader([jinja2.DictLoader(plugins), jinja2.PackageLoader("bench.reports", "templates")]),
         autoescape=True, undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
     )

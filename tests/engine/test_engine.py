@@ -24,10 +24,9 @@ class Gate:
 
 def stepping(gate: Gate, steps: int):
     def procedure(ctx, params):
-        ctx.plan(steps)
+        ctx.plan([f"position {i}" for i in range(steps)])
         for i in range(steps):
-            with ctx.step(f"position {i}"):
-                gate.inside_step()
+            ctx.step(f"position {i}", gate.inside_step)
     return procedure
 
 
@@ -141,22 +140,22 @@ def test_an_error_in_the_procedure_fails_the_run_with_its_reason_and_cleans_up()
     cleaned = []
 
     def broken(ctx, params):
-        with ctx.step("first"):
-            raise RuntimeError("unit silent")
+        ctx.plan(["first"])
+        ctx.step("first", lambda: 1 / 0)
 
     engine = Engine(broken, {}, cleanup=lambda: cleaned.append(True))
     events = recorded(engine)
     engine.start()
     assert engine.wait(10) is State.FAILED
-    assert "unit silent" in [e for e in events if isinstance(e, StateChanged)][-1].detail
+    assert "ZeroDivisionError" in [e for e in events if isinstance(e, StateChanged)][-1].detail
     assert cleaned == [True]
 
 
 def test_a_measurement_carries_its_limits_and_verdict():
     def measuring(ctx, params):
-        with ctx.step("static"):
-            ctx.measure("max heading error", 0.31, "deg", high=params["limit"])
-            ctx.measure("sigma", 0.06, "deg", high=0.054)
+        ctx.plan(["static"])
+        ctx.step("static", lambda: (ctx.measure("max heading error", 0.31, "deg", high=params["limit"]),
+                                    ctx.measure("sigma", 0.06, "deg", high=0.054)) and None)
 
     engine = Engine(measuring, {"limit": 0.34})
     events = recorded(engine)
@@ -164,6 +163,10 @@ def test_a_measurement_carries_its_limits_and_verdict():
     engine.wait(10)
     verdicts = {e.name: e.verdict for e in events if isinstance(e, Measurement)}
     assert verdicts == {"max heading error": "PASS", "sigma": "FAIL"}
+    assert engine.context.verdict == "FAIL"
+    recorded_step = engine.context.store.finished["static"]
+    assert [m["name"] for m in recorded_step["measurements"]] == ["max heading error", "sigma"]
+    assert all(m["step"] == "static" for m in recorded_step["measurements"])
 
 
 def test_a_failing_subscriber_does_not_stop_the_run():
@@ -183,7 +186,10 @@ PARAMETERS = Parameters(
 
 def test_parameters_validate_and_default():
     values = PARAMETERS.resolve(parse_assignments(["runs=10", "mode=realign", "write=true"]))
-    assert values == {"runs": 10, "dwell_s": 600.0, "mode": "realign", "write": True}
+    assert dict(values) == {"runs": 10, "dwell_s": 600.0, "mode": "realign", "write": True}
+    assert values.runs == 10 and isinstance(values.dwell_s, float) and values.write is True
+    with pytest.raises(AttributeError, match="no parameter 'dwel_s'"):
+        values.dwel_s
 
 
 @pytest.mark.parametrize("assignment, key, expected", [
@@ -191,6 +197,8 @@ def test_parameters_validate_and_default():
     ("runs=ten", "runs", "an integer"),
     ("dwell_s=-5", "dwell_s", ">= 0 s"),
     ("dwell_s=nan", "dwell_s", "a number"),
+    ("dwell_s=inf", "dwell_s", "a number"),
+    ("dwell_s=-infinity", "dwell_s", "a number"),
     ("mode=fast", "mode", "one of tracking, realign"),
     ("write=perhaps", "write", "true or false"),
     ("speed=2", "speed", "one of runs, dwell_s, mode, write"),

@@ -8,11 +8,13 @@ from bench.engine.events import State, StateChanged, StepFinished
 
 def gated(entered: threading.Semaphore, release: threading.Semaphore, steps: int):
     def procedure(ctx, params):
-        ctx.plan(steps)
+        ctx.plan([f"position {i}" for i in range(steps)])
+
+        def inside() -> None:
+            entered.release()
+            assert release.acquire(timeout=10)
         for i in range(steps):
-            with ctx.step(f"position {i}"):
-                entered.release()
-                assert release.acquire(timeout=10)
+            ctx.step(f"position {i}", inside)
     return procedure
 
 

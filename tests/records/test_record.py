@@ -1,36 +1,85 @@
-"""Records: durable appends, resume after a torn write, nothing recorded twice."""
+"""Records: durable appends, an append-only results log across resumes, the campaign lock, clear errors."""
 
 import json
+import os
+import subprocess
+import sys
 
 import pytest
 
 from bench.config import ConfigError
-from bench.engine.events import Measurement, StateChanged, State
-from bench.records.record import EVENTS, RESULTS, Record, software_identity
+from bench.engine.events import Measurement, State, StateChanged
+from bench.errors import BenchError, RecordError
+from bench.records.record import EVENTS, RESULTS, SNAPSHOT, Record, safe_segment, software_identity
 
 
-def test_results_survive_and_resume_skips_what_is_finished(tmp_path):
+def two_runs(tmp_path):
     record = Record.create(tmp_path / "c1", {"procedure": "run_to_run"})
     record.add("run 1", {"heading_deg": 0.12})
     record.add("run 2", {"heading_deg": -0.03})
-    with (tmp_path / "c1" / RESULTS).open("a") as handle:   # a crash in the middle of a write
+    return tmp_path / "c1" / RESULTS
+
+
+def test_a_torn_tail_is_left_in_place_skipped_and_never_glued_to(tmp_path):
+    results = two_runs(tmp_path)
+    with results.open("a") as handle:   # a crash in the middle of a write
         handle.write('{"key": "run 3", "head')
+    before = results.read_bytes()
     again = Record.open(tmp_path / "c1")
-    assert list(again.finished) == ["run 1", "run 2"]
-    assert again.snapshot == {"procedure": "run_to_run"}
+    assert list(again.finished) == ["run 1", "run 2"] and again.snapshot == {"procedure": "run_to_run"}
+    assert again.problems == ["results.jsonl line 3: a torn write, skipped"]
+    assert results.read_bytes() == before   # opening never rewrites
     again.add("run 3", {"heading_deg": 0.05})
-    lines = (tmp_path / "c1" / RESULTS).read_text().splitlines()
-    assert [json.loads(line)["key"] for line in lines] == ["run 1", "run 2", "run 3"]
+    after = results.read_bytes()
+    assert after.startswith(before)         # appended only: the earlier bytes unchanged
+    assert after[len(before):] == b'\n{"heading_deg": 0.05, "key": "run 3"}\n'
+    third = Record.open(tmp_path / "c1")    # the torn line now inside the log: still skipped, resumable again
+    assert list(third.finished) == ["run 1", "run 2", "run 3"] and third.finished["run 3"]["heading_deg"] == 0.05
     with pytest.raises(ValueError, match="nothing is measured twice"):
-        again.add("run 2", {"heading_deg": 0.0})
+        third.add("run 2", {"heading_deg": 0.0})
 
 
-def test_a_corrupt_line_inside_the_log_is_an_error_not_a_silent_skip(tmp_path):
+def test_a_last_line_that_lost_only_its_newline_is_kept_and_repaired_by_appending_one(tmp_path):
+    results = two_runs(tmp_path)
+    os.truncate(results, results.stat().st_size - 1)   # truncate -s -1
+    before = results.read_bytes()
+    again = Record.open(tmp_path / "c1")
+    assert list(again.finished) == ["run 1", "run 2"] and again.problems == []
+    again.add("run 3", {"heading_deg": 0.05})
+    after = results.read_bytes()
+    assert after.startswith(before) and after[len(before):len(before) + 1] == b"\n"
+    assert [json.loads(line)["key"] for line in after.decode().splitlines()] == ["run 1", "run 2", "run 3"]
+
+
+def test_a_key_recorded_twice_keeps_its_first_value_and_is_reported(tmp_path):
+    results = two_runs(tmp_path)
+    with results.open("a") as handle:   # two processes on one record, as before the lock
+        handle.write('{"heading_deg": 9.9, "key": "run 1"}\n')
+    before = results.read_bytes()
+    again = Record.open(tmp_path / "c1")
+    assert again.finished["run 1"]["heading_deg"] == 0.12
+    assert again.problems == ["results.jsonl line 3: 'run 1' recorded again, the first value kept"]
+    assert results.read_bytes() == before
+
+
+def test_a_corrupt_line_inside_the_log_is_an_error_naming_file_and_line(tmp_path):
     record = Record.create(tmp_path / "c", {})
     record.add("a", {})
-    (tmp_path / "c" / RESULTS).write_text('garbage\n{"key": "a"}\n')
-    with pytest.raises(ConfigError, match="line 1"):
+    (tmp_path / "c" / RESULTS).write_bytes(b'garbage\n{"key": "a"}\n')
+    with pytest.raises(ConfigError, match=r"results.jsonl: line 1"):
         Record.open(tmp_path / "c")
+    (tmp_path / "c" / RESULTS).write_bytes(b'\xff\xfe\x00\x01\n{"key": "a"}\n')
+    with pytest.raises(ConfigError, match=r"results.jsonl: line 1"):
+        Record.open(tmp_path / "c")
+
+
+@pytest.mark.parametrize("damage", [b"", b'{"procedure": "run_to', b"\xff\xfe\x00garbage", b"[1, 2]"])
+def test_a_damaged_snapshot_is_an_error_naming_the_file(tmp_path, damage):
+    Record.create(tmp_path / "c", {"procedure": "run_to_run"})
+    (tmp_path / "c" / SNAPSHOT).write_bytes(damage)
+    with pytest.raises(ConfigError) as error:
+        Record.open(tmp_path / "c")
+    assert str(tmp_path / "c" / SNAPSHOT) in str(error.value) and isinstance(error.value, BenchError)
 
 
 def test_create_refuses_an_existing_campaign_and_open_a_missing_one(tmp_path):
@@ -41,13 +90,59 @@ def test_create_refuses_an_existing_campaign_and_open_a_missing_one(tmp_path):
         Record.open(tmp_path / "none")
 
 
-def test_events_are_logged_as_plain_json(tmp_path):
+def test_the_lock_refuses_a_second_holder_naming_the_pid_and_follows_a_rename(tmp_path):
+    lock = Record.lock(tmp_path / "incoming")
+    with pytest.raises(RecordError, match=f"pid {os.getpid()}"):
+        Record.lock(tmp_path / "incoming")
+    (tmp_path / "incoming").rename(tmp_path / "SERIAL")   # the record named once the unit is known
+    with pytest.raises(RecordError, match="in use by another campaign"):
+        Record.lock(tmp_path / "SERIAL")
+    lock.release()
+    with Record.lock(tmp_path / "SERIAL"):
+        pass
+
+
+def test_the_lock_of_another_process_is_refused_and_dies_with_it(tmp_path):
+    holder = subprocess.Popen([sys.executable, "-c", (
+        "import sys, time; from pathlib import Path; from bench.records.record import Record\n"
+        f"lock = Record.lock(Path({str(tmp_path / 'c')!r})); print('held', flush=True); time.sleep(60)")],
+        stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with pytest.raises(RecordError, match=f"pid {holder.pid}"):
+            Record.lock(tmp_path / "c")
+    finally:
+        holder.kill()   # SIGKILL: the kernel drops the lock, none is left stale
+        holder.wait()
+    with Record.lock(tmp_path / "c"):
+        pass
+
+
+@pytest.mark.parametrize("serial", ["../../x", "/etc", "", ".hidden", "a/b", "-rf", "x\x00", "SER IAL", "é" * 3,
+                                    "A" * 65])
+def test_a_serial_that_is_not_a_safe_path_segment_is_refused(serial):
+    with pytest.raises(ConfigError, match="names a record directory"):
+        safe_segment(serial)
+
+
+def test_a_plain_serial_names_its_directory():
+    assert safe_segment("SIM-PAPER-0001") == "SIM-PAPER-0001" and safe_segment("sg_7.2") == "sg_7.2"
+
+
+def test_events_are_logged_as_plain_json_with_the_measurements_verdict(tmp_path):
     record = Record.create(tmp_path / "c", {})
     record.log_event(StateChanged(State.RUNNING))
-    record.log_event(Measurement("sigma", 0.05, "deg", None, 0.054))
+    record.log_event(Measurement("sigma", 0.06, "deg", None, 0.054))
     rows = [json.loads(line) for line in (tmp_path / "c" / EVENTS).read_text().splitlines()]
     assert rows[0]["type"] == "StateChanged" and rows[0]["state"] == "running"
-    assert rows[1]["value"] == 0.05 and rows[1]["high"] == 0.054
+    assert rows[1]["value"] == 0.06 and rows[1]["high"] == 0.054 and rows[1]["verdict"] == "FAIL"
+
+
+def test_the_measurements_of_finished_steps_are_read_back(tmp_path):
+    record = Record.create(tmp_path / "c", {})
+    record.add("run 1", {"measurements": [Measurement("x", 1.0, "deg", high=2.0, step="run 1").to_dict()]})
+    [m] = Record.open(tmp_path / "c").measurements()
+    assert (m.name, m.value, m.verdict, m.step) == ("x", 1.0, "PASS", "run 1")
 
 
 def test_software_identity_names_the_commit(tmp_path):

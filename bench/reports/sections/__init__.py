@@ -1,10 +1,11 @@
-"""Report sections beyond the acceptance tests: one module each, registered in SECTIONS.
+"""Report sections beyond the measurements table: plug-ins, built in (registered in SECTIONS) or brought
+by a procedure script (its ``SECTIONS`` list).
 
 A section reads its own key of ``results.json`` strictly (a wrong key is a ConfigError naming
 the file and key), may draw figures, and may add rows to the conformity statement. Its HTML is
-``templates/sections/<key>.html.j2``, rendered with ``section`` (the loaded data) and ``figures``
-(name -> inline SVG) in the context, after the acceptance sections and before the conformity
-statement.
+``templates/sections/<key>.html.j2`` (or, for a procedure's own section, the Jinja text in
+``html``), rendered with ``section`` (the loaded data) and ``figures`` (name -> inline SVG) in the
+context, after the acceptance sections and before the measurements and the conformity statement.
 """
 
 from __future__ import annotations
@@ -32,6 +33,8 @@ class Section:
     figures: Callable[[dict[str, Any]], dict[str, str]] = field(default=_no_figures)
     conformity: Callable[[dict[str, Any]], list[dict[str, Any]]] = field(default=_no_rows)
     """Rows {"specification", "result", "limit", "verdict"} (result and limit as text) for the statement."""
+    html: str | None = None
+    """The section's Jinja template text (a procedure's own section); None: templates/sections/<key>.html.j2."""
 
     @property
     def template(self) -> str:
