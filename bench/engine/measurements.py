@@ -19,8 +19,9 @@ from bench.errors import ProcedureError
 
 SIMPLE_ACCEPTANCE = "simple acceptance (ILAC-G8, guard band w = 0): PASS when the measured value is within its limits"
 
-Limit = float | str | None
-"""A number, the name of a parameter holding it, or None (no limit on that side)."""
+Limit = float | str | Callable[[Any], float] | None
+"""A number, the name of a parameter holding it, a function of the parameters (``lambda p: -p.limit_deg``),
+or None (no limit on that side)."""
 
 
 @dataclass(frozen=True)
@@ -59,4 +60,6 @@ class Spec:
 def _limit(limit: Limit, parameters: Any) -> float | None:
     if isinstance(limit, str):
         return float(getattr(parameters, limit))
+    if callable(limit):
+        return float(limit(parameters))
     return None if limit is None else float(limit)

@@ -38,7 +38,7 @@ def test_the_paper_unit_reproduces_the_paper(tmp_path):
 
 def test_the_degraded_unit_fails_and_the_report_says_why(tmp_path):
     code, results = campaign(tmp_path, "acceptance", "--sim-unit", str(ROOT / "fixtures/units/sim-degraded.toml"),
-                             "--param", "passes=1", "--param", "runs=4")
+                             "--param", "static.passes=1", "--param", "run_to_run.runs=4")
     assert code == 1 and results["verdict"] == "FAIL"
     assert results["static_characteristic"]["verdict"] == "FAIL"
     assert results["static_characteristic"]["max_abs_heading_error_deg"] > 0.34

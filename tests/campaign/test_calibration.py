@@ -96,8 +96,8 @@ def test_a_noise_free_unit_and_the_table_installation_are_recovered(tmp_path):
 def test_the_degraded_unit_fails_acceptance_until_calibrated_then_passes(tmp_path):
     """The issue's proof: one unit (its memory kept between campaigns), before and after `write=true`."""
     degraded = ["--sim-unit", str(ROOT / "fixtures" / "units" / "sim-degraded.toml")]
-    code, before, _ = bench_run(tmp_path, "before", "acceptance", *degraded, "--param", "passes=1",
-                                "--param", "runs=4")
+    code, before, _ = bench_run(tmp_path, "before", "acceptance", *degraded, "--param", "static.passes=1",
+                                "--param", "run_to_run.runs=4")
     assert code == 1 and before["static_characteristic"]["verdict"] == "FAIL"
 
     code, calibrated, record = bench_run(tmp_path, "calibration", "calibration", *degraded, "--param", "write=true",
