@@ -13,7 +13,7 @@ from bench.campaign.session import Session, wrap_deg
 from bench.engine.measurements import Spec
 from bench.config import Table
 from bench.engine.parameters import Parameter, Parameters, Values
-from bench.reports.sections import Section
+from bench.reports.section import Section
 
 PARAMETERS = Parameters(
     Parameter("headings", int, 8, minimum=2, maximum=72, doc="equally spaced headings over the full turn"),
