@@ -142,15 +142,15 @@ def test_pdf_has_pages_that_render(full_report: tuple[Path, str, Path], tmp_path
 
 
 def test_run_to_run_only_renders_only_that_section(tmp_path: Path) -> None:
-    snapshot = {**SNAPSHOT, "station_text": LAB_STATION.read_text(),
-                "parameters": [{"name": "runs", "value": 26}, {"name": "average_s", "value": 100.0, "unit": "s"}]}
+    snapshot = {**SNAPSHOT, "station_text": LAB_STATION.read_text(), "procedure": "run_to_run",
+                "parameters": {"runs": 26, "average_s": 100.0}}
     results = _results(static=False)
     del results["finished"]
     html, pdf = render_report(_record(tmp_path, results, snapshot))
     text = html.read_text(encoding="utf-8")
     assert "Work finished</th><td>2026-12-13 20:03:57 UTC" in text  # the log's final state change
     assert "Run-to-run repeatability" in text and "Static characteristic<" not in text
-    assert "100.0 s" in text and "0.010°" in text  # the lab table's 0.01° at k = 2, restated at k = 2
+    assert "100.0" in text and "0.010°" in text  # the lab table's 0.01° at k = 2, restated at k = 2
     assert text.count("<svg") == 1 and "0.054°" in text and "0.34°" not in text
     assert pdf.read_bytes().startswith(b"%PDF")
 
@@ -193,3 +193,51 @@ def test_bench_report_cli(tmp_path: Path) -> None:
     done = _bench("report", str(broken))
     assert done.returncode == 2
     assert "results.json" in done.stderr
+
+
+MEASUREMENTS = [
+    {"name": "run-to-run sigma of heading", "value": 0.0481, "unit": "deg", "low": None, "high": 0.054,
+     "verdict": "PASS", "step": None, "uncertainty": None, "rule": "simple acceptance"},
+    {"name": "heading error at outer 90 deg", "value": -0.41, "unit": "deg", "low": -0.34, "high": 0.34,
+     "verdict": "FAIL", "step": "heading at outer 90 deg", "uncertainty": 0.0012, "rule": "simple acceptance"},
+    {"name": "gyro x bias instability", "value": 0.0021, "unit": "deg/h", "low": None, "high": None,
+     "verdict": "INFO", "step": None, "uncertainty": None, "rule": ""},
+]
+
+
+def test_every_measurement_is_in_the_table_with_its_limits_and_verdict(tmp_path: Path) -> None:
+    results = {**_results(static=False), "measurements": MEASUREMENTS, "verdict": "FAIL"}
+    html, _ = render_report(_record(tmp_path, results))
+    text = html.read_text(encoding="utf-8")
+    table = text[text.index("<h2>Measurements</h2>"):text.index("<h2>Conformity statement</h2>")]
+    for fragment in ("run-to-run sigma of heading", "0.0481 deg", "≤ 0.054", "heading at outer 90 deg", "-0.41 deg",
+                     "≥ -0.34, ≤ 0.34", "0.0012 deg", "gyro x bias instability", "no limit", "—"):
+        assert fragment in table, fragment
+    assert table.count('class="verdict fail"') == 1 and table.count('class="verdict pass"') == 1
+
+
+def test_a_procedure_no_section_knows_still_gets_its_report(tmp_path: Path) -> None:
+    results = {"procedure": "a_new_one", "unit_serial": SERIAL, "latitude_deg": 51.53, "verdict": "FAIL",
+               "measurements": MEASUREMENTS}
+    html, pdf = render_report(_record(tmp_path, results, {**SNAPSHOT, "procedure": "a_new_one"}))
+    assert "heading error at outer 90 deg" in html.read_text(encoding="utf-8") and pdf.read_bytes().startswith(b"%PDF")
+
+
+def test_a_measurement_with_a_bad_verdict_names_the_file_and_key(tmp_path: Path) -> None:
+    results = {**_results(static=False), "measurements": [{**MEASUREMENTS[0], "verdict": "MAYBE"}]}
+    with pytest.raises(ConfigError, match=r"results\.json: measurements\[0\]\.verdict"):
+        render_report(_record(tmp_path, results))
+
+
+def test_a_relative_record_path_renders(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    record = _record(tmp_path, _results(static=False))
+    monkeypatch.chdir(tmp_path)
+    html, pdf = render_report(record.relative_to(tmp_path))
+    assert pdf.is_absolute() and pdf.read_bytes().startswith(b"%PDF")
+
+
+def test_the_lock_file_is_not_digested(tmp_path: Path) -> None:
+    record = _record(tmp_path, _results(static=False))
+    (record / ".lock").write_text("12345")
+    html, _ = render_report(record)
+    assert ".lock" not in html.read_text(encoding="utf-8")
