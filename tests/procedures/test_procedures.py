@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import threading
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -174,3 +175,12 @@ def test_the_fake_table_reports_the_commanded_attitude():
     session = FakeSession(None, None)
     assert session.move_to(30.0, 10.0, -5.0).reference["heading_deg"] == 30.0
     assert math.isclose(session.average(1.0).heading_deg, 30.0)
+
+
+def test_the_shortest_procedure_in_the_docs_runs_and_judges(tmp_path):
+    text = (Path(__file__).parents[2] / "docs" / "procedures.md").read_text()
+    script = tmp_path / "shortest.py"
+    script.write_text(text.split("```python\n", 1)[1].split("```", 1)[0])
+    run = run_procedure(str(script), {"outer_deg": "90"}, errors=lambda angles, n: (0.5, 0.0, 0.0))
+    assert run.state is State.FINISHED and run.results["verdict"] == "FAIL"
+    assert key_figures(run.results) == {"heading_error_deg": pytest.approx(0.5)}
