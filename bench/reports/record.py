@@ -6,8 +6,8 @@ key): the campaign's identity and verdict, its measurements, and the sections a 
 (the acceptance sections here, any other with its section plug-in); ``snapshot.json`` (written by :mod:`bench.records`) is descriptive, so an absent field reads
 as "not recorded". From the snapshot the report reads ``unit.{model,serial_number,firmware,
 calibration_version}``, ``procedure_doc``, ``parameters``, ``station_file`` and ``station_text``
-(the station file itself, for the station's name and its reference's uncertainty and
-certificate), ``software.{version,commit}`` and ``started``; and, where a lab adds them,
+(the station file itself, parsed by the station loader: the station's name, its reference's
+uncertainty and certificate), ``software.{version,commit}`` and ``started``; and, where a lab adds them,
 ``lab.{name,location}`` and ``authorised_by``.
 """
 
@@ -17,6 +17,7 @@ import datetime as dt
 import hashlib
 import json
 import math
+import tempfile
 import tomllib
 from collections import Counter
 from pathlib import Path
@@ -25,6 +26,7 @@ from typing import Any
 from bench.config import ConfigError, Table
 from bench.engine.events import FAIL, INFO, PASS
 from bench.records.record import EVENTS, NOT_DIGESTED, read_json
+from bench.station import load_station
 
 NOT_RECORDED = "not recorded"
 VERDICTS = (PASS, FAIL)
@@ -118,12 +120,26 @@ def _strings(table: Table, key: str) -> list[str]:
 
 
 def load_snapshot(path: Path) -> dict[str, Any]:
-    """``snapshot.json`` with its station file parsed into ``station`` (empty when none was recorded)."""
+    """``snapshot.json`` with its station file parsed by the station loader into ``station`` (a
+    :class:`~bench.station.Station`, None when no station was recorded) and the station's own
+    description (which the station model does not keep) into ``station_description``."""
     snapshot = read_json(path)
-    try:
-        snapshot["station"] = tomllib.loads(snapshot.get("station_text") or "")
-    except (tomllib.TOMLDecodeError, TypeError) as exc:
-        raise ConfigError(path, "station_text", f"the station file's TOML text ({exc})") from None
+    text = snapshot.get("station_text")
+    snapshot["station"], snapshot["station_description"] = None, ""
+    if not text:
+        return snapshot
+    if not isinstance(text, str):
+        raise ConfigError(path, "station_text", "the station file's text", type(text).__name__)
+    name = Path(str(snapshot.get("station_file") or "station.toml")).name
+    with tempfile.TemporaryDirectory() as folder:
+        copy = Path(folder) / name
+        copy.write_text(text, encoding="utf-8")
+        try:
+            snapshot["station"] = load_station(copy)
+        except ConfigError as exc:
+            raise ConfigError(path, "station_text", f"a station file the bench reads ({exc})") from None
+    description = tomllib.loads(text).get("station", {}).get("description", "")
+    snapshot["station_description"] = description if isinstance(description, str) else ""
     return snapshot
 
 
@@ -186,18 +202,15 @@ def lookup(data: dict[str, Any], dotted: str, default: Any = NOT_RECORDED) -> An
 def reference_uncertainty_deg(results: dict[str, Any], snapshot: dict[str, Any]) -> float | None:
     """Expanded uncertainty U (k = 2) of the reference heading, degrees, or None if nowhere stated.
 
-    An explicit figure in the results wins; otherwise the station's north-alignment uncertainty
-    is restated at k = 2 from how its certificate gives it (bound, standard or expanded with k).
+    An explicit figure in the results wins; otherwise twice the station's standard uncertainty of
+    its north alignment, as the station loader converted it from the certificate's statement.
     """
     if results["reference_uncertainty_deg"] is not None:
         return results["reference_uncertainty_deg"]
-    figure = lookup(snapshot, "station.installation.azimuth_uncertainty_deg", None)
-    if not isinstance(figure, (int, float)) or figure <= 0:
+    station = snapshot.get("station")
+    if station is None or station.installation.u_azimuth <= 0.0:
         return None
-    statement = lookup(snapshot, "station.installation.uncertainty_statement", "bound")
-    k = lookup(snapshot, "station.installation.coverage_factor", 2.0)
-    standard = {"bound": figure / math.sqrt(3.0), "standard": figure}.get(statement, figure / k)
-    return 2.0 * standard
+    return 2.0 * math.degrees(station.installation.u_azimuth)
 
 
 def digests(record_dir: Path) -> list[tuple[str, str]]:

@@ -6,6 +6,7 @@ the raw files it digests), so ``bench report DIR`` gives the same report on any 
 
 from __future__ import annotations
 
+import math
 import re
 from datetime import UTC, datetime
 from pathlib import Path
@@ -71,6 +72,8 @@ def context(record_dir: Path, results: dict[str, Any], snapshot: dict[str, Any],
         "campaign_id": campaign,
         "results": results,
         "get": lambda dotted, default=NOT_RECORDED: lookup(snapshot, dotted, default),
+        "station": snapshot["station"],
+        "station_description": snapshot["station_description"],
         "started": utc_text(results["started"] or lookup(snapshot, "started")),
         "finished": utc_text(results["finished"] or ended or NOT_RECORDED),
         "deviations": results["deviations"] + [d for d in logged_deviations if d not in results["deviations"]],
@@ -113,7 +116,9 @@ def _decision(limit: float, u_ref: float | None) -> dict[str, Any]:
 def _environment(sections: list[Section] = SECTIONS) -> jinja2.Environment:
     """The report's templates, and those of the plug-in sections a procedure brings (``Section.html``)."""
     plugins = {s.template: s.html for s in sections if s.html is not None}
-    return jinja2.Environment(
+    environment = jinja2.Environment(
         loader=jinja2.ChoiceLoader([jinja2.DictLoader(plugins), jinja2.PackageLoader("bench.reports", "templates")]),
         autoescape=True, undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
     )
+    environment.filters["degrees"] = math.degrees
+    return environment

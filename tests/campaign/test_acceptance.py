@@ -14,6 +14,8 @@ from bench.sim.unit.definition import load_unit
 from bench.station import load_station
 
 ROOT = Path(__file__).parents[2]
+EXIT = {"PASS": 0, "FAIL": 1}
+"""The exit code of a finished campaign, by its verdict."""
 STATION = load_station(ROOT / "fixtures" / "stations" / "sim.toml")
 
 
@@ -22,8 +24,9 @@ def campaign(tmp_path: Path, procedure: str, *options: str) -> tuple[int, dict]:
     done = subprocess.run([sys.executable, "-m", "bench.cli.main", "run", procedure, "--out", str(out),
                            "--history", str(tmp_path / "history.sqlite"), *options],
                           cwd=ROOT, capture_output=True, text=True, timeout=900)
-    assert done.returncode in (0, 1), done.stderr
-    return done.returncode, json.loads((out / "results.json").read_text())
+    results = json.loads((out / "results.json").read_text())
+    assert done.returncode == EXIT[results["verdict"]], done.stderr
+    return done.returncode, results
 
 
 def test_the_paper_unit_reproduces_the_paper(tmp_path):

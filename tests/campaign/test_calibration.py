@@ -16,6 +16,8 @@ import numpy as np
 from bench.station import load_station
 
 ROOT = Path(__file__).parents[2]
+EXIT = {"PASS": 0, "FAIL": 1}
+"""The exit code of a finished campaign, by its verdict."""
 TRUE_TABLE = {"azimuth_offset_deg": 0.08, "level_pitch_arcmin": 4.0, "level_roll_arcmin": -3.0}
 
 CONSTANT_UNIT = """
@@ -52,13 +54,25 @@ def station_with_table_errors(tmp_path: Path) -> Path:
     return path
 
 
+def complete_lines(path: Path) -> list[dict]:
+    """The results log's entries (a line torn by the kill stays in the file, skipped)."""
+    entries = []
+    for line in path.read_bytes().splitlines():
+        try:
+            entries.append(json.loads(line))
+        except ValueError:
+            pass
+    return entries
+
+
 def bench_run(tmp_path: Path, name: str, procedure: str, *options: str) -> tuple[int, dict, Path]:
     out = tmp_path / name
     done = subprocess.run([sys.executable, "-m", "bench.cli.main", "run", procedure, "--out", str(out),
                            "--history", str(tmp_path / "history.sqlite"), *options],
                           cwd=ROOT, capture_output=True, text=True, timeout=900)
-    assert done.returncode in (0, 1), done.stderr
-    return done.returncode, json.loads((out / "results.json").read_text()), out
+    results = json.loads((out / "results.json").read_text())
+    assert done.returncode == EXIT[results["verdict"]], done.stderr
+    return done.returncode, results, out
 
 
 def test_a_noise_free_unit_and_the_table_installation_are_recovered(tmp_path):
@@ -138,9 +152,9 @@ def test_a_killed_calibration_resumes_and_estimates_what_a_run_through_does(tmp_
     done = subprocess.run([sys.executable, "-m", "bench.cli.main", "run", "calibration", "--resume", str(resumed),
                            "--history", str(tmp_path / "h.sqlite")], cwd=ROOT, capture_output=True, text=True,
                           timeout=600)
-    assert done.returncode in (0, 1), done.stderr
-    lines = (resumed / "results.jsonl").read_text().splitlines()
-    keys = [json.loads(line)["key"] for line in lines]
+    verdict = json.loads((resumed / "results.json").read_text())["verdict"]
+    assert done.returncode == EXIT[verdict], done.stderr
+    keys = [entry["key"] for entry in complete_lines(resumed / "results.jsonl")]
     assert len(keys) == len(set(keys)) == 12 + 8  # every window once, nothing measured twice
     again = json.loads((resumed / "results.json").read_text())["calibration"]
     # the same within the recovery bounds: the table's encoder noise (0.3 arcsec) differs between the runs

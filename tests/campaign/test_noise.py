@@ -15,6 +15,8 @@ from bench.reports.record import load_results
 from bench.sim.unit.definition import load_unit
 
 ROOT = Path(__file__).parents[2]
+EXIT = {"PASS": 0, "FAIL": 1}
+"""The exit code of a finished campaign, by its verdict."""
 UNIT = ROOT / "fixtures" / "units" / "sim-noise.toml"
 
 
@@ -27,8 +29,9 @@ def campaign(tmp_path_factory) -> tuple[int, Path, dict]:
                            "--param", "duration_s=14400", "--param", "chunk_s=3600", "--out", str(out),
                            "--history", str(tmp / "history.sqlite")],
                           cwd=ROOT, capture_output=True, text=True, timeout=600, check=False)
-    assert done.returncode in (0, 1), done.stderr
-    return done.returncode, out, json.loads((out / "results.json").read_text())
+    results = json.loads((out / "results.json").read_text())
+    assert done.returncode == EXIT[results["verdict"]], done.stderr
+    return done.returncode, out, results
 
 
 def test_noise_recovers_the_unit_files_arw_bias_instability_and_vrw(campaign):

@@ -14,6 +14,19 @@ from bench.sgunit.messages import Attitude
 from bench.sgunit.recorder import replay
 
 ROOT = Path(__file__).parents[2]
+EXIT = {"PASS": 0, "FAIL": 1}
+"""The exit code of a finished campaign, by its verdict."""
+
+
+def complete_lines(raw: bytes) -> list[dict]:
+    """The results log's entries (a line torn by the kill stays in the file, skipped)."""
+    entries = []
+    for line in raw.splitlines():
+        try:
+            entries.append(json.loads(line))
+        except ValueError:
+            pass
+    return entries
 
 
 def bench(*args: str, **kwargs) -> subprocess.CompletedProcess:
@@ -25,7 +38,7 @@ def test_campaign_records_everything_and_writes_results(tmp_path):
     record = tmp_path / "campaign"
     history = tmp_path / "history.sqlite"
     done = bench("run", "run_to_run", "--param", "runs=3", "--out", str(record), "--history", str(history))
-    assert done.returncode in (0, 1), done.stderr
+    assert done.returncode == EXIT[json.loads((record / "results.json").read_text())["verdict"]], done.stderr
     listed = json.loads(bench("history", "--history", str(history), "--json").stdout)
     assert [(e["procedure"], e["verdict"], e["record_path"]) for e in listed] == [
         ("run_to_run", "PASS" if done.returncode == 0 else "FAIL", str(record))]
@@ -59,11 +72,13 @@ def test_a_killed_campaign_resumes_and_measures_nothing_twice(tmp_path):
         time.sleep(0.05)
     process.send_signal(signal.SIGKILL)
     process.wait(timeout=30)
-    before = [json.loads(line) for line in (record / RESULTS).read_text().splitlines() if line.endswith("}")]
+    raw = (record / RESULTS).read_bytes()
+    before = complete_lines(raw)
     assert 2 <= len(before) < 5
     done = bench("run", "run_to_run", "--resume", str(record), "--history", str(tmp_path / "h.sqlite"))
-    assert done.returncode in (0, 1), done.stderr
-    keys = [json.loads(line)["key"] for line in (record / RESULTS).read_text().splitlines()]
+    assert done.returncode == EXIT[json.loads((record / "results.json").read_text())["verdict"]], done.stderr
+    assert (record / RESULTS).read_bytes().startswith(raw)   # only appended to
+    keys = [entry["key"] for entry in complete_lines((record / RESULTS).read_bytes())]
     assert keys == [f"run {n}" for n in range(1, 6)]
     results = json.loads((record / "results.json").read_text())["run_to_run"]
     assert results["headings_deg"][:len(before)] == [entry["heading_deg"] for entry in before]
@@ -89,7 +104,8 @@ def test_a_resumed_campaign_gives_the_results_of_one_that_ran_through(tmp_path):
                "--param", "outer_step_deg=90", "--param", "middle_step_deg=60", "--param", "inner_step_deg=180",
                "--history", str(tmp_path / "h.sqlite")]
     through = tmp_path / "through"
-    assert bench("run", "static_characteristic", "--out", str(through), *options).returncode in (0, 1)
+    done = bench("run", "static_characteristic", "--out", str(through), *options)
+    assert done.returncode == EXIT[json.loads((through / "results.json").read_text())["verdict"]], done.stderr
     resumed = tmp_path / "resumed"
     process = subprocess.Popen([sys.executable, "-m", "bench.cli.main", "run", "static_characteristic", "--out",
                                 str(resumed), *options], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -100,8 +116,8 @@ def test_a_resumed_campaign_gives_the_results_of_one_that_ran_through(tmp_path):
         time.sleep(0.02)
     process.send_signal(signal.SIGKILL)
     process.wait(timeout=30)
-    assert bench("run", "static_characteristic", "--resume", str(resumed), "--history",
-                 str(tmp_path / "h.sqlite")).returncode in (0, 1)
+    done = bench("run", "static_characteristic", "--resume", str(resumed), "--history", str(tmp_path / "h.sqlite"))
+    assert done.returncode == EXIT[json.loads((resumed / "results.json").read_text())["verdict"]], done.stderr
     a = json.loads((through / "results.json").read_text())["static_characteristic"]["positions"]
     b = json.loads((resumed / "results.json").read_text())["static_characteristic"]["positions"]
     assert len(a) == len(b) == 7

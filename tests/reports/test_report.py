@@ -59,19 +59,11 @@ def _results(static: bool = True) -> dict:
     return results
 
 
-PAPER_STATION = """[station]
-name = "lab-table-1"
-description = "3-axis rate table, bench room 2"
-
-[site]
-latitude_deg = 51.53
-
-[installation]
-azimuth_uncertainty_deg = 0.1
-uncertainty_statement = "bound"
-certificate = "TT-2026-017"
-certificate_due = "2027-06-30"
-"""
+LAB_STATION = Path(__file__).resolve().parents[2] / "fixtures" / "stations" / "socketcan-lab.toml"
+PAPER_STATION = LAB_STATION.read_text().replace(
+    'azimuth_uncertainty_deg = 0.01', 'azimuth_uncertainty_deg = 0.1').replace(
+    'uncertainty_statement = "expanded"\ncoverage_factor = 2.0', 'uncertainty_statement = "bound"')
+"""The lab's station, its north alignment certified to 0.1° as a bound (u = 0.0577°, U = 0.115°)."""
 SNAPSHOT = {
     "procedure": "acceptance", "procedure_doc": "Static characteristic and run-to-run in one campaign.\n\nMore.",
     "parameters": {"passes": 3, "dwell_s": 60.0, "runs": 26},
@@ -80,7 +72,6 @@ SNAPSHOT = {
     "station_file": "fixtures/stations/paper-table.toml", "station_text": PAPER_STATION,
     "software": {"version": "0.1.0", "commit": "b5ea7e2c0ffee"}, "started": "20261213T080000Z",
 }
-LAB_STATION = Path(__file__).resolve().parents[2] / "fixtures" / "stations" / "socketcan-lab.toml"
 
 
 def _record(tmp_path: Path, results: dict, snapshot: dict = SNAPSHOT) -> Path:
@@ -241,3 +232,9 @@ def test_the_lock_file_is_not_digested(tmp_path: Path) -> None:
     (record / ".lock").write_text("12345")
     html, _ = render_report(record)
     assert ".lock" not in html.read_text(encoding="utf-8")
+
+
+def test_a_station_text_the_station_loader_refuses_names_the_snapshot_and_key(tmp_path: Path) -> None:
+    snapshot = {**SNAPSHOT, "station_text": PAPER_STATION.replace("latitude_deg = 51.53", "latitude_deg = 123.0")}
+    with pytest.raises(ConfigError, match=r"snapshot\.json: station_text: .*site\.latitude_deg"):
+        render_report(_record(tmp_path, _results(), snapshot))

@@ -95,15 +95,13 @@ def figures(section: dict[str, Any]) -> dict[str, str]:
 
 
 def conformity(section: dict[str, Any]) -> list[dict[str, Any]]:
-    rows = []
-    for key, limit_key, text in (
-            ("gyro_sigma_raw_1s_dph", "limit_sigma_raw_dph", "Noise: gyro σ at 1 s (largest axis)"),
-            ("gyro_sigma_filtered_dph", "limit_sigma_filtered_dph",
-             f"Noise: gyro σ after the {section['moving_average_s']:g}-s moving average (largest axis)")):
-        value, limit = max(section[key]), section[limit_key]
-        rows.append({"specification": text, "result": f"{value:.4f} °/h", "limit": f"{limit:g} °/h",
-                     "verdict": "PASS" if value <= limit else "FAIL"})
-    return rows
+    """One row: the gyros' σ (largest axis) against both limits, with the verdict the engine gave them."""
+    raw, filtered = max(section["gyro_sigma_raw_1s_dph"]), max(section["gyro_sigma_filtered_dph"])
+    return [{"specification": f"Noise: gyro σ at 1 s; after the {section['moving_average_s']:g}-s moving average "
+                              "(largest axis)",
+             "result": f"{raw:.4f} °/h; {filtered:.4f} °/h",
+             "limit": f"{section['limit_sigma_raw_dph']:g} °/h; {section['limit_sigma_filtered_dph']:g} °/h",
+             "verdict": section["verdict"]}]
 
 
 SECTION = register(Section("noise", "Sensor noise (Allan deviation)", load, figures, conformity))
