@@ -32,9 +32,12 @@ NOT_RECORDED = "not recorded"
 VERDICTS = (PASS, FAIL)
 
 
-def load_results(path: Path, sections: list = ()) -> dict[str, Any]:
+def load_results(path: Path, sections: list | None = None) -> dict[str, Any]:
     """``results.json`` checked against the campaign schema (degrees); absent sections stay absent;
-    ``sections``: the plug-ins (:class:`bench.reports.sections.Section`) that read the others."""
+    ``sections``: the plug-ins (:class:`bench.reports.section.Section`) that read the others (default the
+    built-in ones)."""
+    if sections is None:
+        from bench.reports.sections import SECTIONS as sections  # they import this module's helpers
     root = Table(read_json(path), path)
     results: dict[str, Any] = {
         "procedure": root.str("procedure"),
