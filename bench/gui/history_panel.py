@@ -12,6 +12,7 @@ from PyQt6.QtWidgets import (
 
 from bench.gui.campaign import render_in_thread
 from bench.records.history import Entry, History
+from bench.records.record import REPORT_HTML, REPORT_PDF, SUMMARY
 
 VERDICT_COLOURS = {"PASS": "#c8f0c8", "FAIL": "#f5c0c0", "UNFINISHED": "#f0e0a0"}
 COLUMNS = ("started", "unit", "procedure", "verdict", "key figures", "record")
@@ -75,7 +76,7 @@ class HistoryPanel(QWidget):
             self.log.emit("warning", "select a campaign first")
             return
         directory = Path(entry.record_path)
-        for name in ("report.pdf", "report.html"):
+        for name in (REPORT_PDF, REPORT_HTML):
             if (directory / name).exists():
                 self.opener(directory / name)
                 return
@@ -86,7 +87,7 @@ class HistoryPanel(QWidget):
         if entry is None:
             self.log.emit("warning", "select a campaign first")
             return
-        if not (Path(entry.record_path) / "results.json").exists():
+        if not (Path(entry.record_path) / SUMMARY).exists():
             self.log.emit("warning", f"{entry.record_path}: unfinished campaign, no results to report")
             return
         self.log.emit("info", f"rendering the report of {entry.record_path} …")

@@ -42,7 +42,8 @@ SERIAL_LOG = "unit.sgraw"
 CAN_LOG = "can.asc"
 LOCK = ".lock"
 """Held (flock) by the campaign running on the record; holds its pid."""
-REPORTS = ("report.html", "report.pdf")
+REPORT_HTML, REPORT_PDF = "report.html", "report.pdf"
+REPORTS = (REPORT_HTML, REPORT_PDF)
 NOT_DIGESTED = (LOCK, *REPORTS)
 """Files of a record that its report does not digest (the report itself, the lock)."""
 

@@ -18,7 +18,7 @@ import weasyprint
 import bench
 from bench.config import ConfigError
 from bench.engine.procedure import PROCEDURES, load_procedure
-from bench.records.record import SNAPSHOT, SUMMARY
+from bench.records.record import REPORT_HTML, REPORT_PDF, SNAPSHOT, SUMMARY
 from bench.reports import figures, offline
 from bench.reports.sections import SECTIONS, Section
 from bench.reports.record import (
@@ -42,7 +42,7 @@ def render_report(record_dir: Path) -> tuple[Path, Path]:
     results = load_results(record_dir / SUMMARY, sections)
     html = _environment(sections).get_template(TEMPLATE).render(**context(record_dir, results, snapshot, kind,
                                                                           sections))
-    html_path, pdf_path = record_dir / "report.html", record_dir / "report.pdf"
+    html_path, pdf_path = record_dir / REPORT_HTML, record_dir / REPORT_PDF
     html_path.write_text(html, encoding="utf-8")
     document = weasyprint.HTML(string=html, base_url=record_dir.as_uri() + "/", url_fetcher=offline.offline_fetcher())
     document.write_pdf(pdf_path)
