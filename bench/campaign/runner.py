@@ -20,7 +20,7 @@ from typing import Any, Callable
 from bench.campaign.session import Session
 from bench.config import ConfigError
 from bench.engine.engine import Engine
-from bench.engine.events import Event, State
+from bench.engine.events import Event, LogLine, State
 from bench.engine.parameters import parse_assignments
 from bench.engine.procedure import load_procedure
 from bench.records.history import Entry, History
@@ -84,6 +84,8 @@ def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = 
         engine.bus.subscribe(record.log_event)
         for subscriber in subscribers:
             engine.bus.subscribe(subscriber)
+        for problem in record.problems:  # what resuming found in the results log, and skipped
+            engine.bus.publish(LogLine("warning", problem))
         started = unit.clock.now() or 0.0
         if on_engine is not None:
             on_engine(engine)
