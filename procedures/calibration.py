@@ -64,7 +64,8 @@ ERRORS = [(Spec(f"max |{label}|", unit, high=limit, section="calibration", figur
               ("gyro misalignment", "gyro_misalignment_mrad", "mrad", "mrad", "limit_misalignment_mrad", None),
               ("accel misalignment", "accel_misalignment_mrad", "mrad", "mrad", "limit_misalignment_mrad", None))]
 AZIMUTH = Spec("table azimuth offset", "deg", figure="table_azimuth_offset_deg")
-WRITE = "write and store the coefficients"
+WRITE = "write"
+"""The step that writes and stores the coefficients (the runner reads the version it wrote there on a resume)."""
 
 
 def plan(p: Values) -> list[str]:

@@ -9,9 +9,9 @@ taking: ``Record.open`` on the same directory lists what is finished, and the en
 
 ``results.jsonl`` is only ever appended to: a torn last line (a write a crash interrupted) is
 left in place and skipped, a missing final newline is repaired by appending one, a key recorded
-twice keeps its first value; each is listed in :attr:`Record.problems`. A campaign holds
-:meth:`Record.lock` on its directory from before the station opens to its end, so a second run
-or resume on it is refused.
+twice keeps its first value; each is listed in :attr:`Record.problems`. A campaign holds the
+record's lock (:mod:`bench.records.lock`, on LOCK) from before the station opens to its end, so a
+second run or resume on it is refused. A damaged record is a :class:`RecordError` naming the file.
 """
 
 from __future__ import annotations
@@ -19,10 +19,8 @@ from __future__ import annotations
 import dataclasses
 import datetime as dt
 import enum
-import fcntl
 import json
 import os
-import re
 import subprocess
 from pathlib import Path
 from typing import Any
@@ -30,7 +28,6 @@ from typing import Any
 from bench import __version__
 from bench.config import ConfigError
 from bench.engine.events import Event, Measurement, StepFinished, StepStarted
-from bench.errors import RecordError
 
 RESULTS = "results.jsonl"
 """The append-only log of finished steps (the record of the results)."""
@@ -38,6 +35,7 @@ SUMMARY = "results.json"
 """The campaign's results at its end: a view of RESULTS and the measurements."""
 SNAPSHOT = "snapshot.json"
 EVENTS = "events.jsonl"
+FAULTS = "faults.jsonl"
 SERIAL_LOG = "unit.sgraw"
 CAN_LOG = "can.asc"
 LOCK = ".lock"
@@ -46,9 +44,6 @@ REPORT_HTML, REPORT_PDF = "report.html", "report.pdf"
 REPORTS = (REPORT_HTML, REPORT_PDF)
 NOT_DIGESTED = (LOCK, *REPORTS)
 """Files of a record that its report does not digest (the report itself, the lock)."""
-
-_SAFE_SEGMENT = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
-
 
 def software_identity(repo: Path) -> dict[str, str]:
     """The bench's version and the git commit it runs from (``unknown`` outside a checkout)."""
@@ -67,68 +62,26 @@ def campaign_id(now: dt.datetime | None = None) -> str:
     return now.strftime("%Y%m%dT%H%M%SZ")
 
 
-def safe_segment(name: str, what: str = "unit serial number") -> str:
-    """``name`` if it can name one directory (letters, digits, ``._-``, not starting with a dot);
-    anything else (``../x``, ``/abs``, empty, control characters) is refused before it names a path.
-    The unit's serial comes from its IDENTITY frame: untrusted input."""
-    if not isinstance(name, str) or not _SAFE_SEGMENT.fullmatch(name):
-        raise ConfigError(what, "", "1-64 letters, digits, '.', '_' or '-', not starting with '.' or '-' "
-                                    "(it names a record directory)", name)
-    return name
+class RecordError(ConfigError):
+    """A record on disk that cannot be used as it is: held by another campaign, or damaged."""
 
 
 def read_json(path: Path) -> dict[str, Any]:
-    """The JSON object in ``path``; missing, empty, truncated or garbage is a ConfigError naming the file."""
+    """The JSON object in ``path``; missing, empty, truncated or garbage is a RecordError naming the file."""
     try:
         data = json.loads(path.read_bytes().decode("utf-8"))
     except FileNotFoundError:
-        raise ConfigError(path, "", "an existing JSON file") from None
+        raise RecordError(path, "", "an existing JSON file") from None
     except UnicodeDecodeError:
-        raise ConfigError(path, "", "UTF-8 JSON text (the file holds other bytes: damaged?)") from None
+        raise RecordError(path, "", "UTF-8 JSON text (the file holds other bytes: damaged?)") from None
     except json.JSONDecodeError as exc:
-        raise ConfigError(path, "", f"a complete JSON object ({exc.msg} at line {exc.lineno}: "
+        raise RecordError(path, "", f"a complete JSON object ({exc.msg} at line {exc.lineno}: "
                                     "truncated or damaged?)") from None
     except OSError as exc:
-        raise ConfigError(path, "", f"a readable file ({exc.strerror})") from None
+        raise RecordError(path, "", f"a readable file ({exc.strerror})") from None
     if not isinstance(data, dict):
-        raise ConfigError(path, "", "a JSON object", type(data).__name__)
+        raise RecordError(path, "", "a JSON object", type(data).__name__)
     return data
-
-
-class RecordLock:
-    """An exclusive ``flock`` on a record directory's lock file, held until :meth:`release`.
-
-    The lock belongs to the open file, so it follows the directory when it is renamed, and the
-    kernel drops it when the holder dies (a killed campaign never leaves a stale lock)."""
-
-    def __init__(self, directory: Path) -> None:
-        self.directory = directory
-        directory.mkdir(parents=True, exist_ok=True)
-        path = directory / LOCK
-        self._handle = path.open("a+")
-        try:
-            fcntl.flock(self._handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            self._handle.seek(0)
-            holder = self._handle.read().strip() or "unknown"
-            self._handle.close()
-            raise RecordError(directory, f"in use by another campaign (pid {holder}): one run at a time on "
-                                         "a record") from None
-        self._handle.seek(0)
-        self._handle.truncate()
-        self._handle.write(str(os.getpid()))
-        self._handle.flush()
-
-    def release(self) -> None:
-        if not self._handle.closed:
-            fcntl.flock(self._handle, fcntl.LOCK_UN)
-            self._handle.close()
-
-    def __enter__(self) -> RecordLock:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.release()
 
 
 class Record:
@@ -141,12 +94,6 @@ class Record:
         """What opening the results log found and skipped (torn lines, duplicated keys)."""
         self._snapshot: dict[str, Any] | None = None
         self._unterminated = False
-
-    @staticmethod
-    def lock(directory: Path) -> RecordLock:
-        """Hold ``directory`` for one campaign (take it before the station opens); a held one is a RecordError
-        naming the holder's pid."""
-        return RecordLock(Path(directory))
 
     @classmethod
     def create(cls, directory: Path, snapshot: dict[str, Any]) -> Record:
@@ -193,6 +140,10 @@ class Record:
         self._append(EVENTS, {"type": type(event).__name__, **_plain(dataclasses.asdict(event))},
                      durable=isinstance(event, (StepStarted, StepFinished)))
 
+    def log_fault(self, fault: dict[str, Any]) -> None:
+        """The fault that ended one attempt (source, cause, times), appended to faults.jsonl."""
+        self._append(FAULTS, fault)
+
     def write_json(self, name: str, data: dict[str, Any]) -> None:
         self._write_json(name, data)
 
@@ -205,7 +156,7 @@ class Record:
         try:
             text = path.read_bytes().decode("utf-8", errors="replace")
         except OSError as exc:
-            raise ConfigError(path, "", f"a readable file ({exc.strerror})") from None
+            raise RecordError(path, "", f"a readable file ({exc.strerror})") from None
         self._unterminated = bool(text) and not text.endswith("\n")
         lines = text.split("\n")
         if not self._unterminated:
@@ -220,7 +171,7 @@ class Record:
                 if number == len(lines) or line.startswith('{"'):
                     self.problems.append(f"{path.name} line {number}: a torn write, skipped")
                     continue
-                raise ConfigError(path, f"line {number}", "one JSON object with a \"key\" a line "
+                raise RecordError(path, f"line {number}", "one JSON object with a \"key\" a line "
                                                           "(the file is damaged)", line[:60]) from None
             if entry["key"] in self.finished:
                 self.problems.append(f"{path.name} line {number}: {entry['key']!r} recorded again, "

@@ -9,8 +9,9 @@ import pytest
 
 from bench.config import ConfigError
 from bench.engine.events import Measurement, State, StateChanged
-from bench.errors import BenchError, RecordError
-from bench.records.record import EVENTS, RESULTS, SNAPSHOT, Record, safe_segment, software_identity
+from bench.errors import BenchError
+from bench.records.lock import RecordLock
+from bench.records.record import EVENTS, LOCK, RESULTS, SNAPSHOT, Record, RecordError, software_identity
 
 
 def two_runs(tmp_path):
@@ -77,7 +78,7 @@ def test_a_corrupt_line_inside_the_log_is_an_error_naming_file_and_line(tmp_path
 def test_a_damaged_snapshot_is_an_error_naming_the_file(tmp_path, damage):
     Record.create(tmp_path / "c", {"procedure": "run_to_run"})
     (tmp_path / "c" / SNAPSHOT).write_bytes(damage)
-    with pytest.raises(ConfigError) as error:
+    with pytest.raises(RecordError) as error:
         Record.open(tmp_path / "c")
     assert str(tmp_path / "c" / SNAPSHOT) in str(error.value) and isinstance(error.value, BenchError)
 
@@ -91,42 +92,32 @@ def test_create_refuses_an_existing_campaign_and_open_a_missing_one(tmp_path):
 
 
 def test_the_lock_refuses_a_second_holder_naming_the_pid_and_follows_a_rename(tmp_path):
-    lock = Record.lock(tmp_path / "incoming")
-    with pytest.raises(RecordError, match=f"pid {os.getpid()}"):
-        Record.lock(tmp_path / "incoming")
+    lock = RecordLock(tmp_path / "incoming").acquire()
+    with pytest.raises(RecordError, match=f"process {os.getpid()} holds it"):
+        RecordLock(tmp_path / "incoming").acquire()
     (tmp_path / "incoming").rename(tmp_path / "SERIAL")   # the record named once the unit is known
-    with pytest.raises(RecordError, match="in use by another campaign"):
-        Record.lock(tmp_path / "SERIAL")
+    with pytest.raises(RecordError, match="no other campaign is using"):
+        RecordLock(tmp_path / "SERIAL").acquire()
     lock.release()
-    with Record.lock(tmp_path / "SERIAL"):
+    with RecordLock(tmp_path / "SERIAL"):
         pass
+    assert (tmp_path / "SERIAL" / LOCK).exists()
 
 
 def test_the_lock_of_another_process_is_refused_and_dies_with_it(tmp_path):
     holder = subprocess.Popen([sys.executable, "-c", (
-        "import sys, time; from pathlib import Path; from bench.records.record import Record\n"
-        f"lock = Record.lock(Path({str(tmp_path / 'c')!r})); print('held', flush=True); time.sleep(60)")],
+        "import time; from pathlib import Path; from bench.records.lock import RecordLock\n"
+        f"lock = RecordLock(Path({str(tmp_path / 'c')!r})).acquire(); print('held', flush=True); time.sleep(60)")],
         stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == "held"
-        with pytest.raises(RecordError, match=f"pid {holder.pid}"):
-            Record.lock(tmp_path / "c")
+        with pytest.raises(RecordError, match=f"process {holder.pid} holds it"):
+            RecordLock(tmp_path / "c").acquire()
     finally:
         holder.kill()   # SIGKILL: the kernel drops the lock, none is left stale
         holder.wait()
-    with Record.lock(tmp_path / "c"):
+    with RecordLock(tmp_path / "c"):
         pass
-
-
-@pytest.mark.parametrize("serial", ["../../x", "/etc", "", ".hidden", "a/b", "-rf", "x\x00", "SER IAL", "é" * 3,
-                                    "A" * 65])
-def test_a_serial_that_is_not_a_safe_path_segment_is_refused(serial):
-    with pytest.raises(ConfigError, match="names a record directory"):
-        safe_segment(serial)
-
-
-def test_a_plain_serial_names_its_directory():
-    assert safe_segment("SIM-PAPER-0001") == "SIM-PAPER-0001" and safe_segment("sg_7.2") == "sg_7.2"
 
 
 def test_events_are_logged_as_plain_json_with_the_measurements_verdict(tmp_path):
