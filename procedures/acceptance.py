@@ -1,8 +1,7 @@
 """Acceptance: the static characteristic and the run-to-run repeatability in one campaign, one verdict.
 
-Both parts as in their own scripts (static_characteristic.py, run_to_run.py), each with its own
-parameters (``static.average_s``, ``run_to_run.average_s``); the campaign passes only when both do.
-"""
+Both parts as in their own scripts, each with its own parameters (``static.average_s``,
+``run_to_run.average_s``); the campaign passes only when both do."""
 
 from __future__ import annotations
 
@@ -11,7 +10,6 @@ from bench.engine.parameters import Parameters, Values
 from bench.engine.procedure import load_procedure
 
 PARTS = {"static": load_procedure("static_characteristic"), "run_to_run": load_procedure("run_to_run")}
-
 PARAMETERS = Parameters.compose({name: part.PARAMETERS for name, part in PARTS.items()})
 
 

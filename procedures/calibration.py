@@ -55,8 +55,8 @@ STATION_MEASURED = "station-measured.toml"
 VERIFY_GROUPS = ("gyro.bias", "accel.bias", "accel.gain")
 """What the short static check re-estimates: static positions fix these; gyro gains need rate tests."""
 
-ERRORS = [(Spec(f"max |{label}|", unit, high=limit, section="calibration", figure=figure), key, f"{key[:-len(suffix)]}u_{suffix}")
-          for label, key, suffix, unit, limit, figure in (
+ERRORS = [(Spec(f"max |{label}|", unit, high=limit, section="calibration", figure=figure), key,
+           f"{key[:-len(suffix)]}u_{suffix}") for label, key, suffix, unit, limit, figure in (
               ("gyro bias", "gyro_bias_dph", "dph", "deg/h", "limit_gyro_bias_dph", "max_abs_gyro_bias_dph"),
               ("accel bias", "accel_bias_ug", "ug", "ug", "limit_accel_bias_ug", "max_abs_accel_bias_ug"),
               ("gyro scale factor", "gyro_scale_factor_ppm", "ppm", "ppm", "limit_scale_factor_ppm", None),
@@ -64,8 +64,7 @@ ERRORS = [(Spec(f"max |{label}|", unit, high=limit, section="calibration", figur
               ("gyro misalignment", "gyro_misalignment_mrad", "mrad", "mrad", "limit_misalignment_mrad", None),
               ("accel misalignment", "accel_misalignment_mrad", "mrad", "mrad", "limit_misalignment_mrad", None))]
 AZIMUTH = Spec("table azimuth offset", "deg", figure="table_azimuth_offset_deg")
-WRITE = "write"
-"""The step that writes and stores the coefficients (the runner reads the version it wrote there on a resume)."""
+WRITE = "write"  # the step that writes the coefficients: on a resume the runner expects the version it wrote
 
 
 def plan(p: Values) -> list[str]:
@@ -81,14 +80,17 @@ def run(session: Session, p: Values) -> dict:
         session.step(name, lambda: _static_window(session, (outer, middle, inner), p.static_s, p))
     for name, axis, rate, middle, inner in plan_.rate_tests(p.rate_deg_s):
         session.step(name, lambda: _rate_window(session, axis, rate, middle, inner, rate_s, p))
-    geometry = _geometry(session)
+    station = session.station
+    geometry = model.Geometry(station.site, station.installation.euler, station.mount.body_to_platform())
     statics_and_rates = plan(p)[:plan(p).index("estimate")]
     estimate, stored, new = session.step("estimate", lambda: _estimate(session, statics_and_rates, geometry),
                                          repeat=True)
     section = {**results.triad_errors(estimate, "gyro"), **results.triad_errors(estimate, "accel"),
                **results.g_sensitivity(estimate), "chi2": estimate.chi2, "dof": estimate.dof,
                "birge_ratios": estimate.birge_ratios, "coefficients_before": calfile.to_dict(stored),
-               "coefficients_computed": calfile.to_dict(new), "written": p.write, "limits": _limits(p),
+               "coefficients_computed": calfile.to_dict(new), "written": p.write, "limits": {
+                   "gyro_bias_dph": p.limit_gyro_bias_dph, "accel_bias_ug": p.limit_accel_bias_ug,
+                   "scale_factor_ppm": p.limit_scale_factor_ppm, "misalignment_mrad": p.limit_misalignment_mrad},
                "windows": len(statics_and_rates)}
     _measure(session, section, verified=False, judged=not p.write)
     if p.write:
@@ -152,11 +154,6 @@ def _rate_window_s(p: Values) -> float:
     return seconds
 
 
-def _geometry(session: Session) -> model.Geometry:
-    station = session.station
-    return model.Geometry(station.site, station.installation.euler, station.mount.body_to_platform())
-
-
 def _write(session: Session, new) -> dict:  # noqa: ANN001 - a protocol Calibration
     """Write and store the coefficients, then read them back: what the unit holds is what was written."""
     session.unit.write_calibration(new)
@@ -175,11 +172,6 @@ def _flatten(data) -> list[float]:  # noqa: ANN001 - nested dicts and lists of n
         items = [data[key] for key in sorted(data)] if isinstance(data, dict) else data
         return [v for item in items for v in _flatten(item)]
     return [float(data)]
-
-
-def _limits(p: Values) -> dict[str, float]:
-    return {"gyro_bias_dph": p.limit_gyro_bias_dph, "accel_bias_ug": p.limit_accel_bias_ug,
-            "scale_factor_ppm": p.limit_scale_factor_ppm, "misalignment_mrad": p.limit_misalignment_mrad}
 
 
 def _measure(session: Session, errors: dict, verified: bool, judged: bool) -> None:

@@ -93,8 +93,9 @@ class StepContext:
         """Take step ``key``: ``take()`` returns its result (a dict), recorded with the measurements taken in it.
 
         A recorded step is not taken again: its recorded result is returned. A ``repeat`` step
-        (positioning the table, aligning, analysing what is recorded) runs at every attempt and
-        records nothing, and returns what ``take()`` returns. Pause and abort take effect before a step starts, never inside it.
+        (positioning the table, aligning, analysing what is recorded) runs at every attempt, records
+        nothing and returns what ``take()`` returns. Pause and abort take effect before a step starts,
+        never inside it.
         """
         if key not in self.plan_keys:
             raise ProcedureError(f"step {key!r} is not in the procedure's plan")

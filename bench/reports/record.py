@@ -3,8 +3,8 @@
 The report is regenerated from the record alone, so everything it states comes from here.
 ``results.json`` is validated strictly (a wrong key is a :class:`ConfigError` naming the file and
 key): the campaign's identity and verdict, its measurements, and the sections a procedure wrote
-(the acceptance sections here, any other with its section plug-in); ``snapshot.json`` (written by :mod:`bench.records`) is descriptive, so an absent field reads
-as "not recorded". From the snapshot the report reads ``unit.{model,serial_number,firmware,
+(the acceptance sections here, any other with its section plug-in); ``snapshot.json`` (written by
+:mod:`bench.records`) is descriptive, so an absent field reads as "not recorded". From the snapshot the report reads ``unit.{model,serial_number,firmware,
 calibration_version}``, ``procedure_doc``, ``parameters``, ``station_file`` and ``station_text``
 (the station file itself, parsed by the station loader: the station's name, its reference's
 uncertainty and certificate), ``software.{version,commit}`` and ``started``; and, where a lab adds them,
