@@ -286,7 +286,11 @@ class Engine:
         except Exception as exc:  # the run fails; the record keeps why; the table is quick-stopped
             self.error = exc
             end, detail = State.FAILED, f"{type(exc).__name__}: {exc}"
-            self.bus.publish(LogLine("error", "".join(traceback.format_exception(exc)).rstrip()))
+            if self._abort_cause is not None:  # the step ended by the abort itself (a move cut short): no new cause
+                self.bus.publish(LogLine("warning", f"the step in progress ended by the abort: {detail}"))
+            else:  # one line for the operator; the traceback for the record (events.jsonl)
+                self.bus.publish(LogLine("error", detail))
+                self.bus.publish(LogLine("debug", "".join(traceback.format_exception(exc)).rstrip()))
             self.abort(detail)
         finally:
             # the procedure may see the abort before the quick stop has done: the station is not

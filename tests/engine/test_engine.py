@@ -6,7 +6,7 @@ import pytest
 
 from bench.config import ConfigError
 from bench.engine.engine import Engine
-from bench.engine.events import Measurement, Progress, State, StateChanged, StepFinished
+from bench.engine.events import LogLine, Measurement, Progress, State, StateChanged, StepFinished
 from bench.engine.parameters import Parameter, Parameters, parse_assignments
 
 
@@ -212,3 +212,30 @@ def test_bad_parameters_name_the_parameter_and_what_was_expected(assignment, key
 def test_malformed_assignment():
     with pytest.raises(ConfigError, match="NAME=VALUE"):
         parse_assignments(["runs"])
+
+
+def test_an_error_is_one_line_for_the_operator_and_its_traceback_for_the_record():
+    engine = Engine(lambda ctx, p: 1 / 0, {})
+    events = recorded(engine)
+    engine.start()
+    assert engine.wait(10) is State.FAILED
+    lines = [(e.level, e.text) for e in events if isinstance(e, LogLine)]
+    assert lines[0] == ("error", "ZeroDivisionError: division by zero")
+    assert lines[1][0] == "debug" and lines[1][1].startswith("Traceback")
+
+
+def test_a_step_cut_short_by_the_abort_is_no_new_cause():
+    gate = Gate()
+
+    def procedure(ctx, p):  # a move that the quick stop interrupts raises its own fault
+        gate.inside_step()
+        raise RuntimeError("turntable bus: aborted by the operator (Ctrl-C)")
+
+    engine = Engine(procedure, {})
+    events = recorded(engine)
+    engine.start()
+    assert gate.entered.acquire(timeout=10)
+    engine.abort("aborted by the operator (Ctrl-C)")
+    gate.release.release()
+    assert engine.wait(10) is State.FAILED and engine.detail == "aborted by the operator (Ctrl-C)"
+    assert [e.level for e in events if isinstance(e, LogLine)] == ["warning"]

@@ -139,3 +139,21 @@ def test_the_measurements_of_finished_steps_are_read_back(tmp_path):
 def test_software_identity_names_the_commit(tmp_path):
     identity = software_identity(tmp_path)  # not a checkout
     assert identity["commit"] == "unknown" and identity["version"]
+
+
+def _bench(*args, cwd=None):  # noqa: ANN001, ANN202
+    return subprocess.run([sys.executable, "-m", "bench.cli.main", *args], capture_output=True, text=True,
+                          timeout=120, cwd=cwd)
+
+
+@pytest.mark.parametrize("name, damage", [(SNAPSHOT, b'{"procedure": "run_to'), (RESULTS, b'garbage\n{"key": "a"}\n')])
+def test_a_damaged_record_is_a_message_naming_the_file_and_exit_2_never_a_traceback(tmp_path, name, damage):
+    record = Record.create(tmp_path / "c", {"procedure": "run_to_run", "parameters": {}})
+    record.add("run 1", {"heading_deg": 0.1})
+    (tmp_path / "c" / name).write_bytes(damage)
+    for args in (["run", "run_to_run", "--resume", str(tmp_path / "c"), "--history", str(tmp_path / "h.sqlite")],
+                 ["report", str(tmp_path / "c")]):
+        done = _bench(*args)
+        assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
+        named = name if args[0] == "run" or name == SNAPSHOT else "results.json"  # a report reads the summary
+        assert str(tmp_path / "c" / named) in done.stderr
