@@ -27,7 +27,7 @@ from typing import Any
 
 from bench import __version__
 from bench.config import ConfigError
-from bench.engine.events import Event, Measurement, StepFinished, StepStarted
+from bench.engine.events import Event, StepFinished, StepStarted
 
 RESULTS = "results.jsonl"
 """The append-only log of finished steps (the record of the results)."""
@@ -122,10 +122,6 @@ class Record:
         if self._snapshot is None:
             self._snapshot = read_json(self.directory / SNAPSHOT)
         return self._snapshot
-
-    def measurements(self) -> list[Measurement]:
-        """The measurements taken in the finished steps, in the order they were taken."""
-        return [Measurement.from_dict(m) for entry in self.finished.values() for m in entry.get("measurements", ())]
 
     def add(self, key: str, result: dict[str, Any]) -> None:
         """Append one finished step; durable before this returns."""

@@ -129,13 +129,6 @@ def test_events_are_logged_as_plain_json_with_the_measurements_verdict(tmp_path)
     assert rows[1]["value"] == 0.06 and rows[1]["high"] == 0.054 and rows[1]["verdict"] == "FAIL"
 
 
-def test_the_measurements_of_finished_steps_are_read_back(tmp_path):
-    record = Record.create(tmp_path / "c", {})
-    record.add("run 1", {"measurements": [Measurement("x", 1.0, "deg", high=2.0, step="run 1").to_dict()]})
-    [m] = Record.open(tmp_path / "c").measurements()
-    assert (m.name, m.value, m.verdict, m.step) == ("x", 1.0, "PASS", "run 1")
-
-
 def test_software_identity_names_the_commit(tmp_path):
     identity = software_identity(tmp_path)  # not a checkout
     assert identity["commit"] == "unknown" and identity["version"]
