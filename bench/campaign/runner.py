@@ -9,7 +9,6 @@ directory it names, with the parameters it was started with, and measures nothin
 from __future__ import annotations
 
 import contextlib
-import importlib.util
 import math
 import re
 import shutil
@@ -24,11 +23,13 @@ from bench.campaign.session import Session
 from bench.campaign.supervisor import Supervisor
 from bench.config import ConfigError
 from bench.engine.engine import Engine
-from bench.engine.events import Event, State
+from bench.engine.events import Event, LogLine, State
 from bench.engine.parameters import parse_assignments
-from bench.records.history import Entry, History, key_figures
+from bench.engine.procedure import load_procedure
+from bench.records.history import Entry, History
 from bench.records.lock import RecordLock
-from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, Record, campaign_id, software_identity
+from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, SUMMARY, Record, campaign_id, software_identity
+from bench.records.summary import key_figures, results_view
 from bench.sgunit import calfile
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
@@ -54,21 +55,6 @@ class Outcome:
     """Unit time the campaign took (this attempt)."""
     warning: str = ""
     """Something the operator must know that did not stop the campaign (e.g. a history not written)."""
-
-
-def load_procedure(name: str) -> ModuleType:
-    """``procedures/<name>.py`` (or a path to a script): it must declare PARAMETERS and run()."""
-    path = Path(name) if name.endswith(".py") else REPO_ROOT / "procedures" / f"{name}.py"
-    if not path.is_file():
-        known = ", ".join(sorted(p.stem for p in (REPO_ROOT / "procedures").glob("*.py")))
-        raise ConfigError("command line", "PROCEDURE", f"a procedure script (known: {known})", name)
-    spec = importlib.util.spec_from_file_location(f"procedures.{path.stem}", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    for attribute in ("PARAMETERS", "run"):
-        if not hasattr(module, attribute):
-            raise ConfigError(path, attribute, "a procedure script that declares PARAMETERS and run(session, p)")
-    return module
 
 
 def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: Path | None = None,
@@ -111,8 +97,9 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
         supervisor = Supervisor(table, unit, lambda event: engine_box[0].bus.publish(event))
 
         def procedure_run(ctx, p):  # noqa: ANN001
+            ctx.plan(module.plan(p))
             try:
-                results.update(module.run(Session(station, table, unit, record, ctx, supervisor), p))
+                results.update(module.run(Session(station, table, unit, record, ctx, p, supervisor), p) or {})
             except UnitError as exc:  # seen first by the procedure (a time-out, the data clock's watchdog)
                 supervisor.report("unit", str(exc))
                 raise
@@ -127,13 +114,16 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
                 if table.master.fault is None:
                     raise  # a latched fault means the master's own quick stop has done: nothing to add
 
-        engine = Engine(procedure_run, params, quick_stop=quick_stop, unit_clock=lambda: unit.clock.now() or 0.0)
+        engine = Engine(procedure_run, params, quick_stop=quick_stop, unit_clock=lambda: unit.clock.now() or 0.0,
+                        store=record)
         engine_box.append(engine)
         supervisor.attach(engine.abort)
         engine.bus.subscribe(record.log_event)
         engine.bus.subscribe(supervisor.on_event)
         for subscriber in subscribers:
             engine.bus.subscribe(subscriber)
+        for problem in record.problems:  # what resuming found in the results log, and skipped
+            engine.bus.publish(LogLine("warning", problem))
         started = unit.clock.now() or 0.0
         if on_engine is not None:
             on_engine(engine)
@@ -148,11 +138,9 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
             warning = _remember(history, record, procedure, None)
             outcome = Outcome(EXIT_UNFINISHED, record.directory, None, cause or "aborted", spent, warning)
         else:
-            summary = {"procedure": procedure, "unit_serial": record.snapshot["unit"]["serial_number"],
-                       "latitude_deg": math.degrees(station.site.latitude), **results}
-            sections = [v for v in results.values() if isinstance(v, dict) and "verdict" in v]
-            summary["verdict"] = "PASS" if sections and all(s["verdict"] == "PASS" for s in sections) else "FAIL"
-            record.write_json("results.json", summary)
+            summary = results_view(procedure, record.snapshot["unit"]["serial_number"],
+                                   math.degrees(station.site.latitude), results, engine.context.measurements)
+            record.write_json(SUMMARY, summary)
             warning = _remember(history, record, procedure, summary)
             outcome = Outcome(EXIT_PASS if summary["verdict"] == "PASS" else EXIT_FAIL, record.directory, summary,
                               "", spent, warning)
@@ -341,7 +329,7 @@ def _free(directory: Path) -> Path:
 
 def _snapshot(station: Station, module: ModuleType, procedure: str, params: dict[str, Any],
               unit: UnitDriver) -> dict[str, Any]:
-    return {"procedure": procedure, "procedure_doc": (module.__doc__ or "").strip(), "parameters": params,
+    return {"procedure": procedure, "procedure_doc": (module.__doc__ or "").strip(), "parameters": dict(params),
             "station_file": str(station.source), "station_text": Path(station.source).read_text(),
             "unit": asdict(unit.identity()), "unit_calibration": calfile.to_dict(unit.read_calibration()),
             "software": software_identity(REPO_ROOT), "started": campaign_id()}

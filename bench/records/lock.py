@@ -13,9 +13,7 @@ import fcntl
 import os
 from pathlib import Path
 
-from bench.config import ConfigError
-
-LOCK = ".lock"
+from bench.records.record import LOCK, RecordError
 
 
 class RecordLock:
@@ -33,7 +31,7 @@ class RecordLock:
         except BlockingIOError:
             holder = os.read(fd, 32).decode(errors="replace").strip() or "unknown"
             os.close(fd)
-            raise ConfigError(self.directory, "", "a record no other campaign is using "
+            raise RecordError(self.directory, "", "a record no other campaign is using "
                               f"(process {holder} holds it: wait for it to end, or stop it)") from None
         os.ftruncate(fd, 0)
         os.write(fd, f"{os.getpid()}\n".encode())

@@ -1,10 +1,17 @@
-"""A campaign's record directory: snapshot, append-only results, raw logs, and resume.
+"""A campaign's record directory, and the one definition of its file layout.
 
 ``reports/<unit serial>/<campaign id>/`` holds ``snapshot.json`` (what the campaign ran with),
-``results.jsonl`` (one line per finished position or run, flushed and fsynced before the
-campaign goes on), ``events.jsonl`` (the engine's event stream), the raw serial bytes and the
-CAN log. A campaign killed at any moment loses at most the position it was measuring:
-``Record.open`` on the same directory lists what is finished, and the procedure skips it.
+``results.jsonl`` (one line per finished step with the measurements taken in it, flushed and
+fsynced before the campaign goes on), ``events.jsonl`` (the engine's event stream), the raw
+serial bytes, the CAN log, and at the end ``results.json`` (a view of the results and the
+measurements) and the report. A campaign killed at any moment loses at most the step it was
+taking: ``Record.open`` on the same directory lists what is finished, and the engine skips it.
+
+``results.jsonl`` is only ever appended to: a torn last line (a write a crash interrupted) is
+left in place and skipped, a missing final newline is repaired by appending one, a key recorded
+twice keeps its first value; each is listed in :attr:`Record.problems`. A campaign holds the
+record's lock (:mod:`bench.records.lock`, on LOCK) from before the station opens to its end, so a
+second run or resume on it is refused. A damaged record is a :class:`RecordError` naming the file.
 """
 
 from __future__ import annotations
@@ -23,12 +30,20 @@ from bench.config import ConfigError
 from bench.engine.events import Event, StepFinished, StepStarted
 
 RESULTS = "results.jsonl"
+"""The append-only log of finished steps (the record of the results)."""
+SUMMARY = "results.json"
+"""The campaign's results at its end: a view of RESULTS and the measurements."""
 SNAPSHOT = "snapshot.json"
 EVENTS = "events.jsonl"
 FAULTS = "faults.jsonl"
 SERIAL_LOG = "unit.sgraw"
 CAN_LOG = "can.asc"
-
+LOCK = ".lock"
+"""Held (flock) by the campaign running on the record; holds its pid."""
+REPORT_HTML, REPORT_PDF = "report.html", "report.pdf"
+REPORTS = (REPORT_HTML, REPORT_PDF)
+NOT_DIGESTED = (LOCK, *REPORTS)
+"""Files of a record that its report does not digest (the report itself, the lock)."""
 
 def software_identity(repo: Path) -> dict[str, str]:
     """The bench's version and the git commit it runs from (``unknown`` outside a checkout)."""
@@ -47,12 +62,38 @@ def campaign_id(now: dt.datetime | None = None) -> str:
     return now.strftime("%Y%m%dT%H%M%SZ")
 
 
+class RecordError(ConfigError):
+    """A record on disk that cannot be used as it is: held by another campaign, or damaged."""
+
+
+def read_json(path: Path) -> dict[str, Any]:
+    """The JSON object in ``path``; missing, empty, truncated or garbage is a RecordError naming the file."""
+    try:
+        data = json.loads(path.read_bytes().decode("utf-8"))
+    except FileNotFoundError:
+        raise RecordError(path, "", "an existing JSON file") from None
+    except UnicodeDecodeError:
+        raise RecordError(path, "", "UTF-8 JSON text (the file holds other bytes: damaged?)") from None
+    except json.JSONDecodeError as exc:
+        raise RecordError(path, "", f"a complete JSON object ({exc.msg} at line {exc.lineno}: "
+                                    "truncated or damaged?)") from None
+    except OSError as exc:
+        raise RecordError(path, "", f"a readable file ({exc.strerror})") from None
+    if not isinstance(data, dict):
+        raise RecordError(path, "", "a JSON object", type(data).__name__)
+    return data
+
+
 class Record:
-    """One campaign's directory; ``finished`` holds the results already recorded, by key."""
+    """One campaign's directory; ``finished`` holds the steps already recorded, by key."""
 
     def __init__(self, directory: Path) -> None:
         self.directory = directory
         self.finished: dict[str, dict[str, Any]] = {}
+        self.problems: list[str] = []
+        """What opening the results log found and skipped (torn lines, duplicated keys)."""
+        self._snapshot: dict[str, Any] | None = None
+        self._unterminated = False
 
     @classmethod
     def create(cls, directory: Path, snapshot: dict[str, Any]) -> Record:
@@ -62,35 +103,28 @@ class Record:
         record = cls(directory)
         record._write_json(SNAPSHOT, snapshot)
         (directory / RESULTS).touch()
+        record._snapshot = snapshot
         return record
 
     @classmethod
     def open(cls, directory: Path) -> Record:
-        """An existing record, to resume: its finished results are read back (a torn last line is dropped)."""
+        """An existing record, to resume or to report: its snapshot checked, its finished steps read back."""
+        directory = Path(directory)
         if not (directory / SNAPSHOT).is_file() or not (directory / RESULTS).is_file():
             raise ConfigError(directory, "", f"a campaign record ({SNAPSHOT} and {RESULTS})")
         record = cls(directory)
-        lines = (directory / RESULTS).read_text().splitlines()
-        for number, line in enumerate(lines, 1):
-            try:
-                entry = json.loads(line)
-            except json.JSONDecodeError:
-                if number == len(lines):  # the write a crash interrupted: that position is measured again
-                    break
-                raise ConfigError(directory / RESULTS, f"line {number}", "one JSON object a line") from None
-            record.finished[entry["key"]] = entry
-        record._truncate_torn_tail(lines)
+        record._snapshot = read_json(directory / SNAPSHOT)
+        record._read_results()
         return record
 
     @property
     def snapshot(self) -> dict[str, Any]:
-        return json.loads((self.directory / SNAPSHOT).read_text())
-
-    def path(self, name: str) -> Path:
-        return self.directory / name
+        if self._snapshot is None:
+            self._snapshot = read_json(self.directory / SNAPSHOT)
+        return self._snapshot
 
     def add(self, key: str, result: dict[str, Any]) -> None:
-        """Append one finished position or run; durable before this returns."""
+        """Append one finished step; durable before this returns."""
         if key in self.finished:
             raise ValueError(f"{key!r} is recorded already: nothing is measured twice")
         entry = {"key": key, **result}
@@ -113,23 +147,46 @@ class Record:
         """A derived file beside the results (e.g. a station file with a measured installation)."""
         self._replace(name, text)
 
+    def _read_results(self) -> None:
+        path = self.directory / RESULTS
+        try:
+            text = path.read_bytes().decode("utf-8", errors="replace")
+        except OSError as exc:
+            raise RecordError(path, "", f"a readable file ({exc.strerror})") from None
+        self._unterminated = bool(text) and not text.endswith("\n")
+        lines = text.split("\n")
+        if not self._unterminated:
+            lines = lines[:-1]
+        for number, line in enumerate(lines, 1):
+            try:
+                entry = json.loads(line)
+                if not isinstance(entry, dict) or not isinstance(entry.get("key"), str):
+                    raise ValueError(line)
+            except ValueError:
+                # a write a crash interrupted (the writer's lines all begin so); kept in place, measured again
+                if number == len(lines) or line.startswith('{"'):
+                    self.problems.append(f"{path.name} line {number}: a torn write, skipped")
+                    continue
+                raise RecordError(path, f"line {number}", "one JSON object with a \"key\" a line "
+                                                          "(the file is damaged)", line[:60]) from None
+            if entry["key"] in self.finished:
+                self.problems.append(f"{path.name} line {number}: {entry['key']!r} recorded again, "
+                                     "the first value kept")
+                continue
+            self.finished[entry["key"]] = entry
+
     def _append(self, name: str, entry: dict[str, Any], durable: bool = True) -> None:
         with (self.directory / name).open("a") as handle:
+            if name == RESULTS and self._unterminated:  # never glue a result onto a torn or unterminated line
+                handle.write("\n")
+                self._unterminated = False
             handle.write(json.dumps(entry, sort_keys=True) + "\n")
             handle.flush()
             if durable:
                 os.fsync(handle.fileno())
 
     def _write_json(self, name: str, data: dict[str, Any]) -> None:
-        temporary = self.directory / (name + ".tmp")
-        temporary.write_text(json.dumps(data, indent=2, sort_keys=True))
-        os.replace(temporary, self.directory / name)  # never a half-written file under the real name
-
-    def _truncate_torn_tail(self, lines: list[str]) -> None:
-        """Rewrite results.jsonl without a torn last line, so the next append starts clean."""
-        good = [json.dumps(entry, sort_keys=True) for entry in self.finished.values()]
-        if len(good) != len(lines):
-            self._replace(RESULTS, "".join(line + "\n" for line in good))
+        self._replace(name, json.dumps(data, indent=2, sort_keys=True))  # never a half-written file
 
     def _replace(self, name: str, text: str) -> None:
         temporary = self.directory / (name + ".tmp")

@@ -2,11 +2,12 @@
 
 The report is regenerated from the record alone, so everything it states comes from here.
 ``results.json`` is validated strictly (a wrong key is a :class:`ConfigError` naming the file and
-key); ``snapshot.json`` (written by :mod:`bench.records`) is descriptive, so an absent field reads
-as "not recorded". From the snapshot the report reads ``unit.{model,serial_number,firmware,
+key): the campaign's identity and verdict, its measurements, and the sections a procedure wrote
+(the acceptance sections here, any other with its section plug-in); ``snapshot.json`` (written by
+:mod:`bench.records`) is descriptive, so an absent field reads as "not recorded". From the snapshot the report reads ``unit.{model,serial_number,firmware,
 calibration_version}``, ``procedure_doc``, ``parameters``, ``station_file`` and ``station_text``
-(the station file itself, for the station's name and its reference's uncertainty and
-certificate), ``software.{version,commit}`` and ``started``; and, where a lab adds them,
+(the station file itself, parsed by the station loader: the station's name, its reference's
+uncertainty and certificate), ``software.{version,commit}`` and ``started``; and, where a lab adds them,
 ``lab.{name,location}`` and ``authorised_by``.
 """
 
@@ -16,41 +17,34 @@ import datetime as dt
 import hashlib
 import json
 import math
+import tempfile
 import tomllib
 from collections import Counter
 from pathlib import Path
 from typing import Any
 
 from bench.config import ConfigError, Table
+from bench.engine.events import FAIL, INFO, PASS
+from bench.records.record import EVENTS, NOT_DIGESTED, read_json
+from bench.station import load_station
 
-RESULTS = "results.json"
-SNAPSHOT = "snapshot.json"
-EVENTS = "events.jsonl"
-OUTPUTS = ("report.html", "report.pdf")
 NOT_RECORDED = "not recorded"
+VERDICTS = (PASS, FAIL)
 
 
-def read_json(path: Path) -> dict[str, Any]:
-    """The JSON object in ``path``; a missing file or bad JSON is a :class:`ConfigError`."""
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(path, "", "an existing JSON file") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise ConfigError(path, "", f"valid JSON ({exc})") from None
-    if not isinstance(data, dict):
-        raise ConfigError(path, "", "a JSON object", type(data).__name__)
-    return data
-
-
-def load_results(path: Path) -> dict[str, Any]:
-    """``results.json`` checked against the campaign schema (degrees); absent sections stay absent."""
+def load_results(path: Path, sections: list | None = None) -> dict[str, Any]:
+    """``results.json`` checked against the campaign schema (degrees); absent sections stay absent;
+    ``sections``: the plug-ins (:class:`bench.reports.section.Section`) that read the others (default the
+    built-in ones)."""
+    if sections is None:
+        from bench.reports.sections import SECTIONS as sections  # they import this module's helpers
     root = Table(read_json(path), path)
     results: dict[str, Any] = {
         "procedure": root.str("procedure"),
         "unit_serial": root.str("unit_serial"),
         "latitude_deg": root.float("latitude_deg", minimum=-90.0, maximum=90.0),
-        "verdict": root.str("verdict", choices=("PASS", "FAIL")),
+        "verdict": root.str("verdict", choices=VERDICTS),
+        "measurements": _measurements(root),
         "reference_uncertainty_deg": root.float("reference_uncertainty_deg", minimum=0.0)
         if root.data.get("reference_uncertainty_deg") is not None else None,
         "deviations": _strings(root, "deviations"),
@@ -61,15 +55,29 @@ def load_results(path: Path) -> dict[str, Any]:
         results["static_characteristic"] = _static(root.table("static_characteristic"))
     if root.has("run_to_run"):
         results["run_to_run"] = _run_to_run(root.table("run_to_run"))
-    from bench.reports.sections import SECTIONS  # the section modules import this module's helpers
-
-    for section in SECTIONS:
+    for section in sections:
         if root.has(section.key):
             results[section.key] = section.load(root.table(section.key))
-    known = ["static_characteristic", "run_to_run", *(section.key for section in SECTIONS)]
-    if not any(key in results for key in known):
-        raise root.error(known[0], f"one of the procedure results {', '.join(known)}")
     return results
+
+
+def _measurements(root: Table) -> list[dict[str, Any]]:
+    """The measurements, each checked: name, value and unit, its limits, and a verdict they agree with."""
+    given = root.data.get("measurements", [])
+    if not isinstance(given, list):
+        raise root.error("measurements", "a list of measurements", given)
+    rows = []
+    for i, item in enumerate(given):
+        if not isinstance(item, dict):
+            raise root.error(f"measurements[{i}]", "an object", item)
+        m = Table(item, root.source, root.key_path(f"measurements[{i}]"))
+        row = {"name": m.str("name"), "value": m.float("value"), "unit": m.str("unit", ""),
+               "verdict": m.str("verdict", choices=(*VERDICTS, INFO)), "step": item.get("step"),
+               "rule": m.str("rule", "")}
+        for key in ("low", "high", "uncertainty"):
+            row[key] = m.float(key) if item.get(key) is not None else None
+        rows.append(row)
+    return rows
 
 
 def _static(table: Table) -> dict[str, Any]:
@@ -86,7 +94,7 @@ def _static(table: Table) -> dict[str, Any]:
     return {
         "max_abs_heading_error_deg": table.float("max_abs_heading_error_deg", minimum=0.0),
         "limit_deg": table.float("limit_deg", minimum=0.0, exclusive_minimum=True),
-        "verdict": table.str("verdict", choices=("PASS", "FAIL")),
+        "verdict": table.str("verdict", choices=VERDICTS),
         "positions": rows,
     }
 
@@ -102,7 +110,7 @@ def _run_to_run(table: Table) -> dict[str, Any]:
         "sigma_ci95_deg": [float(x) for x in table.vector("sigma_ci95_deg", 2, minimum=0.0)],
         "limit_sigma_deg": table.float("limit_sigma_deg", minimum=0.0, exclusive_minimum=True),
         "limit_spread_deg": table.float("limit_spread_deg", minimum=0.0, exclusive_minimum=True),
-        "verdict": table.str("verdict", choices=("PASS", "FAIL")),
+        "verdict": table.str("verdict", choices=VERDICTS),
         "headings_deg": [float(x) for x in table.vector("headings_deg", len(headings))],
     }
 
@@ -115,12 +123,26 @@ def _strings(table: Table, key: str) -> list[str]:
 
 
 def load_snapshot(path: Path) -> dict[str, Any]:
-    """``snapshot.json`` with its station file parsed into ``station`` (empty when none was recorded)."""
+    """``snapshot.json`` with its station file parsed by the station loader into ``station`` (a
+    :class:`~bench.station.Station`, None when no station was recorded) and the station's own
+    description (which the station model does not keep) into ``station_description``."""
     snapshot = read_json(path)
-    try:
-        snapshot["station"] = tomllib.loads(snapshot.get("station_text") or "")
-    except (tomllib.TOMLDecodeError, TypeError) as exc:
-        raise ConfigError(path, "station_text", f"the station file's TOML text ({exc})") from None
+    text = snapshot.get("station_text")
+    snapshot["station"], snapshot["station_description"] = None, ""
+    if not text:
+        return snapshot
+    if not isinstance(text, str):
+        raise ConfigError(path, "station_text", "the station file's text", type(text).__name__)
+    name = Path(str(snapshot.get("station_file") or "station.toml")).name
+    with tempfile.TemporaryDirectory() as folder:
+        copy = Path(folder) / name
+        copy.write_text(text, encoding="utf-8")
+        try:
+            snapshot["station"] = load_station(copy)
+        except ConfigError as exc:
+            raise ConfigError(path, "station_text", f"a station file the bench reads ({exc})") from None
+    description = tomllib.loads(text).get("station", {}).get("description", "")
+    snapshot["station_description"] = description if isinstance(description, str) else ""
     return snapshot
 
 
@@ -183,18 +205,15 @@ def lookup(data: dict[str, Any], dotted: str, default: Any = NOT_RECORDED) -> An
 def reference_uncertainty_deg(results: dict[str, Any], snapshot: dict[str, Any]) -> float | None:
     """Expanded uncertainty U (k = 2) of the reference heading, degrees, or None if nowhere stated.
 
-    An explicit figure in the results wins; otherwise the station's north-alignment uncertainty
-    is restated at k = 2 from how its certificate gives it (bound, standard or expanded with k).
+    An explicit figure in the results wins; otherwise twice the station's standard uncertainty of
+    its north alignment, as the station loader converted it from the certificate's statement.
     """
     if results["reference_uncertainty_deg"] is not None:
         return results["reference_uncertainty_deg"]
-    figure = lookup(snapshot, "station.installation.azimuth_uncertainty_deg", None)
-    if not isinstance(figure, (int, float)) or figure <= 0:
+    station = snapshot.get("station")
+    if station is None or station.installation.u_azimuth <= 0.0:
         return None
-    statement = lookup(snapshot, "station.installation.uncertainty_statement", "bound")
-    k = lookup(snapshot, "station.installation.coverage_factor", 2.0)
-    standard = {"bound": figure / math.sqrt(3.0), "standard": figure}.get(statement, figure / k)
-    return 2.0 * standard
+    return 2.0 * math.degrees(station.installation.u_azimuth)
 
 
 def digests(record_dir: Path) -> list[tuple[str, str]]:
@@ -202,7 +221,7 @@ def digests(record_dir: Path) -> list[tuple[str, str]]:
     rows = []
     for path in sorted(record_dir.rglob("*")):
         relative = path.relative_to(record_dir).as_posix()
-        if path.is_file() and relative not in OUTPUTS:
+        if path.is_file() and relative not in NOT_DIGESTED:
             rows.append((relative, _sha256(path)))
     return rows
 

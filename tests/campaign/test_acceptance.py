@@ -14,6 +14,8 @@ from bench.sim.unit.definition import load_unit
 from bench.station import load_station
 
 ROOT = Path(__file__).parents[2]
+EXIT = {"PASS": 0, "FAIL": 1}
+"""The exit code of a finished campaign, by its verdict."""
 STATION = load_station(ROOT / "fixtures" / "stations" / "sim.toml")
 
 
@@ -22,8 +24,9 @@ def campaign(tmp_path: Path, procedure: str, *options: str) -> tuple[int, dict]:
     done = subprocess.run([sys.executable, "-m", "bench.cli.main", "run", procedure, "--out", str(out),
                            "--history", str(tmp_path / "history.sqlite"), *options],
                           cwd=ROOT, capture_output=True, text=True, timeout=900)
-    assert done.returncode in (0, 1), done.stderr
-    return done.returncode, json.loads((out / "results.json").read_text())
+    results = json.loads((out / "results.json").read_text())
+    assert done.returncode == EXIT[results["verdict"]], done.stderr
+    return done.returncode, results
 
 
 def test_the_paper_unit_reproduces_the_paper(tmp_path):
@@ -38,7 +41,7 @@ def test_the_paper_unit_reproduces_the_paper(tmp_path):
 
 def test_the_degraded_unit_fails_and_the_report_says_why(tmp_path):
     code, results = campaign(tmp_path, "acceptance", "--sim-unit", str(ROOT / "fixtures/units/sim-degraded.toml"),
-                             "--param", "passes=1", "--param", "runs=4")
+                             "--param", "static.passes=1", "--param", "run_to_run.runs=4")
     assert code == 1 and results["verdict"] == "FAIL"
     assert results["static_characteristic"]["verdict"] == "FAIL"
     assert results["static_characteristic"]["max_abs_heading_error_deg"] > 0.34

@@ -6,10 +6,9 @@ Each finished phase is one result in the record; a resumed run skips the finishe
 
 from __future__ import annotations
 
-import math
-
 from bench.campaign.session import Session
-from bench.engine.parameters import Parameter, Parameters
+from bench.engine.measurements import Spec
+from bench.engine.parameters import Parameter, Parameters, Values
 
 PHASES = ("move", "rate", "settle", "alignment", "window")
 
@@ -22,44 +21,43 @@ PARAMETERS = Parameters(
     Parameter("average_s", float, 30.0, unit="s", minimum=1.0),
 )
 
-
-def run(session: Session, p: dict) -> dict:
-    ctx, record, table = session.ctx, session.record, session.table
-    ctx.plan(len(PHASES))
-    for phase in PHASES:
-        if phase in record.finished:
-            continue
-        with ctx.step(phase):
-            value = _PHASES[phase](session, p)
-            record.add(phase, {"value": value, "unit_time_s": session.now()})
-    return {"phases": {"verdict": "PASS", "done": [record.finished[k]["value"] for k in PHASES]}}
+DONE = Spec("phases passed through", "", low=len(PHASES), section="phases")
 
 
-def _move(session: Session, p: dict) -> float:
-    moved = session.table.move_to(outer=math.radians(p["move_deg"]), middle=0.0, inner=0.0,
-                                  rate=math.radians(p["move_rate_deg_s"]))
-    return math.degrees(moved.angles[0])
+def plan(p: Values) -> list[str]:
+    return list(PHASES)
 
 
-def _rate(session: Session, p: dict) -> float:
-    session.table.run_rate("inner", math.radians(p["rate_deg_s"]))
-    session.wait(p["rate_s"])
-    session.table.stop("inner")
-    return p["rate_deg_s"]
+def run(session: Session, p: Values) -> dict:
+    done = [session.step(phase, lambda: {"value": _PHASES[phase](session, p), "unit_time_s": session.now()})["value"]
+            for phase in PHASES]
+    session.measure(DONE, len(done))
+    return {"phases": {"done": done}}
 
 
-def _settle(session: Session, p: dict) -> float:
-    session.wait(p["settle_s"])
-    return p["settle_s"]
+def _move(session: Session, p: Values) -> float:
+    return session.move_to(p.move_deg, 0.0, 0.0, rate_deg_s=p.move_rate_deg_s).angles_deg[0]
 
 
-def _align(session: Session, p: dict) -> float:
+def _rate(session: Session, p: Values) -> float:
+    session.run_rate("inner", p.rate_deg_s)
+    session.wait(p.rate_s)
+    session.stop("inner")
+    return p.rate_deg_s
+
+
+def _settle(session: Session, p: Values) -> float:
+    session.wait(p.settle_s)
+    return p.settle_s
+
+
+def _align(session: Session, p: Values) -> float:
     session.restart_and_align(1800.0)
     return session.now()
 
 
-def _window(session: Session, p: dict) -> float:
-    return session.average(p["average_s"]).heading_deg
+def _window(session: Session, p: Values) -> float:
+    return session.average(p.average_s).heading_deg
 
 
 _PHASES = {"move": _move, "rate": _rate, "settle": _settle, "alignment": _align, "window": _window}
