@@ -28,7 +28,7 @@ from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, Record, campaign_
 from bench.sgunit import calfile
 from bench.sgunit.driver import UnitDriver
 from bench.station import REPO_ROOT, Station, load_station
-from bench.turntable.connect import open_turntable
+from bench.station.open import open_station
 
 EXIT_PASS, EXIT_FAIL, EXIT_UNFINISHED = 0, 1, 2
 
@@ -162,29 +162,6 @@ def _open(station: Station, sim_unit: Path | None, record: Record | None, out: P
         directory.parent.mkdir(parents=True, exist_ok=True)
         shutil.move(incoming, directory)  # the open serial and CAN logs follow the rename
     return table, unit, directory
-
-
-def open_station(station: Station, stack: contextlib.ExitStack, *, sim_unit: Path | None = None,
-                 can_log: Path | None = None, serial_log: Path | None = None,
-                 speed: float | None = None) -> tuple[Any, UnitDriver]:
-    """The station's table (started), then its unit (open), closed by ``stack``. A simulated station
-    is built in-process (``speed``: its pace, x real time; default the station file's)."""
-    if station.simulation is not None:
-        from bench.sim.station import SimulatedStation, default_memory  # simulation code only when simulated
-        from bench.sim.unit.definition import load_unit
-
-        definition = load_unit(sim_unit or station.simulation.unit)
-        simulated = stack.enter_context(SimulatedStation(station, definition, memory=default_memory(definition),
-                                                         speed=speed))
-        table = stack.enter_context(simulated.open_turntable(can_log))
-        unit = simulated.open_unit(serial_log)
-    else:
-        if station.unit.port is None:
-            raise ConfigError(station.source, "unit.port", "the unit's port (pyserial URL or device path)")
-        table = stack.enter_context(open_turntable(station, can_log))
-        unit = UnitDriver(station.unit.port, station.unit.baudrate, record_to=serial_log).open()
-    stack.callback(unit.shutdown)
-    return table, unit
 
 
 def _free(directory: Path) -> Path:

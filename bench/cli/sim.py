@@ -9,9 +9,8 @@ import threading
 from pathlib import Path
 
 from bench.config import ConfigError
-from bench.sim.serve import ServedStation
-from bench.sim.unit.definition import load_unit
 from bench.station import DEFAULT_STATION, REPO_ROOT, load_station
+from bench.station.open import simulation_commands
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -39,8 +38,9 @@ def run(args: argparse.Namespace) -> int:
     station = load_station(args.station)
     if station.simulation is None:
         raise ConfigError(args.station, "simulation", "a [simulation] section (this station drives hardware)")
-    unit = load_unit(args.sim_unit) if args.sim_unit else None
-    served = ServedStation(station, unit, unit_transport=args.unit_transport, unit_port=args.unit_port,
+    sim = simulation_commands()
+    unit = sim.load_unit(args.sim_unit) if args.sim_unit else None
+    served = sim.ServedStation(station, unit, unit_transport=args.unit_transport, unit_port=args.unit_port,
                            can_port=args.can_port, memory=args.memory)
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):

@@ -9,8 +9,7 @@ import math
 import numpy as np
 
 from bench.config import ConfigError
-from bench.sim.unit.definition import load_unit
-from bench.sim.unit.static_run import Tumble, alignment_seconds, simulate
+from bench.station.open import simulation_commands
 
 AXES = {"x": np.array([1.0, 0.0, 0.0]), "y": np.array([0.0, 1.0, 0.0]), "z": np.array([0.0, 0.0, 1.0])}
 
@@ -37,10 +36,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    definition = load_unit(args.unit)
-    _check(args, alignment_seconds(definition))
-    tumble = Tumble(AXES[args.tumble_axis], math.radians(args.tumble_rate)) if args.tumble_axis else None
-    result = simulate(definition, math.radians(args.heading), math.radians(args.pitch), math.radians(args.roll),
+    sim = simulation_commands()
+    definition = sim.load_unit(args.unit)
+    _check(args, sim.alignment_seconds(definition))
+    tumble = sim.Tumble(AXES[args.tumble_axis], math.radians(args.tumble_rate)) if args.tumble_axis else None
+    result = sim.simulate(definition, math.radians(args.heading), math.radians(args.pitch), math.radians(args.roll),
                       math.radians(args.latitude), duration=args.duration, average=args.average,
                       seed=args.seed, gravity=args.gravity, tumble=tumble)
     values = result.as_dict()

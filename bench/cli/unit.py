@@ -9,17 +9,14 @@ import sys
 from contextlib import ExitStack
 from dataclasses import asdict
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TextIO
+from typing import Any, TextIO
 
 from bench.config import ConfigError
 from bench.sgunit import calfile
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
 from bench.sgunit.messages import Attitude, NmeaSentence, RawData, Stage
-
-if TYPE_CHECKING:
-    from bench.sim.station import SimulatedStation
-    from bench.station import Station
+from bench.station.open import unit_port
 
 CSV_COLUMNS = ("kind", "time_s", "heading_deg", "pitch_deg", "roll_deg", "q0", "q1", "q2", "q3", "stage", "flags",
                "latitude_deg", "period_us", "dtheta_x_rad", "dtheta_y_rad", "dtheta_z_rad", "dv_x_mps", "dv_y_mps",
@@ -72,22 +69,10 @@ def link(args: argparse.Namespace, stack: ExitStack) -> tuple[str, int]:
         station = load_station(args.station)
         baudrate = baudrate or station.unit.baudrate
         port = port or station.unit.port
-        if port is None and station.simulation is not None:
-            port = stack.enter_context(_simulated(station, args.sim_unit)).unit_url
-        if port is None:
-            raise ConfigError(args.station, "unit.port", "the unit's port (pyserial URL or device path)")
+        port = port or unit_port(station, stack, sim_unit=args.sim_unit)
     if port is None:
         raise ConfigError("command line", "--port", "a unit port (--port URL or --station FILE)")
     return port, baudrate or 921_600
-
-
-def _simulated(station: Station, sim_unit: Path | None) -> SimulatedStation:
-    """The station's simulated table and unit, in this process (simulation code only when asked for)."""
-    from bench.sim.station import SimulatedStation, default_memory
-    from bench.sim.unit.definition import load_unit
-
-    definition = load_unit(sim_unit or station.simulation.unit)
-    return SimulatedStation(station, definition, memory=default_memory(definition))
 
 
 def _info(driver: UnitDriver, args: argparse.Namespace) -> int:

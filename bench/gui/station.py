@@ -20,10 +20,10 @@ from typing import Any
 import can
 from PyQt6.QtCore import QObject, pyqtSignal
 
-from bench.campaign.runner import open_station
 from bench.config import ConfigError
 from bench.sgunit.errors import UnitError
 from bench.station import load_station
+from bench.station.open import open_station
 from bench.turntable import TurntableFault
 from bench.turntable.limits import check_position
 

@@ -3,7 +3,7 @@
 The unit paces the station: before it simulates a block of unit time it advances the table
 to the end of that block, and the table's drives stamp their TPDOs with that simulated time
 (CiA 301 object 0x1013), from which the bench's master takes its station time
-(:meth:`Pacing.sampled`); SYNC then only samples the table. Served unthrottled, the unit runs
+(``bench.sim.pacing.sampled``); SYNC then only samples the table. Served unthrottled, the unit runs
 as fast as the bench reads its serial port, so the bench's reader paces the whole station and
 nothing queues up. While a procedure waits on the table the master samples as fast as the
 drives answer and says so in its SYNC (the counter byte), and the unit holds the table within
@@ -29,8 +29,8 @@ from bench.sim.unit.definition import UnitDefinition, load_unit
 from bench.sim.unit.motion import Static, increments_from_attitudes
 from bench.sim.unit.serial_server import SerialServer
 from bench.station import REPO_ROOT, Station
-from bench.turntable.connect import open_turntable
-from bench.turntable.pacing import Pacing
+from bench.sim.pacing import sampled
+from bench.sim.table.connect import open_simulated_turntable
 from bench.turntable.table import Turntable
 
 SAMPLE_LEAD_S = 0.2
@@ -119,8 +119,8 @@ class SimulatedStation:
 
     def open_turntable(self, log_path: Path | None = None, *, start: bool = True) -> Turntable:
         """The bench's turntable driver on this station's CAN channel."""
-        return open_turntable(self.station, log_path, start=start, simulation=self.table, channel=self.channel,
-                              pacing=Pacing.sampled())
+        return open_simulated_turntable(self.station, log_path, start=start, simulation=self.table,
+                                        channel=self.channel, pacing=sampled())
 
     def open_unit(self, record_to: Path | None = None) -> UnitDriver:
         """The bench's unit driver on this station's serial port (opened)."""

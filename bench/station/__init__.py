@@ -13,4 +13,16 @@ from bench.station.model import (
 __all__ = [
     "AXIS_NAMES", "AxisConfig", "CanConfig", "DEFAULT_STATION", "Installation", "Mount", "REPO_ROOT",
     "ScheduledFault", "Simulation", "Site", "Station", "TurntableConfig", "UnitLink", "load_station",
+    "open_station", "open_table", "unit_port",
 ]
+
+_SEAM = ("open_station", "open_table", "unit_port")
+
+
+def __getattr__(name: str):
+    """The seam (:mod:`bench.station.open`) on first use: it imports the drivers, which import this package."""
+    if name in _SEAM:
+        from bench.station import open as seam
+
+        return getattr(seam, name)
+    raise AttributeError(f"module 'bench.station' has no attribute {name!r}")

@@ -1,9 +1,12 @@
-"""Opening a session on a station: the one place that tells hardware from simulation."""
+"""Connecting the CAN master to a station's table.
+
+Which table a station has (hardware or a simulated twin) is decided in one place only,
+:mod:`bench.station.open`; this module connects the master on the bus it is given.
+"""
 
 from __future__ import annotations
 
 import datetime as dt
-import uuid
 from pathlib import Path
 
 from bench.station import REPO_ROOT, Station
@@ -17,36 +20,15 @@ def default_log_path(station: Station) -> Path:
     return REPO_ROOT / "reports" / "can" / f"{station.name}-{stamp}.asc"
 
 
-def open_turntable(station: Station, log_path: Path | None = None, *, start: bool = True,
-                   simulation=None, channel: str | None = None, pacing: Pacing | None = None) -> Turntable:
-    """Connect (and by default start and enable) the station's table, logging CAN to ``log_path``.
-
-    A simulated station gets a fresh simulated table at home on a virtual channel of its own
-    (the station's channel name plus a unique suffix), paced in lockstep with the master; or
-    pass ``simulation`` (a :class:`~bench.sim.table.SimulatedTable`) and the virtual
-    ``channel`` it listens on, to drive a simulated table someone else owns. Closing the
-    turntable closes only a simulated table it created. ``pacing`` overrides the lockstep
-    pacing of a simulated station (:meth:`Pacing.sampled` when a simulated unit paces it).
-    """
+def connect_turntable(station: Station, log_path: Path | None = None, *, start: bool = True,
+                      pacing: Pacing | None = None, bus_kwargs: dict[str, object] | None = None,
+                      companion=None, owns_companion: bool = True) -> Turntable:
+    """The master on ``bus_kwargs`` (default: the station's ``[can]``), paced by ``pacing`` (default: hardware),
+    logging CAN to ``log_path``; started (NMT, configuration, enabled) unless ``start`` is False.
+    ``companion``: something to close with the table (a simulated table), closed only if ``owns_companion``."""
     log_path = log_path or default_log_path(station)
-    sim = station.simulation
-    if sim is None:
-        master = Master(station, Pacing.hardware(station.turntable.sync_period), log_path)
-        table = Turntable(station, master)
-    else:
-        from bench.sim.table import SimulatedTable  # simulation code only for simulated stations
-
-        owned = simulation is None
-        channel = channel or f"{station.can.channel}-{uuid.uuid4().hex[:12]}"
-        pacing = pacing or Pacing.simulated(station.turntable.sync_period, sim.speed)
-        master = Master(station, pacing, log_path,
-                        {"interface": "virtual", "channel": channel, "ignore_config": True})
-        try:
-            simulation = SimulatedTable(station, channel) if owned else simulation
-        except Exception:
-            master.close()
-            raise
-        table = Turntable(station, master, simulation, owns_simulation=owned)
+    master = Master(station, pacing or Pacing.hardware(station.turntable.sync_period), log_path, bus_kwargs)
+    table = Turntable(station, master, companion, owns_simulation=owns_companion)
     if start:
         try:
             table.start()
@@ -54,3 +36,10 @@ def open_turntable(station: Station, log_path: Path | None = None, *, start: boo
             table.close()
             raise
     return table
+
+
+def open_turntable(station: Station, log_path: Path | None = None, *, start: bool = True) -> Turntable:
+    """The station's table, hardware or simulated (through :func:`bench.station.open.open_table`)."""
+    from bench.station.open import open_table  # the seam decides; imported late (it imports this module)
+
+    return open_table(station, log_path, start=start)

@@ -81,7 +81,7 @@ class Turntable:
         self.station = station
         self.master = master
         self.simulation = simulation
-        """The :class:`~bench.sim.table.SimulatedTable` behind a simulated station, else None."""
+        """The simulated table behind a simulated station (closed with this one if owned), else None."""
         self._owns_simulation = owns_simulation
         self.axes: dict[str, Axis] = master.axes
 

@@ -88,7 +88,7 @@ class SimulatedTable:
         self.last_sync = 0.0
         """Simulated time of the last SYNC answered (the master's latest sample)."""
         self.master_waiting = False
-        """The master attends to the table: its last SYNC carried the counter byte (Pacing.sampled), or
+        """The master attends to the table: its last SYNC carried the counter byte (``bench.sim.pacing.sampled``), or
         it addressed a drive (NMT, RPDO, SDO request) since."""
         size = int(2 * HISTORY_SECONDS / INTERNAL_PERIOD)
         self._history = np.zeros((size, 7))  # t, three angles, three rates
