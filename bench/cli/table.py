@@ -1,6 +1,7 @@
 """``bench table status|move|rate|stop|home``: the turntable from the command line (degrees).
 
-With a simulated station each command starts a fresh simulated table at home.
+``status`` only reads (SDO): it changes no drive's NMT or CiA 402 state. With a simulated station
+each command starts a fresh simulated table at home.
 """
 
 from __future__ import annotations
@@ -14,7 +15,8 @@ from pathlib import Path
 import can
 
 from bench.station import AXIS_NAMES, DEFAULT_STATION, load_station
-from bench.turntable import Turntable, TurntableFault, open_turntable
+from bench.station.open import open_table
+from bench.turntable import Turntable, TurntableFault
 
 
 def add_parser(subparsers) -> None:
@@ -44,7 +46,7 @@ def add_parser(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     station = load_station(args.station)
     try:
-        table = open_turntable(station, args.can_log)
+        table = open_table(station, args.can_log, start=args.action != "status")
     except (can.CanError, OSError) as exc:
         print(f"bench: error: cannot open CAN {station.can.interface} channel {station.can.channel!r} "
               f"({args.station}): {exc}", file=sys.stderr)
@@ -64,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _status(table: Turntable, args: argparse.Namespace) -> dict:
-    reading = table.read()
+    reading = table.status() if args.action == "status" else table.read()
     return {"time_s": reading.time, "fault": reading.fault,
             "axes": {name: {"angle_deg": math.degrees(a.angle), "rate_deg_s": math.degrees(a.rate),
                             "state": a.state, "statusword": f"0x{a.statusword:04X}"}
@@ -79,14 +81,16 @@ def _move(table: Turntable, args: argparse.Namespace) -> dict:
 
 
 def _rate(table: Turntable, args: argparse.Namespace) -> dict:
-    axis = table.axes[args.axis]
-    table.run_rate(args.axis, math.radians(args.rate))
-    t0, p0 = axis.sample_time, axis.angle()
-    table.master.wait_cycles(max(1, round(args.duration / table.master.sync_period)))
-    t1, p1 = axis.sample_time, axis.angle()
+    reached = table.run_rate(args.axis, math.radians(args.rate))
+    held = table.measure_rate(args.axis, args.duration)
     table.stop(args.axis)
-    return {"axis": args.axis, "commanded_deg_s": args.rate, "mean_rate_deg_s": math.degrees((p1 - p0) / (t1 - t0)),
-            "over_s": t1 - t0, "sim_seconds": table.time}
+    result = {"axis": args.axis, "commanded_deg_s": args.rate,
+              "reached_deg_s": math.degrees(reached.measured), "mean_rate_deg_s": math.degrees(held.measured),
+              "u_rate_deg_s": math.degrees(held.uncertainty), "over_s": held.window, "sim_seconds": table.time}
+    check = table.master.sync_period_check()
+    if check is not None:
+        result["sync_period_mean_ms"], result["sync_gap_max_ms"] = check[0] * 1e3, check[1] * 1e3
+    return result
 
 
 def _stop(table: Turntable, args: argparse.Namespace) -> dict:

@@ -73,7 +73,7 @@ class TableMotion:
         """Bring the table to ``t``, in steps that keep it near an attentive master's samples."""
         while self.table.clock.now < t - 1e-9 and not self.closed:
             sampled_at = self.table.last_sync
-            attentive = self.table.master_waiting
+            attentive = self.table.master_attentive()
             if attentive and self.table.clock.now >= sampled_at + SAMPLE_LEAD_S - 1e-9:
                 time.sleep(0.0002)
                 continue

@@ -14,7 +14,7 @@ import numpy as np
 from bench.config import Table, load_toml
 from bench.physics.earth import STANDARD_GRAVITY
 from bench.station.model import (
-    AXIS_NAMES, FAULT_KINDS, AxisConfig, CanConfig, Installation, Mount, ScheduledFault, Simulation,
+    ABORT_OPTIONS, AXIS_NAMES, FAULT_KINDS, AxisConfig, CanConfig, Installation, Mount, ScheduledFault, Simulation,
     Site, Station, TurntableConfig, UnitLink,
 )
 
@@ -25,6 +25,8 @@ DEFAULT_STATION = REPO_ROOT / "fixtures" / "stations" / "sim.toml"
 ARCSEC = math.radians(1.0 / 3600.0)
 ARCMIN = math.radians(1.0 / 60.0)
 INT32_SPAN = 2**31
+HOMING_METHODS = (*range(1, 15), *range(17, 31), 33, 34, 35, 37)
+"""The homing methods CiA 402 defines (15, 16, 31, 32 are reserved; 36 is not standard)."""
 
 # How a certificate states a figure -> divisor that turns it into a standard uncertainty.
 _STATEMENTS = ("bound", "standard", "expanded")
@@ -82,7 +84,18 @@ def _turntable(table: Table) -> TurntableConfig:
     ids = [axis.node_id for axis in axes.values()]
     if len(set(ids)) != len(ids):
         raise table.error("inner.node_id", "three different node ids", ids)
-    return TurntableConfig(sync_period, heartbeat, silence, sdo_timeout, axes)
+    master_id = table.int("master_node_id", 127, minimum=1, maximum=127)
+    if master_id in ids:
+        raise table.error("master_node_id", f"a node id no drive uses (drives: {ids})", master_id)
+    master_heartbeat = table.float("master_heartbeat_ms", 100.0, minimum=10.0, maximum=5000.0) / 1000.0
+    supervision = table.float("drive_supervision_ms", 1000.0, minimum=0.0, maximum=65535.0) / 1000.0
+    if 0 < supervision < 3.0 * master_heartbeat:
+        raise table.error("drive_supervision_ms", "0 (off) or at least three master heartbeat periods",
+                          supervision * 1000.0)
+    abort = table.str("abort_connection", "quick_stop", choices=tuple(ABORT_OPTIONS))
+    required = table.str("drive_supervision_mode", "required", choices=("required", "if_supported"))
+    return TurntableConfig(sync_period, heartbeat, silence, sdo_timeout, axes, master_id, master_heartbeat,
+                           supervision, ABORT_OPTIONS[abort], required == "required")
 
 
 def _axis(table: Table, name: str) -> AxisConfig:
@@ -112,15 +125,25 @@ def _axis(table: Table, name: str) -> AxisConfig:
     fe_window = math.radians(table.float("following_error_window_deg", minimum=0.0, exclusive_minimum=True))
     fe_timeout = table.float("following_error_timeout_ms", 50.0, minimum=1.0, maximum=65535.0) / 1000.0
     homing_method = table.int("homing_method", 35)
-    if homing_method not in (33, 34, 35, 37):
-        raise table.error("homing_method", "33 or 34 (index pulse) or 35 or 37 (current position)",
+    if homing_method not in HOMING_METHODS:
+        raise table.error("homing_method", "a CiA 402 homing method: 1-14 (limit/home switch and index), "
+                          "17-30 (switches alone), 33 or 34 (index pulse), 35 or 37 (current position)",
                           homing_method)
     homing_rate = math.radians(table.float("homing_rate_deg_s", 5.0, minimum=0.0, exclusive_minimum=True))
     if homing_rate > max_rate:
         raise table.error("homing_rate_deg_s", f"at most max_rate_deg_s ({math.degrees(max_rate)})",
                           math.degrees(homing_rate))
+    home_offset = table.int("home_offset_counts", minimum=-INT32_SPAN, maximum=INT32_SPAN - 1) \
+        if table.has("home_offset_counts") else None
+    mapping = table.str("pdo_mapping", "write", choices=("write", "static"))
+    eds = None
+    if table.has("eds"):
+        eds = Path(table.str("eds"))
+        eds = eds if eds.is_absolute() else REPO_ROOT / eds
+        if not eds.is_file():
+            raise table.error("eds", "an EDS or DCF file of the drive", str(eds))
     return AxisConfig(name, node_id, counts, continuous, travel, max_rate, max_accel, max_jerk, window, settle,
-                      fe_window, fe_timeout, homing_method, homing_rate)
+                      fe_window, fe_timeout, homing_method, homing_rate, home_offset, mapping, eds)
 
 
 def _site(table: Table) -> Site:
@@ -155,7 +178,8 @@ def _mount(table: Table) -> Mount:
 
 
 def _unit(table: Table, simulated: bool) -> UnitLink:
-    port = table.str("port") if (table.has("port") or not simulated) else None
+    """The port is optional: a table-only command needs none, a command that talks to the unit says so."""
+    port = table.str("port") if table.has("port") else None
     baudrate = table.int("baudrate", 921600, minimum=1200)
     return UnitLink(port, baudrate)
 

@@ -13,6 +13,9 @@ from bench.physics.earth import Site
 AXIS_NAMES = ("outer", "middle", "inner")
 """Gimbal order: outer = heading (about z), middle = pitch (about y), inner = roll (about x)."""
 
+ABORT_OPTIONS = {"fault": 1, "disable_voltage": 2, "quick_stop": 3}
+"""CiA 402 abort connection option codes (0x6007) by the station key's name."""
+
 FAULT_KINDS = ("emcy", "drive_fault", "heartbeat_loss", "following_error", "limit_switch",
                "sdo_timeout", "sdo_abort")
 
@@ -51,6 +54,12 @@ class AxisConfig:
     following_error_timeout: float
     homing_method: int
     homing_rate: float
+    home_offset: int | None = None
+    """0x607C written at connect, counts; None: the drive's stored home offset is read and honoured."""
+    pdo_mapping: str = "write"
+    """"write": the bench writes its PDO mapping; "static": the drive's own mapping is read and verified."""
+    eds: Path | None = None
+    """The drive's EDS/DCF: with a static mapping, the mapping the drive must show."""
 
     @property
     def rad_per_count(self) -> float:
@@ -68,6 +77,16 @@ class TurntableConfig:
     sdo_timeout: float
     """Wall time an SDO response may take (a protocol time-out, like the drive's own), s."""
     axes: dict[str, AxisConfig]
+    master_node_id: int = 127
+    """Node id of the bench's own heartbeat (COB-ID 0x700 + id), which the drives consume."""
+    master_heartbeat: float = 0.1
+    """Period of the master's heartbeat, s."""
+    drive_supervision: float = 1.0
+    """Consumer heartbeat time written to every drive (0x1016), s; 0 turns drive-side supervision off."""
+    abort_connection: int = 3
+    """0x6007: what a drive does when the master's heartbeat stops (3 quick stop)."""
+    supervision_required: bool = True
+    """Refuse a drive without 0x1016/0x6007 (else run it unsupervised and say so)."""
 
 
 @dataclass(frozen=True)

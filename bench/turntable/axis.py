@@ -20,15 +20,13 @@ from canopen.sdo import SdoAbortedError, SdoCommunicationError
 from bench.station import AxisConfig
 from bench.turntable import cia402 as c
 from bench.turntable.cia402 import PowerState, describe_emcy, wrap_int32
+from bench.turntable.drive_setup import DriveSetup
 
 if TYPE_CHECKING:
     from bench.turntable.master import Master
 
 STATE_TIMEOUT = 0.5
 """Station seconds a drive may take for a state, mode or handshake step."""
-
-QUICK_STOP_DECEL_FACTOR = 2.0
-"""Quick-stop deceleration as a multiple of the axis's maximum acceleration."""
 
 
 class Axis:
@@ -54,43 +52,35 @@ class Axis:
         self._profile: tuple[int, int] | None = None
         self.goal: int | None = None
         """Last commanded target, unwrapped counts (None after a stop, a rate or homing)."""
+        self.home_offset = 0
+        """0x607C, counts: the position actual the drive reports once homed (0 if it has none)."""
+        self.fe_timeout_on_drive = True
+        """The drive has 0x6066 and judges a following error itself; otherwise the master times bit 13."""
+        self._fe_since: float | None = None
+        self.supervised = False
+        """The drive consumes the master's heartbeat (0x1016 written at connect)."""
+        self.setup = DriveSetup(self)
         self._rpdo_lock = threading.Lock()
         self._sdo_lock = threading.Lock()  # one SDO client: one transfer at a time
         node.nmt.add_heartbeat_callback(self._on_heartbeat)
         node.emcy.add_callback(self._emcy.append)
-        node.tpdo[1].add_callback(self._on_tpdo1)
-        node.tpdo[2].add_callback(self._on_tpdo2)
+        for number in node.tpdo.map:
+            node.tpdo[number].add_callback(self._on_tpdo)
 
     # --- configuration (PRE-OPERATIONAL, SDO) -------------------------------------------------------
     def configure(self) -> None:
-        cfg, counts = self.config, self.counts
-        self.write(c.HEARTBEAT_TIME, round(self.master.heartbeat_period * 1000))
-        self.write(c.QUICK_STOP_OPTION, 2)  # quick-stop ramp, then switch on disabled
-        self.write(c.FOLLOWING_ERROR_WINDOW, counts(cfg.following_error_window))
-        self.write(c.FOLLOWING_ERROR_TIMEOUT, round(cfg.following_error_timeout * 1000))
-        self.write(c.POSITION_WINDOW, max(1, counts(cfg.position_window)))
-        self.write(c.POSITION_WINDOW_TIME, 0)  # the master does the settle timing itself
-        self._profile = None
-        self.set_profile(cfg.max_rate, cfg.max_accel)
-        self.write(c.QUICK_STOP_DECELERATION, counts(QUICK_STOP_DECEL_FACTOR * cfg.max_accel))
-        self.write(c.HOMING_METHOD, cfg.homing_method)
-        self.write(c.HOMING_SPEEDS, counts(cfg.homing_rate), 2)
-        self.write(c.HOMING_ACCELERATION, counts(cfg.max_accel))
-        if cfg.max_jerk is not None:
-            self.write(c.PROFILE_JERK, counts(cfg.max_jerk), 1)
-        second = [c.VELOCITY_ACTUAL, c.TIME_STAMP] if self.master.pacing.drive_time else [c.VELOCITY_ACTUAL]
-        self._map(self.node.tpdo, {1: [c.STATUSWORD, c.POSITION_ACTUAL, c.MODE_DISPLAY], 2: second}, 1)
-        self._map(self.node.rpdo, {1: [c.CONTROLWORD, c.TARGET_POSITION], 2: [c.TARGET_VELOCITY]}, 255)
+        """Set the drive up for this bench (see :class:`DriveSetup`: every choice a station key)."""
+        self.setup.configure()
 
-    def _map(self, pdos, layout: dict[int, list[int]], trans_type: int) -> None:
-        for number, pdo in pdos.map.items():
-            pdo.clear()
-            pdo.cob_id = pdo.predefined_cob_id
-            pdo.enabled = number in layout
-            pdo.trans_type = trans_type
-            for index in layout.get(number, []):
-                pdo.add_variable(index)
-            self._sdo(pdo.save, f"mapping PDO 0x{pdo.cob_id:03X}")
+    def end_supervision(self) -> None:
+        """An orderly leave: the drive stops consuming the master's heartbeat (never raises at close)."""
+        if self.supervised:
+            try:
+                with self._sdo_lock:
+                    self.node.sdo[c.CONSUMER_HEARTBEAT][1].raw = 0
+            except Exception:  # the drive then stops by itself, which is safe
+                pass
+            self.supervised = False
 
     def counts(self, angle: float) -> int:
         return round(angle / self.config.rad_per_count)
@@ -100,8 +90,22 @@ class Axis:
         target = self.node.sdo[index] if subindex is None else self.node.sdo[index][subindex]
         self._sdo(lambda: setattr(target, "raw", value), f"writing 0x{index:04X}")
 
-    def read(self, index: int) -> int:
-        return self._sdo(lambda: self.node.sdo[index].raw, f"reading 0x{index:04X}")
+    def read(self, index: int, subindex: int | None = None) -> int:
+        target = self.node.sdo[index] if subindex is None else self.node.sdo[index][subindex]
+        return self._sdo(lambda: target.raw, f"reading 0x{index:04X}")
+
+    def probe(self, index: int, subindex: int | None = None) -> int | None:
+        """An optional object's value, or None when the drive lacks it (an SDO abort: never assumed)."""
+        if self.master.fault is not None:
+            raise self.master.latched()
+        target = self.node.sdo[index] if subindex is None else self.node.sdo[index][subindex]
+        try:
+            with self._sdo_lock:
+                return target.raw
+        except SdoAbortedError:
+            return None
+        except SdoCommunicationError as exc:
+            raise self.master.fail(self.name, f"SDO time-out reading 0x{index:04X} ({exc})") from None
 
     def _sdo(self, action, what: str):
         if self.master.fault is not None:
@@ -130,28 +134,35 @@ class Axis:
         """Start heartbeat supervision from station time ``since``; None suspends it (NMT reset)."""
         self._last_heartbeat = since
 
-    def _on_tpdo1(self, pdo) -> None:
-        raw = pdo[c.POSITION_ACTUAL].raw
-        self.position = raw if self._raw is None else self.position + wrap_int32(raw - self._raw)
-        self._raw = raw
-        self.mode_display = pdo[c.MODE_DISPLAY].raw
-        self.statusword = pdo[c.STATUSWORD].raw
-        if not self.master.pacing.drive_time:
-            self._sampled()
+    def _on_tpdo(self, pdo) -> None:
+        """Any TPDO: take what it carries (the mapping is the drive's or ours); the cycle's sample is
+        complete with the last synchronous TPDO the master uses (``setup.last_tpdo``)."""
+        received = self.master.received_time()
+        for var in pdo.map:
+            index = var.index
+            if index == c.POSITION_ACTUAL:
+                raw = var.raw
+                self.position = raw if self._raw is None else self.position + wrap_int32(raw - self._raw)
+                self._raw = raw
+            elif index == c.STATUSWORD:
+                self.statusword = var.raw
+            elif index == c.MODE_DISPLAY:
+                self.mode_display = var.raw
+            elif index == c.VELOCITY_ACTUAL:
+                self.velocity = self.setup.units.velocity_counts(var.raw)
+            elif index == c.TIME_STAMP and self.master.pacing.drive_time:
+                self.master.observe_drive_time(var.raw)
+                if self._heartbeat_pending and self._last_heartbeat is not None:
+                    self._last_heartbeat = self.master.time
+                self._heartbeat_pending = False
+        if pdo.cob_id == self.setup.last_tpdo:
+            self._sampled(received)
 
-    def _on_tpdo2(self, pdo) -> None:
-        self.velocity = pdo[c.VELOCITY_ACTUAL].raw
-        if self.master.pacing.drive_time:
-            self.master.observe_drive_time(pdo[c.TIME_STAMP].raw)
-            if self._heartbeat_pending and self._last_heartbeat is not None:
-                self._last_heartbeat = self.master.time
-            self._heartbeat_pending = False
-            self._sampled()
-
-    def _sampled(self) -> None:
-        """This cycle's TPDOs are in: the sample is complete. A TPDO still on its way from before an
-        NMT reset does not make the drive live again: lockstep would then wait for a rebooting drive."""
-        self.sample_time = self.master.time
+    def _sampled(self, received: float) -> None:
+        """This cycle's TPDOs are in: the sample is complete (``received``: its station time). A TPDO still
+        on its way from before an NMT reset does not make the drive live again: lockstep would then wait
+        for a rebooting drive."""
+        self.sample_time = self.master.time if received is None else received
         self.pdo_live = self.booted
         self.master.tpdo_arrived(self.name)
 
@@ -159,21 +170,34 @@ class Axis:
         """After homing the drive's zero moved: restart the multi-turn count from its register."""
         if self._raw is not None:
             self.position = self._raw
+        self.goal = None
 
     def send_controlword(self, word: int, target: int | None = None) -> None:
-        """RPDO 1: controlword and (wrapped to INT32) target position."""
+        """The RPDO with controlword and target position; ``target`` in unwrapped counts, sent as the
+        drive's register value relative to its actual position (:meth:`register_target`)."""
         with self._rpdo_lock:
-            pdo = self.node.rpdo[1]
+            pdo = self.setup.position_rpdo
             self._controlword = word
             pdo[c.CONTROLWORD].raw = word
             if target is not None:
-                pdo[c.TARGET_POSITION].raw = wrap_int32(target)
+                pdo[c.TARGET_POSITION].raw = self.register_target(target)
             pdo.transmit()
+
+    def register_target(self, target: int) -> int:
+        """The drive's 0x607A for unwrapped ``target``: its own register plus the distance to go, so a
+        linear drive moves exactly that distance; a value outside INT32 is refused before any frame."""
+        raw = self._raw if self._raw is not None else 0
+        value = raw + (target - self.position)
+        if not -2**31 <= value < 2**31:
+            raise ValueError(value)
+        return value
 
     def send_target_velocity(self, counts_per_s: int) -> None:
         with self._rpdo_lock:
-            pdo = self.node.rpdo[2]
-            pdo[c.TARGET_VELOCITY].raw = counts_per_s
+            pdo = self.setup.velocity_rpdo
+            if c.CONTROLWORD in [var.index for var in pdo.map]:
+                pdo[c.CONTROLWORD].raw = self._controlword
+            pdo[c.TARGET_VELOCITY].raw = self.setup.units.velocity_value(counts_per_s)
             pdo.transmit()
 
     # --- supervision (SYNC thread) -------------------------------------------------------------------
@@ -192,7 +216,15 @@ class Axis:
         if state in (PowerState.FAULT, PowerState.FAULT_REACTION_ACTIVE):
             return f"drive in {state.name} (statusword 0x{self.statusword:04X})"
         if self.mode_display == c.PROFILE_POSITION and self.statusword & c.SW_FOLLOWING_ERROR:
-            return f"following error (statusword 0x{self.statusword:04X})"
+            # bit 13 is the drive's judgement after its 0x6066 time-out; a drive without 0x6066 gets
+            # the station's time-out from the master, so a transient warning bit never trips
+            if self._fe_since is None:
+                self._fe_since = now
+            held = now - self._fe_since
+            if self.fe_timeout_on_drive or held >= self.config.following_error_timeout - 1e-9:
+                return f"following error (statusword 0x{self.statusword:04X})"
+        else:
+            self._fe_since = None
         return None
 
     # --- state machine and modes (procedure thread) --------------------------------------------------
@@ -201,9 +233,11 @@ class Axis:
         return PowerState.decode(self.statusword or 0)
 
     def at_rest(self, now: float) -> bool:
-        """Not driving any more (or no longer heard from, so nothing more can be done)."""
-        stale = now - self.sample_time > 2.0 * self.master.sync_period
-        return stale or self.state not in (PowerState.OPERATION_ENABLED, PowerState.QUICK_STOP_ACTIVE)
+        """Known to be no longer driving: a fresh sample shows a state without torque control. A stale
+        sample (older than two SYNC periods) is unknown, never at rest."""
+        if self.statusword is None or now - self.sample_time > 2.0 * self.master.sync_period:
+            return False
+        return self.state not in (PowerState.OPERATION_ENABLED, PowerState.QUICK_STOP_ACTIVE)
 
     def enable(self) -> None:
         """Walk the CiA 402 state machine to OPERATION ENABLED, holding the current position."""
@@ -244,18 +278,19 @@ class Axis:
 
     # --- motion ----------------------------------------------------------------------------------------
     def set_profile(self, rate: float, accel: float) -> None:
-        """Profile velocity and acceleration (rad/s, rad/s^2), written only when they change."""
-        profile = (self.counts(rate), self.counts(accel))
+        """Profile velocity and acceleration (rad/s, rad/s^2, in the drive's units), written only when
+        they change."""
+        units = self.setup.units
+        profile = (units.velocity_value(self.counts(rate)), units.acceleration_value(self.counts(accel)))
         if profile != self._profile:
-            self.write(c.PROFILE_VELOCITY, profile[0])
+            self.write(c.PROFILE_VELOCITY, abs(profile[0]))
             self.write(c.PROFILE_ACCELERATION, profile[1])
             self.write(c.PROFILE_DECELERATION, profile[1])
             self._profile = profile
 
     def start_move(self, target: int) -> None:
-        """Profile position to ``target`` (unwrapped counts; the drive gets it wrapped to INT32,
-        and positions modulo INT32 along the shortest way): hand the set-point over, wait for
-        its acknowledgement."""
+        """Profile position to ``target`` (unwrapped counts; the drive gets its register value relative
+        to its actual position): hand the set-point over, wait for its acknowledgement."""
         self.set_mode(c.PROFILE_POSITION)
         self.goal = target
         base = c.CW_ENABLE_OPERATION

@@ -5,7 +5,11 @@ from __future__ import annotations
 from enum import Enum
 
 # Object indices.
+CONSUMER_HEARTBEAT = 0x1016
+"""Consumer heartbeat time, sub 1..n: bits 16-23 the producer's node id, bits 0-15 the time-out in ms."""
 HEARTBEAT_TIME = 0x1017
+ABORT_CONNECTION = 0x6007
+"""Abort connection option code: 0 none, 1 fault, 2 disable voltage, 3 quick stop."""
 TIME_STAMP = 0x1013
 """CiA 301 high-resolution time stamp, UNSIGNED32 microseconds (mappable into a TPDO)."""
 ERROR_CODE = 0x603F
@@ -31,6 +35,9 @@ HOMING_SPEEDS = 0x6099
 HOMING_ACCELERATION = 0x609A
 TARGET_VELOCITY = 0x60FF
 PROFILE_JERK = 0x60A4
+SI_UNIT_POSITION = 0x60A8
+SI_UNIT_VELOCITY = 0x60A9
+POSITIONING_OPTION = 0x60F2
 
 # Modes of operation.
 PROFILE_POSITION = 1

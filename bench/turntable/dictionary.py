@@ -20,6 +20,7 @@ _VARIABLES = [
     (c.ERROR_CODE, "Error code", UNSIGNED16, "ro", 0),
     (c.CONTROLWORD, "Controlword", UNSIGNED16, "rw", 0),
     (c.STATUSWORD, "Statusword", UNSIGNED16, "ro", 0),
+    (c.ABORT_CONNECTION, "Abort connection option code", INTEGER16, "rw", 1),
     (c.QUICK_STOP_OPTION, "Quick stop option code", INTEGER16, "rw", 2),
     (c.MODE, "Modes of operation", INTEGER8, "rw", 0),
     (c.MODE_DISPLAY, "Modes of operation display", INTEGER8, "ro", 0),
@@ -38,6 +39,9 @@ _VARIABLES = [
     (c.HOMING_METHOD, "Homing method", INTEGER8, "rw", 35),
     (c.HOMING_ACCELERATION, "Homing acceleration", UNSIGNED32, "rw", 0),
     (c.TARGET_VELOCITY, "Target velocity", INTEGER32, "rw", 0),
+    (c.SI_UNIT_POSITION, "SI unit position", UNSIGNED32, "rw", 0x00B50000),
+    (c.SI_UNIT_VELOCITY, "SI unit velocity", UNSIGNED32, "rw", 0x00B50300),
+    (c.POSITIONING_OPTION, "Positioning option code", UNSIGNED16, "rw", 0),
 ]
 
 PDO_COUNT = 4
@@ -53,6 +57,10 @@ def drive_dictionary() -> ObjectDictionary:
     homing.add_member(_variable("Speed for switch search", c.HOMING_SPEEDS, 1, UNSIGNED32, "rw", 0))
     homing.add_member(_variable("Speed for zero search", c.HOMING_SPEEDS, 2, UNSIGNED32, "rw", 0))
     od.add_object(homing)
+    consumer = ODRecord("Consumer heartbeat time", c.CONSUMER_HEARTBEAT)
+    consumer.add_member(_variable("Highest sub-index", c.CONSUMER_HEARTBEAT, 0, UNSIGNED8, "const", 1))
+    consumer.add_member(_variable("Consumer heartbeat time 1", c.CONSUMER_HEARTBEAT, 1, UNSIGNED32, "rw", 0))
+    od.add_object(consumer)
     jerk = ODRecord("Profile jerk", c.PROFILE_JERK)
     jerk.add_member(_variable("Highest sub-index", c.PROFILE_JERK, 0, UNSIGNED8, "const", 1))
     jerk.add_member(_variable("Profile jerk 1", c.PROFILE_JERK, 1, UNSIGNED32, "rw", 0))
@@ -70,7 +78,8 @@ def _variable(name: str, index: int, subindex: int, data_type: int, access: str,
     var.data_type = data_type
     var.access_type = access
     var.default = default
-    var.pdo_mappable = index >= 0x6000 or index == c.TIME_STAMP
+    unmappable = (c.ABORT_CONNECTION, c.SI_UNIT_POSITION, c.SI_UNIT_VELOCITY, c.POSITIONING_OPTION)
+    var.pdo_mappable = (index >= 0x6000 and index not in unmappable) or index == c.TIME_STAMP
     return var
 
 

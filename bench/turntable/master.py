@@ -1,10 +1,12 @@
-"""The CANopen master: SYNC cycles, station time, NMT start-up and fault supervision.
+"""The CANopen master: SYNC cycles, station time, NMT start-up, its own heartbeat and fault supervision.
 
-Station time is data time: the n-th SYNC cycle is at n * sync_period, and drives
-sample at the SYNC. Every supervision time-out (heartbeat loss, set-point handshake,
-settling) is measured in station time, so it behaves the same whether a simulated
-station runs faster or slower than real time; the only wall-clock time-out is the
-watchdog for a bus on which no cycle completes at all.
+Station time comes from the injected :class:`Pacing`: on hardware the host's monotonic clock at
+each TPDO's reception (a clock that does not stretch with a loaded host or bus, unlike the SYNC
+count), or the drives' own time stamps where they send them. Every supervision time-out (heartbeat
+loss, set-point handshake, settling) is measured in station time; the only wall-clock time-out is
+the watchdog for a bus on which no cycle completes at all. NMT commands are addressed to the
+bench's drives by node id, never to node 0: a lab bus carries other devices. The master produces
+its own heartbeat, which every drive consumes (0x1016) to stop by itself when the bench dies.
 """
 
 from __future__ import annotations
@@ -47,6 +49,13 @@ class Master:
         self.silence_timeout = station.turntable.silence_timeout
         self.recorder = CanRecorder(log_path)
         self.network = RecordingNetwork(self.recorder)
+        self._epoch = time.monotonic()
+        self._started = False
+        self._heartbeat_stop = threading.Event()
+        self._heartbeat_thread: threading.Thread | None = None
+        self.sync_gaps: list[float] = []
+        """Wall intervals between the last SYNCs sent (hardware pacing), s: the producer's period, checked."""
+        self._last_sync_wall: float | None = None
         self.cycle = 0
         self.completed = 0
         """The last SYNC cycle whose samples are in (``cycle`` is the last one sent)."""
@@ -76,11 +85,22 @@ class Master:
 
     @property
     def time(self) -> float:
-        """Station time of the current SYNC cycle, s: the drives' time stamps when they carry it."""
-        if self.pacing.drive_time:
-            if self._drive_us is not None:
-                return self._drive_us * 1e-6
+        """Station time now, s: host monotonic (hardware), the drives' time stamps, or SYNC count x period."""
+        if self.pacing.clock == "reception":
+            return time.monotonic() - self._epoch
+        if self.pacing.drive_time and self._drive_us is not None:
+            return self._drive_us * 1e-6
         return self.cycle * self.sync_period
+
+    def received_time(self) -> float | None:
+        """Station time of a frame received now (host monotonic clock at reception), or None when station
+        time comes from the drives or the SYNC count (the sample is then stamped by those)."""
+        return time.monotonic() - self._epoch if self.pacing.clock == "reception" else None
+
+    def sync_period_check(self) -> tuple[float, float] | None:
+        """(mean, largest) wall interval of the recent SYNCs, s, or None before two were sent."""
+        gaps = list(self.sync_gaps)
+        return (sum(gaps) / len(gaps), max(gaps)) if gaps else None
 
     def observe_drive_time(self, stamp_us: int) -> None:
         """A drive's 0x1013 time stamp (UNSIGNED32 us, wraps every 71.6 min): station time advances by the
@@ -99,6 +119,8 @@ class Master:
         """Start SYNC; NMT reset communication, wait for every boot-up, configure over SDO, NMT start."""
         if not self._thread.is_alive():
             self._thread.start()
+        self._started = True
+        self._start_heartbeat()
         for axis in self.axes.values():
             axis.booted = False
             axis.statusword = None  # wait for fresh TPDOs after NMT start
@@ -106,7 +128,7 @@ class Master:
             axis.supervise_heartbeat(None)  # a resetting drive stops its heartbeat until configured
         with self._cycle_done:
             self._cycle_done.notify_all()
-        self.network.nmt.send_command(0x82)
+        self._nmt(0x82)
         self.wait_until(lambda: all(a.booted for a in self.axes.values()), BOOT_TIMEOUT,
                         lambda: "no boot-up after NMT reset communication",
                         lambda: next((n for n, a in self.axes.items() if not a.booted), None))
@@ -114,27 +136,59 @@ class Master:
             axis.configure()
         for axis in self.axes.values():
             axis.supervise_heartbeat(self.time)
-        self.network.nmt.send_command(0x01)
+        self._nmt(0x01)
         self.wait_until(lambda: all(a.statusword is not None for a in self.axes.values()), 1.0,
                         lambda: "no TPDO after NMT start",
                         lambda: next((n for n, a in self.axes.items() if a.statusword is None), None))
 
+    def _nmt(self, command: int) -> None:
+        """An NMT command to each of the bench's drives by node id (never node 0, every node on the bus)."""
+        for axis in self.axes.values():
+            axis.node.nmt.send_command(command)
+
+    def _start_heartbeat(self) -> None:
+        """The master's own heartbeat (0x700 + master_node_id, state OPERATIONAL), on its own thread and the
+        wall clock: the drives consume it to know the bench is alive."""
+        if self._heartbeat_thread is not None:
+            return
+        tt = self.station.turntable
+        cob_id, period = 0x700 + tt.master_node_id, tt.master_heartbeat
+
+        def produce() -> None:
+            while not self._heartbeat_stop.is_set():
+                try:
+                    self.network.send_message(cob_id, b"\x05")
+                except Exception:  # the bus is gone: the drives will notice, which is the point
+                    return
+                self._heartbeat_stop.wait(period)
+
+        self._heartbeat_thread = threading.Thread(target=produce, name="bench-heartbeat", daemon=True)
+        self._heartbeat_thread.start()
+
     def close(self) -> None:
-        """Disable the drives (brakes hold), NMT pre-operational, stop SYNC, close the log."""
+        """Disable the drives (brakes hold), end their supervision of the master, NMT pre-operational,
+        stop SYNC and the heartbeat, flush and close the log. A master that never started (a read-only
+        status) sends nothing."""
         try:
-            if self.fault is None and not self._stop.is_set():
+            if self._started and self.fault is None and not self._stop.is_set():
                 for axis in self.axes.values():
                     axis.send_controlword(c.CW_SHUTDOWN)
                     axis.pdo_live = False
-                self.network.nmt.send_command(0x80)
+                if self.station.turntable.drive_supervision > 0:
+                    for axis in self.axes.values():
+                        axis.end_supervision()
+                self._nmt(0x80)
         finally:
             self._stop.set()
             with self._cycle_done:
                 self._cycle_done.notify_all()
             if self._thread.is_alive():
                 self._thread.join(timeout=5.0)
+            self._heartbeat_stop.set()
+            if self._heartbeat_thread is not None:
+                self._heartbeat_thread.join(timeout=1.0)
             self.network.disconnect()
-            self.recorder.stop()
+            self.recorder.stop(f"closed{'' if self.fault is None else f' after fault: {self.fault}'}")
 
     # --- the SYNC cycle ----------------------------------------------------------------------------
     def tpdo_arrived(self, axis: str) -> None:
@@ -159,6 +213,10 @@ class Master:
         with self._cycle_done:
             self._arrived.clear()
         self.cycle += 1
+        if not self.pacing.lockstep:
+            if self._last_sync_wall is not None:
+                self.sync_gaps = [*self.sync_gaps[-99:], started - self._last_sync_wall]
+            self._last_sync_wall = started
         # a sampled station's SYNC carries the counter byte while a procedure waits on the table, so
         # the simulation that paces the station keeps its clock close to this master's samples
         self.network.sync.transmit(1 if self.pacing.drive_time and self._waiters else None)
@@ -230,6 +288,7 @@ class Master:
         with self._cycle_done:
             self._cycle_done.notify_all()
         if first:
+            self.recorder.mark(f"fault latched: {self.fault}")  # flushed: nothing before a crash is lost
             for listener in list(self._fault_listeners):
                 listener(self.fault)
         return self.fault

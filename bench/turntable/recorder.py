@@ -18,7 +18,8 @@ import canopen
 from bench.config import ConfigError
 
 RECENT_FRAMES = 50_000
-FLUSH_INTERVAL = 1.0
+FLUSH_INTERVAL = 0.05
+"""s: the longest stretch of frames a crash can lose (a fault and the close flush at once)."""
 LOG_CHANNEL = 1
 """Channel number written into the log: python-can would parse digits out of a channel name."""
 
@@ -57,7 +58,19 @@ class CanRecorder(can.Listener):
         with self._lock:
             return [msg for msg in self.recent if not msg.is_rx]
 
-    def stop(self) -> None:
+    def mark(self, text: str) -> None:
+        """A comment event in the log (ASC: a text line; other formats keep only the flush), flushed now."""
+        with self._lock:
+            if self._writer is None:
+                return
+            if hasattr(self._writer, "log_event"):
+                self._writer.log_event(f"bench: {text}", time.time())
+            self._writer.file.flush()
+            self._last_flush = time.monotonic()
+
+    def stop(self, reason: str = "closed") -> None:
+        """The end marker (``bench: end of log, <reason>``), then flush and close."""
+        self.mark(f"end of log, {reason}")
         with self._lock:
             if self._writer is not None:
                 self._writer.stop()

@@ -17,11 +17,21 @@ from bench.turntable.axis import STATE_TIMEOUT, Axis, profile_time
 from bench.turntable.cia402 import PowerState
 from bench.turntable.master import Master
 from bench.turntable.reference import ReferenceAttitude, reference_attitude
+from bench.turntable.units import drive_units
 
 T = TypeVar("T")
 
 STOPPED_RATE = 1e-5
 """An axis slower than this (rad/s, about 2 arcsec/s) counts as standing still."""
+
+RATE_WINDOW = 1.0
+"""Station seconds of position samples a reached rate is judged on."""
+
+RATE_TOLERANCE = 1e-3
+"""Relative deviation of the measured rate from the command accepted as reached (with its uncertainty)."""
+
+RATE_TRIES = 5
+"""Windows a rate may take to be judged reached after the ramp, before the command faults."""
 
 
 @dataclass(frozen=True)
@@ -52,6 +62,21 @@ class TableReading:
     @property
     def rates(self) -> np.ndarray:
         return np.array([self.axes[name].rate for name in AXIS_NAMES])
+
+
+@dataclass(frozen=True)
+class RateResult:
+    """A reached rate, judged from position actual and the sample times (not from one velocity sample)."""
+
+    axis: str
+    commanded: float
+    """rad/s"""
+    measured: float
+    """Least-squares slope of position actual over the window, rad/s."""
+    uncertainty: float
+    """Standard uncertainty of ``measured`` from the fit's residuals, rad/s."""
+    window: float
+    """Station seconds the slope was fitted over."""
 
 
 @dataclass(frozen=True)
@@ -159,6 +184,7 @@ class Turntable:
             limits.check_position(cfg, goal)
             limits.check_rate(cfg, axis_rate)
             limits.check_accel(cfg, axis_accel)
+            _check_register(axis, axis.counts(goal))
             plan.append((axis, axis.counts(goal), abs(axis_rate), axis_accel))
         started = self.master.time
         expected = 0.0
@@ -208,8 +234,10 @@ class Turntable:
                 for name, track in tracks.items()}
 
     @_attended
-    def run_rate(self, axis_name: str, rate: float, *, accel: float | None = None) -> None:
-        """Profile velocity on a continuous axis (rad/s); returns once the rate is reached."""
+    def run_rate(self, axis_name: str, rate: float, *, accel: float | None = None) -> RateResult:
+        """Profile velocity on a continuous axis (rad/s); returns once the rate is reached, judged from
+        position actual over :data:`RATE_WINDOW` (a velocity actual scatters, and bit 10 depends on a
+        velocity window the drive may not have), with the measured rate and its uncertainty."""
         axis = self.axes[axis_name]
         cfg = axis.config
         axis_accel = cfg.max_accel if accel is None else accel
@@ -218,9 +246,50 @@ class Turntable:
         limits.check_accel(cfg, axis_accel)
         self._ready(axis)
         axis.set_profile(cfg.max_rate, axis_accel)
+        ramp = abs(rate - axis.rate()) / axis_accel + (axis_accel / cfg.max_jerk if cfg.max_jerk else 0.0)
         axis.start_rate(round(rate / cfg.rad_per_count))
-        axis.wait(lambda: axis.statusword & c.SW_TARGET_REACHED and abs(axis.rate() - rate) < max(1e-4 * abs(rate), 1e-5),
-                  f"rate {math.degrees(rate):g} deg/s not reached", abs(rate - axis.rate()) / axis_accel + 1.0)
+        self._wait_for(ramp + 0.1)
+        tolerance = RATE_TOLERANCE * abs(rate) + STOPPED_RATE
+        result = None
+        for _ in range(RATE_TRIES):
+            result = self.measure_rate(axis_name, RATE_WINDOW)
+            result = RateResult(axis_name, rate, result.measured, result.uncertainty, result.window)
+            if abs(result.measured - rate) + 2.0 * result.uncertainty <= tolerance:
+                return result
+        raise self.master.fail(axis_name, f"rate {math.degrees(rate):g} deg/s not reached: measured "
+                               f"{math.degrees(result.measured):.6f} deg/s (u = {math.degrees(result.uncertainty):.2g}) "
+                               f"over {result.window:.3f} s, {RATE_TRIES} windows after the ramp")
+
+    def _wait_for(self, seconds: float) -> None:
+        """Let ``seconds`` of station time pass (a fault ends the wait)."""
+        until = self.master.time + seconds
+        self.master.wait_until(lambda: self.master.time >= until, seconds + 1.0, lambda: "station time stalled")
+
+    @_attended
+    def measure_rate(self, axis_name: str, window: float) -> RateResult:
+        """The axis's rate over the next ``window`` station seconds: least-squares slope of position actual
+        against its sample times (the drive's clock or the host's at reception), with its uncertainty."""
+        axis = self.axes[axis_name]
+        times: list[float] = []
+        positions: list[float] = []
+
+        def collect() -> bool:
+            if not times or axis.sample_time != times[-1]:
+                times.append(axis.sample_time)
+                positions.append(axis.position * axis.config.rad_per_count)
+            return len(times) >= 3 and times[-1] - times[0] >= window
+
+        self.master.wait_until(collect, 2.0 * window + 1.0, lambda: "no samples to measure the rate on",
+                               lambda: axis_name)
+        t = np.array(times) - times[0]
+        p = np.array(positions) - positions[0]
+        design = np.column_stack([t, np.ones_like(t)])
+        coef, *_ = np.linalg.lstsq(design, p, rcond=None)
+        residual = p - design @ coef
+        dof = max(len(t) - 2, 1)
+        sigma = math.sqrt(float(residual @ residual) / dof)
+        u = sigma / math.sqrt(float(((t - t.mean()) ** 2).sum())) if len(t) > 2 else math.inf
+        return RateResult(axis_name, math.nan, float(coef[0]), u, float(t[-1]))
 
     @_attended
     def stop(self, *axis_names: str) -> None:
@@ -248,15 +317,37 @@ class Turntable:
         for axis in self.axes.values():
             self._ready(axis)
             axis.start_homing()
-        timeout = max(2.0 * math.pi / a.config.homing_rate for a in self.axes.values()) + 2.0
+        # a switch search may cover a whole revolution at the switch speed, then the zero search (1/4 of it)
+        timeout = max(2.0 * 2.0 * math.pi / a.config.homing_rate for a in self.axes.values()) + 2.0
         self.master.wait_until(lambda: all(a.target_reached() for a in self.axes.values()), timeout,
                                lambda: "homing not attained",
                                lambda: next((n for n, a in self.axes.items() if not a.target_reached()), None))
         for axis in self.axes.values():
             axis.send_controlword(c.CW_ENABLE_OPERATION)  # bit 4 low: homing over, next set-point can rise
             axis.rebase()
-        self._settle({name: 0 for name in self.axes}, STATE_TIMEOUT)  # home is the drives' zero
+        # CiA 402: once homed, position actual equals the home offset 0x607C (read or written at connect)
+        self._settle({name: axis.home_offset for name, axis in self.axes.items()}, STATE_TIMEOUT)
         return self.read()
+
+    def status(self) -> TableReading:
+        """The drives as they are, read over SDO (statusword, mode, position and velocity actual): no NMT
+        command, no controlword, no configuration, so nothing on the bus changes state. Works on a table
+        opened with ``start=False``."""
+        axes = {}
+        for name, axis in self.axes.items():
+            word = axis.read(c.STATUSWORD)
+            raw = axis.read(c.POSITION_ACTUAL)
+            try:
+                units = drive_units(axis.probe(c.SI_UNIT_POSITION), axis.probe(c.SI_UNIT_VELOCITY),
+                                    axis.config.counts_per_rev)
+                velocity = units.velocity_counts(axis.read(c.VELOCITY_ACTUAL))
+            except ValueError:  # units the bench does not honour: no rate to show
+                velocity = math.nan
+            angle = raw * axis.config.rad_per_count
+            axes[name] = AxisReading(name, _wrap(name, angle, axis.config.continuous), angle,
+                                     velocity * axis.config.rad_per_count, PowerState.decode(word).name, word,
+                                     self.master.time)
+        return TableReading(self.master.time, axes, str(self.master.fault) if self.master.fault else None)
 
     def reset(self) -> None:
         """After a fault: restart the bus from NMT reset communication and re-enable every axis."""
@@ -268,6 +359,16 @@ class Turntable:
             raise self.master.latched()
         if axis.state != PowerState.OPERATION_ENABLED:
             axis.enable()
+
+
+def _check_register(axis: Axis, goal: int) -> None:
+    """Refuse, before any frame, a target a linear drive's INT32 position register cannot hold."""
+    try:
+        axis.register_target(goal)
+    except ValueError as exc:
+        raise limits.SoftLimitError(axis.name, "target", "a move that stays inside the drive's INT32 position "
+                                    "register (home the axis to bring its count back to zero)",
+                                    float(exc.args[0])) from None
 
 
 def _wrap(name: str, angle: float, continuous: bool) -> float:

@@ -37,10 +37,12 @@ def test_move_prints_the_settled_angles_as_json(capsys, tmp_path):
 
 def test_status_rate_home_stop(capsys, tmp_path):
     log = ["--can-log", str(tmp_path / "s.asc")]
-    code, out, _ = run(capsys, "status", "--json", *log)
-    assert code == 0 and json.loads(out)["axes"]["middle"]["state"] == "OPERATION_ENABLED"
+    code, out, _ = run(capsys, "status", "--json", *log)  # read-only: a fresh drive stays as it booted
+    assert code == 0 and json.loads(out)["axes"]["middle"]["state"] == "SWITCH_ON_DISABLED"
     code, out, _ = run(capsys, "rate", "--axis", "inner", "--rate", "-25", "--duration", "2", "--json", *log)
-    assert code == 0 and json.loads(out)["mean_rate_deg_s"] == pytest.approx(-25, rel=1e-4)
+    result = json.loads(out)
+    assert code == 0 and result["mean_rate_deg_s"] == pytest.approx(-25, rel=1e-4)
+    assert result["reached_deg_s"] == pytest.approx(-25, rel=1e-3) and result["u_rate_deg_s"] < 1e-3
     for action in ("home", "stop"):
         code, out, _ = run(capsys, action, *log)
         assert code == 0 and "OPERATION_ENABLED" in out

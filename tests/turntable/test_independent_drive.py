@@ -21,7 +21,7 @@ from bench.turntable import Turntable, TurntableFault
 from bench.turntable.master import Master
 from bench.turntable.pacing import Pacing
 
-from turntable_helpers import STATIONS
+from turntable_helpers import edited_station
 
 OBJECTS = {  # index: (type, access)
     0x1017: (UNSIGNED16, "rw"), 0x603F: (UNSIGNED16, "ro"), 0x6040: (UNSIGNED16, "rw"), 0x6041: (UNSIGNED16, "ro"),
@@ -138,7 +138,9 @@ class MinimalDrive:
 
 @pytest.fixture
 def hardware_like(tmp_path):
-    station = load_station(STATIONS / "sim.toml")
+    # this drive has no consumer heartbeat (0x1016): the bench must be told to run it unsupervised
+    station = edited_station(tmp_path, replace={"sdo_timeout_ms = 1000": 'sdo_timeout_ms = 1000\n'
+                                                'drive_supervision_mode = "if_supported"'})
     channel = f"independent-{uuid.uuid4().hex[:8]}"
     bus_kwargs = {"interface": "virtual", "channel": channel, "ignore_config": True}
     master = Master(station, Pacing.hardware(station.turntable.sync_period), tmp_path / "can.blf", bus_kwargs)

@@ -110,10 +110,12 @@ def test_homing_to_the_index_pulse(tmp_path):
 
 def test_driving_a_simulated_table_someone_else_owns(tmp_path):
     from bench.sim.table import SimulatedTable
+    from bench.sim.table.connect import open_simulated_turntable
     station = load_station(STATIONS / "sim.toml")
     sim = SimulatedTable(station, "owned-elsewhere-sim")
     try:
-        with open_turntable(station, tmp_path / "can.asc", simulation=sim, channel="owned-elsewhere-sim") as table:
+        with open_simulated_turntable(station, tmp_path / "can.asc", simulation=sim,
+                                      channel="owned-elsewhere-sim") as table:
             assert table.simulation is sim
             table.move_to(inner=math.radians(12))
             assert sim.last_sync == pytest.approx(sim.clock.now)  # SYNC-paced: each SYNC advanced it

@@ -49,9 +49,15 @@ def test_bad_station_names_file_key_and_expectation(tmp_path, replace, append, k
     assert key in message and expected in message
 
 
-def test_hardware_station_needs_a_unit_port(tmp_path):
+def test_a_table_only_hardware_station_needs_no_unit_port_until_the_unit_is_asked_for(tmp_path):
+    import contextlib
+
+    from bench.station import unit_port
+
     text = (STATIONS / "socketcan-lab.toml").read_text().replace('port = "/dev/ttyUSB0"\n', "")
     path = tmp_path / "lab.toml"
     path.write_text(text)
-    with pytest.raises(ConfigError, match=r"unit\.port: expected this key"):
-        load_station(path)
+    station = load_station(path)
+    assert station.unit.port is None
+    with contextlib.ExitStack() as stack, pytest.raises(ConfigError, match=r"lab\.toml: unit\.port: expected the unit's port"):
+        unit_port(station, stack)

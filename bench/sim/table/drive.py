@@ -9,15 +9,20 @@ homing modes (with the FIR jerk filter of 0x60A4), its own following-error and p
 test can inject.
 
 The drive keeps the platform position as unbounded float counts and reports
-``0x6064`` wrapped to INT32, like a real multi-turn register; absolute targets are
-taken along the shortest INT32 difference (modulo positioning), so a continuous axis
-never overflows.
+``0x6064`` wrapped to INT32, like a real multi-turn register. Positioning is linear, as a
+standard drive's without modulo options: an absolute target is reached by moving the
+difference between it and the register, so the master must send targets relative to the
+actual position. It supervises the master as a standard drive may: the consumer heartbeat
+0x1016 (judged on the host's monotonic clock, the drive's real-time clock) and, when the
+master's heartbeat stops, the abort connection option 0x6007 (quick stop, disable voltage or
+fault) with EMCY 0x8130.
 """
 
 from __future__ import annotations
 
 import math
 import struct
+import time
 
 import canopen
 import numpy as np
@@ -69,6 +74,7 @@ class SimulatedDrive:
     def _reset_communication(self) -> None:
         for index in [i for i in self.node.data_store if i < 0x2000]:
             del self.node.data_store[index]
+        self._consume(0)
         self.heartbeat_period = 0.0
         self._next_heartbeat = math.inf
         for cob_id in self._rpdo_subscriptions:
@@ -82,7 +88,8 @@ class SimulatedDrive:
         for index in (c.CONTROLWORD, c.MODE, c.TARGET_POSITION, c.TARGET_VELOCITY, c.PROFILE_VELOCITY,
                       c.PROFILE_ACCELERATION, c.PROFILE_DECELERATION, c.QUICK_STOP_DECELERATION,
                       c.POSITION_WINDOW, c.POSITION_WINDOW_TIME, c.FOLLOWING_ERROR_WINDOW,
-                      c.FOLLOWING_ERROR_TIMEOUT, c.HOMING_METHOD, c.HOMING_ACCELERATION, c.HOME_OFFSET):
+                      c.FOLLOWING_ERROR_TIMEOUT, c.HOMING_METHOD, c.HOMING_ACCELERATION, c.HOME_OFFSET,
+                      c.ABORT_CONNECTION):
             self.params[index] = self.node.object_dictionary[index].default
         self.jerk = 0
         self.homing_speed = 0
@@ -127,6 +134,8 @@ class SimulatedDrive:
             mode = od.decode_raw(data)
             if mode not in (0, c.PROFILE_POSITION, c.PROFILE_VELOCITY_MODE, c.HOMING):
                 raise SdoAbortedError(0x06090030)  # value range of parameter exceeded
+        if index == c.CONSUMER_HEARTBEAT and subindex == 1:
+            self._consume(od.decode_raw(data))
         if index == c.HOMING_SPEEDS and subindex == 2:
             self.homing_speed = od.decode_raw(data)
         elif index == c.PROFILE_JERK and subindex == 1:
@@ -152,6 +161,41 @@ class SimulatedDrive:
         if index == 0x1001:
             return 1 if self.state in (PowerState.FAULT, PowerState.FAULT_REACTION_ACTIVE) else 0
         return None
+
+    # --- supervision of the master (consumer heartbeat) ----------------------------------------------
+    def _consume(self, entry: int) -> None:
+        """0x1016:1 written: watch node ``entry >> 16``'s heartbeat, time-out ``entry & 0xFFFF`` ms (0: off).
+        Monitoring starts with the first heartbeat received (CiA 301)."""
+        producer = getattr(self, "_producer", None)
+        if producer is not None:
+            self.network.unsubscribe(0x700 + producer, self._on_master_heartbeat)
+        self._producer = (entry >> 16) & 0x7F if entry & 0xFFFF else None
+        self._consumer_timeout = (entry & 0xFFFF) / 1000.0
+        self._master_seen: float | None = None
+        if self._producer is not None:
+            self.network.subscribe(0x700 + self._producer, self._on_master_heartbeat)
+
+    def _on_master_heartbeat(self, can_id: int, data: bytearray, timestamp: float) -> None:
+        self._master_seen = time.monotonic()
+
+    def supervise_master(self) -> None:
+        """Called as the table advances: a master heard once and then silent past the time-out is lost;
+        the drive does what 0x6007 says (3 quick stop, 2 disable voltage, 1 fault) and sends EMCY 0x8130."""
+        seen = self._master_seen
+        if self._producer is None or seen is None or time.monotonic() - seen <= self._consumer_timeout:
+            return
+        self._master_seen = None  # one reaction per loss; a heartbeat again re-arms it
+        option = self.params.get(c.ABORT_CONNECTION, 0)
+        self._emcy.append((0x8130, 0x11))  # life guard / heartbeat error; communication + generic
+        self._written = True
+        if option == 1:
+            self.raise_fault(0x8130, emcy=False)
+        elif option == 2:
+            self.state = PowerState.SWITCH_ON_DISABLED
+        elif option == 3 and self.state == PowerState.OPERATION_ENABLED:
+            self.state = PowerState.QUICK_STOP_ACTIVE
+        elif option == 3 and self.state != PowerState.QUICK_STOP_ACTIVE:
+            self.state = PowerState.SWITCH_ON_DISABLED
 
     # --- PDOs ----------------------------------------------------------------------------------
     def _mapping(self, map_index: int) -> list[tuple[int, int, int]]:
@@ -297,8 +341,8 @@ class SimulatedDrive:
             value = self.params[c.TARGET_POSITION]
             if word & c.CW_RELATIVE:
                 self.target += value
-            else:  # modulo positioning: shortest INT32 path to the register value
-                self.target = self.servo.p + wrap_int32(value - wrap_int32(round(self.servo.p)))
+            else:  # linear positioning: the register value's distance from the register, as it stands
+                self.target = self.servo.p + (value - wrap_int32(round(self.servo.p)))
             self.setpoint_ack, self.demand_done, self.in_window_since = True, False, None
         elif rising & c.CW_NEW_SETPOINT and mode == c.HOMING:
             self._start_homing()

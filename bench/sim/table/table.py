@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import threading
+import time
 
 import can
 import canopen
@@ -23,6 +24,9 @@ from bench.station import AXIS_NAMES, Station
 
 INTERNAL_PERIOD = 1e-3
 """Fixed integration step of the servo dynamics, s."""
+
+MASTER_GONE_S = 0.5
+"""Wall seconds without a SYNC or command after which a waiting master is taken to have left."""
 
 HISTORY_SECONDS = 30.0
 """How far back the true platform motion can be asked for, s."""
@@ -87,6 +91,8 @@ class SimulatedTable:
         """True when something else advances the clock (``advance_at_least``): SYNC only samples."""
         self.last_sync = 0.0
         """Simulated time of the last SYNC answered (the master's latest sample)."""
+        self.last_heard = time.monotonic()
+        """Host monotonic time of the master's last SYNC or command."""
         self.master_waiting = False
         """The master attends to the table: its last SYNC carried the counter byte (``bench.sim.pacing.sampled``), or
         it addressed a drive (NMT, RPDO, SDO request) since."""
@@ -109,12 +115,19 @@ class SimulatedTable:
             if not self.paced_externally:
                 self.advance_to(self.clock.now + self.sync_period)
             self.master_waiting = len(data) > 0
+            self.last_heard = time.monotonic()
             self.last_sync = self.clock.now
             for drive in self.drives.values():
                 drive.transmit(self._sync_count)
 
     def _on_command(self, can_id: int, data: bytearray, timestamp: float) -> None:
         self.master_waiting = True  # until a SYNC says otherwise: the master waits on what it commanded
+        self.last_heard = time.monotonic()
+
+    def master_attentive(self) -> bool:
+        """The master waits on the table and is still there: a client that left (or died) mid-wait
+        sends no SYNC to clear ``master_waiting``, so silence for ``MASTER_GONE_S`` ends the wait."""
+        return self.master_waiting and time.monotonic() - self.last_heard < MASTER_GONE_S
 
     def _count_frames(self) -> None:
         """Count frames into the virtual bus's queue and out of the network's dispatch, which is made
@@ -159,6 +172,8 @@ class SimulatedTable:
         """Integrate every axis in equal steps of about ``INTERNAL_PERIOD`` up to exactly ``t``."""
         with self._lock:
             start = self.clock.now
+            for drive in self.drives.values():
+                drive.supervise_master()
             if t - start < 1e-9:  # nothing to integrate (rounding of the callers' sums)
                 return
             if self._steady_until(t):  # at rest or at a constant rate: one exact step
