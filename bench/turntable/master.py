@@ -56,6 +56,7 @@ class Master:
         self.sync_gaps: list[float] = []
         """Wall intervals between the last SYNCs sent (hardware pacing), s: the producer's period, checked."""
         self._last_sync_wall: float | None = None
+        self._next_sync: float | None = None
         self.cycle = 0
         self.completed = 0
         """The last SYNC cycle whose samples are in (``cycle`` is the last one sent)."""
@@ -155,12 +156,14 @@ class Master:
         cob_id, period = 0x700 + tt.master_node_id, tt.master_heartbeat
 
         def produce() -> None:
+            due = time.monotonic()
             while not self._heartbeat_stop.is_set():
                 try:
                     self.network.send_message(cob_id, b"\x05")
                 except Exception:  # the bus is gone: the drives will notice, which is the point
                     return
-                self._heartbeat_stop.wait(period)
+                due = max(due + period, time.monotonic())  # a fixed schedule: no drift under load
+                self._heartbeat_stop.wait(due - time.monotonic())
 
         self._heartbeat_thread = threading.Thread(target=produce, name="bench-heartbeat", daemon=True)
         self._heartbeat_thread.start()
@@ -227,7 +230,11 @@ class Master:
             wall_period = max(wall_period, IDLE_WALL_PERIOD)
         if self.pacing.drive_time and not self._waiters:
             wall_period = max(wall_period, SAMPLED_IDLE_WALL_PERIOD)  # nobody waits: sample lazily
-        remaining = started + wall_period - time.monotonic()
+        if self.pacing.lockstep:
+            remaining = started + wall_period - time.monotonic()
+        else:  # the SYNC producer on a fixed schedule: a late cycle is made up, so the period holds on average
+            self._next_sync = max((self._next_sync or started) + wall_period, time.monotonic() - wall_period)
+            remaining = self._next_sync - time.monotonic()
         if remaining > 0:
             self._stop.wait(remaining)
         self._supervise()

@@ -1,0 +1,201 @@
+"""The master against standard CiA 402 drives as a lab has them (``standard_drive.py``), not our simulator.
+
+Hardware pacing throughout: SYNC on the wall clock, station time from the host's monotonic clock at
+reception, the drives stepping on their own clock.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import uuid
+
+import can
+import canopen
+import pytest
+
+from bench.turntable import SoftLimitError, Turntable, TurntableFault
+from bench.turntable.master import Master
+from bench.turntable.pacing import Pacing
+
+from standard_drive import EDS, StandardDrive
+from turntable_helpers import edited_station
+
+LIMIT = 2**31 - 1
+
+
+def open_bench(tmp_path, options=None, station_replace=None, append="", start=True, foreign=False):
+    """Three standard drives (``options``: per-axis keyword arguments) and the bench's master on a virtual bus."""
+    # LocalNode produces its heartbeat from a python-can thread: on a CI host loaded tenfold it can slip by
+    # a few hundred ms, so these stations give the drives' heartbeat 250 ms (lost after 625 ms)
+    replace = {"heartbeat_period_ms = 100": "heartbeat_period_ms = 250", **(station_replace or {})}
+    station = edited_station(tmp_path, replace=replace, append=append)
+    channel = f"standard-{uuid.uuid4().hex[:8]}"
+    bus_kwargs = {"interface": "virtual", "channel": channel, "ignore_config": True}
+    network = canopen.Network(can.Bus(**bus_kwargs))
+    network.NOTIFIER_CYCLE = 0.05
+    drives = {axis.name: StandardDrive(network, axis.node_id, **(options or {}).get(axis.name, {}))
+              for axis in station.axes}
+    network.connect()
+    other = None
+    if foreign:  # an unrelated device, operational, on the same bus
+        other = canopen.LocalNode(99, canopen.ObjectDictionary())
+        network.add_node(other)
+        other.nmt.state = "OPERATIONAL"
+    master = Master(station, Pacing.hardware(station.turntable.sync_period), tmp_path / "can.asc", bus_kwargs)
+    table = Turntable(station, master)
+    if start:
+        try:
+            table.start()
+        except Exception:
+            table.close()
+            network.disconnect()
+            raise
+    return table, drives, network, other
+
+
+@pytest.fixture
+def bench(tmp_path):
+    opened = []
+
+    def make(**kwargs):
+        table, drives, network, other = open_bench(tmp_path, **kwargs)
+        opened.append((table, network))
+        return table, drives, other
+
+    yield make
+    for table, network in opened:
+        table.close()
+        network.disconnect()
+
+
+def test_a_noisy_velocity_actual_does_not_fail_rate_commands(bench):
+    table, drives, _ = bench(options={name: {"velocity_noise": 0.10, "seed": k} for k, name in
+                                      enumerate(("outer", "middle", "inner"))})
+    for rate in (20.0, -35.0, 5.0):
+        result = table.run_rate("inner", math.radians(rate))
+        assert result.measured == pytest.approx(math.radians(rate), rel=1e-3)
+        assert result.uncertainty < 1e-3 * math.radians(abs(rate))
+    table.stop("inner")
+
+
+def test_a_stored_home_offset_is_where_homing_settles(bench):
+    table, drives, _ = bench(options={name: {"home_offset": 1000} for name in ("outer", "middle", "inner")})
+    reading = table.home()
+    for name, axis in table.axes.items():
+        assert axis.position == 1000 and drives[name].value(0x6064) == 1000
+        assert reading.axes[name].position == pytest.approx(1000 * axis.config.rad_per_count)
+
+
+def test_a_switch_based_homing_method_runs_on_a_drive_that_has_it(bench):
+    table, drives, _ = bench(options={name: {"switch_at": 20000} for name in ("outer", "middle", "inner")},
+                             station_replace={"homing_method = 35": "homing_method = 19"})
+    table.home()
+    assert all(axis.position == 0 for axis in table.axes.values())
+    assert all(drive.value(0x6098) == 19 for drive in drives.values())
+
+
+def test_a_homing_method_the_drive_lacks_is_refused_clearly(tmp_path):
+    with pytest.raises(TurntableFault, match="the drive refuses homing method 19"):
+        open_bench(tmp_path, options={n: {"homing_methods": (35,)} for n in ("outer", "middle", "inner")},
+                   station_replace={"homing_method = 35": "homing_method = 19"})
+
+
+def test_near_the_int32_limit_no_move_crosses_it_and_moves_go_the_right_way(bench):
+    start = LIMIT - 100_000
+    table, drives, _ = bench(options={"outer": {"start_position": start}})
+    outer = table.axes["outer"]
+    sent = table.master.recorder.sent
+    with pytest.raises(SoftLimitError, match="INT32 position register"):
+        table.move_by(outer=math.radians(20.0))
+    assert table.master.recorder.sent - sent < 20 and drives["outer"].setpoints == []  # SYNC/heartbeat only
+    table.move_by(outer=math.radians(-20.0))
+    assert drives["outer"].setpoints == [start - round(math.radians(20.0) / outer.config.rad_per_count)]
+    assert drives["outer"].value(0x6064) < start  # turned the way it was told
+
+
+def test_a_foreign_operational_node_is_left_untouched(bench, tmp_path):
+    table, drives, other = bench(foreign=True)
+    table.move_to(inner=math.radians(10.0))
+    table.close()
+    assert other.nmt.state == "OPERATIONAL"
+    nmt = [bytes(m.data) for m in table.master.recorder.recent if m.arbitration_id == 0 and not m.is_rx]
+    assert nmt and all(frame[1] in (1, 2, 3) for frame in nmt)  # node-addressed, never node 0 or 99
+
+
+def test_a_static_pdo_mapping_from_the_published_eds_is_read_and_verified(bench):
+    replace = {f"node_id = {k}\n": f'node_id = {k}\npdo_mapping = "static"\neds = "{EDS}"\n' for k in (1, 2, 3)}
+    table, drives, _ = bench(options={n: {"static_pdo": True, "optional": ()} for n in ("outer", "middle", "inner")},
+                             station_replace=replace)
+    result = table.move_to(outer=math.radians(30.0), inner=math.radians(-15.0))
+    assert result.angles[0] == pytest.approx(math.radians(30.0), abs=1e-5)
+    assert drives["outer"].value(0x1A02, 2) == 0x60640020  # the drive's own mapping, untouched
+
+
+def test_a_drive_in_rpm_is_driven_in_rpm(bench):
+    milli_rpm = 0xFD << 24 | 0xB4 << 16 | 0x47 << 8
+    table, drives, _ = bench(options={"inner": {"velocity_unit": milli_rpm}})
+    table.run_rate("inner", math.radians(30.0))  # 30 deg/s = 5 rev/min
+    assert drives["inner"].value(0x60FF) == 5000
+    table.stop("inner")
+
+
+def test_a_drive_in_units_the_bench_cannot_honour_is_refused(tmp_path):
+    degrees_per_s = 0x00410300  # 0x41: degrees
+    with pytest.raises(TurntableFault, match=r"velocity unit 0x60A9 = 0x00410300"):
+        open_bench(tmp_path, options={"middle": {"velocity_unit": degrees_per_s}})
+
+
+def test_a_following_error_warning_shorter_than_the_time_out_does_not_trip(bench):
+    table, drives, _ = bench(options={n: {"optional": ()} for n in ("outer", "middle", "inner")})
+    assert not table.axes["inner"].fe_timeout_on_drive  # no 0x6066: the master times bit 13
+    table.move_to(inner=math.radians(1.0))
+    drives["inner"].fe_warning = True
+    time.sleep(0.02)
+    drives["inner"].fe_warning = False
+    table.master.wait_cycles(20)
+    assert table.master.fault is None
+    drives["inner"].fe_warning = True
+    with pytest.raises(TurntableFault, match="axis inner: following error"):
+        table.master.wait_cycles(50)
+
+
+def test_a_stale_sample_is_unknown_never_at_rest(bench):
+    table, drives, _ = bench()
+    axis = table.axes["middle"]
+    assert axis.at_rest(table.time) is False  # enabled: driving
+    drives["middle"].node.nmt.state = "STOPPED"  # no more TPDOs
+    time.sleep(0.1)
+    axis.statusword = 0x0240  # even a last word that would read "switch on disabled"
+    assert axis.at_rest(table.time) is False
+
+
+def test_status_reads_without_changing_any_drive_state(bench):
+    table, drives, _ = bench(start=False)
+    before = {name: (d.node.nmt.state, d.statusword()) for name, d in drives.items()}
+    reading = table.status()
+    assert {name: (d.node.nmt.state, d.statusword()) for name, d in drives.items()} == before
+    assert all(axis.state == "SWITCH_ON_DISABLED" for axis in reading.axes.values())
+    sent = {m.arbitration_id & 0x780 for m in table.master.recorder.sent_frames()}
+    assert sent == {0x600}  # SDO requests only: no NMT, SYNC, RPDO or heartbeat
+
+
+def test_the_drives_stop_by_themselves_when_the_masters_heartbeat_stops(bench):
+    table, drives, _ = bench()
+    assert drives["inner"].value(0x1016, 1) == 127 << 16 | 1000 and drives["inner"].value(0x6007) == 3
+    table.run_rate("inner", math.radians(20.0))
+    table.master._heartbeat_stop.set()  # the bench dies, as far as the drives can tell
+    stopped = time.monotonic()
+    while drives["inner"].status & 0x6F == 0x27 and time.monotonic() - stopped < 3.0:
+        time.sleep(0.01)
+    assert time.monotonic() - stopped < 1.0 + 0.3
+    assert drives["inner"].v == 0.0
+
+
+def test_station_time_on_hardware_follows_the_host_clock_not_the_sync_count(bench):
+    table, _, _ = bench()
+    t0, w0, c0 = table.time, time.monotonic(), table.master.cycle
+    time.sleep(0.5)
+    assert table.time - t0 == pytest.approx(time.monotonic() - w0, abs=0.02)
+    mean, largest = table.master.sync_period_check()
+    assert mean == pytest.approx(table.master.sync_period, rel=0.2) and table.master.cycle > c0
