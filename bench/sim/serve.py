@@ -29,6 +29,7 @@ class ServedStation:
         self.station = station
         self.simulation = SimulatedStation(station, unit, memory=memory, transport=unit_transport,
                                            port=unit_port, speed=1.0)
+        self.simulation.table.held_to_samples = True  # a client on the wall clock: stay close to its samples
         try:
             self.bridge = SocketcandBridge(self.simulation.channel, can_port, bus_name=SOCKETCAND_BUS)
         except Exception:

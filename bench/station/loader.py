@@ -94,8 +94,9 @@ def _turntable(table: Table) -> TurntableConfig:
                           supervision * 1000.0)
     abort = table.str("abort_connection", "quick_stop", choices=tuple(ABORT_OPTIONS))
     required = table.str("drive_supervision_mode", "required", choices=("required", "if_supported"))
+    stamps = table.str("time_stamps", "drive", choices=("drive", "reception"))
     return TurntableConfig(sync_period, heartbeat, silence, sdo_timeout, axes, master_id, master_heartbeat,
-                           supervision, ABORT_OPTIONS[abort], required == "required")
+                           supervision, ABORT_OPTIONS[abort], required == "required", stamps == "drive")
 
 
 def _axis(table: Table, name: str) -> AxisConfig:

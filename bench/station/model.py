@@ -87,6 +87,8 @@ class TurntableConfig:
     """0x6007: what a drive does when the master's heartbeat stops (3 quick stop)."""
     supervision_required: bool = True
     """Refuse a drive without 0x1016/0x6007 (else run it unsupervised and say so)."""
+    drive_time_stamps: bool = True
+    """Map a drive's 0x1013 time stamp where it has one and take station time from it (checked to run)."""
 
 
 @dataclass(frozen=True)

@@ -125,7 +125,7 @@ class Axis:
         if state != 5:  # not OPERATIONAL: it sends no PDOs
             self.pdo_live = False
         if self._last_heartbeat is not None:
-            if self.master.pacing.drive_time:
+            if self.master.clock == "drive":
                 self._heartbeat_pending = True  # stamped by the drive time of the TPDO that follows
             else:
                 self._last_heartbeat = self.master.time
@@ -150,8 +150,8 @@ class Axis:
                 self.mode_display = var.raw
             elif index == c.VELOCITY_ACTUAL:
                 self.velocity = self.setup.units.velocity_counts(var.raw)
-            elif index == c.TIME_STAMP and self.master.pacing.drive_time:
-                self.master.observe_drive_time(var.raw)
+            elif index == c.TIME_STAMP and self.setup.time_stamped:
+                self.master.observe_drive_time(self.name, var.raw)
                 if self._heartbeat_pending and self._last_heartbeat is not None:
                     self._last_heartbeat = self.master.time
                 self._heartbeat_pending = False

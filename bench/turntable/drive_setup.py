@@ -45,10 +45,13 @@ class DriveSetup:
         """COB-ID of the synchronous TPDO that completes a cycle's sample."""
         self.absent: list[str] = []
         """Optional objects the drive does not have, for the log and the status."""
+        self.time_stamped = False
+        """TPDO 2 carries the drive's 0x1013 time stamp: station time can come from the drive's clock."""
 
     def configure(self) -> None:
         a, cfg = self.axis, self.axis.config
         self.absent = []
+        self.time_stamped = False
         self._units()
         self._positioning()
         a.write(c.HEARTBEAT_TIME, round(a.master.heartbeat_period * 1000))
@@ -134,7 +137,9 @@ class DriveSetup:
     # --- PDOs ------------------------------------------------------------------------------------
     def _written_pdos(self) -> None:
         a = self.axis
-        second = [c.VELOCITY_ACTUAL, c.TIME_STAMP] if a.master.pacing.drive_time else [c.VELOCITY_ACTUAL]
+        self.time_stamped = a.master.pacing.drive_time or (
+            a.master.station.turntable.drive_time_stamps and a.probe(c.TIME_STAMP) is not None)
+        second = [c.VELOCITY_ACTUAL, c.TIME_STAMP] if self.time_stamped else [c.VELOCITY_ACTUAL]
         self._write_map(a.node.tpdo, {1: WRITTEN_TPDOS[1], 2: second}, 1)
         self._write_map(a.node.rpdo, WRITTEN_RPDOS, 255)
         self.position_rpdo, self.velocity_rpdo = a.node.rpdo[1], a.node.rpdo[2]

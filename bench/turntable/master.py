@@ -67,8 +67,11 @@ class Master:
         self._first_arrival = 0.0
         self._stop = threading.Event()
         self._tripping = threading.Lock()
-        self._drive_us: int | None = None  # unwrapped drive time stamp (Pacing.drive_time)
-        self._last_stamp = 0
+        self.clock = pacing.clock
+        """Where station time comes from now: the pacing's, or "drive" once every drive is found to stamp
+        its TPDOs (0x1013) with a clock that runs (checked at start)."""
+        self._stamps: dict[str, tuple[int, int, int]] = {}  # axis: (offset us, last raw stamp, unwrapped us)
+        self._drive_us: int | None = None
         self._waiters = 0
         self._fault_listeners: list[Callable[[TurntableFault], None]] = []
         self.axes: dict[str, Axis] = {}
@@ -86,34 +89,41 @@ class Master:
 
     @property
     def time(self) -> float:
-        """Station time now, s: host monotonic (hardware), the drives' time stamps, or SYNC count x period."""
+        """Station time now, s: the drives' time stamps where they send them, else the host's monotonic
+        clock (hardware) or SYNC count x period (a table stepped by SYNC)."""
+        if self.clock == "drive" and self._drive_us is not None:
+            return self._drive_us * 1e-6
+        return self._base_time()
+
+    def _base_time(self) -> float:
         if self.pacing.clock == "reception":
             return time.monotonic() - self._epoch
-        if self.pacing.drive_time and self._drive_us is not None:
-            return self._drive_us * 1e-6
         return self.cycle * self.sync_period
 
     def received_time(self) -> float | None:
         """Station time of a frame received now (host monotonic clock at reception), or None when station
         time comes from the drives or the SYNC count (the sample is then stamped by those)."""
-        return time.monotonic() - self._epoch if self.pacing.clock == "reception" else None
+        return time.monotonic() - self._epoch if self.clock == "reception" else None
 
     def sync_period_check(self) -> tuple[float, float] | None:
         """(mean, largest) wall interval of the recent SYNCs, s, or None before two were sent."""
         gaps = list(self.sync_gaps)
         return (sum(gaps) / len(gaps), max(gaps)) if gaps else None
 
-    def observe_drive_time(self, stamp_us: int) -> None:
-        """A drive's 0x1013 time stamp (UNSIGNED32 us, wraps every 71.6 min): station time advances by the
-        stamps' increments (never back), from where the SYNC count had brought it."""
+    def observe_drive_time(self, axis: str, stamp_us: int) -> None:
+        """A drive's 0x1013 time stamp (UNSIGNED32 us, wraps every 71.6 min). Each drive's stamps are
+        unwrapped on their own and start from the station time at its first stamp (no jump); station
+        time is the latest of them and never goes back."""
         with self._cycle_done:
-            if self._drive_us is None:  # continue from the SYNC-count time so far: no jump at the first stamp
-                self._drive_us = round(self.cycle * self.sync_period * 1e6)
+            if axis not in self._stamps:
+                start = self._drive_us if self._drive_us is not None else round(self._base_time() * 1e6)
+                self._stamps[axis] = (start, stamp_us, 0)
             else:
-                step = (stamp_us - self._last_stamp) & 0xFFFFFFFF
-                if step < 0x80000000:
-                    self._drive_us += step
-            self._last_stamp = stamp_us
+                offset, last, unwrapped = self._stamps[axis]
+                step = (stamp_us - last) & 0xFFFFFFFF
+                self._stamps[axis] = (offset, stamp_us, unwrapped + (step if step < 0x80000000 else 0))
+            offset, _, unwrapped = self._stamps[axis]
+            self._drive_us = max(self._drive_us or 0, offset + unwrapped)
 
     # --- start-up and shut-down --------------------------------------------------------------------
     def start(self) -> None:
@@ -135,12 +145,25 @@ class Master:
                         lambda: next((n for n, a in self.axes.items() if not a.booted), None))
         for axis in self.axes.values():
             axis.configure()
+        if self.pacing.clock == "reception" and all(a.setup.time_stamped for a in self.axes.values()):
+            self.clock = "drive"
         for axis in self.axes.values():
             axis.supervise_heartbeat(self.time)
         self._nmt(0x01)
         self.wait_until(lambda: all(a.statusword is not None for a in self.axes.values()), 1.0,
                         lambda: "no TPDO after NMT start",
                         lambda: next((n for n, a in self.axes.items() if a.statusword is None), None))
+        if self.clock == "drive" and self.pacing.clock == "reception":
+            self._check_drive_clock()
+
+    def _check_drive_clock(self) -> None:
+        """Drives that map 0x1013 must show a clock that runs with the host's (within a factor of two over
+        20 SYNC periods); otherwise station time stays on the host's clock at reception."""
+        wall0, stamp0 = time.monotonic(), self._drive_us
+        self._stop.wait(20 * self.sync_period)
+        wall, stamped = time.monotonic() - wall0, ((self._drive_us or 0) - (stamp0 or 0)) * 1e-6
+        if stamp0 is None or not 0.5 * wall < stamped < 2.0 * wall:
+            self.clock = "reception"
 
     def _nmt(self, command: int) -> None:
         """An NMT command to each of the bench's drives by node id (never node 0, every node on the bus)."""
@@ -371,7 +394,7 @@ class Master:
         later one.
         """
         start = self.cycle  # samples of cycles sent after this one were taken after the wait began
-        deadline = None if self.pacing.drive_time else self.time + timeout
+        deadline = None if self.clock == "drive" else self.time + timeout
         while self.fault is None:
             if predicate():
                 return True

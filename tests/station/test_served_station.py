@@ -72,10 +72,10 @@ def test_a_killed_bench_leaves_no_table_turning(served, tmp_path):
 
 
 def turning_in_log(log: Path) -> float:
-    """Outer axis velocity actual (TPDO 2 of node 1, counts/s) in the last frame of the log, deg/s."""
+    """Outer axis velocity actual (first 4 bytes of TPDO 2 of node 1, counts/s) in the log's last one, deg/s."""
     if not log.exists():
         return 0.0
-    frames = re.findall(r"^\s*[\d.]+\s+\d+\s+281\s+Rx\s+d\s+4\s+((?:[0-9A-F]{2} ?){4})", log.read_text(), re.M)
+    frames = re.findall(r"^\s*[\d.]+\s+\d+\s+281\s+Rx\s+d\s+[48]\s+((?:[0-9A-F]{2} ?){4})", log.read_text(), re.M)
     if not frames:
         return 0.0
     value = int.from_bytes(bytes.fromhex(frames[-1].replace(" ", "")), "little", signed=True)

@@ -93,6 +93,9 @@ class SimulatedTable:
         """Simulated time of the last SYNC answered (the master's latest sample)."""
         self.last_heard = time.monotonic()
         """Host monotonic time of the master's last SYNC or command."""
+        self.held_to_samples = False
+        """Keep the table near the master's samples whenever a master is there (a served station, whose
+        hardware-paced client sends no SYNC counter byte): its sample gaps then stay small in station time."""
         self.master_waiting = False
         """The master attends to the table: its last SYNC carried the counter byte (``bench.sim.pacing.sampled``), or
         it addressed a drive (NMT, RPDO, SDO request) since."""
@@ -125,9 +128,11 @@ class SimulatedTable:
         self.last_heard = time.monotonic()
 
     def master_attentive(self) -> bool:
-        """The master waits on the table and is still there: a client that left (or died) mid-wait
-        sends no SYNC to clear ``master_waiting``, so silence for ``MASTER_GONE_S`` ends the wait."""
-        return self.master_waiting and time.monotonic() - self.last_heard < MASTER_GONE_S
+        """The master waits on the table (or the table is ``held_to_samples``) and is still there: a client
+        that left (or died) mid-wait sends no SYNC to clear ``master_waiting``, so silence for
+        ``MASTER_GONE_S`` ends the wait."""
+        waiting = self.master_waiting or self.held_to_samples
+        return waiting and time.monotonic() - self.last_heard < MASTER_GONE_S
 
     def _count_frames(self) -> None:
         """Count frames into the virtual bus's queue and out of the network's dispatch, which is made
