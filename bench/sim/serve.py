@@ -29,7 +29,10 @@ class ServedStation:
         self.station = station
         self.simulation = SimulatedStation(station, unit, memory=memory, transport=unit_transport,
                                            port=unit_port, speed=1.0)
-        self.simulation.table.held_to_samples = True  # a client on the wall clock: stay close to its samples
+        # a client on the wall clock (no SYNC counter byte): the table stays within 5 SYNC periods of its
+        # samples, so gaps between samples (and heartbeats) in station time stay small on a loaded host
+        self.simulation.table.held_to_samples = True
+        self.simulation.table.sample_lead = 5 * station.turntable.sync_period
         try:
             self.bridge = SocketcandBridge(self.simulation.channel, can_port, bus_name=SOCKETCAND_BUS)
         except Exception:

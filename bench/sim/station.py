@@ -74,11 +74,12 @@ class TableMotion:
         while self.table.clock.now < t - 1e-9 and not self.closed:
             sampled_at = self.table.last_sync
             attentive = self.table.master_attentive()
-            if attentive and self.table.clock.now >= sampled_at + SAMPLE_LEAD_S - 1e-9:
+            lead = self.table.sample_lead
+            if attentive and self.table.clock.now >= sampled_at + lead - 1e-9:
                 time.sleep(0.0002)
                 continue
-            # steps of at most SAMPLE_LEAD_S: a command waits for one step at most, then is seen in time
-            step_to = min(t, (sampled_at if attentive else self.table.clock.now) + SAMPLE_LEAD_S)
+            # steps of at most the lead: a command waits for one step at most, then is seen in time
+            step_to = min(t, (sampled_at if attentive else self.table.clock.now) + lead)
             if not self.table.advance_when_idle(step_to):
                 time.sleep(0.0001)  # a command on its way: the drives see it before time moves
             elif attentive:

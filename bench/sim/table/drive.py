@@ -107,6 +107,7 @@ class SimulatedDrive:
         self.homing_active = False
         self.limit_switch = False
         self._last_controlword = 0
+        self.connection_lost = False
         self._emcy: list[tuple[int, int]] = []
 
     def _set_heartbeat(self, period_ms: int) -> None:
@@ -185,6 +186,7 @@ class SimulatedDrive:
         if self._producer is None or seen is None or time.monotonic() - seen <= self._consumer_timeout:
             return
         self._master_seen = None  # one reaction per loss; a heartbeat again re-arms it
+        self.connection_lost = True  # the last controlword no longer counts: a new master starts with shutdown
         option = self.params.get(c.ABORT_CONNECTION, 0)
         self._emcy.append((0x8130, 0x11))  # life guard / heartbeat error; communication + generic
         self._written = True
@@ -300,6 +302,10 @@ class SimulatedDrive:
         rising = word & ~self._last_controlword
         self._last_controlword = word
         s = self.state
+        if self.connection_lost:
+            if word & 0x0087 != 0x0006 and not rising & c.CW_FAULT_RESET:
+                return  # the lost master's "enable operation" is not a command: keep stopping
+            self.connection_lost = False
         if s == PowerState.FAULT:
             if rising & c.CW_FAULT_RESET and not (self.servo.disturbance or self.limit_switch):
                 self.state, self.error_code = PowerState.SWITCH_ON_DISABLED, 0

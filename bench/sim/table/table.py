@@ -93,6 +93,8 @@ class SimulatedTable:
         """Simulated time of the last SYNC answered (the master's latest sample)."""
         self.last_heard = time.monotonic()
         """Host monotonic time of the master's last SYNC or command."""
+        self.sample_lead = 0.2
+        """How far (s) the unit may take the table past an attentive master's last sample (and its longest step)."""
         self.held_to_samples = False
         """Keep the table near the master's samples whenever a master is there (a served station, whose
         hardware-paced client sends no SYNC counter byte): its sample gaps then stay small in station time."""
