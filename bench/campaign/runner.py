@@ -34,7 +34,7 @@ from bench.sgunit import calfile
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION, REPO_ROOT, Station, load_station
-from bench.turntable.connect import open_turntable
+from bench.station.open import open_station
 from bench.turntable.errors import TurntableFault
 
 EXIT_PASS, EXIT_FAIL, EXIT_UNFINISHED = 0, 1, 2
@@ -293,29 +293,6 @@ def path_segment(serial: str) -> str:
     ``../x`` or ``/abs`` must never place a record outside reports/."""
     segment = re.sub(r"[^A-Za-z0-9._-]", "_", serial).strip(".")
     return segment or "unnamed-unit"
-
-
-def open_station(station: Station, stack: contextlib.ExitStack, *, sim_unit: Path | None = None,
-                 can_log: Path | None = None, serial_log: Path | None = None,
-                 speed: float | None = None) -> tuple[Any, UnitDriver]:
-    """The station's table (started), then its unit (open), closed by ``stack``. A simulated station
-    is built in-process (``speed``: its pace, x real time; default the station file's)."""
-    if station.simulation is not None:
-        from bench.sim.station import SimulatedStation, default_memory  # simulation code only when simulated
-        from bench.sim.unit.definition import load_unit
-
-        definition = load_unit(sim_unit or station.simulation.unit)
-        simulated = stack.enter_context(SimulatedStation(station, definition, memory=default_memory(definition),
-                                                         speed=speed))
-        table = stack.enter_context(simulated.open_turntable(can_log))
-        unit = simulated.open_unit(serial_log)
-    else:
-        if station.unit.port is None:
-            raise ConfigError(station.source, "unit.port", "the unit's port (pyserial URL or device path)")
-        table = stack.enter_context(open_turntable(station, can_log))
-        unit = UnitDriver(station.unit.port, station.unit.baudrate, record_to=serial_log).open()
-    stack.callback(unit.shutdown)
-    return table, unit
 
 
 def _free(directory: Path) -> Path:
