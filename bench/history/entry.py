@@ -1,0 +1,121 @@
+"""A history row, and how one is made from a campaign's record directory alone."""
+
+from __future__ import annotations
+
+import datetime as dt
+import json
+import socket
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from bench.config import ConfigError
+
+UNFINISHED = "UNFINISHED"
+VERDICTS = ("PASS", "FAIL", UNFINISHED)
+TIME_FORMAT = "%Y%m%dT%H%M%SZ"
+"""The campaign id's format (bench.records.record.campaign_id): UTC, to the second."""
+
+
+@dataclass(frozen=True)
+class Entry:
+    record_path: str
+    unit_serial: str
+    procedure: str
+    started: str
+    """UTC, as a campaign id (YYYYmmddTHHMMSSZ)."""
+    ended: str
+    """UTC, as a campaign id; empty while a campaign runs."""
+    verdict: str
+    """PASS, FAIL or UNFINISHED."""
+    key_figures: dict[str, Any]
+    station: str = ""
+    """The station file's [station] name."""
+    unit_model: str = ""
+    host: str = ""
+    """The machine the record is on: with record_path, the record's location (and the row's key)."""
+
+
+def key_figures(results: dict[str, Any] | None) -> dict[str, Any]:
+    """The numbers a history row shows: each section's headline figures against their limits."""
+    if not results:
+        return {}
+    figures: dict[str, Any] = {}
+    if "static_characteristic" in results:
+        figures["max_abs_heading_error_deg"] = results["static_characteristic"]["max_abs_heading_error_deg"]
+    if "run_to_run" in results:
+        figures["sigma_heading_deg"] = results["run_to_run"]["sigma_heading_deg"]
+        figures["spread_heading_deg"] = results["run_to_run"]["spread_heading_deg"]
+    if "calibration" in results:
+        calibration = results["calibration"]
+        figures["max_abs_gyro_bias_dph"] = max(map(abs, calibration["gyro_bias_dph"]))
+        figures["max_abs_accel_bias_ug"] = max(map(abs, calibration["accel_bias_ug"]))
+    if "table" in results:
+        figures["table_azimuth_offset_deg"] = results["table"]["azimuth_offset_deg"]
+    if "noise" in results:
+        figures["max_gyro_arw_deg_rth"] = max(results["noise"]["gyro_arw_deg_rth"])
+        figures["max_gyro_bias_instability_dph"] = max(results["noise"]["gyro_bias_instability_dph"])
+    return figures
+
+
+def entry_from_record(directory: Path, results: dict[str, Any] | None = None, *, ended: str = "") -> Entry:
+    """The row of the campaign in ``directory``, from its snapshot (station, unit, procedure, start) and its
+    results (verdict, key figures; None while it runs or once it ended unfinished)."""
+    snapshot = read_json(directory / "snapshot.json")
+    try:
+        unit = snapshot["unit"]
+        return Entry(record_path=str(Path(directory).absolute()), unit_serial=str(unit["serial_number"]),
+                     procedure=str(snapshot["procedure"]), started=str(snapshot["started"]), ended=ended,
+                     verdict=str(results["verdict"]) if results else UNFINISHED,
+                     key_figures=key_figures(results), station=_station_name(snapshot),
+                     unit_model=str(unit.get("model", "")), host=socket.gethostname())
+    except (KeyError, TypeError) as exc:
+        raise ConfigError(directory / "snapshot.json", str(exc).strip("'"),
+                          "a campaign snapshot (procedure, started, unit.serial_number)") from None
+
+
+def read_json(path: Path) -> dict[str, Any]:
+    """A record's JSON file, or a ConfigError naming it (missing, truncated, not UTF-8, not an object)."""
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(path, "", "a file (the record has none)") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ConfigError(path, "", f"one JSON object ({type(exc).__name__}: {exc})") from None
+    if not isinstance(data, dict):
+        raise ConfigError(path, "", "one JSON object", type(data).__name__)
+    return data
+
+
+def now_id() -> str:
+    return dt.datetime.now(dt.timezone.utc).strftime(TIME_FORMAT)
+
+
+def parse_time(text: str) -> dt.datetime:
+    """A campaign id (or an ISO date or date-time, taken as UTC) as an aware UTC datetime."""
+    try:
+        moment = dt.datetime.strptime(text, TIME_FORMAT)
+    except ValueError:
+        moment = dt.datetime.fromisoformat(text)  # ValueError for anything else
+    return moment.replace(tzinfo=dt.timezone.utc) if moment.tzinfo is None else moment.astimezone(dt.timezone.utc)
+
+
+def format_time(moment: dt.datetime | None) -> str:
+    if moment is None:
+        return ""
+    if moment.tzinfo is None:  # SQLite keeps no zone: every stored time is UTC
+        moment = moment.replace(tzinfo=dt.timezone.utc)
+    return moment.astimezone(dt.timezone.utc).strftime(TIME_FORMAT)
+
+
+def _station_name(snapshot: dict[str, Any]) -> str:
+    text = snapshot.get("station_text")
+    if isinstance(text, str):
+        try:
+            name = tomllib.loads(text).get("station", {}).get("name")
+        except tomllib.TOMLDecodeError:
+            name = None
+        if isinstance(name, str) and name:
+            return name
+    return Path(str(snapshot.get("station_file", ""))).stem
