@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import importlib.util
+import logging
 import math
 import shutil
 import uuid
@@ -23,7 +24,7 @@ from bench.config import ConfigError
 from bench.engine.engine import Engine
 from bench.engine.events import Event, State
 from bench.engine.parameters import parse_assignments
-from bench.records.history import Entry, History, key_figures
+from bench.records.history import History, entry_from_record
 from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, Record, campaign_id, software_identity
 from bench.sgunit import calfile
 from bench.sgunit.driver import UnitDriver
@@ -95,6 +96,7 @@ def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = 
         for subscriber in subscribers:
             engine.bus.subscribe(subscriber)
         started = unit.clock.now() or 0.0
+        _remember(history, record, procedure, None, starting=True)
         if on_engine is not None:
             on_engine(engine)
         engine.start()
@@ -116,12 +118,15 @@ def run_campaign(procedure: str, station_path: Path, *, sim_unit: Path | None = 
         return Outcome(EXIT_PASS if summary["verdict"] == "PASS" else EXIT_FAIL, record.directory, summary, "", spent)
 
 
-def _remember(history: Path, record: Record, procedure: str, results: dict[str, Any] | None) -> None:
-    """One row in the campaign history (default reports/history.sqlite)."""
-    snapshot = record.snapshot
-    History(history).add(Entry(str(record.directory), snapshot["unit"]["serial_number"], procedure,
-                               snapshot["started"], campaign_id(),
-                               results["verdict"] if results else "UNFINISHED", key_figures(results)))
+def _remember(history: str | Path, record: Record, procedure: str, results: dict[str, Any] | None,
+              starting: bool = False) -> None:
+    """One row in the campaign history (default reports/history.sqlite), UNFINISHED from the start; a database
+    that does not take it queues it and the operator is warned (the campaign goes on)."""
+    store = History(history)
+    entry = entry_from_record(record.directory, results, ended="" if starting else campaign_id())
+    written = store.begin(entry) if starting else store.finish(entry)
+    if not written.written:
+        logging.getLogger("bench.history").warning(written.message)
 
 
 def _record_and_parameters(module: ModuleType, procedure: str, assignments: list[str],

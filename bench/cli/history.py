@@ -1,31 +1,102 @@
-"""``bench history``: the campaigns run on this bench, with their verdicts and key figures."""
+"""``bench history``: the campaigns in the history database, queried, exported, rebuilt from the records,
+and the control charts of a station's check-standard unit. Reading creates nothing; exit 2 on a bad database."""
 
 from __future__ import annotations
 
 import argparse
-import json
-from dataclasses import asdict
+import sys
 from pathlib import Path
 
-from bench.campaign.runner import HISTORY
-from bench.records.history import History
+from bench.history import History
+from bench.history.chart_plot import plot
+from bench.history.control_chart import METHODS, SHEWHART, station_chart
+from bench.history.entry import VERDICTS
+from bench.history.export import to_csv, to_json
+from bench.history.location import database_url
+from bench.history.store import DEFAULT_HISTORY
+
+EXIT_OK, EXIT_ALARM = 0, 1
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("history", help="list the campaigns from reports/history.sqlite")
-    parser.add_argument("--json", action="store_true", help="one JSON list")
-    parser.add_argument("--history", type=Path, default=HISTORY, help="campaign history database (SQLite)")
+    parser = subparsers.add_parser(
+        "history", help="query the campaign history; --rebuild it from records; --chart a check standard",
+        description="List the campaigns of the history (default reports/history.sqlite), filtered; export them; "
+                    "rebuild rows from record directories; draw the control chart of a check-standard unit "
+                    "(exit 1 when its latest campaign is out of control).")
+    parser.add_argument("--history", default=None, metavar="PATH|URL",
+                        help="an SQLite file or a database URL (sqlite:///…, postgresql+psycopg://…)")
+    parser.add_argument("--unit", help="a unit's serial number")
+    parser.add_argument("--station", help="a station's name ([station] name of its file)")
+    parser.add_argument("--procedure", help="a procedure name")
+    parser.add_argument("--verdict", choices=VERDICTS)
+    parser.add_argument("--since", metavar="DATE", help="campaigns started on or after (YYYY-MM-DD or a campaign id)")
+    parser.add_argument("--until", metavar="DATE", help="campaigns started on or before")
+    output = parser.add_mutually_exclusive_group()
+    output.add_argument("--json", action="store_true", help="one JSON list")
+    output.add_argument("--csv", action="store_true", help="CSV, one column per key figure")
+    action = parser.add_mutually_exclusive_group()
+    action.add_argument("--rebuild", nargs="+", type=Path, metavar="DIR",
+                        help="write the rows of every record under DIR… from the records alone")
+    action.add_argument("--flush", action="store_true", help="write the rows queued while the database was down")
+    action.add_argument("--chart", metavar="FIGURE", help="control chart of a key figure of --unit on --station")
+    parser.add_argument("--method", choices=METHODS, default=SHEWHART, help="chart: Shewhart individuals or EWMA")
+    parser.add_argument("--baseline", type=int, default=10, help="chart: campaigns that set the limits (10)")
+    parser.add_argument("--plot", type=Path, metavar="FILE", help="chart: write it as FILE (.png or .svg)")
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    entries = History(args.history).entries()
+    target = args.history if args.history is not None else DEFAULT_HISTORY
+    database_url(target)  # a malformed URL is a message before anything else
+    history = History(target)
+    if args.rebuild:
+        rebuilt = history.rebuild(args.rebuild)
+        for problem in rebuilt.problems:
+            print(f"skipped: {problem}", file=sys.stderr)
+        print(f"{len(rebuilt.entries)} record(s) written to {history.name}")
+        return 2 if rebuilt.problems else EXIT_OK
+    if args.flush:
+        print(f"{history.flush()} queued row(s) written to {history.name}")
+        return EXIT_OK
+    if args.history is None and not Path(DEFAULT_HISTORY).exists():
+        print(f"no campaigns yet ({DEFAULT_HISTORY} does not exist)")
+        return EXIT_OK
+    if args.chart:
+        return _chart(history, args)
+    entries = history.entries(unit=args.unit, station=args.station, procedure=args.procedure, verdict=args.verdict,
+                              since=args.since, until=args.until)
     if args.json:
-        print(json.dumps([asdict(e) for e in entries], indent=2))
-        return 0
-    for e in entries:
-        figures = "  ".join(f"{k} {v:.4f}" for k, v in e.key_figures.items())
-        print(f"{e.started}  {e.unit_serial:<20} {e.procedure:<22} {e.verdict:<10} {figures}  {e.record_path}")
-    if not entries:
-        print("no campaigns yet")
-    return 0
+        print(to_json(entries))
+    elif args.csv:
+        sys.stdout.write(to_csv(entries))
+    else:
+        for e in entries:
+            figures = "  ".join(f"{k} {v:.4f}" for k, v in e.key_figures.items())
+            print(f"{e.started}  {e.station:<12} {e.unit_serial:<20} {e.procedure:<22} {e.verdict:<10} {figures}  "
+                  f"{e.record_path}")
+        if not entries:
+            print("no campaigns match" if _filtered(args) else "no campaigns yet")
+    return EXIT_OK
+
+
+def _chart(history: History, args: argparse.Namespace) -> int:
+    if not args.unit or not args.station:
+        print("bench history --chart: give the check-standard --unit and the --station", file=sys.stderr)
+        return 2
+    if args.baseline < 2:
+        print("bench history --chart: --baseline needs at least 2 campaigns", file=sys.stderr)
+        return 2
+    drawn = station_chart(history, station=args.station, unit=args.unit, figure=args.chart,
+                          procedure=args.procedure, method=args.method, baseline=args.baseline)
+    for i, p in enumerate(drawn.points, 1):
+        flag = "OUT " + p.reason if p.out else ("baseline" if i <= drawn.baseline else "")
+        print(f"{i:3d}  {p.started}  {p.value:12.6g}  {p.statistic:12.6g}  [{p.lower:.6g}, {p.upper:.6g}]  {flag}")
+    if args.plot:
+        print(f"chart {plot(drawn, args.plot)}")
+    print(drawn.summary())
+    return EXIT_ALARM if drawn.points and drawn.points[-1].out else EXIT_OK
+
+
+def _filtered(args: argparse.Namespace) -> bool:
+    return any(getattr(args, k) is not None for k in ("unit", "station", "procedure", "verdict", "since", "until"))

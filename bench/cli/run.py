@@ -27,7 +27,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="a procedure parameter")
     parser.add_argument("--out", type=Path, help="record directory (default reports/<serial>/<campaign id>)")
     parser.add_argument("--resume", type=Path, metavar="DIR", help="continue the interrupted campaign in DIR")
-    parser.add_argument("--history", type=Path, default=HISTORY, help="campaign history database (SQLite)")
+    parser.add_argument("--history", default=HISTORY, metavar="PATH|URL",
+                        help="campaign history: an SQLite file or a database URL (sqlite:///…, postgresql+psycopg://…)")
     parser.set_defaults(run=run)
 
 

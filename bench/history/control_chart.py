@@ -1,0 +1,148 @@
+"""Control charts of a check-standard unit on a station (ISO/IEC 17025 intermediate checks).
+
+Limits come from the chart's own history: the first ``baseline`` campaigns (phase I) give the centre line and
+the short-term sigma from the mean moving range (sigma = MR/d2, d2 = 1.128 for ranges of two), frozen after.
+Shewhart individuals: a value outside centre +- 3 sigma, or a moving range above D4 MR (D4 = 3.267), is out of
+control. EWMA (Roberts 1959; Montgomery, Statistical Quality Control, 9.2): z = lambda x + (1 - lambda) z_prev
+from z_0 = centre, out of control outside centre +- L sigma sqrt(lambda / (2 - lambda) (1 - (1 - lambda)^2i)),
+which sees a small drift sooner than the individuals chart.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from bench.history.entry import Entry
+from bench.history.store import History
+
+D2, D4 = 1.128, 3.267
+SHEWHART, EWMA = "shewhart", "ewma"
+METHODS = (SHEWHART, EWMA)
+
+
+@dataclass(frozen=True)
+class Point:
+    started: str
+    record_path: str
+    value: float
+    statistic: float
+    """The charted number: the value itself (Shewhart) or the EWMA."""
+    lower: float
+    upper: float
+    out: bool
+    """Out of control at this campaign (NaN limits while the baseline is being collected: never out)."""
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class Chart:
+    station: str
+    unit: str
+    figure: str
+    method: str
+    baseline: int
+    center: float
+    sigma: float
+    points: list[Point]
+
+    @property
+    def established(self) -> bool:
+        return len(self.points) >= self.baseline
+
+    @property
+    def alarms(self) -> list[Point]:
+        return [p for p in self.points if p.out]
+
+    @property
+    def first_alarm(self) -> Point | None:
+        return next(iter(self.alarms), None)
+
+    def summary(self) -> str:
+        """One line for the CLI, the GUI's history and the next campaign's report."""
+        what = f"{self.unit} on {self.station or 'any station'}, {self.figure} ({self.method})"
+        if not self.established:
+            return f"{what}: limits not yet established ({len(self.points)} of {self.baseline} baseline campaigns)"
+        latest = self.points[-1]
+        if latest.out:
+            return f"OUT OF CONTROL: {what}: campaign {latest.started} {latest.reason}"
+        if self.alarms:
+            return (f"in control at the latest campaign; {len(self.alarms)} earlier out of control, first at "
+                    f"{self.first_alarm.started}: {what}")
+        return f"in control: {what}: {len(self.points)} campaigns within limits"
+
+
+def chart(series: Sequence[tuple[str, str, float]], *, method: str = SHEWHART, baseline: int = 10,
+          lam: float = 0.2, width: float = 3.0, station: str = "", unit: str = "", figure: str = "") -> Chart:
+    """The chart of (started, record_path, value) in time order."""
+    if method not in METHODS:
+        raise ValueError(f"method {method!r}: expected one of {METHODS}")
+    if baseline < 2:
+        raise ValueError("a baseline needs at least two campaigns (one moving range)")
+    values = [v for _, _, v in series]
+    if len(values) < baseline:
+        nan = math.nan
+        points = [Point(s, r, v, v, nan, nan, False) for s, r, v in series]
+        return Chart(station, unit, figure, method, baseline, nan, nan, points)
+    phase_one = values[:baseline]
+    center = sum(phase_one) / baseline
+    mean_range = sum(abs(b - a) for a, b in zip(phase_one, phase_one[1:])) / (baseline - 1)
+    sigma = mean_range / D2
+    points = (_individuals if method == SHEWHART else _ewma)(series, center, sigma, mean_range, lam, width)
+    return Chart(station, unit, figure, method, baseline, center, sigma, points)
+
+
+def station_chart(history: History, *, station: str, unit: str, figure: str, procedure: str | None = None,
+                  **options) -> Chart:
+    """The chart of a check-standard ``unit``'s ``figure`` over its finished campaigns on ``station``."""
+    entries = history.entries(unit=unit, station=station, procedure=procedure)
+    return chart(series(entries, figure), station=station, unit=unit, figure=figure, **options)
+
+
+def station_alarms(history: History, *, station: str, check_standards: Sequence[str], method: str = EWMA,
+                   baseline: int = 10) -> list[Chart]:
+    """Every chart of the station's check standards (every key figure they have) out of control at its latest
+    campaign: what the GUI's history and the next campaign's report on that station show."""
+    out = []
+    for unit in check_standards:
+        entries = history.entries(unit=unit, station=station)
+        for figure in sorted({k for e in entries for k in e.key_figures}):
+            drawn = chart(series(entries, figure), method=method, baseline=baseline, station=station, unit=unit,
+                          figure=figure)
+            if drawn.points and drawn.points[-1].out:
+                out.append(drawn)
+    return out
+
+
+def series(entries: Sequence[Entry], figure: str) -> list[tuple[str, str, float]]:
+    """(started, record, value) of the finished campaigns that have ``figure``, oldest first."""
+    rows = [(e.started, e.record_path, float(e.key_figures[figure])) for e in entries
+            if e.verdict != "UNFINISHED" and isinstance(e.key_figures.get(figure), (int, float))]
+    return sorted(rows)
+
+
+def _individuals(series, center, sigma, mean_range, lam, width) -> list[Point]:  # noqa: ANN001
+    lower, upper = center - width * sigma, center + width * sigma
+    points, previous = [], None
+    for started, record, value in series:
+        moving_range = None if previous is None else abs(value - previous)
+        reason = ""
+        if not lower <= value <= upper:
+            reason = f"{value:.6g} outside [{lower:.6g}, {upper:.6g}]"
+        elif moving_range is not None and moving_range > D4 * mean_range:
+            reason = f"moving range {moving_range:.6g} above {D4 * mean_range:.6g}"
+        points.append(Point(started, record, value, value, lower, upper, bool(reason), reason))
+        previous = value
+    return points
+
+
+def _ewma(series, center, sigma, mean_range, lam, width) -> list[Point]:  # noqa: ANN001
+    points, z = [], center
+    for i, (started, record, value) in enumerate(series, 1):
+        z = lam * value + (1 - lam) * z
+        half = width * sigma * math.sqrt(lam / (2 - lam) * (1 - (1 - lam) ** (2 * i)))
+        lower, upper = center - half, center + half
+        reason = "" if lower <= z <= upper else f"EWMA {z:.6g} outside [{lower:.6g}, {upper:.6g}]"
+        points.append(Point(started, record, value, z, lower, upper, bool(reason), reason))
+    return points
