@@ -1,0 +1,74 @@
+"""Real campaigns on the simulated station writing the history: two stations at once on one database, the
+database stopped in the middle of a campaign (nothing lost), a killed campaign's UNFINISHED row."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from bench.history import History
+from bench.history.store import QUEUE_ENV
+
+ROOT = Path(__file__).parents[2]
+SHORT = ["--param", "runs=2", "--param", "average_s=5", "--param", "settle_s=0"]
+
+
+def campaign(station: str, out: Path, history: str, queue: Path) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "bench.cli.main", "run", "run_to_run", "--station",
+                             f"fixtures/stations/{station}.toml", *SHORT, "--out", str(out), "--history", history],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, QUEUE_ENV: str(queue)})
+
+
+def wait_for_row(url: str, verdict: str, timeout_s: float = 240.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            if [e.verdict for e in History(url, timeout_s=1.0).entries()] == [verdict]:
+                return
+        except Exception:  # noqa: BLE001 - not created yet
+            pass
+        time.sleep(0.2)
+    raise AssertionError(f"no {verdict} row in {timeout_s} s")
+
+
+def test_two_campaigns_on_two_stations_at_once_on_one_database(database, tmp_path):
+    runs = [campaign(station, tmp_path / station, database, tmp_path / "queue") for station in ("sim", "sim-kpa5")]
+    for run in runs:
+        out, err = run.communicate(timeout=600)
+        assert run.returncode in (0, 1), err
+        assert "history not written" not in err
+    rows = History(database).entries()
+    assert sorted((e.station, e.record_path, e.unit_serial) for e in rows) == [
+        ("sim", str(tmp_path / "sim"), "SIM-PAPER-0001"), ("sim-kpa5", str(tmp_path / "sim-kpa5"), "SIM-PAPER-0001")]
+    assert all(e.verdict in ("PASS", "FAIL") and "sigma_heading_deg" in e.key_figures and e.ended for e in rows)
+
+
+def test_the_database_stopped_in_the_middle_of_a_campaign_loses_nothing(proxy, postgres_url, tmp_path):
+    run = campaign("sim", tmp_path / "record", proxy.url, tmp_path / "queue")
+    wait_for_row(postgres_url, "UNFINISHED")  # the row of the campaign that started
+    proxy.cut()
+    out, err = run.communicate(timeout=600)
+    assert run.returncode in (0, 1), err  # the campaign finished
+    assert "history not written" in err and "queued" in err
+    assert [e.verdict for e in History(postgres_url).entries()] == ["UNFINISHED"]
+    proxy.restore()
+    assert History(proxy.url, queue_dir=tmp_path / "queue").flush() == 1  # written once the database is back
+    verdict = "PASS" if run.returncode == 0 else "FAIL"
+    [row] = History(postgres_url).entries()
+    assert row.verdict == verdict and row.key_figures["sigma_heading_deg"] > 0
+    History(postgres_url).rebuild([tmp_path / "record"])  # or rebuilt from the record alone: the same row
+    [rebuilt] = History(postgres_url).entries()
+    assert (rebuilt.verdict, rebuilt.key_figures, rebuilt.record_path) == (verdict, row.key_figures, row.record_path)
+
+
+def test_a_killed_campaign_leaves_its_unfinished_row(tmp_path):
+    history = str(tmp_path / "history.sqlite")
+    run = campaign("sim", tmp_path / "record", history, tmp_path / "queue")
+    wait_for_row(history, "UNFINISHED")
+    run.send_signal(signal.SIGKILL)
+    run.wait(timeout=60)
+    [row] = History(history).entries()
+    assert row.verdict == "UNFINISHED" and row.record_path == str(tmp_path / "record") and row.station == "sim"
