@@ -12,7 +12,7 @@ from bench.history.chart_plot import plot
 from bench.history.control_chart import METHODS, SHEWHART, station_chart
 from bench.history.entry import VERDICTS
 from bench.history.export import to_csv, to_json
-from bench.history.location import database_url
+from bench.history.location import require_existing
 from bench.history.store import DEFAULT_HISTORY
 
 EXIT_OK, EXIT_ALARM = 0, 1
@@ -48,7 +48,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     target = args.history if args.history is not None else DEFAULT_HISTORY
-    database_url(target)  # a malformed URL is a message before anything else
     history = History(target)
     if args.rebuild:
         rebuilt = history.rebuild(args.rebuild)
@@ -62,6 +61,7 @@ def run(args: argparse.Namespace) -> int:
     if args.history is None and not Path(DEFAULT_HISTORY).exists():
         print(f"no campaigns yet ({DEFAULT_HISTORY} does not exist)")
         return EXIT_OK
+    require_existing(history.url)
     if args.chart:
         return _chart(history, args)
     entries = history.entries(unit=args.unit, station=args.station, procedure=args.procedure, verdict=args.verdict,

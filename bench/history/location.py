@@ -43,16 +43,24 @@ def shown(url: URL) -> str:
     return str(file) if file is not None else url.render_as_string(hide_password=True)
 
 
-def check_readable(url: URL) -> None:
-    """A history to read must exist and be a database: a misspelt path is an error, not a new empty database."""
+def readable(url: URL) -> bool:
+    """Whether there is a history to read (False: no SQLite file yet, and none is made). A file that is there
+    must be an SQLite database."""
     file = sqlite_file(url)
     if file is None:
-        return
+        return True
     if not file.is_file():
-        raise HistoryError(file, "", "an existing history database (nothing is created by reading; "
-                                     "a campaign creates it)")
+        return False
     with file.open("rb") as handle:
         header = handle.read(len(SQLITE_HEADER))
     if header != SQLITE_HEADER:
         raise HistoryError(file, "", "an SQLite database (this file is not one)" if header else
                            "an SQLite database (this file is empty)")
+    return True
+
+
+def require_existing(url: URL) -> None:
+    """A history named on the command line must exist: a misspelt path is an error, not a new empty database."""
+    if not readable(url):
+        raise HistoryError(sqlite_file(url), "", "an existing history database (nothing is created by reading; "
+                                                 "a campaign creates it)")

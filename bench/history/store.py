@@ -28,7 +28,7 @@ from sqlalchemy.pool import NullPool
 from bench.config import ConfigError
 from bench.history.entry import VERDICTS, Entry, format_time, parse_time
 from bench.history.errors import HistoryError
-from bench.history.location import check_readable, database_url, shown, sqlite_file
+from bench.history.location import database_url, readable, shown, sqlite_file
 from bench.history.queue import BEGIN, FINISH, Queue
 from bench.history.rebuild import entry_on_disk, records_under
 from bench.history.schema import campaigns
@@ -81,8 +81,10 @@ class History:
 
     def entries(self, *, unit: str | None = None, station: str | None = None, procedure: str | None = None,
                 verdict: str | None = None, since: str | None = None, until: str | None = None) -> list[Entry]:
-        """Rows, oldest first; ``since``/``until`` are dates (YYYY-MM-DD, ``until`` inclusive) or campaign ids."""
-        check_readable(self.url)
+        """Rows, oldest first (none while no SQLite file exists: reading creates nothing); ``since``/``until`` are
+        dates (YYYY-MM-DD, ``until`` inclusive) or campaign ids."""
+        if not readable(self.url):
+            return []
         query = sa.select(campaigns).order_by(campaigns.c.started, campaigns.c.id)
         for column, value in ((campaigns.c.unit_serial, unit), (campaigns.c.station, station),
                               (campaigns.c.procedure, procedure), (campaigns.c.verdict, verdict)):
