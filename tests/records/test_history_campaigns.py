@@ -8,11 +8,17 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
+from bench.campaign.runner import run_campaign
 from bench.history import History
+from bench.history.control_chart import station_chart
 from bench.history.store import QUEUE_ENV
 
 ROOT = Path(__file__).parents[2]
 SHORT = ["--param", "runs=2", "--param", "average_s=5", "--param", "settle_s=0"]
+STATIC_AT_NORTH = ["passes=1", "outer_step_deg=360", "middle_max_deg=0", "inner_step_deg=360", "dwell_s=0",
+                   "average_s=5", "settle_s=0"]
 
 
 def campaign(station: str, out: Path, history: str, queue: Path) -> subprocess.Popen:
@@ -72,3 +78,31 @@ def test_a_killed_campaign_leaves_its_unfinished_row(tmp_path):
     run.wait(timeout=60)
     [row] = History(history).entries()
     assert row.verdict == "UNFINISHED" and row.record_path == str(tmp_path / "record") and row.station == "sim"
+
+
+@pytest.mark.slow
+def test_a_drifting_check_standard_raises_the_alarm_at_the_campaign_that_leaves_its_limits(tmp_path):
+    """Nine static campaigns at north of one simulated unit: five at its nominal east gyro bias set the limits,
+    then the bias drifts by 0.001 deg/h a campaign (a few thousandths of a degree of heading each). The alarm
+    is at the first campaign outside the limits computed here from the baseline's values, none before."""
+    history = str(tmp_path / "history.sqlite")
+    text = (ROOT / "fixtures" / "units" / "sim-paper.toml").read_text()
+    nominal = "bias_dph = [0.030, -0.025, 0.020]"
+    assert nominal in text
+    for n in range(1, 10):
+        east = -0.025 + 0.001 * max(0, n - 5)
+        unit = tmp_path / f"unit-{n}.toml"
+        unit.write_text(text.replace(nominal, f"bias_dph = [0.030, {east:.4f}, 0.020]"))
+        outcome = run_campaign("static_characteristic", ROOT / "fixtures" / "stations" / "sim.toml", sim_unit=unit,
+                               assignments=STATIC_AT_NORTH, out=tmp_path / f"campaign-{n}", history=history)
+        assert outcome.results is not None, outcome.detail
+        time.sleep(1.0)  # campaign ids are to the second: one campaign a second at most
+    drawn = station_chart(History(history), station="sim", unit="SIM-PAPER-0001", figure="max_abs_heading_error_deg",
+                          baseline=5)
+    values = [p.value for p in drawn.points]
+    center = sum(values[:5]) / 5
+    sigma = sum(abs(b - a) for a, b in zip(values[:5], values[1:5])) / 4 / 1.128
+    outside = [i for i, v in enumerate(values) if abs(v - center) > 3 * sigma]
+    assert len(values) == 9 and outside and 5 <= outside[0] < 9, values  # the drift, not the baseline, leaves
+    assert [p.out for p in drawn.points][:outside[0] + 1] == [False] * outside[0] + [True]
+    assert drawn.first_alarm.record_path == str(tmp_path / f"campaign-{outside[0] + 1}")
