@@ -102,6 +102,8 @@ class History:
     def flush(self) -> int:
         """Write the queued rows now (raises HistoryError if the database still cannot take them)."""
         pending = self.queue.pending()
+        if not pending:
+            return 0
         self._run(lambda connection: self._upsert_all(connection, pending), write=True)
         for _, entry in pending:
             self.queue.remove(entry)
