@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(to_csv(entries))
     else:
         for e in entries:
-            figures = "  ".join(f"{k} {v:.4f}" for k, v in e.key_figures.items())
+            figures = "  ".join(f"{k} {_number(v)}" for k, v in e.key_figures.items())
             print(f"{e.started}  {e.station:<12} {e.unit_serial:<20} {e.procedure:<22} {e.verdict:<10} {figures}  "
                   f"{e.record_path}")
         if not entries:
@@ -100,3 +100,7 @@ def _chart(history: History, args: argparse.Namespace) -> int:
 
 def _filtered(args: argparse.Namespace) -> bool:
     return any(getattr(args, k) is not None for k in ("unit", "station", "procedure", "verdict", "since", "until"))
+
+
+def _number(value: object) -> str:
+    return f"{value:.4f}" if isinstance(value, float) else str(value)

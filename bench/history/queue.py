@@ -35,10 +35,12 @@ class Queue:
 
     def pending(self) -> list[tuple[str, Entry]]:
         """(kind, entry) of every row queued for this database, oldest first; unreadable files are left alone."""
-        if not self.directory.is_dir():
+        try:
+            paths = sorted(self.directory.glob("*.json"), key=lambda p: p.stat().st_mtime)
+        except OSError:  # no queue yet, or one that cannot be read: nothing to deliver from it
             return []
         rows = []
-        for path in sorted(self.directory.glob("*.json"), key=lambda p: p.stat().st_mtime):
+        for path in paths:
             try:
                 data = json.loads(path.read_text())
                 if data["database"] == self.database:
