@@ -1,8 +1,10 @@
 """Real campaigns on the simulated station writing the history: two stations at once on one database, the
-database stopped in the middle of a campaign (nothing lost), a killed campaign's UNFINISHED row."""
+database stopped in the middle of a campaign or locked throughout (nothing lost, the report made), a killed
+campaign's UNFINISHED row, and a drifting check standard's control chart."""
 
 import os
 import signal
+import sqlite3
 import subprocess
 import sys
 import time
@@ -106,3 +108,25 @@ def test_a_drifting_check_standard_raises_the_alarm_at_the_campaign_that_leaves_
     assert len(values) == 9 and outside and 5 <= outside[0] < 9, values  # the drift, not the baseline, leaves
     assert [p.out for p in drawn.points][:outside[0] + 1] == [False] * outside[0] + [True]
     assert drawn.first_alarm.record_path == str(tmp_path / f"campaign-{outside[0] + 1}")
+
+
+def test_a_campaign_on_a_locked_history_finishes_with_its_report_and_its_row_queued(tmp_path):
+    history = tmp_path / "history.sqlite"
+    sqlite3.connect(history).close()
+    holder = subprocess.Popen([sys.executable, "-c", (
+        "import sqlite3, time\n"
+        f"db = sqlite3.connect({str(history)!r}, isolation_level=None)\n"
+        "db.execute('BEGIN EXCLUSIVE'); print('locked', flush=True); time.sleep(600)")],
+        stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        run = campaign("sim", tmp_path / "record", str(history), tmp_path / "queue")
+        out, err = run.communicate(timeout=600)
+    finally:
+        holder.kill()
+        holder.wait()
+    assert run.returncode in (0, 1), err
+    assert "locked" in err and "queued" in err and (tmp_path / "record" / "report.pdf").is_file()
+    assert History(history, queue_dir=tmp_path / "queue").flush() == 1
+    [row] = History(history).entries()
+    assert row.verdict == ("PASS" if run.returncode == 0 else "FAIL")
