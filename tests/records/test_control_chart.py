@@ -76,7 +76,8 @@ def test_charts_from_the_history_per_station_as_png_svg_and_on_the_cli(database,
                            "sigma_heading_deg", "--unit", "CHECK-1", "--station", "sim", "--plot",
                            str(tmp_path / "cli.svg")], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert done.returncode == 1, done.stderr  # the latest campaign is out of control
-    assert done.stdout.splitlines()[-1].startswith("OUT OF CONTROL: CHECK-1 on sim") and (tmp_path / "cli.svg").is_file()
+    assert done.stdout.splitlines()[-1].startswith("OUT OF CONTROL: CHECK-1 on sim")
+    assert (tmp_path / "cli.svg").is_file()
     assert " 12  " in done.stdout and "OUT" in done.stdout.splitlines()[11]
 
 
