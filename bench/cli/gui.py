@@ -17,7 +17,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                                                "`bench sim serve` or hardware is reached through its file.")
     parser.add_argument("--station", type=Path, default=DEFAULT_STATION, help="station file")
     parser.add_argument("--sim-unit", type=Path, help="simulated unit definition (overrides a simulated station's)")
-    parser.add_argument("--history", type=Path, default=HISTORY, help="campaign history database (SQLite)")
+    parser.add_argument("--history", default=HISTORY, metavar="PATH|URL",
+                        help="campaign history: an SQLite file or a database URL (sqlite:///…, postgresql+psycopg://…)")
     parser.add_argument("--procedure", default="run_to_run", help="procedure shown first")
     parser.add_argument("--no-connect", action="store_true", help="do not open the station at start-up")
     parser.add_argument("--sim-speed", type=float, default=1.0, metavar="X",
