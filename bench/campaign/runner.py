@@ -26,10 +26,10 @@ from bench.engine.engine import Engine
 from bench.engine.events import Event, LogLine, State
 from bench.engine.parameters import parse_assignments
 from bench.engine.procedure import load_procedure
-from bench.records.history import Entry, History
+from bench.records.history import History, entry_from_record
 from bench.records.lock import RecordLock
 from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, SUMMARY, Record, campaign_id, software_identity
-from bench.records.summary import key_figures, results_view
+from bench.records.summary import results_view
 from bench.sgunit import calfile
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
@@ -125,6 +125,9 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
         for problem in record.problems:  # what resuming found in the results log, and skipped
             engine.bus.publish(LogLine("warning", problem))
         started = unit.clock.now() or 0.0
+        queued = _remember(history, record, procedure, None, starting=True)
+        if queued:
+            engine.bus.publish(LogLine("warning", queued))
         if on_engine is not None:
             on_engine(engine)
         engine.start()
@@ -185,17 +188,15 @@ def _wait_for(engine: Engine, supervisor: Supervisor) -> State:
             abort = True
 
 
-def _remember(history: Path, record: Record, procedure: str, results: dict[str, Any] | None) -> str:
-    """One row in the campaign history (default reports/history.sqlite); a history that cannot be
-    written loses nothing (the record holds all of it) and is said, never raised."""
-    snapshot = record.snapshot
-    try:
-        History(history).add(Entry(str(record.directory), snapshot["unit"]["serial_number"], procedure,
-                                   snapshot["started"], campaign_id(),
-                                   results["verdict"] if results else "UNFINISHED", key_figures(results)))
-    except Exception as exc:  # a locked or damaged database must not cost a finished campaign
-        return f"the history {history} was not updated ({type(exc).__name__}: {exc}); the record has everything"
-    return ""
+def _remember(history: str | Path, record: Record, procedure: str, results: dict[str, Any] | None,
+              starting: bool = False) -> str:
+    """One row in the campaign history (default reports/history.sqlite), UNFINISHED from the start; a
+    database that does not take it queues it, and what the operator must know is returned (the campaign
+    goes on: the record has everything)."""
+    store = History(history)
+    entry = entry_from_record(record.directory, results, ended="" if starting else campaign_id())
+    written = store.begin(entry) if starting else store.finish(entry)
+    return "" if written.written else written.message
 
 
 def _station(record: Record | None, station_path: Path | None) -> Station:
