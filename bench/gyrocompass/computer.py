@@ -1,59 +1,27 @@
 """The unit's onboard computer: the seed paper's three-stage strapdown gyrocompass.
 
-The attitude is the quaternion of the body relative to a modelled horizon frame eta (x, y
-level, z down, azimuth Psi_K free), integrated from the gyro increments. Horizontal
-correction from the accelerometers keeps eta level; on a base at rest the correction rates
-then equal the horizontal Earth rate seen in eta, whose direction gives Psi_K:
-
-    tan Psi_K = -omega_c,y / omega_c,x      (moving averages of the correction rates)
-    heading   = psi (body in eta, from the quaternion) + Psi_K
-
-Stages: 1 trigonometric alignment from averaged signals (gives attitude, latitude and the
-unit's own gravity); 2 accelerated alignment, the same differential equations with high
-gains; 3 operational mode, Schuler-tuned. The vertical correction uses the estimated
-latitude. See docs/gyrocompass.md for the loop design.
+The algorithm (stages, horizontal correction, the free-azimuth frame and how heading follows
+from the correction rates) is described in :mod:`bench.gyrocompass.reference` and
+docs/gyrocompass.md; this class runs it with the compiled loop of :mod:`bench.gyrocompass.kernel`,
+a chunk of updates a call, and keeps the reference's attributes (q, velocity, integral, ...)
+as views of the compiled state.
 """
 
 from __future__ import annotations
 
 import math
-from collections import deque
 
 import numpy as np
 
-from bench.gyrocompass import coarse_alignment
+from bench.gyrocompass import coarse_alignment, kernel as k
 from bench.gyrocompass.config import AlgorithmConfig
-from bench.gyrocompass.increments import block_increments
 from bench.gyrocompass.loop_gains import LoopGains, alignment_gains, operational_gains
 from bench.gyrocompass.output import Output, Stage, Status
 from bench.physics import attitude as att
 from bench.physics.earth import EARTH_RADIUS, EARTH_RATE, schuler_frequency
 
-
-class MovingAverage2:
-    """Moving average of a 2-vector over a fixed number of updates (fewer until it fills)."""
-
-    def __init__(self, length: int) -> None:
-        self.values: deque[tuple[float, float]] = deque(maxlen=length)
-        self.sum_x = 0.0
-        self.sum_y = 0.0
-        self.since_refresh = 0
-
-    def add(self, x: float, y: float) -> tuple[float, float]:
-        if len(self.values) == self.values.maxlen:
-            old_x, old_y = self.values[0]
-            self.sum_x -= old_x
-            self.sum_y -= old_y
-        self.values.append((x, y))
-        self.sum_x += x
-        self.sum_y += y
-        self.since_refresh += 1
-        if self.since_refresh >= self.values.maxlen:  # bound round-off of the running sums
-            self.sum_x = math.fsum(v[0] for v in self.values)
-            self.sum_y = math.fsum(v[1] for v in self.values)
-            self.since_refresh = 0
-        n = len(self.values)
-        return self.sum_x / n, self.sum_y / n
+STAGES = {int(s): s for s in Stage}
+STATUSES = {v: Status(v) for v in range(16)}
 
 
 class Gyrocompass:
@@ -67,27 +35,18 @@ class Gyrocompass:
         self.config = config
         self.per_block = int(round(per_block))
         self.dt = 1.0 / config.update_rate_hz
-        self.time = 0.0
-        self.stage = Stage.COARSE_ALIGNMENT
-        self.status = Status.NONE
-        self.reference_velocity = (0.0, 0.0)
-        """External velocity (north, east), m/s: zero on the bench."""
-        self._pending = (np.zeros((0, 3)), np.zeros((0, 3)))
-        self._coarse_rate = np.zeros(3)
-        self._coarse_force = np.zeros(3)
-        self._coarse_time = 0.0
-        self._motion_limit = math.radians(config.motion_threshold_dps)
-        self._fine_end = math.inf
-        self.q: att.Quaternion = att.IDENTITY
-        self.latitude = 0.0
-        self.velocity = [0.0, 0.0]
-        self.integral = [0.0, 0.0]
-        self.frame_azimuth = 0.0
-        self.correction_rate = (0.0, 0.0, 0.0)
-        self.gains: LoopGains | None = None
         self.schuler = 0.0
-        self._average = MovingAverage2(max(1, int(round(config.moving_average_s / self.dt))))
-        self._transport = MovingAverage2(self._average.values.maxlen)
+        self._pending = (np.zeros((0, 3)), np.zeros((0, 3)))
+        s = np.zeros(k.STATE_SIZE)
+        s[k.STAGE] = k.COARSE
+        s[k.QW] = 1.0
+        s[k.FINE_END] = math.inf
+        s[k.DT] = self.dt
+        s[k.MOTION_LIMIT] = math.radians(config.motion_threshold_dps)
+        s[k.COARSE_S] = config.coarse_alignment_s
+        self._state = s
+        length = max(1, int(round(config.moving_average_s / self.dt)))
+        self._averages = tuple(x for _ in range(2) for x in (np.zeros((length, 2)), np.zeros(3, np.int64), np.zeros(2)))
 
     def process(self, dtheta: np.ndarray, dv: np.ndarray) -> list[Output]:
         """Consume sample increments (n, 3) of gyros (rad) and accelerometers (m/s)."""
@@ -98,92 +57,122 @@ class Gyrocompass:
         self._pending = (dtheta[whole:], dv[whole:])
         if whole == 0:
             return []
-        rotations, velocities = block_increments(dtheta[:whole], dv[:whole], self.per_block)
-        return [self._update(rot, vel) for rot, vel in zip(rotations.tolist(), velocities.tolist())]
+        rotations, velocities = k.block_increments(np.ascontiguousarray(dtheta[:whole], dtype=float),
+                                                   np.ascontiguousarray(dv[:whole], dtype=float), self.per_block)
+        out = np.empty((len(rotations), k.OUTPUT_FIELDS))
+        done = 0
+        while done < len(rotations):
+            done = k.run_updates(self._state, *self._averages, rotations, velocities, out, done)
+            if done < len(rotations):  # stage 1 has averaged long enough
+                self._finish_coarse_alignment()
+                k.write_output(self._state, out[done])
+                done += 1
+        return [Output(t, h, p, r, (qw, qx, qy, qz), lat, STAGES[int(st)], STATUSES[int(fl)], az)
+                for t, h, p, r, qw, qx, qy, qz, lat, st, fl, az in out.tolist()]
 
-    def _update(self, rotation: list[float], dv: list[float]) -> Output:
-        self.time += self.dt
-        if self.stage is Stage.COARSE_ALIGNMENT:
-            self._coarse_step(rotation, dv)
-        else:
-            self._correction_step(rotation, dv)
-        return self._output()
-
-    def _coarse_step(self, rotation: list[float], dv: list[float]) -> None:
-        if math.hypot(*rotation) > self._motion_limit * self.dt:
-            self._coarse_rate[:] = 0.0
-            self._coarse_force[:] = 0.0
-            self._coarse_time = 0.0
-            self.status |= Status.MOTION_DETECTED
-            return
-        self._coarse_rate += rotation
-        self._coarse_force += dv
-        self._coarse_time += self.dt
-        if self._coarse_time < self.config.coarse_alignment_s - 0.5 * self.dt:
-            return
-        solution = coarse_alignment.solve(self._coarse_rate / self._coarse_time,
-                                          self._coarse_force / self._coarse_time)
+    def _finish_coarse_alignment(self) -> None:
+        s = self._state
+        coarse_time = s[k.COARSE_TIME]
+        solution = coarse_alignment.solve(s[k.COARSE_RATE:k.COARSE_RATE + 3] / coarse_time,
+                                          s[k.COARSE_FORCE:k.COARSE_FORCE + 3] / coarse_time)
         self.q = solution.attitude
         self.latitude = solution.latitude
         self.schuler = schuler_frequency(solution.gravity, EARTH_RADIUS)
         self.integral = [EARTH_RATE * math.cos(self.latitude), 0.0]
         self.correction_rate = (self.integral[0], 0.0, -EARTH_RATE * math.sin(self.latitude))
         self.frame_azimuth = 0.0
-        self.stage = Stage.FINE_ALIGNMENT
-        self.status |= Status.ATTITUDE_VALID
-        self._fine_end = self.time + self.config.fine_alignment_s
+        s[k.STAGE] = k.FINE
+        s[k.STATUS] = int(s[k.STATUS]) | k.ATTITUDE_VALID
+        s[k.FINE_END] = s[k.TIME] + self.config.fine_alignment_s
         c = self.config
         self.gains = alignment_gains(c.fine_settling_period_s, c.fine_damping, self.schuler)
+        operational = operational_gains(self.schuler)
+        s[k.OPERATIONAL_K1], s[k.OPERATIONAL_K2], s[k.OPERATIONAL_K3] = operational.k1, operational.k2, operational.k3
 
-    def _correction_step(self, rotation: list[float], dv: list[float]) -> None:
-        if self.stage is Stage.FINE_ALIGNMENT and self.time >= self._fine_end - 0.5 * self.dt:
-            self.stage = Stage.OPERATIONAL
-            self.status |= Status.ALIGNED
-            self.gains = operational_gains(self.schuler)
-        g = self.gains
-        dt = self.dt
-        ux, uy, uz = att.rotate(self.q, (dv[0], dv[1], dv[2]))
-        # The frame turns by omega_c dt during the block: resolve the increment at mid-block.
-        px, py, pz = self.correction_rate
-        fx = (ux - 0.5 * dt * (py * uz - pz * uy)) / dt
-        fy = (uy - 0.5 * dt * (pz * ux - px * uz)) / dt
-        ref_x, ref_y = self._reference_in_frame()
-        vx, vy = self.velocity
-        ex, ey = vx - ref_x, vy - ref_y
-        # Coriolis and transport: only the vertical part of 2 Omega_ie + Omega_en acts on a level velocity
-        sin_lat, tan_lat = math.sin(self.latitude), math.tan(self.latitude)
-        east = math.sin(self.frame_azimuth) * vx + math.cos(self.frame_azimuth) * vy
-        transport_z = -east * tan_lat / EARTH_RADIUS
-        rotation_z = -2.0 * EARTH_RATE * sin_lat + transport_z
-        vx, vy = vx + (fx + rotation_z * vy - g.k1 * ex) * dt, vy + (fy - rotation_z * vx - g.k1 * ey) * dt
-        ix, iy = self.integral
-        ix += g.k3 * ey / EARTH_RADIUS * dt
-        iy -= g.k3 * ex / EARTH_RADIUS * dt
-        wx = (vy + g.k2 * ey) / EARTH_RADIUS + ix
-        wy = -(vx + g.k2 * ex) / EARTH_RADIUS + iy
-        mean_x, mean_y = self._average.add(wx, wy)
-        # the known transport rate of the external velocity is no part of the Earth's rate: take it out
-        transport_x, transport_y = self._transport.add(ref_y / EARTH_RADIUS, -ref_x / EARTH_RADIUS)
-        self.frame_azimuth = math.atan2(-(mean_y - transport_y), mean_x - transport_x)
-        wz = -EARTH_RATE * sin_lat + transport_z
-        self.velocity = [vx, vy]
-        self.integral = [ix, iy]
-        self.correction_rate = (wx, wy, wz)
-        frame_turn = att.from_rotation_vector(-wx * dt, -wy * dt, -wz * dt)
-        self.q = att.multiply(frame_turn, att.multiply(self.q, att.from_rotation_vector(*rotation)))
+    # the reference's attributes, as views of the compiled state
+    def _get(self, first: int, n: int) -> list[float]:
+        return self._state[first:first + n].tolist()
 
-    def _reference_in_frame(self) -> tuple[float, float]:
-        north, east = self.reference_velocity
-        if north == 0.0 and east == 0.0:
-            return 0.0, 0.0
-        c, s = math.cos(self.frame_azimuth), math.sin(self.frame_azimuth)
-        return c * north + s * east, -s * north + c * east
+    def _set(self, first: int, values) -> None:
+        self._state[first:first + len(values)] = values
 
-    def _output(self) -> Output:
-        if not self.status & Status.ATTITUDE_VALID:
-            return Output(self.time, 0.0, 0.0, 0.0, att.IDENTITY, 0.0, self.stage, self.status, 0.0)
-        q_nb = att.multiply(att.about_down(self.frame_azimuth), self.q)
-        euler = att.to_euler(q_nb)
-        status = self.status | Status.GIMBAL_LOCK if euler.gimbal_lock else self.status & ~Status.GIMBAL_LOCK
-        return Output(self.time, euler.heading, euler.pitch, euler.roll, q_nb, self.latitude,
-                      self.stage, status, self.frame_azimuth)
+    @property
+    def time(self) -> float:
+        return float(self._state[k.TIME])
+
+    @time.setter
+    def time(self, value: float) -> None:
+        self._state[k.TIME] = value
+
+    @property
+    def stage(self) -> Stage:
+        return STAGES[int(self._state[k.STAGE])]
+
+    @property
+    def status(self) -> Status:
+        return STATUSES[int(self._state[k.STATUS])]
+
+    @property
+    def q(self) -> att.Quaternion:
+        return tuple(self._get(k.QW, 4))  # type: ignore[return-value]
+
+    @q.setter
+    def q(self, value: att.Quaternion) -> None:
+        self._set(k.QW, value)
+
+    @property
+    def latitude(self) -> float:
+        return float(self._state[k.LATITUDE])
+
+    @latitude.setter
+    def latitude(self, value: float) -> None:
+        self._state[k.LATITUDE] = value
+
+    @property
+    def velocity(self) -> list[float]:
+        return self._get(k.VX, 2)
+
+    @velocity.setter
+    def velocity(self, value: list[float]) -> None:
+        self._set(k.VX, value)
+
+    @property
+    def integral(self) -> list[float]:
+        return self._get(k.IX, 2)
+
+    @integral.setter
+    def integral(self, value: list[float]) -> None:
+        self._set(k.IX, value)
+
+    @property
+    def frame_azimuth(self) -> float:
+        return float(self._state[k.AZIMUTH])
+
+    @frame_azimuth.setter
+    def frame_azimuth(self, value: float) -> None:
+        self._state[k.AZIMUTH] = value
+
+    @property
+    def correction_rate(self) -> tuple[float, float, float]:
+        return tuple(self._get(k.WX, 3))  # type: ignore[return-value]
+
+    @correction_rate.setter
+    def correction_rate(self, value: tuple[float, float, float]) -> None:
+        self._set(k.WX, value)
+
+    @property
+    def reference_velocity(self) -> tuple[float, float]:
+        """External velocity (north, east), m/s: zero on the bench."""
+        return tuple(self._get(k.REF_NORTH, 2))  # type: ignore[return-value]
+
+    @reference_velocity.setter
+    def reference_velocity(self, value: tuple[float, float]) -> None:
+        self._set(k.REF_NORTH, value)
+
+    @property
+    def gains(self) -> LoopGains | None:
+        return None if self._state[k.STAGE] == k.COARSE else LoopGains(*self._get(k.K1, 3))
+
+    @gains.setter
+    def gains(self, value: LoopGains) -> None:
+        self._set(k.K1, (value.k1, value.k2, value.k3))

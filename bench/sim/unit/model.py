@@ -34,6 +34,9 @@ class Step:
 
 
 class SimulatedUnit:
+    computer_class: type = Gyrocompass
+    """The onboard computer's loop: the compiled one (the benchmark and a test swap in the reference)."""
+
     def __init__(self, definition: UnitDefinition, site: Site, motion: Motion, seed: int = 0,
                  calibration: Calibration | None = None, power_ons: int = 0) -> None:
         self.definition = definition
@@ -60,7 +63,7 @@ class SimulatedUnit:
 
     def start_alignment(self) -> None:
         """Restart the computer (stage 1) without a power cycle of the sensors."""
-        self.computer = Gyrocompass(self.definition.algorithm, self.definition.sample_rate_hz)
+        self.computer = self.computer_class(self.definition.algorithm, self.definition.sample_rate_hz)
         self.computer.time = self.time
 
     @property
