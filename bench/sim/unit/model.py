@@ -36,6 +36,8 @@ class Step:
 class SimulatedUnit:
     computer_class: type = Gyrocompass
     """The onboard computer's loop: the compiled one (the benchmark and a test swap in the reference)."""
+    sensor_class: type = SensorTriad
+    """The sensors' arithmetic: the compiled one (likewise)."""
 
     def __init__(self, definition: UnitDefinition, site: Site, motion: Motion, seed: int = 0,
                  calibration: Calibration | None = None, power_ons: int = 0) -> None:
@@ -45,6 +47,7 @@ class SimulatedUnit:
         self.seed = seed
         self.dt = 1.0 / definition.sample_rate_hz
         self.calibration = calibration or Calibration()
+        """The stored coefficients in use (the firmware corrects the raw data with them)."""
         self.power_ons = power_ons
         """Power cycles so far: with the seed it selects this power-on's random draws."""
         self.motion_samples = 0
@@ -56,8 +59,8 @@ class SimulatedUnit:
         rng_gyro, rng_accel = (np.random.default_rng(s) for s in
                                np.random.SeedSequence([self.seed, self.power_ons]).spawn(2))
         self.power_ons += 1
-        self.gyro = SensorTriad(self.definition.gyro, self.dt, rng_gyro)
-        self.accel = SensorTriad(self.definition.accel, self.dt, rng_accel)
+        self.gyro = self.sensor_class(self.definition.gyro, self.dt, rng_gyro)
+        self.accel = self.sensor_class(self.definition.accel, self.dt, rng_accel)
         self.samples = 0
         self.start_alignment()
 
@@ -65,6 +68,16 @@ class SimulatedUnit:
         """Restart the computer (stage 1) without a power cycle of the sensors."""
         self.computer = self.computer_class(self.definition.algorithm, self.definition.sample_rate_hz)
         self.computer.time = self.time
+
+    @property
+    def calibration(self) -> Calibration:
+        return self._calibration
+
+    @calibration.setter
+    def calibration(self, value: Calibration) -> None:
+        self._calibration = value
+        self._correct_gyro = not value.gyro.is_identity  # checked once, not at every step
+        self._correct_accel = not value.accel.is_identity
 
     @property
     def time(self) -> float:
@@ -85,8 +98,8 @@ class SimulatedUnit:
     def _corrected(self, raw_dtheta: np.ndarray, raw_dv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Raw data corrected with the stored coefficients, as the unit's firmware does."""
         cal = self.calibration
-        dtheta = raw_dtheta if cal.gyro.is_identity else cal.gyro.correct(raw_dtheta, self.dt)
-        dv = raw_dv if cal.accel.is_identity else cal.accel.correct(raw_dv, self.dt)
+        dtheta = cal.gyro.correct(raw_dtheta, self.dt) if self._correct_gyro else raw_dtheta
+        dv = cal.accel.correct(raw_dv, self.dt) if self._correct_accel else raw_dv
         return dtheta, dv
 
     def run(self, seconds: float, chunk_seconds: float = 1.0) -> list[Output]:

@@ -9,7 +9,7 @@ motion has, it is sensed exactly.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -31,15 +31,23 @@ class Static:
     """At rest at one attitude."""
 
     attitude: Rotation
+    _blocks: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    """(site, dt, n) -> the increments of n samples: the same every step, so computed once (read-only)."""
 
     def body_to_ned(self, times: np.ndarray) -> Rotation:
         return Rotation.concatenate([self.attitude] * len(times))
 
     def increments(self, site: Site, t0: float, n: int, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        c_bn = self.attitude.inv()
-        rate = c_bn.apply(earth_rate_ned(site.latitude))
-        force = c_bn.apply(specific_force_ned(site.gravity))
-        return np.tile(rate * dt, (n, 1)), np.tile(force * dt, (n, 1))
+        key = (site, dt, n)
+        if key not in self._blocks:
+            c_bn = self.attitude.inv()
+            rate = c_bn.apply(earth_rate_ned(site.latitude))
+            force = c_bn.apply(specific_force_ned(site.gravity))
+            blocks = np.tile(rate * dt, (n, 1)), np.tile(force * dt, (n, 1))
+            for block in blocks:
+                block.flags.writeable = False
+            self._blocks[key] = blocks
+        return self._blocks[key]
 
 
 @dataclass(frozen=True)
