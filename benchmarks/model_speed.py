@@ -1,19 +1,28 @@
-"""Benchmark: unit seconds simulated per wall second by the unit model at 100 Hz, on one core.
+"""Benchmark: the unit model at 100 Hz on one core, the reference loops and the compiled ones side by side.
 
-Prints figures; asserts nothing. Target (issue 2): >= 1000x real time.
-Run: .venv/bin/python benchmarks/model_speed.py
+For each motion (a static base, a 10 deg/s tumble after alignment) and seed, one hour of unit
+time is run by the reference unit (the Python computer of bench.gyrocompass.reference and the
+numpy sensors of bench.sensors.reference) and by the simulated unit as it runs (compiled with
+numba), from the same seed: prints both speeds, their ratio and the largest difference of any
+output angle (heading, pitch, roll, latitude, frame azimuth) over the hour.
+Prints figures; asserts nothing. Targets (issue 18): >= 10 000x real time at rest and tumbling,
+outputs equal to 1e-9 deg. The compile time (cached on disk after the first run) is excluded by
+a warm-up run. Run: .venv/bin/python benchmarks/model_speed.py [SECONDS]
 """
 
 from __future__ import annotations
 
 import math
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from bench.gyrocompass.reference import ReferenceGyrocompass
 from bench.physics.earth import STANDARD_GRAVITY
+from bench.sensors.reference import ReferenceSensorTriad
 from bench.sim.unit.definition import load_unit
 from bench.sim.unit.model import SimulatedUnit
 from bench.sim.unit.motion import Site, Static, Tumbling
@@ -21,24 +30,47 @@ from bench.sim.unit.motion import Site, Static, Tumbling
 ROOT = Path(__file__).parents[1]
 
 
-def speed(unit: SimulatedUnit, seconds: float) -> float:
+class ReferenceUnit(SimulatedUnit):
+    """The same unit with the reference loops."""
+
+    computer_class = ReferenceGyrocompass
+    sensor_class = ReferenceSensorTriad
+
+
+def run(unit: SimulatedUnit, seconds: float) -> tuple[float, np.ndarray]:
+    """Speed (unit s per wall s) and the outputs' angles (rad) as rows."""
     start = time.perf_counter()
-    unit.run(seconds)
-    return seconds / (time.perf_counter() - start)
+    outputs = unit.run(seconds)
+    speed = seconds / (time.perf_counter() - start)
+    return speed, np.array([(o.heading, o.pitch, o.roll, o.latitude, o.frame_azimuth) for o in outputs])
 
 
-def main() -> None:
+def angle_difference(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.abs(np.remainder(a - b + math.pi, 2 * math.pi) - math.pi).max())
+
+
+def main(seconds: float) -> None:
     definition = load_unit(ROOT / "fixtures" / "units" / "sim-paper.toml")
     site = Site(math.radians(51.53), STANDARD_GRAVITY)
     attitude = Rotation.from_euler("ZYX", np.radians([30.0, 5.0, -3.0]))
+    aligned = definition.algorithm.coarse_alignment_s + definition.algorithm.fine_alignment_s
+    SimulatedUnit(definition, site, Static(attitude)).run(aligned + 10.0)  # compile (or load the cache)
     print(f"unit {definition.serial}, {definition.sample_rate_hz:g} Hz samples, "
-          f"{definition.algorithm.update_rate_hz:g} Hz updates")
+          f"{definition.algorithm.update_rate_hz:g} Hz updates, {seconds:g} s of unit time a run, one core")
     for name, motion in (("static base", Static(attitude)),
-                         ("tumbling 10 deg/s", Tumbling(attitude, np.array([0.0, 1.0, 0.0]), math.radians(10), 0.0))):
-        figures = [speed(SimulatedUnit(definition, site, motion, seed=s), 3600.0) for s in range(3)]
-        print(f"{name:>18}: {np.median(figures):7.0f} x real time (median of 3 one-hour runs; "
-              f"min {min(figures):.0f}, max {max(figures):.0f})")
+                         ("tumbling 10 deg/s", Tumbling(attitude, np.array([0.0, 1.0, 0.0]), math.radians(10), aligned))):
+        old, new, differences = [], [], []
+        for seed in range(3):
+            old_speed, old_out = run(ReferenceUnit(definition, site, motion, seed=seed), seconds)
+            new_speed, new_out = run(SimulatedUnit(definition, site, motion, seed=seed), seconds)
+            old.append(old_speed)
+            new.append(new_speed)
+            differences.append(angle_difference(old_out, new_out) if old_out.shape == new_out.shape else math.inf)
+        ratio = np.median(np.array(new) / np.array(old))
+        print(f"{name:>18}: reference {np.median(old):7.0f} x, compiled {np.median(new):7.0f} x real time "
+              f"(median of 3 seeds; compiled min {min(new):.0f}), ratio {ratio:5.1f}, "
+              f"max output difference {math.degrees(max(differences)):.1e} deg")
 
 
 if __name__ == "__main__":
-    main()
+    main(float(sys.argv[1]) if len(sys.argv) > 1 else 3600.0)

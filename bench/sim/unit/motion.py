@@ -4,15 +4,20 @@ A motion answers ``body_to_ned(times)`` and ``increments(site, t0, n, dt)``: wha
 and accelerometers would output over each sample period, Earth rate and gravity included.
 :func:`increments_from_attitudes` serves any motion (the turntable's among them): the inertial
 rotation between two samples is C_bn(t0) . R(omega_ie dt) . C_nb(t1), so whatever shape the
-motion has, it is sensed exactly.
+motion has, it is sensed exactly. The per-sample quaternion algebra is compiled (numba): scipy's
+``Rotation`` costs some 10 us a call, which at the station's 10-sample steps was most of a
+turning unit's time; the formulas are scipy's own (composition, rotation vector), so the
+increments agree with it to rounding.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Protocol
 
 import numpy as np
+from numba import njit
 from scipy.spatial.transform import Rotation
 
 from bench.physics.earth import Site, earth_rate_ned, specific_force_ned
@@ -65,13 +70,83 @@ class Tumbling:
         return self.attitude * Rotation.from_rotvec(angle[:, None] * unit_axis[None, :])
 
     def increments(self, site: Site, t0: float, n: int, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        return increments_from_attitudes(self.body_to_ned(t0 + dt * np.arange(n + 1)), site, dt)
+        times = t0 + dt * np.arange(n + 1)
+        unit_axis = self.axis / np.linalg.norm(self.axis)
+        quaternions = _tumble_quaternions(self.attitude.as_quat(), unit_axis, self.rate, self.start, times)
+        return increments_from_quaternions(quaternions, site, dt)
 
 
 def increments_from_attitudes(c_nb: Rotation, site: Site, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Ideal increments (n, 3) between n + 1 body-to-NED attitudes sampled every ``dt``."""
-    earth_turn = Rotation.from_rotvec(earth_rate_ned(site.latitude) * dt)
-    c_bn = c_nb.inv()
-    dtheta = (c_bn[:-1] * earth_turn * c_nb[1:]).as_rotvec()
-    force = c_bn.apply(specific_force_ned(site.gravity))
-    return dtheta, 0.5 * (force[:-1] + force[1:]) * dt
+    return increments_from_quaternions(c_nb.as_quat(), site, dt)
+
+
+def increments_from_quaternions(q_nb: np.ndarray, site: Site, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """As :func:`increments_from_attitudes`, from body-to-NED quaternions (n + 1, 4), scalar last as scipy's."""
+    return _increments(np.ascontiguousarray(q_nb, dtype=float), _earth_turn(site.latitude, dt),
+                       specific_force_ned(site.gravity), dt)
+
+
+@lru_cache(maxsize=64)
+def _earth_turn(latitude: float, dt: float) -> np.ndarray:
+    return Rotation.from_rotvec(earth_rate_ned(latitude) * dt).as_quat()
+
+
+@njit(cache=True)
+def _compose(p, q):
+    """scipy's quaternion product p * q, scalar last."""
+    px, py, pz, pw = p[0], p[1], p[2], p[3]
+    qx, qy, qz, qw = q[0], q[1], q[2], q[3]
+    return np.array([pw * qx + qw * px + (py * qz - pz * qy),
+                     pw * qy + qw * py + (pz * qx - px * qz),
+                     pw * qz + qw * pz + (px * qy - py * qx),
+                     pw * qw - (px * qx + py * qy + pz * qz)])
+
+
+@njit(cache=True)
+def _increments(q_nb, earth, force_ned, dt):
+    n = q_nb.shape[0] - 1
+    dtheta = np.empty((n, 3))
+    force = np.empty((n + 1, 3))
+    for i in range(n + 1):
+        x, y, z, w = -q_nb[i, 0], -q_nb[i, 1], -q_nb[i, 2], q_nb[i, 3]  # c_bn
+        vx, vy, vz = force_ned[0], force_ned[1], force_ned[2]
+        tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
+        force[i, 0] = vx + w * tx + (y * tz - z * ty)
+        force[i, 1] = vy + w * ty + (z * tx - x * tz)
+        force[i, 2] = vz + w * tz + (x * ty - y * tx)
+        if i < n:
+            c_bn = np.array([x, y, z, w])
+            r = _compose(_compose(c_bn, earth), q_nb[i + 1])
+            if r[3] < 0.0:
+                r = -r
+            angle = 2.0 * np.arctan2(np.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]), r[3])
+            if angle <= 1e-3:
+                angle2 = angle * angle
+                scale = 2.0 + angle2 / 12.0 + 7.0 * angle2 * angle2 / 2880.0
+            else:
+                scale = angle / np.sin(angle / 2.0)
+            dtheta[i, 0], dtheta[i, 1], dtheta[i, 2] = scale * r[0], scale * r[1], scale * r[2]
+    dv = np.empty((n, 3))
+    for i in range(n):
+        for j in range(3):
+            dv[i, j] = 0.5 * (force[i, j] + force[i + 1, j]) * dt
+    return dtheta, dv
+
+
+@njit(cache=True)
+def _tumble_quaternions(start, unit_axis, rate, begin, times):
+    """attitude * R(rate (t - begin)+ about the axis), scalar last, with scipy's rotation-vector formula."""
+    out = np.empty((len(times), 4))
+    for i in range(len(times)):
+        angle = max(times[i] - begin, 0.0) * rate
+        rv = angle * unit_axis
+        norm = np.sqrt(rv[0] * rv[0] + rv[1] * rv[1] + rv[2] * rv[2])
+        if norm <= 1e-3:
+            norm2 = norm * norm
+            scale = 0.5 - norm2 / 48.0 + norm2 * norm2 / 3840.0
+        else:
+            scale = np.sin(norm / 2.0) / norm
+        q = np.array([scale * rv[0], scale * rv[1], scale * rv[2], np.cos(norm / 2.0)])
+        out[i] = _compose(start, q)
+    return out
