@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from bench.config import ConfigError
 
 # Sub-command modules under bench.cli; each defines add_parser(subparsers) and run(args) -> int.
-COMMANDS = ("simulate", "unit", "table", "sim", "run", "history", "report", "gui")
+COMMANDS = ("simulate", "unit", "table", "sim", "run", "history", "report", "gui", "study")
 
 
 def build_parser() -> argparse.ArgumentParser:

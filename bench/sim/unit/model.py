@@ -41,6 +41,7 @@ class SimulatedUnit:
 
     def __init__(self, definition: UnitDefinition, site: Site, motion: Motion, seed: int = 0,
                  calibration: Calibration | None = None, power_ons: int = 0) -> None:
+        compile_kernels()
         self.definition = definition
         self.site = site
         self.motion = motion
@@ -112,3 +113,26 @@ class SimulatedUnit:
             outputs.extend(self.step(n).outputs)
             total -= n
         return outputs
+
+
+_compiled = False
+
+
+def compile_kernels() -> None:
+    """Compile (or load from numba's cache) every kernel the unit runs, once per process.
+
+    Done when the first unit is built, before a serial server answers for it: compiling in the
+    middle of the first step would stall the unit's first replies by seconds.
+    """
+    global _compiled
+    if _compiled:
+        return
+    _compiled = True
+    from scipy.spatial.transform import Rotation
+
+    from bench.sim.unit.motion import Static, Tumbling
+
+    definition = UnitDefinition(serial="WARM-UP")
+    site = Site(0.9)
+    for motion in (Static(Rotation.identity()), Tumbling(Rotation.identity(), np.array([0.0, 0.0, 1.0]), 0.1, 0.0)):
+        SimulatedUnit(definition, site, motion).run(0.2)

@@ -1,0 +1,57 @@
+"""``bench study PROCEDURE``: N simulated campaigns on Dask, their statistics and a study report."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from bench.station import DEFAULT_STATION, REPO_ROOT
+from bench.study.report import write_report
+from bench.study.runner import StudySpec, run_study
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "study", help="Monte Carlo study of a procedure: N simulated campaigns on Dask",
+        description="Run a procedure on the simulated station once per seed (0 .. N-1), each a full record, on a "
+                    "Dask cluster (a LocalCluster here, or the scheduler given); finished seeds are kept, so the same "
+                    "command again resumes. Writes study.html, study.png/.svg and statistics.json in the study folder.")
+    parser.add_argument("procedure", help="procedure name (procedures/NAME.py) or a script path")
+    units = parser.add_mutually_exclusive_group(required=True)
+    units.add_argument("--sim-unit", type=Path, help="one simulated unit file for every seed")
+    units.add_argument("--population", type=Path, help="a population file: seed k runs member k")
+    parser.add_argument("--seeds", type=int, required=True, help="number of campaigns (seeds 0 .. N-1)")
+    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="a procedure parameter")
+    parser.add_argument("--station", type=Path, default=DEFAULT_STATION, help="simulated station file")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler (tcp://host:port); "
+                        "default a LocalCluster on this machine")
+    parser.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2)")
+    parser.add_argument("--out", type=Path, help="study folder (default reports/studies/PROCEDURE-UNIT)")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    unit = args.sim_unit or args.population
+    out = args.out or REPO_ROOT / "reports" / "studies" / f"{Path(args.procedure).stem}-{unit.stem}"
+    spec = StudySpec(args.procedure, str(args.station), args.seeds, list(args.param),
+                     str(args.sim_unit) if args.sim_unit else None, str(args.population) if args.population else None)
+    bar = tqdm(total=args.seeds, unit="campaign", file=sys.stderr, desc="study")
+
+    def progress(done: int, total: int) -> None:
+        bar.update(done - bar.n)
+
+    try:
+        summaries = run_study(spec, out, scheduler=args.scheduler, workers=args.workers, progress=progress)
+    finally:
+        bar.close()
+    report = write_report(out.resolve(), summaries)
+    unfinished = [s["seed"] for s in summaries if s["results"] is None]
+    passed = sum(s["verdict"] == "PASS" for s in summaries)
+    print(f"{passed}/{len(summaries) - len(unfinished)} passed  study {out}\n      report {report}")
+    if unfinished:
+        print(f"bench study: seeds {unfinished} did not finish; the same command runs them again", file=sys.stderr)
+        return 2
+    return 0
