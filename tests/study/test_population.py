@@ -1,0 +1,88 @@
+"""Population files, the seed copied into a station file, the units' truth and the Wilson intervals."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from bench.cli.main import main
+from bench.config import ConfigError
+from bench.physics.earth import DEG_PER_HOUR, EARTH_RATE, Site
+from bench.sensors.error_model import TriadErrors
+from bench.sim.unit.definition import UnitDefinition, load_unit
+from bench.station import DEFAULT_STATION, REPO_ROOT, load_station
+from bench.study.population import load_population
+from bench.study.runner import station_with_seed
+from bench.study.statistics import rate
+from bench.study.truth import truth
+
+POPULATION = REPO_ROOT / "fixtures" / "populations" / "sim-paper.toml"
+
+
+def test_members_are_drawn_reproducibly_and_differ(tmp_path):
+    population = load_population(POPULATION)
+    first = population.write_member(3, tmp_path / "a.toml")
+    again = population.write_member(3, tmp_path / "b.toml")
+    other = population.write_member(4, tmp_path / "c.toml")
+    assert (tmp_path / "a.toml").read_text().splitlines()[1:] == (tmp_path / "b.toml").read_text().splitlines()[1:]
+    assert first.serial == "SIM-POP-0003" and other.serial == "SIM-POP-0004"
+    assert not np.allclose(first.gyro.bias, other.gyro.bias)
+    nominal = load_unit(REPO_ROOT / "fixtures" / "units" / "sim-paper.toml")
+    assert np.array_equal(first.gyro.white_noise, nominal.gyro.white_noise)  # undrawn keys keep the nominal value
+    biases = np.array([population.member(k)["gyro"]["bias_dph"] for k in range(400)])
+    assert biases.std() == pytest.approx(0.03, rel=0.1)  # the file's sigma
+
+
+@pytest.mark.parametrize("text, key", [
+    ('[population]\nunit = "fixtures/units/sim-paper.toml"\n[draw.gyro.bias_dph]\ndistribution = "lognormal"\n',
+     "draw.gyro.bias_dph.distribution"),
+    ('[population]\nunit = "fixtures/units/sim-paper.toml"\n[draw.gyro.bias_dph]\ndistribution = "normal"\n'
+     'sigma = [1.0, 2.0]\n', "draw.gyro.bias_dph.sigma"),
+    ('[population]\nunit = "fixtures/units/sim-paper.toml"\n[draw.unit.serial]\ndistribution = "normal"\n', "draw.unit"),
+    ('[population]\nunit = "nowhere.toml"\n[draw.gyro.bias_dph]\ndistribution = "normal"\nsigma = 1.0\n',
+     "population.unit"),
+    ('[population]\nunit = "fixtures/units/sim-paper.toml"\n[draw.gyro.bias_dph]\ndistribution = "normal"\n'
+     'sigma = 1.0\nspread = 2.0\n', "draw.gyro.bias_dph.spread"),
+])
+def test_a_bad_population_file_names_the_key(tmp_path, text, key):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ConfigError) as error:
+        load_population(path)
+    assert error.value.key == key and str(path) in str(error.value)
+
+
+def test_the_cli_refuses_a_bad_population_before_any_worker(tmp_path, capsys):
+    path = tmp_path / "bad.toml"
+    path.write_text('[population]\nunit = "fixtures/units/sim-paper.toml"\n')
+    assert main(["study", "acceptance", "--population", str(path), "--seeds", "2", "--out", str(tmp_path / "s")]) == 2
+    assert "draw" in capsys.readouterr().err
+
+
+def test_the_station_copy_carries_the_seed(tmp_path):
+    copy = station_with_seed(DEFAULT_STATION, 17, tmp_path / "station.toml")
+    station, original = load_station(copy), load_station(DEFAULT_STATION)
+    assert station.simulation.seed == 17 and original.simulation.seed != 17
+    assert station.simulation.unit == original.simulation.unit and station.site == original.site
+
+
+def test_truth_follows_the_error_equations():
+    """An east gyro drift alone: heading error -eps_E / (U cos phi) at heading 0; sigma from the repeatability."""
+    site = Site(math.radians(51.53), 9.8118)
+    unit = UnitDefinition(serial="T", gyro=TriadErrors(bias=np.array([0.0, 0.02, 0.0]) * DEG_PER_HOUR,
+                                                       bias_repeatability=np.array([0.0, 0.004, 0.0]) * DEG_PER_HOUR))
+    t = truth(unit, site, [(0.0, 0.0, 0.0)], "realign", (0.0, 0.0, 0.0), 0.34, 0.054)
+    horizontal = EARTH_RATE * math.cos(site.latitude)
+    assert t.static_max_abs_heading_error_deg == pytest.approx(math.degrees(0.02 * DEG_PER_HOUR / horizontal), rel=1e-6)
+    assert t.run_to_run_sigma_heading_deg == pytest.approx(math.degrees(0.004 * DEG_PER_HOUR / horizontal), rel=1e-6)
+    assert t.good
+    assert not truth(unit, site, [(0.0, 0.0, 0.0)], "realign", (0.0, 0.0, 0.0), 0.05, 0.054).good
+
+
+def test_wilson_intervals():
+    r = rate(0, 10)  # the textbook case: Wilson's upper bound for 0 of 10 at 95 % is 0.2775
+    assert (r.low, round(r.high, 4)) == (0.0, 0.2775)
+    r = rate(20, 40)
+    assert r.value == 0.5 and r.low == pytest.approx(0.3520, abs=1e-4) and r.high == pytest.approx(0.6480, abs=1e-4)
