@@ -6,7 +6,8 @@ numpy sensors of bench.sensors.reference) and by the simulated unit as it runs (
 numba), from the same seed: prints both speeds, their ratio and the largest difference of any
 output angle (heading, pitch, roll, latitude, frame azimuth) over the hour.
 Prints figures; asserts nothing. Targets (issue 18): >= 10 000x real time at rest and tumbling,
-outputs equal to 1e-9 deg. The compile time (cached on disk after the first run) is excluded by
+outputs equal to 1e-9 deg. Speeds are given per wall second and per CPU second of the process: on a
+shared machine the wall figure measures the neighbours as much as the code. The compile time (cached on disk after the first run) is excluded by
 a warm-up run. Run: .venv/bin/python benchmarks/model_speed.py [SECONDS]
 """
 
@@ -37,12 +38,12 @@ class ReferenceUnit(SimulatedUnit):
     sensor_class = ReferenceSensorTriad
 
 
-def run(unit: SimulatedUnit, seconds: float) -> tuple[float, np.ndarray]:
-    """Speed (unit s per wall s) and the outputs' angles (rad) as rows."""
-    start = time.perf_counter()
+def run(unit: SimulatedUnit, seconds: float) -> tuple[float, float, np.ndarray]:
+    """Speeds (unit s per wall s, per CPU s of this process) and the outputs' angles (rad) as rows."""
+    start, cpu = time.perf_counter(), time.process_time()
     outputs = unit.run(seconds)
-    speed = seconds / (time.perf_counter() - start)
-    return speed, np.array([(o.heading, o.pitch, o.roll, o.latitude, o.frame_azimuth) for o in outputs])
+    speed, cpu_speed = seconds / (time.perf_counter() - start), seconds / (time.process_time() - cpu)
+    return speed, cpu_speed, np.array([(o.heading, o.pitch, o.roll, o.latitude, o.frame_azimuth) for o in outputs])
 
 
 def angle_difference(a: np.ndarray, b: np.ndarray) -> float:
@@ -59,17 +60,19 @@ def main(seconds: float) -> None:
           f"{definition.algorithm.update_rate_hz:g} Hz updates, {seconds:g} s of unit time a run, one core")
     for name, motion in (("static base", Static(attitude)),
                          ("tumbling 10 deg/s", Tumbling(attitude, np.array([0.0, 1.0, 0.0]), math.radians(10), aligned))):
-        old, new, differences = [], [], []
+        old, new, old_cpu, new_cpu, differences = [], [], [], [], []
         for seed in range(3):
-            old_speed, old_out = run(ReferenceUnit(definition, site, motion, seed=seed), seconds)
-            new_speed, new_out = run(SimulatedUnit(definition, site, motion, seed=seed), seconds)
+            old_speed, old_cpu_speed, old_out = run(ReferenceUnit(definition, site, motion, seed=seed), seconds)
+            new_speed, new_cpu_speed, new_out = run(SimulatedUnit(definition, site, motion, seed=seed), seconds)
             old.append(old_speed)
             new.append(new_speed)
+            old_cpu.append(old_cpu_speed)
+            new_cpu.append(new_cpu_speed)
             differences.append(angle_difference(old_out, new_out) if old_out.shape == new_out.shape else math.inf)
-        ratio = np.median(np.array(new) / np.array(old))
-        print(f"{name:>18}: reference {np.median(old):7.0f} x, compiled {np.median(new):7.0f} x real time "
-              f"(median of 3 seeds; compiled min {min(new):.0f}), ratio {ratio:5.1f}, "
-              f"max output difference {math.degrees(max(differences)):.1e} deg")
+        print(f"{name}: reference {np.median(old):6.0f} x, compiled {np.median(new):6.0f} x real time per wall s, "
+              f"ratio {np.median(np.array(new) / np.array(old)):4.1f}; per CPU s {np.median(old_cpu):6.0f} x and "
+              f"{np.median(new_cpu):6.0f} x, ratio {np.median(np.array(new_cpu) / np.array(old_cpu)):4.1f} "
+              f"(medians of 3 seeds); max output difference {math.degrees(max(differences)):.1e} deg")
 
 
 if __name__ == "__main__":
