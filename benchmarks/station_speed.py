@@ -2,7 +2,8 @@
 
 The sim-paper unit on the embedded default station (fixtures/stations/sim.toml), the bench's
 turntable driver on the CAN bus and its unit driver on the pseudo-terminal, unthrottled.
-Prints figures; asserts nothing. Target (issue 4): >= 300x real time, at rest and turning.
+Prints figures; asserts nothing. Targets: issue 4 >= 300x real time, at rest and turning; issue 18 >= 2000x at rest. Speeds per wall
+second and per CPU second of the process (on a shared machine the wall figure measures the neighbours too).
 Run: .venv/bin/python benchmarks/station_speed.py
 """
 
@@ -18,10 +19,11 @@ from bench.sim.unit.definition import load_unit
 from bench.station import DEFAULT_STATION, REPO_ROOT, load_station
 
 
-def unit_seconds_per_wall_second(unit, seconds: float) -> float:
-    start_unit, start_wall = unit.clock.now(), time.perf_counter()
+def unit_seconds_per_wall_second(unit, seconds: float) -> tuple[float, float]:
+    """Unit seconds per wall second and per CPU second of the process (every thread: unit, table, drivers)."""
+    start_unit, start_wall, start_cpu = unit.clock.now(), time.perf_counter(), time.process_time()
     unit.clock.wait_until(start_unit + seconds)
-    return seconds / (time.perf_counter() - start_wall)
+    return seconds / (time.perf_counter() - start_wall), seconds / (time.process_time() - start_cpu)
 
 
 def main() -> None:
@@ -45,8 +47,10 @@ def main() -> None:
             table.close()
             unit.close()
     print(f"station {station.name}, unit {definition.serial}, unthrottled, CAN + serial through the drivers")
-    print(f"  table at rest:           {rest:7.0f} x real time (one hour of unit time)")
-    print(f"  table turning 10 deg/s:  {turning:7.0f} x real time (300 s of unit time)")
+    print(f"  table at rest:           {rest[0]:7.0f} x real time per wall s, {rest[1]:7.0f} x per CPU s "
+          f"(one hour of unit time)")
+    print(f"  table turning 10 deg/s:  {turning[0]:7.0f} x real time per wall s, {turning[1]:7.0f} x per CPU s "
+          f"(300 s of unit time)")
     print(f"  one three-axis move:     {move_wall * 1000:7.0f} ms wall")
 
 
