@@ -27,6 +27,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler (tcp://host:port); "
                         "default a LocalCluster on this machine")
     parser.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2)")
+    parser.add_argument("--noise-runs", type=int, default=40, help="power-ons of the unit model that measure the "
+                        "noise part of each unit's true run-to-run sigma (default 40; 0 leaves it out)")
     parser.add_argument("--out", type=Path, help="study folder (default reports/studies/PROCEDURE-UNIT)")
     parser.set_defaults(run=run)
 
@@ -37,7 +39,8 @@ def run(args: argparse.Namespace) -> int:
     unit = args.sim_unit or args.population
     out = args.out or REPO_ROOT / "reports" / "studies" / f"{Path(args.procedure).stem}-{unit.stem}"
     spec = StudySpec(args.procedure, str(args.station), args.seeds, list(args.param),
-                     str(args.sim_unit) if args.sim_unit else None, str(args.population) if args.population else None)
+                     str(args.sim_unit) if args.sim_unit else None, str(args.population) if args.population else None,
+                     args.noise_runs)
     bar = tqdm(total=args.seeds, unit="campaign", file=sys.stderr, desc="study")
 
     def progress(done: int, total: int) -> None:

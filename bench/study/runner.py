@@ -51,11 +51,15 @@ class StudySpec:
     assignments: list[str] = field(default_factory=list)
     sim_unit: str | None = None
     population: str | None = None
+    noise_runs: int = 40
+    """Power-ons of the unit model that measure the noise part of each unit's true run-to-run sigma."""
 
     def check(self) -> None:
         """Every input checked before a worker starts (a ConfigError names file and key)."""
         if (self.sim_unit is None) == (self.population is None):
             raise ConfigError("command line", "--sim-unit/--population", "exactly one of them")
+        if self.noise_runs != 0 and self.noise_runs < 2:
+            raise ConfigError("command line", "--noise-runs", "0 (no noise term) or at least 2", self.noise_runs)
         if self.seeds < 1:
             raise ConfigError("command line", "--seeds", "a positive number of campaigns", self.seeds)
         station = load_station(Path(self.station))
@@ -152,7 +156,8 @@ def _truth(spec: StudySpec, station_path: Path, definition) -> dict[str, Any] | 
     positions = static.positions({k: p[k] for k in static.PARAMETERS.declared})
     site = load_station(station_path).site
     t = truth(definition, site, positions, p["mode"], (p["outer_deg"], p["middle_deg"], p["inner_deg"]),
-              p["limit_deg"], p["limit_sigma_deg"])
+              p["limit_deg"], p["limit_sigma_deg"], settle_s=p["settle_s"], average_s=p["average_s"],
+              noise_runs=spec.noise_runs, seed=load_station(station_path).simulation.seed)
     return asdict(t)
 
 

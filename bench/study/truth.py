@@ -6,11 +6,11 @@ is checked against, docs/gyrocompass.md), on the ideal simulated table:
 - static: the largest |heading error| over the procedure's positions caused by the unit's fixed
   errors (bias, scale factor, misalignment, g-sensitivity), in the procedure's mode;
 - run-to-run: the sigma of heading from power-on to power-on at the run-to-run position: the
-  turn-on repeatability (the heading error is linear in the turn-on biases), and, in quadrature,
-  the gyros' white noise and flicker floor seen through the moving average of the correction
-  rates (the east drift averaged over its length T: N_E / sqrt(T) and 0.664 B_E, over U cos phi).
-  The noise term is an approximation (the level loop filters further); docs/study.md compares it
-  with simulated runs.
+  turn-on repeatability (the heading error is linear in the turn-on biases) and, in quadrature,
+  the noise of the averaged heading, which no closed form gives well (the stage-2 loop passes the
+  accelerometer noise through its high gains): that part is measured on the unit model itself,
+  the same unit without turn-on repeatability, over ``noise_runs`` power-ons of its own
+  (seeds apart from the campaign's), aligned and averaged as the procedure does.
 A unit is truly good when both are within the limits. The spread limit is a property of a sample
 of runs, not of the unit, and is left out of the truth.
 """
@@ -18,15 +18,16 @@ of runs, not of the unit, and is left out of the truth.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from bench.analysis.error_inversion import ErrorModel, table_attitudes
 from bench.gyrocompass import error_equations as ee
-from bench.physics.earth import EARTH_RATE, Site
-from bench.sensors.noise import FLICKER_FLOOR
+from bench.physics.earth import Site
 from bench.sim.unit.definition import UnitDefinition
+from bench.sim.unit.static_run import alignment_seconds, simulate
 
 
 @dataclass(frozen=True)
@@ -43,8 +44,26 @@ def heading_error(model: ErrorModel, unit: UnitDefinition, attitude, gyro_turn_o
     return float(model.errors_ned(attitude, drift, bias)[0])
 
 
+NOISE_POWER_ONS = 100_000
+"""First power-on count of the noise runs: far from any power-on a campaign of the seed makes."""
+
+
+def noise_sigma_deg(unit: UnitDefinition, site: Site, attitude: Rotation, settle_s: float, average_s: float,
+                    runs: int, seed: int) -> float:
+    """Sigma of the averaged heading over ``runs`` power-ons of the unit without turn-on repeatability."""
+    quiet = replace(unit, gyro=replace(unit.gyro, bias_repeatability=np.zeros(3)),
+                    accel=replace(unit.accel, bias_repeatability=np.zeros(3)))
+    heading, pitch, roll = attitude.as_euler("ZYX")
+    duration = alignment_seconds(unit) + settle_s + average_s
+    errors = [simulate(quiet, heading, pitch, roll, site.latitude, duration=duration, average=average_s, seed=seed,
+                       gravity=site.gravity, power_on=NOISE_POWER_ONS + k).heading_error_deg for k in range(runs)]
+    return float(np.std(errors, ddof=1))
+
+
 def truth(unit: UnitDefinition, site: Site, static_positions: list[tuple[float, float, float]], mode: str,
-          run_position: tuple[float, float, float], limit_deg: float, limit_sigma_deg: float) -> Truth:
+          run_position: tuple[float, float, float], limit_deg: float, limit_sigma_deg: float, *,
+          settle_s: float = 5.0, average_s: float = 60.0, noise_runs: int = 0, seed: int = 0) -> Truth:
+    """``noise_runs`` 0 leaves the noise out (the turn-on part alone)."""
     model = ErrorModel.for_unit(mode, site, unit.algorithm)
     static = max(abs(heading_error(model, unit, a)) for a in table_attitudes(static_positions))
     at_run = table_attitudes([run_position])[0]
@@ -55,10 +74,8 @@ def truth(unit: UnitDefinition, site: Site, static_positions: list[tuple[float, 
         gyro = heading_error(model, unit, at_run, gyro_turn_on=unit_vector) - offset
         accel = heading_error(model, unit, at_run, accel_turn_on=unit_vector) - offset
         variance += (gyro * unit.gyro.bias_repeatability[axis]) ** 2 + (accel * unit.accel.bias_repeatability[axis]) ** 2
-    east = at_run.as_matrix()[1]  # body axes' projections on east
-    horizontal_rate = EARTH_RATE * math.cos(site.latitude)
-    white = np.linalg.norm(east * unit.gyro.white_noise) / math.sqrt(unit.algorithm.moving_average_s)
-    flicker = FLICKER_FLOOR * np.linalg.norm(east * unit.gyro.bias_instability)
-    variance += (white**2 + flicker**2) / horizontal_rate**2
-    static_deg, sigma_deg = math.degrees(static), math.degrees(math.sqrt(variance))
+    sigma_deg = math.degrees(math.sqrt(variance))
+    if noise_runs >= 2:
+        sigma_deg = math.hypot(sigma_deg, noise_sigma_deg(unit, site, at_run, settle_s, average_s, noise_runs, seed))
+    static_deg = math.degrees(static)
     return Truth(static_deg, sigma_deg, static_deg <= limit_deg and sigma_deg <= limit_sigma_deg)

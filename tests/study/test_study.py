@@ -29,6 +29,8 @@ SHORT = ["passes=1", "outer_step_deg=180", "middle_max_deg=0", "inner_step_deg=3
          "average_s=10", "runs=2", "settle_s=1"]
 """Two static positions, two power-ons: about 40 min of unit time a campaign."""
 SEEDS = 2
+NOISE_RUNS = 3
+"""Power-ons of the model for the noise part of the true run-to-run sigma: few, to keep the test short."""
 DASK = Path(sys.executable).with_name("dask")
 
 pytestmark = pytest.mark.slow
@@ -55,7 +57,7 @@ def assert_same_seeds(these: list[dict], those: list[dict]) -> None:
 def local_study(tmp_path_factory):
     directory = tmp_path_factory.mktemp("local") / "study"
     args = ["study", "acceptance", "--population", str(POPULATION), "--seeds", str(SEEDS), "--out", str(directory),
-            "--workers", "2", *[a for p in SHORT for a in ("--param", p)]]
+            "--workers", "2", "--noise-runs", str(NOISE_RUNS), *[a for p in SHORT for a in ("--param", p)]]
     assert main(args) == 0
     return directory, args
 
@@ -95,7 +97,7 @@ def test_a_study_resumes_keeping_the_finished_seeds(local_study, tmp_path):
     kept = copy / "seed-0000" / SUMMARY
     kept_text, kept_time = kept.read_text(), kept.stat().st_mtime_ns
     (copy / "seed-0001" / SUMMARY).unlink()  # seed 1 as if interrupted
-    again = run_study(StudySpec("acceptance", str(DEFAULT_STATION), SEEDS, SHORT, population=str(POPULATION)),
+    again = run_study(StudySpec("acceptance", str(DEFAULT_STATION), SEEDS, SHORT, population=str(POPULATION), noise_runs=NOISE_RUNS),
                       copy, workers=1)
     assert kept.read_text() == kept_text and kept.stat().st_mtime_ns == kept_time  # seed 0 not run again
     assert_same_seeds(again, load_summaries(directory))  # seed 1 run again: the same unit, the same figures
@@ -131,7 +133,7 @@ def test_an_explicit_scheduler_gives_the_same_numbers(local_study, tmp_path):
             client.wait_for_workers(2, timeout=120)
             assert len(client.scheduler_info()["workers"]) == 2
         explicit = tmp_path / "explicit"
-        summaries = run_study(StudySpec("acceptance", str(DEFAULT_STATION), SEEDS, SHORT, population=str(POPULATION)),
+        summaries = run_study(StudySpec("acceptance", str(DEFAULT_STATION), SEEDS, SHORT, population=str(POPULATION), noise_runs=NOISE_RUNS),
                               explicit, scheduler=address)
     finally:
         for process in reversed(processes):
