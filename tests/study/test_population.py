@@ -79,6 +79,18 @@ def test_truth_follows_the_error_equations():
     assert t.run_to_run_sigma_heading_deg == pytest.approx(math.degrees(0.004 * DEG_PER_HOUR / horizontal), rel=1e-6)
     assert t.good
     assert not truth(unit, site, [(0.0, 0.0, 0.0)], "realign", (0.0, 0.0, 0.0), 0.05, 0.054).good
+    # noise-free: the power-ons measured on the model add nothing to the turn-on part
+    measured = truth(unit, site, [(0.0, 0.0, 0.0)], "realign", (0.0, 0.0, 0.0), 0.34, 0.054, noise_runs=3)
+    assert measured.run_to_run_sigma_heading_deg == pytest.approx(t.run_to_run_sigma_heading_deg, rel=1e-9)
+
+
+def test_the_noise_part_of_the_truth_is_measured_on_the_model():
+    site = Site(math.radians(51.53), 9.8118)
+    noisy = UnitDefinition(serial="N", gyro=TriadErrors(white_noise=np.full(3, 0.0016) * math.radians(1.0) / 60.0))
+    t = truth(noisy, site, [(0.0, 0.0, 0.0)], "realign", (0.0, 0.0, 0.0), 0.34, 0.054, noise_runs=4, seed=2)
+    assert t.run_to_run_sigma_heading_deg > 0.005  # ARW of sim-paper alone: a few hundredths of a degree
+    again = truth(noisy, site, [(0.0, 0.0, 0.0)], "realign", (0.0, 0.0, 0.0), 0.34, 0.054, noise_runs=4, seed=2)
+    assert again == t  # reproducible: the truth does not depend on where it is computed
 
 
 def test_wilson_intervals():

@@ -32,6 +32,7 @@ SEEDS = 2
 NOISE_RUNS = 3
 """Power-ons of the model for the noise part of the true run-to-run sigma: few, to keep the test short."""
 DASK = Path(sys.executable).with_name("dask")
+SPEC = StudySpec("acceptance", str(DEFAULT_STATION), SEEDS, SHORT, population=str(POPULATION), noise_runs=NOISE_RUNS)
 
 pytestmark = pytest.mark.slow
 
@@ -97,8 +98,7 @@ def test_a_study_resumes_keeping_the_finished_seeds(local_study, tmp_path):
     kept = copy / "seed-0000" / SUMMARY
     kept_text, kept_time = kept.read_text(), kept.stat().st_mtime_ns
     (copy / "seed-0001" / SUMMARY).unlink()  # seed 1 as if interrupted
-    again = run_study(StudySpec("acceptance", str(DEFAULT_STATION), SEEDS, SHORT, population=str(POPULATION), noise_runs=NOISE_RUNS),
-                      copy, workers=1)
+    again = run_study(SPEC, copy, workers=1)
     assert kept.read_text() == kept_text and kept.stat().st_mtime_ns == kept_time  # seed 0 not run again
     assert_same_seeds(again, load_summaries(directory))  # seed 1 run again: the same unit, the same figures
 
@@ -133,8 +133,7 @@ def test_an_explicit_scheduler_gives_the_same_numbers(local_study, tmp_path):
             client.wait_for_workers(2, timeout=120)
             assert len(client.scheduler_info()["workers"]) == 2
         explicit = tmp_path / "explicit"
-        summaries = run_study(StudySpec("acceptance", str(DEFAULT_STATION), SEEDS, SHORT, population=str(POPULATION), noise_runs=NOISE_RUNS),
-                              explicit, scheduler=address)
+        summaries = run_study(SPEC, explicit, scheduler=address)
     finally:
         for process in reversed(processes):
             process.terminate()
