@@ -37,9 +37,18 @@ def load(path: str | Path) -> Calibration:
             raise ConfigError(path, "", "an existing calibration file") from None
         except json.JSONDecodeError as exc:
             raise ConfigError(path, "", f"valid JSON ({exc})") from None
-        if not isinstance(data, dict):
-            raise ConfigError(path, "", "a JSON object with 'gyro' and 'accel'")
-        root = Table(data, path)
+        return from_dict(data, path)
+    return _from_table(root)
+
+
+def from_dict(data: object, source: str | Path) -> Calibration:
+    """Coefficients from the parsed JSON shape of :func:`to_dict`; errors name ``source``."""
+    if not isinstance(data, dict):
+        raise ConfigError(source, "", "a JSON object with 'gyro' and 'accel'")
+    return _from_table(Table(data, source))
+
+
+def _from_table(root: Table) -> Calibration:
     triads = {}
     for name in ("gyro", "accel"):
         table = root.table(name, required=True)
@@ -47,7 +56,7 @@ def load(path: str | Path) -> Calibration:
             _vector(table, _BIAS_KEY[name]), _vector(table, "scale_ppm"),
             tuple(tuple(float(v) for v in row) for row in table.matrix("misalignment_mrad", zero_diagonal=True)),
         )  # type: ignore[arg-type]
-    root.int("version", 0)  # written by the unit; accepted so a read can be written back
+    root.int("version", 0)  # written by the unit; accepted so a read can be written back (version 0 here)
     root.close()
     return Calibration(triads["gyro"], triads["accel"])
 

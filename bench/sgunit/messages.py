@@ -10,6 +10,10 @@ import enum
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
+from bench.gyrocompass.calibration import check_gain
+
 Vector3 = tuple[float, float, float]
 Matrix3 = tuple[Vector3, Vector3, Vector3]
 Quaternion = tuple[float, float, float, float]
@@ -129,16 +133,19 @@ class TriadCalibration:
     scale_ppm: Vector3 = (0.0, 0.0, 0.0)
     misalignment_mrad: Matrix3 = field(default_factory=_zero_matrix)
 
-    def check(self) -> None:
-        """Raise ValueError for a non-finite value or a non-zero misalignment diagonal.
+    def check(self, what: str = "triad") -> None:
+        """Raise ValueError for a non-finite value, a non-zero misalignment diagonal, or a singular or
+        ill-conditioned I + S + M (section 6.6: NAK BAD_PARAMETER).
 
         Not run on construction: a decoder must be able to hold whatever arrived.
         """
         if any(self.misalignment_mrad[i][i] != 0.0 for i in range(3)):
-            raise ValueError("misalignment diagonal must be zero (scale factors carry the diagonal)")
+            raise ValueError(f"{what}: misalignment diagonal must be zero (scale factors carry the diagonal)")
         values = (*self.bias, *self.scale_ppm, *(v for row in self.misalignment_mrad for v in row))
         if not all(math.isfinite(v) for v in values):
-            raise ValueError("calibration coefficients must be finite")
+            raise ValueError(f"{what}: calibration coefficients must be finite")
+        gain = np.eye(3) + np.diag(np.array(self.scale_ppm) * 1e-6) + np.array(self.misalignment_mrad) * 1e-3
+        check_gain(gain, what)
 
 
 @dataclass(slots=True)
@@ -149,8 +156,8 @@ class Calibration:
     """Incremented by the unit at each store; ignored when written."""
 
     def check(self) -> None:
-        self.gyro.check()
-        self.accel.check()
+        self.gyro.check("gyro")
+        self.accel.check("accel")
 
 
 @dataclass(slots=True)

@@ -24,7 +24,7 @@ from scipy.spatial.transform import Rotation
 from bench.physics.earth import Site
 from bench.sgunit.driver import UnitDriver
 from bench.sim.table import SimulatedTable
-from bench.sim.unit.core import SimulatedUnitCore
+from bench.sim.unit.core import SimulatedUnitCore, memory_file
 from bench.sim.unit.definition import UnitDefinition, load_unit
 from bench.sim.unit.motion import Static, increments_from_attitudes
 from bench.sim.unit.serial_server import SerialServer
@@ -93,7 +93,7 @@ tests point it at a temporary folder so that a calibration written there stays t
 def default_memory(definition: UnitDefinition) -> Path:
     """Where a simulated unit keeps its stored coefficients between commands and campaigns."""
     folder = os.environ.get(NVM_DIRECTORY_ENV) or REPO_ROOT / "reports" / "sim-nvm"
-    return Path(folder) / f"{definition.serial}.json"
+    return memory_file(Path(folder), definition.serial)  # a serial like ../../x stays inside the folder
 
 
 class SimulatedStation:

@@ -1,22 +1,34 @@
 """The simulated unit's core behind its serial port: the model, its messages and its memory.
 
 Implements :class:`bench.sim.unit.core_interface.UnitCore` on a :class:`SimulatedUnit`. The
-non-volatile memory is a JSON coefficient file (the format of ``bench unit calibration``): a
-restart reloads it, a store writes it and bumps the version, so coefficients survive power
-cycles exactly as a real unit's do.
+non-volatile memory is a JSON coefficient file (the format of ``bench unit calibration``, plus
+the power-on count): a restart reloads it, a store writes it and bumps the version, so
+coefficients survive power cycles exactly as a real unit's do, and every power-on, in whatever
+process, draws new turn-on biases (a resumed campaign never repeats an earlier run's draws).
+
+Attitude goes out at any rate that divides the sample rate (docs/sg-protocol.md 5.3, 6.4):
+between two updates of the computer (10 Hz) the last update's attitude is propagated with the
+corrected gyro increments of the samples since and the Earth's rotation, as a strapdown unit's
+fast attitude output is.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
+import os
 from pathlib import Path
+from urllib.parse import quote
 
 import numpy as np
 
+from bench.config import ConfigError
 from bench.gyrocompass.calibration import Calibration as SiCalibration
 from bench.gyrocompass.calibration import TriadCalibration as SiTriad
-from bench.gyrocompass.output import Output
+from bench.gyrocompass.output import Output, Status
+from bench.physics import attitude as att
+from bench.physics.earth import EARTH_RATE
 from bench.sgunit import calfile
 from bench.sgunit.messages import Attitude, Calibration, Identity, RawData, StatusFlags
 from bench.sgunit.si import triad_from_si, triad_to_si
@@ -38,27 +50,75 @@ def from_si(calibration: SiCalibration) -> Calibration:
                        triad_from_si(a.bias, a.scale_factor, a.misalignment, "accel"), calibration.version)
 
 
+def memory_file(folder: Path, serial: str) -> Path:
+    """``folder/<serial>.json`` with the serial made one safe file name: percent-encoded (``/``,
+    ``\\``, NUL and every other character outside ``[A-Za-z0-9_.~-]``; a leading ``.`` too, so
+    ``..`` or a hidden name cannot arise). One serial, one file; no serial reaches outside ``folder``."""
+    name = quote(serial, safe="")
+    if name.startswith("."):
+        name = "%2E" + name[1:]
+    if not name:
+        raise ValueError("a unit serial number may not be empty")
+    path = folder / f"{name}.json"
+    if path.parent != folder or os.sep in name or (os.altsep and os.altsep in name):
+        raise ValueError(f"serial number {serial!r} does not make a file name inside {folder}")
+    return path
+
+
+POWER_ONS_KEY = "power_ons"
+
+
 class NonVolatileMemory:
-    """The unit's stored coefficients: a JSON file, or nothing (all zero, version 0)."""
+    """The unit's stored coefficients and power-on count: a JSON file, or nothing (all zero, version 0)."""
 
     def __init__(self, path: Path | None) -> None:
         self.path = path
 
-    def load(self) -> SiCalibration:
+    def _read(self) -> dict:
         if self.path is None or not self.path.exists():
+            return {}
+        try:
+            data = json.loads(self.path.read_text())
+        except json.JSONDecodeError as exc:
+            raise ConfigError(self.path, "", f"the simulated unit's memory as JSON ({exc})") from None
+        if not isinstance(data, dict):
+            raise ConfigError(self.path, "", "a JSON object")
+        return data
+
+    def load(self) -> SiCalibration:
+        data = self._read()
+        data.pop(POWER_ONS_KEY, None)
+        if not data:
             return SiCalibration()
-        stored = calfile.load(self.path)
-        stored.version = int(json.loads(self.path.read_text()).get("version", 0))
+        stored = calfile.from_dict(data, self.path)
+        stored.version = int(data.get("version", 0))
         return to_si(stored)
+
+    def power_ons(self) -> int:
+        """Power-ons so far (0 for a new unit)."""
+        count = self._read().get(POWER_ONS_KEY, 0)
+        if not isinstance(count, int) or isinstance(count, bool) or count < 0:
+            raise ConfigError(self.path, POWER_ONS_KEY, "a non-negative integer", count)
+        return count
 
     def store(self, calibration: SiCalibration) -> SiCalibration:
         """Write ``calibration`` with the next version number; return what is now stored."""
         version = self.load().version + 1
         stored = SiCalibration(calibration.gyro, calibration.accel, version)
-        if self.path is not None:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            self.path.write_text(json.dumps(calfile.to_dict(from_si(stored)), indent=2))
+        self._write({**calfile.to_dict(from_si(stored)), POWER_ONS_KEY: self._read().get(POWER_ONS_KEY, 0)})
         return stored
+
+    def count_power_on(self, power_ons: int) -> None:
+        """Remember that the unit has been powered on ``power_ons`` times."""
+        self._write({**self._read(), POWER_ONS_KEY: power_ons})
+
+    def _write(self, data: dict) -> None:
+        if self.path is None:
+            return
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        temporary = self.path.with_name(self.path.name + ".tmp")
+        temporary.write_text(json.dumps(data, indent=2))
+        os.replace(temporary, self.path)  # a crash leaves the old memory or the new one, never half
 
 
 class SimulatedUnitCore:
@@ -75,9 +135,16 @@ class SimulatedUnitCore:
         self.block_s = self.block_samples / self.sample_rate_hz
         self.memory = NonVolatileMemory(memory)
         self.stored = self.memory.load()
-        self.unit = SimulatedUnit(definition, site, motion, seed, self.stored)
+        self.unit = SimulatedUnit(definition, site, motion, seed, self.stored, power_ons=self.memory.power_ons())
+        self.memory.count_power_on(self.unit.power_ons)
         self.output = OutputConfig()
+        self.from_nvm = True
+        """The coefficients in use are the stored ones (factory or stored): flag CALIBRATION_FROM_NVM."""
         self._raw_sum = IncrementSum()
+        self._latest: Output | None = None
+        """The computer's last update since power-on or alignment start (None before the first)."""
+        self._since_latest = np.zeros((0, 3))
+        """Corrected gyro increments of the samples after ``_latest`` up to the end of the last block."""
 
     def identity(self) -> Identity:
         d = self.definition
@@ -89,25 +156,58 @@ class SimulatedUnitCore:
         power_on_offset = self.unit.motion_samples - self.unit.samples
         outputs = {round(o.time * self.sample_rate_hz): o for o in step.outputs}
         messages: list[Attitude | RawData] = []
+        fs = self.sample_rate_hz
+        latest_k: int | None = None
         for k in range(self.block_samples):
             index = first + k
             if self.output.raw_rate_hz:
                 self._raw_sum += step.dtheta[k], step.dv[k]
-                if self.output.raw_due(index, self.sample_rate_hz):
+                if self.output.raw_due(index, fs):
                     messages.append(self._raw(index))
-            if self.output.attitude_due(index, self.sample_rate_hz) or self.output.nmea_due(index, self.sample_rate_hz):
-                output = outputs.get(index - power_on_offset)
+            output = outputs.get(index - power_on_offset)
+            if output is not None:
+                self._latest, latest_k = output, k
+            if self.output.attitude_due(index, fs) or self.output.nmea_due(index, fs):
                 if output is not None:
                     messages.append(self._attitude(output, index))
+                elif self._latest is not None:
+                    since = (step.dtheta[latest_k + 1:k + 1] if latest_k is not None
+                             else np.vstack([self._since_latest, step.dtheta[:k + 1]]))
+                    messages.append(self._attitude(self._propagated(self._latest, since), index))
+        if self._latest is not None:
+            self._since_latest = (step.dtheta[latest_k + 1:] if latest_k is not None
+                                  else np.vstack([self._since_latest, step.dtheta]))
         return messages
+
+    def _propagated(self, update: Output, dtheta: np.ndarray) -> Output:
+        """The attitude ``len(dtheta)`` samples after ``update``: body turned by the increments, the
+        navigation frame by the Earth's rate (at the unit's own latitude)."""
+        if not update.status & Status.ATTITUDE_VALID:
+            return update
+        body = att.IDENTITY
+        for row in dtheta.tolist():
+            body = att.multiply(body, att.from_rotation_vector(*row))
+        elapsed = len(dtheta) / self.sample_rate_hz
+        lat = update.latitude
+        earth = att.from_rotation_vector(-EARTH_RATE * math.cos(lat) * elapsed, 0.0,
+                                         EARTH_RATE * math.sin(lat) * elapsed)
+        q = att.multiply(earth, att.multiply(update.attitude, body))
+        euler = att.to_euler(q)
+        status = update.status | Status.GIMBAL_LOCK if euler.gimbal_lock else update.status & ~Status.GIMBAL_LOCK
+        return dataclasses.replace(update, heading=euler.heading, pitch=euler.pitch, roll=euler.roll, attitude=q,
+                                   status=status)
 
     def restart(self) -> None:
         self.stored = self.memory.load()
         self.unit.calibration = self.stored
+        self.from_nvm = True
         self.unit.power_on()
+        self.memory.count_power_on(self.unit.power_ons)
+        self._latest, self._since_latest = None, np.zeros((0, 3))
 
     def start_alignment(self) -> None:
         self.unit.start_alignment()
+        self._latest, self._since_latest = None, np.zeros((0, 3))
 
     def read_calibration(self) -> Calibration:
         in_use = from_si(self.unit.calibration)
@@ -116,27 +216,35 @@ class SimulatedUnitCore:
 
     def write_calibration(self, calibration: Calibration) -> None:
         calibration.check()
-        self.unit.calibration = to_si(calibration)
+        si = to_si(calibration)
+        si.check()
+        self.unit.calibration = si
+        self.from_nvm = False
 
     def store_calibration(self) -> None:
         self.stored = self.memory.store(self.unit.calibration)
         self.unit.calibration = self.stored
+        self.from_nvm = True
 
     def set_output(self, config: OutputConfig) -> None:
-        update = self.definition.algorithm.update_rate_hz
-        for name, rate in (("attitude", config.attitude_rate_hz), ("NMEA", config.nmea_rate_hz)):
-            if rate and (rate > update or abs(update / rate - round(update / rate)) > 1e-9):
-                raise ValueError(f"{name} rate {rate} Hz must divide the algorithm's {update:g} Hz update rate")
+        """Any rate dividing the sample rate (the server checked that). Raw increments are summed on
+        across a rate change (the next message covers every sample since the previous one: nothing is
+        lost, section 5.2); switching raw output off drops the sum, so output switched on again starts
+        with a period of its own."""
+        if not (config.raw_rate_hz and self.output.raw_rate_hz):
+            self._raw_sum = IncrementSum()
         self.output = config
-        self._raw_sum = IncrementSum()  # the next raw message covers its own period only
 
     def _stamp(self, index: int) -> int:
         return round(index * 1e6 / self.sample_rate_hz)
 
     def _attitude(self, output: Output, index: int) -> Attitude:
+        flags = StatusFlags(int(output.status))
+        if self.from_nvm:
+            flags |= StatusFlags.CALIBRATION_FROM_NVM
         return Attitude(self._stamp(index), math.degrees(output.heading), math.degrees(output.pitch),
-                        math.degrees(output.roll), output.attitude, int(output.stage),
-                        StatusFlags(int(output.status)), math.degrees(output.latitude))
+                        math.degrees(output.roll), output.attitude, int(output.stage), flags,
+                        math.degrees(output.latitude))
 
     def _raw(self, index: int) -> RawData:
         """Corrected increments summed since the previous raw message."""
