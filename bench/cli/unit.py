@@ -134,6 +134,8 @@ def _stream(driver: UnitDriver, args: argparse.Namespace) -> int:
         sub = stack.enter_context(driver.subscribe([Attitude, RawData, NmeaSentence]))
         if any(r is not None for r in rates):
             driver.set_output(*(r or 0 for r in rates))
+        else:
+            driver.ensure_streaming()  # a unit silent by default is asked for its default output
         writer = None
         if args.csv is not None:
             handle: TextIO = stack.enter_context(args.csv.open("w", newline=""))
@@ -141,14 +143,17 @@ def _stream(driver: UnitDriver, args: argparse.Namespace) -> int:
             writer.writeheader()
         start = driver.clock.sleep(0.0)
         end, next_print, counts = start + args.seconds, start, {"attitude": 0, "raw": 0, "nmea": 0}
+        last_t = -1.0  # a sentence has the unit time of the frame before it (sent for the same sample)
         while True:
             message = sub.get(timeout=driver.clock.watchdog_s)
             if isinstance(message, NmeaSentence):
+                if last_t < start:
+                    continue  # sent before the stream's window
                 counts["nmea"] += 1
                 if writer:
                     writer.writerow({"kind": "nmea", "text": message.text})
                 continue
-            t = message.time_s
+            t = last_t = message.time_s
             if t < start:
                 continue  # sent before the stream began
             if t > end:

@@ -24,7 +24,7 @@ from bench.sgunit.clock import DataClock
 from bench.sgunit.codec import FrameEncoder, message_type
 from bench.sgunit.errors import UnitDisconnected, UnitError, UnitRefused, UnitSilent, UnitTimeout
 from bench.sgunit.messages import (
-    Ack, Attitude, Calibration, GetIdentity, Identity, Message, MsgType, Nak, NmeaSentence, RawData,
+    Ack, Attitude, Calibration, GetIdentity, Identity, Message, MsgType, Nak, NakReason, NmeaSentence, RawData,
     ReadCalibration, Restart, SetOutput, StartAlignment, StoreCalibration, WriteCalibration,
 )
 from bench.sgunit.parser import FrameParser, ParserStats
@@ -40,6 +40,14 @@ GUI plotting), would trip it. 1 s was seen to trip with four simulations on two 
 FAST_UNIT_SPEED = 2.0
 """Above this many unit seconds per wall second a unit is simulated; hardware runs at 1x."""
 _SPEED_WINDOW_S = 0.25
+IDLE_EXPIRY_S = 0.5
+"""Wall seconds of an idle line after which an incomplete frame is given up (docs/sg-protocol.md 2.3):
+far above any gap inside a frame on a working line, far below the 2-s command time-out, so a reply
+behind a header that promised bytes that never came is still taken in time."""
+BUSY_RETRY_S = 0.1
+"""Pause before a command refused with NAK BUSY is sent again (until the command time-out)."""
+DEFAULT_ATTITUDE_RATE_HZ = 10
+"""The document's power-on default output (section 6.4), asked for from a unit that sends nothing."""
 _STREAMING = (Attitude, RawData, NmeaSentence)
 
 
@@ -203,7 +211,29 @@ class UnitDriver:
 
     # -- commands ------------------------------------------------------------------
     def command(self, message: Message, timeout_s: float | None = None) -> None:
-        """Send a command and wait for its ACK; NAK raises :class:`UnitRefused`."""
+        """Send a command and wait for its ACK; NAK raises :class:`UnitRefused`. NAK BUSY (the unit cannot
+        take the command now, section 5.6) is retried every BUSY_RETRY_S until the command time-out."""
+        wait = self.command_timeout_s if timeout_s is None else timeout_s
+        deadline = time.monotonic() + wait
+        while True:
+            try:
+                return self._command_once(message, max(deadline - time.monotonic(), 0.05))
+            except UnitRefused as exc:
+                if exc.reason != NakReason.BUSY or time.monotonic() + BUSY_RETRY_S > deadline:
+                    raise
+            time.sleep(BUSY_RETRY_S)
+
+    def ensure_streaming(self, wait_s: float = 1.0) -> None:
+        """Ask a unit that sends no time-stamped output within ``wait_s`` (silent by default, or left
+        silent by a previous session) for the document's default attitude output."""
+        deadline = time.monotonic() + wait_s
+        while self.clock.now() is None and time.monotonic() < deadline:
+            self.check()
+            time.sleep(0.02)
+        if self.clock.now() is None:
+            self.set_output(attitude_rate_hz=DEFAULT_ATTITUDE_RATE_HZ)
+
+    def _command_once(self, message: Message, wait: float) -> None:
         self.check()
         port = self._serial
         if port is None:
@@ -219,7 +249,6 @@ class UnitDriver:
             if self.recorder is not None:
                 self.recorder.write(frame, TO_UNIT)
         name = MsgType(message_type(message)).name
-        wait = self.command_timeout_s if timeout_s is None else timeout_s
         deadline = time.monotonic() + wait
         with self._cond:
             while seq not in self._replies:
@@ -273,14 +302,19 @@ class UnitDriver:
     # -- reader thread -------------------------------------------------------------
     def _read_loop(self, port: serial.SerialBase) -> None:
         error: UnitError
+        last_byte = time.monotonic()
         try:
             while not self._stop.is_set():
                 waiting = port.in_waiting
                 data = port.read(waiting if waiting > 1 else READ_CHUNK)
                 if data:
+                    last_byte = time.monotonic()
                     if self.recorder is not None:
                         self.recorder.write(data)
                     for message in self.parser.feed(data):
+                        self._dispatch(message)
+                elif self.parser.pending and time.monotonic() - last_byte > IDLE_EXPIRY_S:
+                    for message in self.parser.expire():
                         self._dispatch(message)
                 silent = time.monotonic() - self._last_frame
                 if self._armed and silent > self.silence_limit_s:

@@ -38,6 +38,9 @@ class ParserStats:
     resyncs: int = 0
     """Times alignment was lost: each run of discarded bytes counts once."""
     bytes_discarded: int = 0
+    expired: int = 0
+    """Incomplete frames or sentences given up because the line went idle (a header promising bytes
+    that never came): each costs one byte, and the bytes after it are parsed again."""
     sequence_gaps: int = 0
     frames_lost: int = 0
     """Sum of the gaps in the 8-bit sequence counter (ambiguous beyond 255 in a row)."""
@@ -70,6 +73,23 @@ class FrameParser:
 
     def feed(self, data: bytes) -> list[Message]:
         return self._parse(data)[0]
+
+    @property
+    def pending(self) -> int:
+        """Bytes held for a frame or sentence that has not completed yet."""
+        return len(self._tail)
+
+    def expire(self) -> list[Message]:
+        """The line has gone idle with an incomplete candidate pending: it will never complete. Give up
+        its first byte (as for a CRC error) and parse what follows it again; returns what that finds."""
+        out: list[Message] = []
+        while self._tail:
+            tail, self._tail = self._tail, b""
+            self.stats.expired += 1
+            start = self._discard(tail, 0)
+            out += self._parse(tail[start:])[0]
+            self.stats.bytes_received -= len(tail) - start
+        return out
 
     def feed_with_sequence(self, data: bytes) -> list[tuple[int | None, Message]]:
         """Like :meth:`feed`, each message with its frame's sequence number (None for NMEA)."""

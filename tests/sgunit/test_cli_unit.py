@@ -108,3 +108,26 @@ def test_bench_process_reads_the_simulated_unit_by_its_pty_path(server: SerialSe
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)["identity"]["model"] == "FakeCore"
+
+
+def test_stream_csv_has_no_nmea_rows_from_before_its_window(core: FakeCore, tmp_path: Path,
+                                                             capsys: pytest.CaptureFixture[str]) -> None:
+    """Finding 6: each sentence follows the attitude frame of its sample; none from before the window."""
+    from bench.sim.unit.core_interface import OutputConfig
+
+    out_csv = tmp_path / "stream.csv"
+    with SerialServer(core, output=OutputConfig(attitude_rate_hz=100, nmea_rate_hz=10)) as server:
+        assert run("stream", "--port", server.url, "--seconds", "5", "--csv", str(out_csv), "--json",
+                   "--attitude-rate", "100", "--nmea-rate", "10") == 0  # sentences flow during the command
+    rows = list(csv.DictReader(out_csv.open()))
+    assert rows[0]["kind"] == "attitude"
+    start = float(rows[0]["time_s"])
+    last_attitude = None
+    for row in rows:
+        if row["kind"] == "attitude":
+            last_attitude = round(float(row["time_s"]) * 1000)
+        else:
+            assert last_attitude % 100 == 0 and last_attitude >= round(start * 1000)
+    assert sum(r["kind"] == "nmea" for r in rows) == 2 * sum(r["kind"] == "attitude" and
+                                                             round(float(r["time_s"]) * 1000) % 100 == 0
+                                                             for r in rows)

@@ -142,3 +142,16 @@ def test_a_hostile_serial_makes_a_memory_file_inside_its_folder(tmp_path, serial
     path = memory_file(tmp_path / "sim-nvm", serial)
     assert path.parent == tmp_path / "sim-nvm" and not path.name.startswith(".")
     assert memory_file(tmp_path / "sim-nvm", serial + "1") != path
+
+
+def test_calibration_reads_back_bit_for_bit_and_survives_store_and_restart(tmp_path):
+    """Finding 5: 27.0 deg/h written reads 27.0 (not 26.999999999999996), also once stored and restarted."""
+    written = Calibration(TriadCalibration((27.0, -0.1, 1e-3), (123.4, 0.0, -7.7), ZERO),
+                          TriadCalibration((512.3, 0.0, 0.0), (0.0, 3.3, 0.0), ZERO))
+    core = SimulatedUnitCore(IDEAL, SITE, Static(Rotation.identity()), memory=tmp_path / "m.json")
+    core.write_calibration(written)
+    assert core.read_calibration() == written
+    core.store_calibration()
+    core.restart()
+    again = core.read_calibration()
+    assert (again.gyro, again.accel, again.version) == (written.gyro, written.accel, 1)

@@ -31,7 +31,7 @@ from bench.physics import attitude as att
 from bench.physics.earth import EARTH_RATE
 from bench.sgunit import calfile
 from bench.sgunit.messages import Attitude, Calibration, Identity, RawData, StatusFlags
-from bench.sgunit.si import triad_from_si, triad_to_si
+from bench.sgunit.si import triad_to_si
 from bench.sim.unit.core_interface import OutputConfig
 from bench.sim.unit.definition import UnitDefinition
 from bench.sim.unit.model import SimulatedUnit
@@ -42,12 +42,6 @@ from bench.sim.unit.motion import Motion
 def to_si(calibration: Calibration) -> SiCalibration:
     return SiCalibration(SiTriad(*triad_to_si(calibration.gyro, "gyro")),
                          SiTriad(*triad_to_si(calibration.accel, "accel")), calibration.version)
-
-
-def from_si(calibration: SiCalibration) -> Calibration:
-    g, a = calibration.gyro, calibration.accel
-    return Calibration(triad_from_si(g.bias, g.scale_factor, g.misalignment, "gyro"),
-                       triad_from_si(a.bias, a.scale_factor, a.misalignment, "accel"), calibration.version)
 
 
 def memory_file(folder: Path, serial: str) -> Path:
@@ -85,14 +79,15 @@ class NonVolatileMemory:
             raise ConfigError(self.path, "", "a JSON object")
         return data
 
-    def load(self) -> SiCalibration:
+    def load(self) -> Calibration:
+        """The stored coefficients, as written (protocol units: read back bit for bit), with their version."""
         data = self._read()
         data.pop(POWER_ONS_KEY, None)
         if not data:
-            return SiCalibration()
+            return Calibration()
         stored = calfile.from_dict(data, self.path)
         stored.version = int(data.get("version", 0))
-        return to_si(stored)
+        return stored
 
     def power_ons(self) -> int:
         """Power-ons so far (0 for a new unit)."""
@@ -101,11 +96,10 @@ class NonVolatileMemory:
             raise ConfigError(self.path, POWER_ONS_KEY, "a non-negative integer", count)
         return count
 
-    def store(self, calibration: SiCalibration) -> SiCalibration:
+    def store(self, calibration: Calibration) -> Calibration:
         """Write ``calibration`` with the next version number; return what is now stored."""
-        version = self.load().version + 1
-        stored = SiCalibration(calibration.gyro, calibration.accel, version)
-        self._write({**calfile.to_dict(from_si(stored)), POWER_ONS_KEY: self._read().get(POWER_ONS_KEY, 0)})
+        stored = Calibration(calibration.gyro, calibration.accel, self.load().version + 1)
+        self._write({**calfile.to_dict(stored), POWER_ONS_KEY: self._read().get(POWER_ONS_KEY, 0)})
         return stored
 
     def count_power_on(self, power_ons: int) -> None:
@@ -135,7 +129,10 @@ class SimulatedUnitCore:
         self.block_s = self.block_samples / self.sample_rate_hz
         self.memory = NonVolatileMemory(memory)
         self.stored = self.memory.load()
-        self.unit = SimulatedUnit(definition, site, motion, seed, self.stored, power_ons=self.memory.power_ons())
+        self.in_use = self.stored
+        """The coefficients in use as the bench wrote them (the model runs on their SI conversion)."""
+        self.unit = SimulatedUnit(definition, site, motion, seed, to_si(self.stored),
+                                  power_ons=self.memory.power_ons())
         self.memory.count_power_on(self.unit.power_ons)
         self.output = OutputConfig()
         self.from_nvm = True
@@ -198,8 +195,8 @@ class SimulatedUnitCore:
                                    status=status)
 
     def restart(self) -> None:
-        self.stored = self.memory.load()
-        self.unit.calibration = self.stored
+        self.stored = self.in_use = self.memory.load()
+        self.unit.calibration = to_si(self.stored)
         self.from_nvm = True
         self.unit.power_on()
         self.memory.count_power_on(self.unit.power_ons)
@@ -210,20 +207,19 @@ class SimulatedUnitCore:
         self._latest, self._since_latest = None, np.zeros((0, 3))
 
     def read_calibration(self) -> Calibration:
-        in_use = from_si(self.unit.calibration)
-        in_use.version = self.stored.version
-        return in_use
+        return Calibration(self.in_use.gyro, self.in_use.accel, self.stored.version)
 
     def write_calibration(self, calibration: Calibration) -> None:
         calibration.check()
         si = to_si(calibration)
         si.check()
         self.unit.calibration = si
+        self.in_use = Calibration(calibration.gyro, calibration.accel)
         self.from_nvm = False
 
     def store_calibration(self) -> None:
-        self.stored = self.memory.store(self.unit.calibration)
-        self.unit.calibration = self.stored
+        self.stored = self.in_use = self.memory.store(self.in_use)
+        self.unit.calibration = to_si(self.stored)
         self.from_nvm = True
 
     def set_output(self, config: OutputConfig) -> None:
