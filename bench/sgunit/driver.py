@@ -29,6 +29,7 @@ from bench.sgunit.messages import (
 )
 from bench.sgunit.parser import FrameParser, ParserStats
 from bench.sgunit.recorder import TO_UNIT, Recorder
+from bench.units.capabilities import Capability
 
 READ_TIMEOUT_S = 0.02
 """Longest the reader blocks in one read: bounds command latency and shutdown time."""
@@ -95,6 +96,10 @@ class Subscription:
 
 class UnitDriver:
     """One SG unit on one port. Use as a context manager, or ``open()``/``close()``."""
+
+    protocol = "sg-binary"
+    capabilities = frozenset(Capability.ALL)
+    """Everything docs/sg-protocol.md offers (bench/units: procedures ask for capabilities)."""
 
     def __init__(self, url: str, baudrate: int, *, record_to: str | Path | None = None,
                  silence_s: float = 1.0, command_timeout_s: float = 2.0, clock_watchdog_s: float = 5.0) -> None:

@@ -15,8 +15,9 @@ from bench.config import Table, load_toml
 from bench.physics.earth import STANDARD_GRAVITY
 from bench.station.model import (
     AXIS_NAMES, FAULT_KINDS, AxisConfig, CanConfig, Installation, Mount, ScheduledFault, Simulation,
-    Site, Station, TurntableConfig, UnitLink,
+    Site, Station, TurntableConfig,
 )
+from bench.units.config import unit_link
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_STATION = REPO_ROOT / "fixtures" / "stations" / "sim.toml"
@@ -42,7 +43,7 @@ def load_station(path: str | Path) -> Station:
     site = _site(root.table("site", required=True))
     installation = _installation(root.table("installation"))
     mount = _mount(root.table("mount"))
-    unit = _unit(root.table("unit"), simulated)
+    unit = unit_link(root.table("unit"), root.table("power"), simulated)
     simulation = _simulation(root.table("simulation")) if simulated else None
     root.close()
     return Station(name, Path(path), can, turntable, site, installation, mount, unit, simulation)
@@ -152,12 +153,6 @@ def _mount(table: Table) -> Mount:
     misalignment = table.vector("misalignment_arcsec", 3, [0.0, 0.0, 0.0]) * ARCSEC
     u_mis = table.float("misalignment_uncertainty_arcsec", 0.0, minimum=0.0) * ARCSEC
     return Mount(nominal, misalignment, u_mis)
-
-
-def _unit(table: Table, simulated: bool) -> UnitLink:
-    port = table.str("port") if (table.has("port") or not simulated) else None
-    baudrate = table.int("baudrate", 921600, minimum=1200)
-    return UnitLink(port, baudrate)
 
 
 def _simulation(table: Table) -> Simulation:

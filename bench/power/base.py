@@ -1,0 +1,43 @@
+"""What a power source does for the bench: switch the unit off, then on, and say how long it was off."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Protocol
+
+from bench.units.config import PowerConfig
+
+
+class PowerError(RuntimeError):
+    """The power source failed (a supply that does not answer or reports an error, an operator who declined)."""
+
+
+@dataclass(frozen=True)
+class PowerCycle:
+    """One power cycle as it happened (wall clock: the unit's own time stops while it is off)."""
+
+    source: str
+    off_at: float
+    """time.time() when the unit was switched off."""
+    on_at: float
+
+    @property
+    def off_s(self) -> float:
+        return self.on_at - self.off_at
+
+
+class PowerSource(Protocol):
+    config: PowerConfig
+    name: str
+
+    def cycle(self) -> PowerCycle:
+        """Switch the unit off, keep it off, switch it on; blocks until power is back."""
+        ...
+
+    def close(self) -> None:
+        ...
+
+
+def wall() -> float:
+    return time.time()

@@ -1,0 +1,352 @@
+"""The driver of a unit that talks only IEC 61162-1 (NMEA 0183): the campaign's unit interface on it.
+
+It presents what :class:`bench.sgunit.driver.UnitDriver` presents to a procedure (``identity()``,
+``clock``, ``subscribe([Attitude])``, ``restart()``, ``set_output()``, ``capabilities`` …) so the
+campaign code needs no change: each output cycle becomes one :class:`Attitude` message.
+
+* A cycle is one attitude sentence (``$PASHR`` …) when one is configured, else one heading sentence
+  (HDT/THS); heading from HDT/THS of the same cycle (else from the attitude sentence), pitch and roll
+  from the attitude sentence (NaN without one). THS mode ``A`` is the only valid heading: any other
+  mode, an empty field or an HDT-only unit within ``alignment_s`` of power-on gives stage
+  COARSE_ALIGNMENT without ALIGNED ("not valid" = not aligned).
+* Data time: ``cycles`` counts output cycles at the configured rate (the n-th cycle is n / rate s:
+  a simulated unit faster than real time); ``reception`` does the same but adds the cycles a gap in
+  reception shows to be missing (hardware, 1x real time), minus nothing for latency: the time stamp is
+  the reception time less ``latency_ms``, the line's stated latency, on the cycle grid.
+* Checksums are required; a sentence with a wrong or missing one is counted in ``stats`` and never
+  used, as is one whose fields do not decode. Every byte received is recorded (``record_to``).
+* ``restart()`` power-cycles through the configured power source and waits for the output to return.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+import pynmea2
+import serial
+
+from bench.physics import attitude as att
+from bench.sgunit.clock import DataClock
+from bench.sgunit.driver import MIN_SILENCE_WALL_S, READ_CHUNK, READ_TIMEOUT_S, Subscription
+from bench.sgunit.errors import UnitDisconnected, UnitError, UnitSilent, UnitTimeout
+from bench.sgunit.messages import Attitude, Identity, Message, NmeaSentence, Stage, StatusFlags
+from bench.sgunit.recorder import Recorder
+from bench.units.capabilities import Capability, MissingCapability
+from bench.units.config import NmeaConfig
+from bench.units.nmea_sentences import (
+    MAX_SENTENCE, Heading, PitchRoll, RateOfTurn, checksum_ok, decode, sentence_kind,
+)
+from bench.power import PowerCycle, PowerSource
+
+PROTOCOL = "nmea"
+
+
+@dataclass(slots=True)
+class NmeaStats:
+    bytes_received: int = 0
+    sentences: int = 0
+    """Checksum-valid sentences."""
+    checksum_errors: int = 0
+    """Lines refused: wrong or missing checksum, or too long."""
+    undecodable: int = 0
+    """Checksum-valid sentences of a known kind whose fields did not decode (not used)."""
+    ignored: int = 0
+    """Checksum-valid sentences of other kinds."""
+    cycles: int = 0
+    missed_cycles: int = 0
+    """Cycles a reception gap showed to be missing (``reception`` data time)."""
+    not_valid: int = 0
+    """Cycles whose heading was not valid (THS mode other than A, empty field)."""
+
+
+@dataclass(slots=True)
+class RateOfTurnMessage:
+    """ROT: rate of turn, deg/min (negative: bow to port), at the data time of its cycle."""
+
+    time_us: int
+    rate_deg_min: float
+    valid: bool
+
+
+class NmeaUnitDriver:
+    """One NMEA-only unit on one port."""
+
+    protocol = PROTOCOL
+
+    def __init__(self, url: str, baudrate: int, config: NmeaConfig, *, power: PowerSource | None = None,
+                 record_to: str | Path | None = None, silence_s: float = 5.0, clock_watchdog_s: float = 5.0) -> None:
+        self.url = url
+        self.baudrate = baudrate
+        self.config = config
+        self.power = power
+        self.silence_s = silence_s
+        self.clock = DataClock(clock_watchdog_s)
+        self.stats = NmeaStats()
+        self.recorder = Recorder(record_to) if record_to is not None else None
+        self.failure: UnitError | None = None
+        self.power_cycles: list[PowerCycle] = []
+        """Every power cycle of this session, with the time the unit was off."""
+        caps = {Capability.ATTITUDE} if config.attitude_sentence != "none" else set()
+        if power is not None:
+            caps.add(Capability.POWER_CYCLE)
+        self.capabilities = frozenset(caps)
+        self._serial: serial.SerialBase | None = None
+        self._reader: threading.Thread | None = None
+        self._stop = threading.Event()
+        self._lock = threading.Lock()
+        self._subscriptions: list[Subscription] = []
+        self._listeners: list[Callable[[Message], None]] = []
+        self._fault_listeners: list[Callable[[UnitError], None]] = []
+        self._line = bytearray()
+        self._heading: Heading | None = None
+        self._pitch_roll: PitchRoll | None = None
+        self._cycle_wall: float | None = None
+        self._power_on_cycle: int | None = None
+        """Cycle count at the first cycle after this session's last power-on; None: powered on before the
+        session (taken as aligned, as far as ``alignment_s`` goes); -1: the next cycle is that one."""
+        self._powered_off = False
+        self._last_sentence = time.monotonic()
+
+    # -- lifecycle -----------------------------------------------------------------
+    def open(self) -> NmeaUnitDriver:
+        try:
+            port = serial.serial_for_url(self.url, baudrate=self.baudrate, timeout=READ_TIMEOUT_S)
+        except (serial.SerialException, OSError, ValueError) as exc:
+            raise UnitDisconnected(f"cannot open the unit's port {self.url!r} at {self.baudrate} Bd: {exc}") from None
+        port.reset_input_buffer()
+        self._serial = port
+        self.failure = None
+        self.clock.clear_failure()
+        self._last_sentence = time.monotonic()
+        self._stop.clear()
+        self._reader = threading.Thread(target=self._read_loop, args=(port,), name=f"nmea-reader {self.url}",
+                                        daemon=True)
+        self._reader.start()
+        return self
+
+    def close(self) -> None:
+        self._stop.set()
+        if self._reader is not None and self._reader is not threading.current_thread():
+            self._reader.join(timeout=2.0)
+        self._reader = None
+        if self._serial is not None:
+            try:
+                self._serial.close()
+            except (serial.SerialException, OSError):
+                pass
+            self._serial = None
+
+    def shutdown(self) -> None:
+        self.close()
+        if self.recorder is not None:
+            self.recorder.close()
+        if self.power is not None:
+            self.power.close()
+
+    def __enter__(self) -> NmeaUnitDriver:
+        return self.open()
+
+    def __exit__(self, *exc: object) -> None:
+        self.shutdown()
+
+    def check(self) -> None:
+        if self.failure is not None:
+            raise self.failure
+
+    # -- the campaign's unit interface ----------------------------------------------------
+    def identity(self) -> Identity:
+        """From the station file: an NMEA unit cannot say who it is."""
+        c = self.config
+        return Identity(c.serial_number, c.model, c.firmware, 0, c.rate_hz, protocol_version=0)
+
+    def subscribe(self, types: Iterable[type] | None = None, maxsize: int = 100_000) -> Subscription:
+        sub = Subscription(self, tuple(types) if types is not None else None, maxsize)  # type: ignore[arg-type]
+        with self._lock:
+            self._subscriptions = [*self._subscriptions, sub]
+        return sub
+
+    def unsubscribe(self, sub: Subscription) -> None:
+        with self._lock:
+            self._subscriptions = [s for s in self._subscriptions if s is not sub]
+
+    def add_listener(self, callback: Callable[[Message], None]) -> None:
+        with self._lock:
+            self._listeners = [*self._listeners, callback]
+
+    def add_fault_listener(self, callback: Callable[[UnitError], None]) -> None:
+        with self._lock:
+            self._fault_listeners = [*self._fault_listeners, callback]
+
+    def ensure_streaming(self, wait_s: float = 1.0) -> None:
+        """Nothing to ask: a talk-only unit sends what it is configured to send."""
+
+    def set_output(self, attitude_rate_hz: int = 0, raw_rate_hz: int = 0, nmea_rate_hz: int = 0) -> None:
+        """The unit's output cannot be commanded: accepted only when it asks for what the unit sends anyway."""
+        if raw_rate_hz:
+            raise MissingCapability("raw data output", {Capability.RAW_DATA}, PROTOCOL)
+        if attitude_rate_hz and not math.isclose(attitude_rate_hz, self.config.rate_hz):
+            raise MissingCapability(f"attitude at {attitude_rate_hz} Hz (the unit sends {self.config.rate_hz:g} Hz)",
+                                    {Capability.ATTITUDE_RATE}, PROTOCOL)
+
+    def restart(self) -> None:
+        """A power cycle through the power source; returns once the unit's output is back."""
+        if self.power is None:
+            raise MissingCapability("restart", {Capability.POWER_CYCLE}, PROTOCOL)
+        self._powered_off = True
+        self._power_on_cycle = -1  # the next cycle is the first after power-on
+        try:
+            cycle = self.power.cycle()
+            seen = self.stats.cycles
+        finally:
+            self._powered_off = False
+        self._last_sentence = time.monotonic()
+        self.power_cycles.append(cycle)
+        deadline = time.monotonic() + self.power.config.return_s
+        while self.stats.cycles == seen:
+            self.check()
+            if time.monotonic() > deadline:
+                raise UnitTimeout(f"the unit's output did not return within {self.power.config.return_s:g} s "
+                                  f"after power came back")
+            time.sleep(0.01)
+
+    def read_calibration(self):  # noqa: ANN201
+        raise MissingCapability("reading the unit's coefficients", {Capability.CALIBRATION}, PROTOCOL)
+
+    def write_calibration(self, calibration: object) -> None:
+        raise MissingCapability("writing coefficients", {Capability.CALIBRATION}, PROTOCOL)
+
+    def store_calibration(self) -> None:
+        raise MissingCapability("storing coefficients", {Capability.CALIBRATION}, PROTOCOL)
+
+    def start_alignment(self) -> None:
+        raise MissingCapability("a new alignment on command", {Capability.ALIGNMENT_COMMAND}, PROTOCOL)
+
+    # -- reader thread -------------------------------------------------------------
+    def _read_loop(self, port: serial.SerialBase) -> None:
+        try:
+            while not self._stop.is_set():
+                waiting = port.in_waiting
+                data = port.read(waiting if waiting > 1 else READ_CHUNK)
+                if data:
+                    if self.recorder is not None:
+                        self.recorder.write(data)
+                    self.feed(data)
+                silent = time.monotonic() - self._last_sentence
+                if not self._powered_off and silent > max(self.silence_s, MIN_SILENCE_WALL_S):
+                    raise UnitSilent(f"the NMEA unit on {self.url} sent no valid sentence for {silent:.1f} s: "
+                                     f"check power and cable")
+        except UnitSilent as exc:
+            self._fail(exc)
+        except (serial.SerialException, OSError) as exc:
+            if not self._stop.is_set():
+                self._fail(UnitDisconnected(f"the unit's port {self.url} went away: {exc}"))
+
+    def _fail(self, error: UnitError) -> None:
+        self.failure = error
+        self.clock.fail(error)
+        for listener in self._fault_listeners:
+            listener(error)
+
+    def feed(self, data: bytes) -> None:
+        """Bytes from the line, in any chunking (also used to replay a recording)."""
+        self.stats.bytes_received += len(data)
+        for byte in data:
+            if byte == 0x0A:
+                self._line_done(bytes(self._line).rstrip(b"\r"))
+                self._line.clear()
+            elif len(self._line) <= MAX_SENTENCE:
+                self._line.append(byte)
+            # a longer line is no sentence: its bytes are dropped until the next LF, and it fails below
+
+    def _line_done(self, raw: bytes) -> None:
+        if not raw:
+            return
+        try:
+            line = raw.decode("ascii")
+        except UnicodeDecodeError:
+            self.stats.checksum_errors += 1
+            return
+        start = max(line.rfind("$"), line.rfind("!"))
+        if start < 0 or not checksum_ok(line[start:]):
+            self.stats.checksum_errors += 1
+            return
+        line = line[start:]
+        self.stats.sentences += 1
+        self._last_sentence = time.monotonic()
+        self._publish(NmeaSentence(line))
+        kind = sentence_kind(line)
+        if not kind:
+            self.stats.ignored += 1
+            return
+        try:
+            content = decode(line)
+        except (ValueError, TypeError, AttributeError, pynmea2.ParseError):
+            self.stats.undecodable += 1
+            return
+        c = self.config
+        if isinstance(content, Heading):
+            if kind != c.heading_sentence:
+                self.stats.ignored += 1
+                return
+            self._heading = content
+            if c.attitude_sentence == "none":
+                self._cycle(content, None)
+        elif isinstance(content, PitchRoll):
+            if kind != c.attitude_sentence:
+                self.stats.ignored += 1
+                return
+            heading, self._heading = self._heading, None  # a heading sentence counts for one cycle only
+            self._cycle(heading, content)
+        elif isinstance(content, RateOfTurn):
+            self._publish(RateOfTurnMessage(self._time_us(), content.rate_deg_min, content.valid))
+
+    def _time_us(self) -> int:
+        return round(self.stats.cycles * 1e6 / self.config.rate_hz)
+
+    def _cycle(self, heading: Heading | None, pitch_roll: PitchRoll | None) -> None:
+        c = self.config
+        now = time.monotonic() - c.latency_ms * 1e-3
+        step = 1
+        if c.data_time == "reception" and self._cycle_wall is not None:
+            step = max(1, round((now - self._cycle_wall) * c.rate_hz))
+            self.stats.missed_cycles += step - 1
+        self._cycle_wall = now
+        self.stats.cycles += step
+        if self._power_on_cycle == -1:
+            self._power_on_cycle = self.stats.cycles
+        if heading is not None and heading.heading_deg is not None:
+            heading_deg, valid = heading.heading_deg, heading.valid
+        elif pitch_roll is not None and pitch_roll.heading_deg is not None and c.heading_sentence == "HDT":
+            heading_deg, valid = pitch_roll.heading_deg, True  # the attitude sentence's own heading
+        else:
+            heading_deg, valid = 0.0, False
+        since_power_on = (math.inf if self._power_on_cycle is None
+                          else (self.stats.cycles - self._power_on_cycle) / c.rate_hz)
+        aligned = valid and since_power_on >= c.alignment_s
+        if not valid:
+            self.stats.not_valid += 1
+        pitch = pitch_roll.pitch_deg if pitch_roll is not None else math.nan
+        roll = pitch_roll.roll_deg if pitch_roll is not None else math.nan
+        flags = StatusFlags(0)
+        if aligned:
+            flags |= StatusFlags.ALIGNED
+        if pitch_roll is not None:
+            flags |= StatusFlags.ATTITUDE_VALID
+        quaternion = (att.from_euler(math.radians(heading_deg), math.radians(pitch), math.radians(roll))
+                      if pitch_roll is not None else (math.nan,) * 4)
+        time_us = self._time_us()
+        message = Attitude(time_us, heading_deg, pitch, roll, quaternion,  # type: ignore[arg-type]
+                           int(Stage.OPERATIONAL if aligned else Stage.COARSE_ALIGNMENT), flags, math.nan)
+        self.clock.update(time_us)
+        self._publish(message)
+
+    def _publish(self, message: object) -> None:
+        for sub in self._subscriptions:
+            sub.offer(message)  # type: ignore[arg-type]
+        for listener in self._listeners:
+            listener(message)  # type: ignore[arg-type]

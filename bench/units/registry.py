@@ -1,0 +1,55 @@
+"""The unit driver a station file names (``[unit] protocol``), as python-can's interface name picks a bus.
+
+:func:`open_unit` is what the campaign runner and the CLI call: it opens the station's unit with the
+driver of its protocol, its power source, and the recording, and gives every driver the same
+interface (docs/units.md). A binary unit that sends nothing by default is told what to send.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from bench.config import ConfigError
+from bench.power import PowerSource, open_power
+from bench.power.operator import Ask
+from bench.sgunit.driver import UnitDriver
+from bench.units.config import UnitConfig
+from bench.units.nmea_driver import NmeaUnitDriver
+
+def _sg_binary(config: UnitConfig, url: str, record_to: Path | None, power: PowerSource | None) -> UnitDriver:
+    driver = UnitDriver(url, config.baudrate, record_to=record_to).open()
+    try:
+        driver.ensure_streaming()
+    except BaseException:
+        driver.shutdown()
+        raise
+    return driver
+
+
+def _nmea(config: UnitConfig, url: str, record_to: Path | None, power: PowerSource | None) -> NmeaUnitDriver:
+    assert config.nmea is not None
+    return NmeaUnitDriver(url, config.baudrate, config.nmea, power=power, record_to=record_to).open()
+
+
+DRIVERS: dict[str, Callable[[UnitConfig, str, Path | None, PowerSource | None], Any]] = {
+    "sg-binary": _sg_binary,
+    "nmea": _nmea,
+}
+
+
+def open_unit(config: UnitConfig, *, url: str | None = None, record_to: Path | None = None, ask: Ask | None = None,
+              power: PowerSource | None = None, source: str | Path = "station file") -> Any:
+    """The opened driver of ``config.protocol`` on ``url`` (default the station's port). ``power``: a power
+    source already open (a simulated station's); else the station's ``[power]`` is opened here, with
+    ``ask`` as the operator prompt."""
+    port = url or config.port
+    if port is None:
+        raise ConfigError(source, "unit.port", "the unit's port (pyserial URL or device path)")
+    protocol = getattr(config, "protocol", "sg-binary")
+    if protocol not in DRIVERS:
+        raise ConfigError(source, "unit.protocol", f"one of {sorted(DRIVERS)}", protocol)
+    if power is None and isinstance(config, UnitConfig) and protocol != "sg-binary":
+        power = open_power(config.power, ask=ask, source=str(source))
+    return DRIVERS[protocol](config, port, record_to, power)
