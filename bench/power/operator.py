@@ -21,24 +21,33 @@ Ask = Callable[[str], bool]
 
 
 class OperatorPower:
+    """``switch(on)``, if given, is the switch the operator works (a simulated unit's power input): it is
+    thrown at each confirmation, as the operator's hand would have thrown it just before."""
+
     name = "operator"
 
-    def __init__(self, config: PowerConfig, ask: Ask) -> None:
+    def __init__(self, config: PowerConfig, ask: Ask, switch: Callable[[bool], None] | None = None) -> None:
         self.config = config
         self.ask = ask
+        self.switch = switch or (lambda on: None)
 
     def cycle(self) -> PowerCycle:
-        if not self.ask(OFF_TEXT):
-            raise PowerError("the operator declined to switch the unit off")
+        """Off, at least ``off_s`` off (asked again if the operator was quicker), on; the off time recorded."""
+        self._confirm(OFF_TEXT, False)
         off_at = wall()
         while True:
-            if not self.ask(ON_TEXT.format(off_s=self.config.off_s)):
-                raise PowerError("the operator declined to switch the unit on")
+            self._confirm(ON_TEXT.format(off_s=self.config.off_s), True)
             on_at = wall()
             if on_at - off_at >= self.config.off_s:
                 return PowerCycle(self.name, off_at, on_at)
-            self.ask(f"The unit was off for {on_at - off_at:.1f} s only: switch it OFF again, then confirm.")
+            self._confirm(f"The unit was off for {on_at - off_at:.1f} s only, less than {self.config.off_s:g} s: "
+                          f"switch it OFF again, then confirm.", False)
             off_at = wall()
+
+    def _confirm(self, text: str, on: bool) -> None:
+        if not self.ask(text):
+            raise PowerError(f"the operator declined to switch the unit {'on' if on else 'off'}")
+        self.switch(on)
 
     def close(self) -> None:
         pass

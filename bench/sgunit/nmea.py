@@ -30,18 +30,18 @@ def _time_of_day(time_us: int) -> str:
     return f"{hours:02d}{rest // 60:02d}{rest % 60:02d}.{millis:03d}"
 
 
-def _heading(heading_deg: float) -> str:
+def heading_field(heading_deg: float) -> str:
     """Three decimals in [0, 360): 359.9996 must read 0.000, not 360.000."""
     return f"{round(heading_deg % 360.0, 3) % 360.0:.3f}"
 
 
 def hdt(heading_deg: float) -> bytes:
-    return sentence(f"HEHDT,{_heading(heading_deg)},T")
+    return sentence(f"HEHDT,{heading_field(heading_deg)},T")
 
 
 def pashr(att: Attitude) -> bytes:
     """Attitude sentence: heave 0 (not measured), accuracies empty, no aiding, stage as IMU status."""
-    return sentence(f"PASHR,{_time_of_day(att.time_us)},{_heading(att.heading_deg)},T,"
+    return sentence(f"PASHR,{_time_of_day(att.time_us)},{heading_field(att.heading_deg)},T,"
                     f"{att.roll_deg:.3f},{att.pitch_deg:.3f},0.00,,,,0,{att.stage}")
 
 

@@ -22,12 +22,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from bench.physics.earth import Site
+from bench.power.operator import Ask
 from bench.sgunit.driver import UnitDriver
 from bench.sim.table import SimulatedTable
 from bench.sim.unit.core import SimulatedUnitCore, memory_file
 from bench.sim.unit.definition import UnitDefinition, load_unit
 from bench.sim.unit.motion import Static, increments_from_attitudes
-from bench.sim.unit.serial_server import SerialServer
+from bench.sim.unit.serving import ServedUnit
 from bench.station import REPO_ROOT, Station
 from bench.turntable.connect import open_turntable
 from bench.turntable.pacing import Pacing
@@ -113,22 +114,23 @@ class SimulatedStation:
         # unthrottled, a whole second a block keeps the per-block overhead small; paced, 0.1 s keeps it smooth
         self.core = SimulatedUnitCore(definition, station.site, self.motion, seed=sim.seed, memory=memory,
                                       block_s=1.0 if pace is None else 0.1)
-        self.server = SerialServer(self.core, transport=transport, baudrate=station.unit.baudrate, speed=pace,
-                                   port=port)
-        self.unit_url = self.server.start()
+        self.served = ServedUnit(self.core, station.unit, transport=transport, speed=pace, port=port)
+        self.server = self.served.server
+        self.unit_url = self.served.start()
 
     def open_turntable(self, log_path: Path | None = None, *, start: bool = True) -> Turntable:
         """The bench's turntable driver on this station's CAN channel."""
         return open_turntable(self.station, log_path, start=start, simulation=self.table, channel=self.channel,
                               pacing=Pacing.sampled())
 
-    def open_unit(self, record_to: Path | None = None) -> UnitDriver:
-        """The bench's unit driver on this station's serial port (opened)."""
-        return UnitDriver(self.unit_url, self.station.unit.baudrate, record_to=record_to).open()
+    def open_unit(self, record_to: Path | None = None, ask: Ask | None = None) -> UnitDriver:
+        """The bench's driver of the station's unit protocol on its serial port (opened); ``ask``: the
+        operator prompt of a station whose power the operator switches."""
+        return self.served.open_unit(record_to, ask)
 
     def close(self) -> None:
         self.motion.close()
-        self.server.stop()
+        self.served.stop()
         self.table.close()
 
     def __enter__(self) -> "SimulatedStation":

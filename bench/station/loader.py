@@ -17,7 +17,6 @@ from bench.station.model import (
     AXIS_NAMES, FAULT_KINDS, AxisConfig, CanConfig, Installation, Mount, ScheduledFault, Simulation,
     Site, Station, TurntableConfig,
 )
-from bench.units.config import unit_link
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_STATION = REPO_ROOT / "fixtures" / "stations" / "sim.toml"
@@ -43,6 +42,8 @@ def load_station(path: str | Path) -> Station:
     site = _site(root.table("site", required=True))
     installation = _installation(root.table("installation"))
     mount = _mount(root.table("mount"))
+    from bench.units.config import unit_link  # [unit] and [power] belong to the unit drivers (bench/units)
+
     unit = unit_link(root.table("unit"), root.table("power"), simulated)
     simulation = _simulation(root.table("simulation")) if simulated else None
     root.close()

@@ -71,7 +71,7 @@ def unit_link(unit: Table, power: Table, simulated: bool) -> UnitConfig:
     port = unit.str("port") if (unit.has("port") or not simulated) else None
     baudrate = unit.int("baudrate", 921600 if protocol == "sg-binary" else 4800, minimum=1200)
     nmea = _nmea(unit, baudrate, simulated) if protocol == "nmea" else None
-    return UnitConfig(port, baudrate, protocol, nmea, _power(power))
+    return UnitConfig(port, baudrate, protocol, nmea, _power(power, simulated))
 
 
 def _nmea(t: Table, baudrate: int, simulated: bool) -> NmeaConfig:
@@ -101,12 +101,13 @@ def _nmea(t: Table, baudrate: int, simulated: bool) -> NmeaConfig:
     )
 
 
-def _power(t: Table) -> PowerConfig:
+def _power(t: Table, simulated: bool) -> PowerConfig:
+    """A simulated station's SCPI supply is simulated too: its resource is the simulation's (no key)."""
     d = PowerConfig()
     source = t.str("source", "none", choices=POWER_SOURCES)
     config = PowerConfig(
         source=source,
-        resource=t.str("resource") if source == "scpi" else t.str("resource", ""),
+        resource=t.str("resource") if source == "scpi" and not simulated else t.str("resource", ""),
         channel=t.int("channel", d.channel, minimum=1, maximum=64),
         off_command=t.str("off_command", d.off_command),
         on_command=t.str("on_command", d.on_command),

@@ -335,7 +335,7 @@ class NmeaUnitDriver:
         flags = StatusFlags(0)
         if aligned:
             flags |= StatusFlags.ALIGNED
-        if pitch_roll is not None:
+        if pitch_roll is not None and valid:
             flags |= StatusFlags.ATTITUDE_VALID
         quaternion = (att.from_euler(math.radians(heading_deg), math.radians(pitch), math.radians(roll))
                       if pitch_roll is not None else (math.nan,) * 4)
