@@ -26,6 +26,8 @@ from bench.engine.parameters import Parameter, Parameters
 from bench.sgunit import calfile
 from bench.station.measured import with_installation
 
+REQUIRES = {"raw_data", "calibration"}  # capabilities of the unit (bench/units); refused before the table moves
+
 PARAMETERS = Parameters(
     Parameter("headings", int, 4, minimum=2, maximum=12, doc="outer angles per face (even: each face reversed)"),
     Parameter("static_s", float, 120.0, unit="s", minimum=1.0, maximum=7200.0, doc="raw data per static position"),

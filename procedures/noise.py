@@ -26,6 +26,8 @@ from bench.records.record import Record
 PAPER_SIGMA_RAW_DPH = (0.06, 0.5)
 PAPER_SIGMA_FILTERED_DPH = (0.01, 0.02)
 
+REQUIRES = {"raw_data"}  # capabilities of the unit (bench/units); refused before the table moves
+
 PARAMETERS = Parameters(
     Parameter("duration_s", float, 43200.0, unit="s", minimum=600.0, maximum=14 * 86400.0,
               doc="length of the static record"),

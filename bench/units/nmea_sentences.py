@@ -19,7 +19,7 @@ import pynmea2
 MAX_SENTENCE = 82
 """Characters of one sentence at most, '$' and CR LF included."""
 
-_LINE = re.compile(r"[$!](?P<body>(?P<address>[A-Z0-9]{2,6}),?[\x20-\x7e]*?)\*(?P<sum>[0-9A-Fa-f]{2})")
+_LINE = re.compile(r"[$!](?P<body>(?P<address>[A-Z0-9]{2,10}),?[\x20-\x7e]*?)\*(?P<sum>[0-9A-Fa-f]{2})")
 
 
 @dataclass(frozen=True)
