@@ -46,6 +46,15 @@ from bench.power import PowerCycle, PowerSource
 PROTOCOL = "nmea"
 
 
+def nmea_capabilities(config: NmeaConfig, powered: bool) -> frozenset[str]:
+    """Attitude when an attitude sentence is configured, power cycles with a power source; never raw data,
+    calibration, restart or alignment on command, attitude rate or identity from the unit."""
+    caps = {Capability.ATTITUDE} if config.attitude_sentence != "none" else set()
+    if powered:
+        caps.add(Capability.POWER_CYCLE)
+    return frozenset(caps)
+
+
 @dataclass(slots=True)
 class NmeaStats:
     bytes_received: int = 0
@@ -91,10 +100,7 @@ class NmeaUnitDriver:
         self.failure: UnitError | None = None
         self.power_cycles: list[PowerCycle] = []
         """Every power cycle of this session, with the time the unit was off."""
-        caps = {Capability.ATTITUDE} if config.attitude_sentence != "none" else set()
-        if power is not None:
-            caps.add(Capability.POWER_CYCLE)
-        self.capabilities = frozenset(caps)
+        self.capabilities = nmea_capabilities(config, power is not None)
         self._serial: serial.SerialBase | None = None
         self._reader: threading.Thread | None = None
         self._stop = threading.Event()

@@ -16,7 +16,8 @@ from bench.power import PowerSource, open_power
 from bench.power.operator import Ask
 from bench.sgunit.driver import UnitDriver
 from bench.units.config import UnitConfig
-from bench.units.nmea_driver import NmeaUnitDriver
+from bench.units.capabilities import Capability
+from bench.units.nmea_driver import NmeaUnitDriver, nmea_capabilities
 
 def _sg_binary(config: UnitConfig, url: str, record_to: Path | None, power: PowerSource | None) -> UnitDriver:
     driver = UnitDriver(url, config.baudrate, record_to=record_to).open()
@@ -37,6 +38,14 @@ DRIVERS: dict[str, Callable[[UnitConfig, str, Path | None, PowerSource | None], 
     "sg-binary": _sg_binary,
     "nmea": _nmea,
 }
+
+
+def capabilities(config: UnitConfig) -> frozenset[str]:
+    """What the station's unit driver will be able to do, known from the station file alone: the runner
+    checks a procedure's REQUIRES with it before anything is opened or moves."""
+    if getattr(config, "protocol", "sg-binary") == "nmea" and config.nmea is not None:
+        return nmea_capabilities(config.nmea, config.power.source != "none")
+    return frozenset(Capability.ALL)
 
 
 def open_unit(config: UnitConfig, *, url: str | None = None, record_to: Path | None = None, ask: Ask | None = None,
