@@ -41,10 +41,12 @@ GUI plotting), would trip it. 1 s was seen to trip with four simulations on two 
 FAST_UNIT_SPEED = 2.0
 """Above this many unit seconds per wall second a unit is simulated; hardware runs at 1x."""
 _SPEED_WINDOW_S = 0.25
-IDLE_EXPIRY_S = 0.5
-"""Wall seconds of an idle line after which an incomplete frame is given up (docs/sg-protocol.md 2.3):
-far above any gap inside a frame on a working line, far below the 2-s command time-out, so a reply
-behind a header that promised bytes that never came is still taken in time."""
+IDLE_EXPIRY_S = 1.0
+"""Wall seconds of an idle line after which an incomplete frame is given up while a reply is awaited
+(docs/sg-protocol.md 2.3): far above any gap inside a frame on a working line (and a simulated unit
+held back on a loaded machine), below the 2-s command time-out, so a reply behind a header that
+promised bytes that never came is still taken in time. Without a command waiting, the stream's next
+bytes settle the candidate (its CRC fails, the parser resynchronises): nothing is given up early."""
 BUSY_RETRY_S = 0.1
 """Pause before a command refused with NAK BUSY is sent again (until the command time-out)."""
 DEFAULT_ATTITUDE_RATE_HZ = 10
@@ -127,6 +129,8 @@ class UnitDriver:
         self._listeners: list[Callable[[Message], None]] = []
         self._fault_listeners: list[Callable[[UnitError], None]] = []
         self._armed = False
+        self._awaiting = 0
+        """Commands waiting for their reply (the reader may then give up a truncated frame)."""
         self._last_frame = time.monotonic()
         self._speed = 1.0
         """Observed unit seconds per wall second (1 until measured; never below 1)."""
@@ -256,13 +260,17 @@ class UnitDriver:
         name = MsgType(message_type(message)).name
         deadline = time.monotonic() + wait
         with self._cond:
-            while seq not in self._replies:
-                self.check()
-                remaining = deadline - time.monotonic()
-                if remaining <= 0:
-                    raise UnitTimeout(f"unit did not answer {name} within {wait:.1f} s")
-                self._cond.wait(min(remaining, 0.05))
-            reply = self._replies.pop(seq)
+            self._awaiting += 1
+            try:
+                while seq not in self._replies:
+                    self.check()
+                    remaining = deadline - time.monotonic()
+                    if remaining <= 0:
+                        raise UnitTimeout(f"unit did not answer {name} within {wait:.1f} s")
+                    self._cond.wait(min(remaining, 0.05))
+                reply = self._replies.pop(seq)
+            finally:
+                self._awaiting -= 1
         if isinstance(reply, Nak):
             raise UnitRefused(name, reply.reason)
         if isinstance(message, SetOutput):
@@ -318,7 +326,7 @@ class UnitDriver:
                         self.recorder.write(data)
                     for message in self.parser.feed(data):
                         self._dispatch(message)
-                elif self.parser.pending and time.monotonic() - last_byte > IDLE_EXPIRY_S:
+                elif self._awaiting and self.parser.pending and time.monotonic() - last_byte > IDLE_EXPIRY_S:
                     for message in self.parser.expire():
                         self._dispatch(message)
                 silent = time.monotonic() - self._last_frame

@@ -88,7 +88,7 @@ def test_a_truncated_frame_before_a_reply_is_given_up_when_the_line_goes_idle():
         with UnitDriver(unit.url, 115_200) as driver:
             started = time.monotonic()
             driver.set_output(attitude_rate_hz=10)
-            assert time.monotonic() - started < 1.5
+            assert time.monotonic() - started < 2.0
             assert driver.stats.expired >= 1
     finally:
         unit.close()
