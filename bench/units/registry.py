@@ -62,3 +62,17 @@ def open_unit(config: UnitConfig, *, url: str | None = None, record_to: Path | N
     if power is None and isinstance(config, UnitConfig) and protocol != "sg-binary":
         power = open_power(config.power, ask=ask, source=str(source))
     return DRIVERS[protocol](config, port, record_to, power)
+
+
+def describe(unit: Any) -> dict[str, Any]:
+    """What a record's snapshot says about the unit's driver: its protocol, power source, capabilities and
+    (when it has them) its coefficients — the report names protocol and power source from it."""
+    from bench.sgunit import calfile
+
+    power = getattr(unit, "power", None)
+    can_calibrate = Capability.CALIBRATION in unit.capabilities
+    return {"protocol": getattr(unit, "protocol", "sg-binary"),
+            "power_source": power.name if power is not None else (
+                "restart command" if Capability.RESTART_COMMAND in unit.capabilities else "none"),
+            "capabilities": sorted(unit.capabilities),
+            "unit_calibration": calfile.to_dict(unit.read_calibration()) if can_calibrate else None}

@@ -77,3 +77,20 @@ def test_capabilities_are_known_from_the_station_file_before_anything_opens():
     assert capabilities(nmea) == NMEA_CAPABILITIES
     with pytest.raises(MissingCapability, match="raw_data"):
         require(capabilities(nmea), procedure("calibration").REQUIRES, "calibration", nmea.protocol)
+
+
+def test_describe_names_protocol_power_source_and_coefficients_only_when_the_unit_has_them():
+    from tests.units.test_nmea_unit import served
+
+    from bench.units.registry import describe
+
+    unit = served("scpi")
+    try:
+        driver = unit.open_unit()
+        try:
+            assert describe(driver) == {"protocol": "nmea", "power_source": "scpi",
+                                        "capabilities": ["attitude", "power_cycle"], "unit_calibration": None}
+        finally:
+            driver.shutdown()
+    finally:
+        unit.stop()
