@@ -30,6 +30,7 @@ from bench.sgunit import calfile
 from bench.station.measured import with_installation
 
 REPORT_KIND = ("CAL", "Calibration")
+REQUIRES = {"raw_data", "calibration"}  # capabilities of the unit (bench/units); refused before the table moves
 
 PARAMETERS = Parameters(
     Parameter("headings", int, 4, minimum=2, maximum=12, doc="outer angles per face (even: each face reversed)"),

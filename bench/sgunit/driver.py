@@ -24,11 +24,12 @@ from bench.sgunit.clock import DataClock
 from bench.sgunit.codec import FrameEncoder, message_type
 from bench.sgunit.errors import UnitDisconnected, UnitError, UnitRefused, UnitSilent, UnitTimeout
 from bench.sgunit.messages import (
-    Ack, Attitude, Calibration, GetIdentity, Identity, Message, MsgType, Nak, NmeaSentence, RawData,
+    Ack, Attitude, Calibration, GetIdentity, Identity, Message, MsgType, Nak, NakReason, NmeaSentence, RawData,
     ReadCalibration, Restart, SetOutput, StartAlignment, StoreCalibration, WriteCalibration,
 )
 from bench.sgunit.parser import FrameParser, ParserStats
 from bench.sgunit.recorder import TO_UNIT, Recorder
+from bench.units.capabilities import Capability
 
 READ_TIMEOUT_S = 0.02
 """Longest the reader blocks in one read: bounds command latency and shutdown time."""
@@ -40,6 +41,16 @@ GUI plotting), would trip it. 1 s was seen to trip with four simulations on two 
 FAST_UNIT_SPEED = 2.0
 """Above this many unit seconds per wall second a unit is simulated; hardware runs at 1x."""
 _SPEED_WINDOW_S = 0.25
+IDLE_EXPIRY_S = 1.0
+"""Wall seconds of an idle line after which an incomplete frame is given up while a reply is awaited
+(docs/sg-protocol.md 2.3): far above any gap inside a frame on a working line (and a simulated unit
+held back on a loaded machine), below the 2-s command time-out, so a reply behind a header that
+promised bytes that never came is still taken in time. Without a command waiting, the stream's next
+bytes settle the candidate (its CRC fails, the parser resynchronises): nothing is given up early."""
+BUSY_RETRY_S = 0.1
+"""Pause before a command refused with NAK BUSY is sent again (until the command time-out)."""
+DEFAULT_ATTITUDE_RATE_HZ = 10
+"""The document's power-on default output (section 6.4), asked for from a unit that sends nothing."""
 _STREAMING = (Attitude, RawData, NmeaSentence)
 
 
@@ -88,6 +99,10 @@ class Subscription:
 class UnitDriver:
     """One SG unit on one port. Use as a context manager, or ``open()``/``close()``."""
 
+    protocol = "sg-binary"
+    capabilities = frozenset(Capability.ALL)
+    """Everything docs/sg-protocol.md offers (bench/units: procedures ask for capabilities)."""
+
     def __init__(self, url: str, baudrate: int, *, record_to: str | Path | None = None,
                  silence_s: float = 1.0, command_timeout_s: float = 2.0, clock_watchdog_s: float = 5.0) -> None:
         if baudrate <= 0:
@@ -114,6 +129,8 @@ class UnitDriver:
         self._listeners: list[Callable[[Message], None]] = []
         self._fault_listeners: list[Callable[[UnitError], None]] = []
         self._armed = False
+        self._awaiting = 0
+        """Commands waiting for their reply (the reader may then give up a truncated frame)."""
         self._last_frame = time.monotonic()
         self._speed = 1.0
         """Observed unit seconds per wall second (1 until measured; never below 1)."""
@@ -203,7 +220,29 @@ class UnitDriver:
 
     # -- commands ------------------------------------------------------------------
     def command(self, message: Message, timeout_s: float | None = None) -> None:
-        """Send a command and wait for its ACK; NAK raises :class:`UnitRefused`."""
+        """Send a command and wait for its ACK; NAK raises :class:`UnitRefused`. NAK BUSY (the unit cannot
+        take the command now, section 5.6) is retried every BUSY_RETRY_S until the command time-out."""
+        wait = self.command_timeout_s if timeout_s is None else timeout_s
+        deadline = time.monotonic() + wait
+        while True:
+            try:
+                return self._command_once(message, max(deadline - time.monotonic(), 0.05))
+            except UnitRefused as exc:
+                if exc.reason != NakReason.BUSY or time.monotonic() + BUSY_RETRY_S > deadline:
+                    raise
+            time.sleep(BUSY_RETRY_S)
+
+    def ensure_streaming(self, wait_s: float = 1.0) -> None:
+        """Ask a unit that sends no time-stamped output within ``wait_s`` (silent by default, or left
+        silent by a previous session) for the document's default attitude output."""
+        deadline = time.monotonic() + wait_s
+        while self.clock.now() is None and time.monotonic() < deadline:
+            self.check()
+            time.sleep(0.02)
+        if self.clock.now() is None:
+            self.set_output(attitude_rate_hz=DEFAULT_ATTITUDE_RATE_HZ)
+
+    def _command_once(self, message: Message, wait: float) -> None:
         self.check()
         port = self._serial
         if port is None:
@@ -219,16 +258,19 @@ class UnitDriver:
             if self.recorder is not None:
                 self.recorder.write(frame, TO_UNIT)
         name = MsgType(message_type(message)).name
-        wait = self.command_timeout_s if timeout_s is None else timeout_s
         deadline = time.monotonic() + wait
         with self._cond:
-            while seq not in self._replies:
-                self.check()
-                remaining = deadline - time.monotonic()
-                if remaining <= 0:
-                    raise UnitTimeout(f"unit did not answer {name} within {wait:.1f} s")
-                self._cond.wait(min(remaining, 0.05))
-            reply = self._replies.pop(seq)
+            self._awaiting += 1
+            try:
+                while seq not in self._replies:
+                    self.check()
+                    remaining = deadline - time.monotonic()
+                    if remaining <= 0:
+                        raise UnitTimeout(f"unit did not answer {name} within {wait:.1f} s")
+                    self._cond.wait(min(remaining, 0.05))
+                reply = self._replies.pop(seq)
+            finally:
+                self._awaiting -= 1
         if isinstance(reply, Nak):
             raise UnitRefused(name, reply.reason)
         if isinstance(message, SetOutput):
@@ -273,14 +315,19 @@ class UnitDriver:
     # -- reader thread -------------------------------------------------------------
     def _read_loop(self, port: serial.SerialBase) -> None:
         error: UnitError
+        last_byte = time.monotonic()
         try:
             while not self._stop.is_set():
                 waiting = port.in_waiting
                 data = port.read(waiting if waiting > 1 else READ_CHUNK)
                 if data:
+                    last_byte = time.monotonic()
                     if self.recorder is not None:
                         self.recorder.write(data)
                     for message in self.parser.feed(data):
+                        self._dispatch(message)
+                elif self._awaiting and self.parser.pending and time.monotonic() - last_byte > IDLE_EXPIRY_S:
+                    for message in self.parser.expire():
                         self._dispatch(message)
                 silent = time.monotonic() - self._last_frame
                 if self._armed and silent > self.silence_limit_s:

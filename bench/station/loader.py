@@ -15,7 +15,7 @@ from bench.config import Table, load_toml
 from bench.physics.earth import STANDARD_GRAVITY
 from bench.station.model import (
     ABORT_OPTIONS, AXIS_NAMES, FAULT_KINDS, AxisConfig, CanConfig, Installation, Mount, ScheduledFault, Simulation,
-    Site, Station, TurntableConfig, UnitLink,
+    Site, Station, TurntableConfig,
 )
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -44,7 +44,9 @@ def load_station(path: str | Path) -> Station:
     site = _site(root.table("site", required=True))
     installation = _installation(root.table("installation"))
     mount = _mount(root.table("mount"))
-    unit = _unit(root.table("unit"), simulated)
+    from bench.units.config import unit_link  # [unit] and [power] belong to the unit drivers (bench/units)
+
+    unit = unit_link(root.table("unit"), root.table("power"), simulated)
     simulation = _simulation(root.table("simulation")) if simulated else None
     root.close()
     return Station(name, Path(path), can, turntable, site, installation, mount, unit, simulation)
@@ -176,13 +178,6 @@ def _mount(table: Table) -> Mount:
     misalignment = table.vector("misalignment_arcsec", 3, [0.0, 0.0, 0.0]) * ARCSEC
     u_mis = table.float("misalignment_uncertainty_arcsec", 0.0, minimum=0.0) * ARCSEC
     return Mount(nominal, misalignment, u_mis)
-
-
-def _unit(table: Table, simulated: bool) -> UnitLink:
-    """The port is optional: a table-only command needs none, a command that talks to the unit says so."""
-    port = table.str("port") if table.has("port") else None
-    baudrate = table.int("baudrate", 921600, minimum=1200)
-    return UnitLink(port, baudrate)
 
 
 def _simulation(table: Table) -> Simulation:
