@@ -1,21 +1,33 @@
-"""``bench`` entry point: dispatches to the sub-command modules, turns bad input into exit 2."""
+"""``bench`` entry point: dispatches to the sub-command modules, turns bad input into exit 2.
+
+Every front-end error has one form, ``bench: error: …`` on stderr with exit status 2: bad options
+(argparse), bad files and parameters (ConfigError), and a port or bus that cannot be opened.
+"""
 
 from __future__ import annotations
 
 import argparse
 import importlib
 import logging
+import os
 import sys
 from collections.abc import Sequence
 
+import can
+
+from bench import __version__
+from bench.cli.arguments import BenchParser, error_text, fail
 from bench.config import ConfigError
+from bench.sgunit.errors import UnitError
 
 # Sub-command modules under bench.cli; each defines add_parser(subparsers) and run(args) -> int.
-COMMANDS = ("simulate", "unit", "table", "sim", "run", "history", "report", "gui")
+COMMANDS = ("simulate", "unit", "table", "sim", "run", "history", "report", "gui",
+            "procedures")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="bench", description="Strapdown gyrocompass test-and-calibration bench.")
+    parser = BenchParser(prog="bench", description="Strapdown gyrocompass test-and-calibration bench.")
+    parser.add_argument("--version", action="version", version=f"bench {__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:
         module = importlib.import_module(f"bench.cli.{name}")
@@ -31,9 +43,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.run(args))
-    except ConfigError as exc:
-        print(f"bench: error: {exc}", file=sys.stderr)
-        return 2
+    except BrokenPipeError:  # `bench … | head`: the reader has what it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
+        return 0
+    except (ConfigError, UnitError, can.CanError, OSError) as exc:
+        return fail(error_text(exc))
     except KeyboardInterrupt:
         print("bench: interrupted", file=sys.stderr)
         return 2

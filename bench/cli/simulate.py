@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 
+from bench.cli.arguments import integer, number
 from bench.config import ConfigError
 from bench.sim.unit.definition import load_unit
 from bench.sim.unit.static_run import Tumble, alignment_seconds, simulate
@@ -22,16 +23,25 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                     "attitude on a static base; print the mean outputs and errors over the last "
                     "--average seconds.")
     parser.add_argument("--unit", required=True, help="unit definition TOML (fixtures/units/)")
-    parser.add_argument("--heading", type=float, default=0.0, help="true heading, deg (clockwise from north)")
-    parser.add_argument("--pitch", type=float, default=0.0, help="true pitch, deg (nose up positive)")
-    parser.add_argument("--roll", type=float, default=0.0, help="true roll, deg (right side down positive)")
-    parser.add_argument("--latitude", type=float, default=51.53, help="site latitude, deg")
-    parser.add_argument("--gravity", type=float, default=9.80665, help="local gravity, m/s^2")
-    parser.add_argument("--duration", type=float, help="unit seconds to run (default: alignment + --average)")
-    parser.add_argument("--average", type=float, default=60.0, help="averaging window at the end, s")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the unit's random errors")
-    parser.add_argument("--tumble-axis", choices=sorted(AXES), help="tumble about this body axis in the operational mode")
-    parser.add_argument("--tumble-rate", type=float, default=10.0, help="tumbling rate, deg/s")
+    parser.add_argument("--heading", type=number(-360.0, 360.0, unit="deg"), default=0.0,
+                        help="true heading, deg (clockwise from north)")
+    parser.add_argument("--pitch", type=number(-90.0, 90.0, unit="deg"), default=0.0,
+                        help="true pitch, deg (nose up positive)")
+    parser.add_argument("--roll", type=number(-180.0, 180.0, unit="deg"), default=0.0,
+                        help="true roll, deg (right side down positive)")
+    parser.add_argument("--latitude", type=number(-89.9, 89.9, unit="deg"), default=51.53,
+                        help="site latitude, deg (heading is undefined at the poles)")
+    parser.add_argument("--gravity", type=number(9.7, 9.9, unit="m/s^2"), default=9.80665,
+                        help="local gravity, m/s^2")
+    parser.add_argument("--duration", type=number(above=0.0, maximum=30 * 86400.0, unit="s"),
+                        help="unit seconds to run (default: alignment + --average)")
+    parser.add_argument("--average", type=number(above=0.0, maximum=86400.0, unit="s"), default=60.0,
+                        help="averaging window at the end, s")
+    parser.add_argument("--seed", type=integer(0), default=0, help="seed of the unit's random errors")
+    parser.add_argument("--tumble-axis", choices=sorted(AXES),
+                        help="tumble about this body axis in the operational mode (default: at rest)")
+    parser.add_argument("--tumble-rate", type=number(-500.0, 500.0, unit="deg/s"),
+                        help="tumbling rate with --tumble-axis, deg/s (default 10)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)
 
@@ -39,7 +49,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     definition = load_unit(args.unit)
     _check(args, alignment_seconds(definition))
-    tumble = Tumble(AXES[args.tumble_axis], math.radians(args.tumble_rate)) if args.tumble_axis else None
+    rate = 10.0 if args.tumble_rate is None else args.tumble_rate
+    tumble = Tumble(AXES[args.tumble_axis], math.radians(rate)) if args.tumble_axis else None
     result = simulate(definition, math.radians(args.heading), math.radians(args.pitch), math.radians(args.roll),
                       math.radians(args.latitude), duration=args.duration, average=args.average,
                       seed=args.seed, gravity=args.gravity, tumble=tumble)
@@ -54,18 +65,11 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _check(args: argparse.Namespace, aligned_at: float) -> None:
-    if not -90.0 <= args.pitch <= 90.0:
-        raise ConfigError("--pitch", "", "a pitch in [-90, 90] deg", args.pitch)
-    if not -90.0 < args.latitude < 90.0:
-        raise ConfigError("--latitude", "", "a latitude in (-90, 90) deg (heading is undefined at the poles)",
-                          args.latitude)
-    if args.gravity <= 0.0:
-        raise ConfigError("--gravity", "", "a positive gravity in m/s^2", args.gravity)
-    if args.seed < 0:
-        raise ConfigError("--seed", "", "a non-negative integer", args.seed)
-    if args.average <= 0.0:
-        raise ConfigError("--average", "", "a positive averaging time in s", args.average)
+    """What the types cannot check alone (each number is already finite and within its range)."""
+    if args.tumble_rate is not None and args.tumble_axis is None:
+        raise ConfigError("command line", "--tumble-rate", "--tumble-axis x|y|z with it (a rate about no axis)",
+                          args.tumble_rate)
     duration = aligned_at + args.average if args.duration is None else args.duration
     if duration < aligned_at + args.average:
-        raise ConfigError("--duration", "", f"at least the alignment ({aligned_at:g} s) plus --average "
+        raise ConfigError("command line", "--duration", f"at least the alignment ({aligned_at:g} s) plus --average "
                           f"({args.average:g} s)", args.duration)

@@ -1,6 +1,8 @@
 """``bench table status|move|rate|stop|home``: the turntable from the command line (degrees).
 
-With a simulated station each command starts a fresh simulated table at home.
+With a simulated station file each command starts a fresh simulated table at home, so a move is not
+there at the next status: to keep a simulated table between commands, serve it with ``bench sim serve``
+and pass the client station file it writes (``--station reports/served-station.toml``).
 """
 
 from __future__ import annotations
@@ -13,6 +15,8 @@ from pathlib import Path
 
 import can
 
+from bench.cli.arguments import error_text, fail, number
+from bench.config import ConfigError
 from bench.station import AXIS_NAMES, DEFAULT_STATION, load_station
 from bench.turntable import Turntable, TurntableFault, open_turntable
 
@@ -30,12 +34,14 @@ def add_parser(subparsers) -> None:
     actions.add_parser("status", parents=[common], help="actual angles, rates and drive states")
     move = actions.add_parser("move", parents=[common], help="move to angles and wait until settled")
     for name in AXIS_NAMES:
-        move.add_argument(f"--{name}", type=float, metavar="DEG", help=f"{name} axis target, deg")
+        move.add_argument(f"--{name}", type=number(-3600.0, 3600.0, unit="deg"), metavar="DEG",
+                          help=f"{name} axis target, deg (checked against the station's soft limits)")
     rate = actions.add_parser("rate", parents=[common], help="run one axis at a rate, then stop")
     rate.add_argument("--axis", choices=AXIS_NAMES, required=True)
-    rate.add_argument("--rate", type=float, required=True, metavar="DEG_S", help="rate, deg/s")
-    rate.add_argument("--duration", type=float, default=5.0, metavar="S",
-                      help="station seconds to hold the rate (default 5)")
+    rate.add_argument("--rate", type=number(-1000.0, 1000.0, unit="deg/s"), required=True, metavar="DEG_S",
+                      help="rate, deg/s (checked against the axis's rate limit)")
+    rate.add_argument("--duration", type=number(above=0.0, maximum=86400.0, unit="s"), default=5.0, metavar="S",
+                      help="station seconds to hold the rate")
     actions.add_parser("stop", parents=[common], help="decelerate every axis and hold")
     actions.add_parser("home", parents=[common], help="run every axis's homing method")
     parser.set_defaults(run=run)
@@ -43,12 +49,14 @@ def add_parser(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     station = load_station(args.station)
+    if args.action == "move" and all(getattr(args, name) is None for name in AXIS_NAMES):
+        raise ConfigError("command line", "move", "at least one of " + ", ".join(f"--{n}" for n in AXIS_NAMES))
+    simulated = station.simulation is not None
     try:
         table = open_turntable(station, args.can_log)
     except (can.CanError, OSError) as exc:
-        print(f"bench: error: cannot open CAN {station.can.interface} channel {station.can.channel!r} "
-              f"({args.station}): {exc}", file=sys.stderr)
-        return 2
+        return fail(f"cannot open CAN {station.can.interface} channel {station.can.channel!r} "
+                    f"({args.station}): {error_text(exc)}")
     except TurntableFault as exc:
         print(f"bench: table fault: {exc}", file=sys.stderr)
         return 1
@@ -60,12 +68,16 @@ def run(args: argparse.Namespace) -> int:
     finally:
         table.close()
     _print(result, args.json)
+    if simulated and not args.json:
+        print(f"note: {args.station} is simulated in this process: the table starts at home for each command; "
+              f"keep one running with `bench sim serve --station {args.station}` and use the station file it "
+              f"writes (reports/served-station.toml)", file=sys.stderr)
     return 0
 
 
 def _status(table: Turntable, args: argparse.Namespace) -> dict:
     reading = table.read()
-    return {"time_s": reading.time, "fault": reading.fault,
+    return {"time_s": reading.time, "fault": reading.fault or "none",
             "axes": {name: {"angle_deg": math.degrees(a.angle), "rate_deg_s": math.degrees(a.rate),
                             "state": a.state, "statusword": f"0x{a.statusword:04X}"}
                      for name, a in reading.axes.items()}}

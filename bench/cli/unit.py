@@ -5,16 +5,17 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import sys
+import math
 from contextlib import ExitStack
 from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
+from bench.cli.arguments import integer, number
 from bench.config import ConfigError
 from bench.sgunit import calfile
 from bench.sgunit.driver import UnitDriver
-from bench.sgunit.errors import UnitError
+from bench.sgunit.errors import UnitRefused
 from bench.sgunit.messages import Attitude, NmeaSentence, RawData, Stage
 
 if TYPE_CHECKING:
@@ -32,17 +33,22 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--station", type=Path, help="station file: the unit's port and baud rate ([unit])")
     common.add_argument("--port", help="pyserial URL or device path (overrides the station's)")
-    common.add_argument("--baudrate", type=int, help="baud rate (overrides the station's; default 921600)")
+    common.add_argument("--baudrate", type=integer(1), help="baud rate (overrides the station's; default 921600)")
     common.add_argument("--record", type=Path, help="record every byte received to this file (.sgraw)")
     common.add_argument("--sim-unit", type=Path, help="simulated unit definition (overrides a simulated station's)")
     common.add_argument("--json", action="store_true", help="machine-readable output")
     actions.add_parser("info", parents=[common], help="identity and stored coefficients")
     stream = actions.add_parser("stream", parents=[common], help="stream for --seconds of unit time")
-    stream.add_argument("--seconds", type=float, required=True, help="unit seconds to stream")
-    stream.add_argument("--csv", type=Path, help="write every message to this CSV file")
-    stream.add_argument("--attitude-rate", type=int, help="set the attitude output rate first, Hz")
-    stream.add_argument("--raw-rate", type=int, help="set the raw-data output rate first, Hz")
-    stream.add_argument("--nmea-rate", type=int, help="set the NMEA output rate first, Hz")
+    stream.add_argument("--seconds", type=number(above=0.0, unit="s"), required=True, help="unit seconds to stream")
+    stream.add_argument("--csv", type=Path, help="write every message to this CSV file (NMEA rows carry the unit "
+                                                 "time of the last binary frame before them)")
+    stream.add_argument("--print-every", type=number(minimum=0.0, unit="s"), default=1.0, metavar="S",
+                        help="text mode: print the latest attitude and raw rates every S unit seconds (0: every "
+                             "message)")
+    stream.add_argument("--attitude-rate", type=integer(0), help="set the attitude output rate first, Hz "
+                        "(outputs not named keep the rate the unit sends them at now)")
+    stream.add_argument("--raw-rate", type=integer(0), help="set the raw-data output rate first, Hz")
+    stream.add_argument("--nmea-rate", type=integer(0), help="set the NMEA output rate first, Hz")
     cal = actions.add_parser("calibration", parents=[common], help="read, write and store coefficients")
     cal.add_argument("--write", type=Path, help="coefficient file (.json or .toml) to write to the unit")
     cal.add_argument("--store", action="store_true", help="store the coefficients in the unit's memory")
@@ -50,16 +56,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if getattr(args, "seconds", 1.0) <= 0:
-        raise ConfigError("command line", "--seconds", "a positive number of unit seconds", args.seconds)
+    """A port that cannot be opened or a unit that fails is a UnitError: ``bench: error:``, exit 2 (main)."""
     with ExitStack() as stack:
         port, baudrate = link(args, stack)
-        try:
-            with UnitDriver(port, baudrate, record_to=args.record) as driver:
-                return {"info": _info, "stream": _stream, "calibration": _calibration}[args.action](driver, args)
-        except UnitError as exc:
-            print(f"bench unit: error: {exc}", file=sys.stderr)
-            return 1
+        with UnitDriver(port, baudrate, record_to=args.record) as driver:
+            return {"info": _info, "stream": _stream, "calibration": _calibration}[args.action](driver, args)
 
 
 def link(args: argparse.Namespace, stack: ExitStack) -> tuple[str, int]:
@@ -129,11 +130,9 @@ def _calibration(driver: UnitDriver, args: argparse.Namespace) -> int:
 
 
 def _stream(driver: UnitDriver, args: argparse.Namespace) -> int:
-    rates = (args.attitude_rate, args.raw_rate, args.nmea_rate)
     with ExitStack() as stack:
         sub = stack.enter_context(driver.subscribe([Attitude, RawData, NmeaSentence]))
-        if any(r is not None for r in rates):
-            driver.set_output(*(r or 0 for r in rates))
+        _set_rates(driver, sub, args)
         writer = None
         if args.csv is not None:
             handle: TextIO = stack.enter_context(args.csv.open("w", newline=""))
@@ -141,18 +140,22 @@ def _stream(driver: UnitDriver, args: argparse.Namespace) -> int:
             writer.writeheader()
         start = driver.clock.sleep(0.0)
         end, next_print, counts = start + args.seconds, start, {"attitude": 0, "raw": 0, "nmea": 0}
+        last_time, latest_raw = start, None
         while True:
             message = sub.get(timeout=driver.clock.watchdog_s)
             if isinstance(message, NmeaSentence):
                 counts["nmea"] += 1
                 if writer:
-                    writer.writerow({"kind": "nmea", "text": message.text})
+                    writer.writerow({"kind": "nmea", "time_s": f"{last_time:.6f}", "text": message.text})
+                elif not args.json and args.print_every == 0:
+                    print(f"{last_time:12.3f} s  {message.text}")
                 continue
             t = message.time_s
             if t < start:
                 continue  # sent before the stream began
             if t > end:
                 break
+            last_time = t
             if isinstance(message, Attitude):
                 counts["attitude"] += 1
                 if writer:
@@ -160,11 +163,15 @@ def _stream(driver: UnitDriver, args: argparse.Namespace) -> int:
                 elif not args.json and t >= next_print:
                     print(f"{t:12.3f} s  heading {message.heading_deg:11.6f}  pitch {message.pitch_deg:10.6f}  "
                           f"roll {message.roll_deg:11.6f}  {_stage(message.stage)}")
-                    next_print = t + 1.0
+                    next_print = t + args.print_every
             else:
                 counts["raw"] += 1
                 if writer:
                     writer.writerow(_raw_row(message))
+                elif not args.json and (t >= next_print or args.print_every == 0):
+                    print(_raw_line(message))
+                    if counts["attitude"] == 0 or args.print_every == 0:
+                        next_print = t + args.print_every  # raw data alone paces the text
     summary = {"unit_seconds": args.seconds, "messages": counts, "link": asdict(driver.stats),
                "dropped_by_subscriber": sub.dropped}
     if args.json:
@@ -175,6 +182,58 @@ def _stream(driver: UnitDriver, args: argparse.Namespace) -> int:
               f"{counts['nmea']} NMEA) in {args.seconds:g} unit s; frames {s.frames}, CRC errors {s.crc_errors}, "
               f"resyncs {s.resyncs}, sequence gaps {s.sequence_gaps} ({s.frames_lost} frames lost)")
     return 0
+
+
+def _set_rates(driver: UnitDriver, sub: Any, args: argparse.Namespace) -> None:
+    """SET_OUTPUT with the rates given; an output not named keeps the rate it has now (observed from the
+    stream, the protocol having no query), and a refused set names what the unit accepts."""
+    given = {"attitude": args.attitude_rate, "raw": args.raw_rate, "nmea": args.nmea_rate}
+    if all(r is None for r in given.values()):
+        return
+    sample_rate = driver.identity().sample_rate_hz
+    current = _current_rates(driver, sub, sample_rate) if None in given.values() else {}
+    rates = {kind: current.get(kind, 0) if rate is None else rate for kind, rate in given.items()}
+    try:
+        driver.set_output(rates["attitude"], rates["raw"], rates["nmea"])
+    except UnitRefused as exc:
+        divisors = [d for d in range(1, int(sample_rate) + 1) if sample_rate % d == 0]
+        raise ConfigError("command line", "--attitude-rate/--raw-rate/--nmea-rate",
+                          f"rates in Hz the unit accepts ({exc}): 0 (off) or a divisor of its sample rate "
+                          f"{sample_rate:g} Hz ({', '.join(map(str, divisors))}), with attitude*54 + raw*74 + "
+                          f"nmea*82 B/s within 90 % of {driver.baudrate} Bd / 10",
+                          f"attitude {rates['attitude']}, raw {rates['raw']}, nmea {rates['nmea']}") from None
+
+
+def _current_rates(driver: UnitDriver, sub: Any, sample_rate: float) -> dict[str, int]:
+    """The output rates now, from the time stamps of one unit second of messages (NMEA counted)."""
+    first: dict[type, float] = {}
+    counts = {Attitude: 0, RawData: 0, NmeaSentence: 0}
+    start = driver.clock.sleep(0.0)
+    while True:
+        message = sub.get(timeout=driver.clock.watchdog_s)
+        now = driver.clock.now() or start
+        if now > start + 1.0:
+            break
+        counts[type(message)] += 1
+        if not isinstance(message, NmeaSentence):
+            first.setdefault(type(message), message.time_s)
+    span = max(now - start, 1e-9)
+
+    def rate(kind: type) -> int:
+        estimate = (counts[kind] - (kind in first)) / max(now - first[kind], 1e-9) if kind in first \
+            else counts[kind] / 2 / span  # two sentences per NMEA solution
+        divisors = [d for d in range(1, int(sample_rate) + 1) if sample_rate % d == 0]
+        return 0 if counts[kind] == 0 else min(divisors, key=lambda d: abs(d - estimate))
+
+    return {"attitude": rate(Attitude), "raw": rate(RawData), "nmea": rate(NmeaSentence)}
+
+
+def _raw_line(m: RawData) -> str:
+    period = m.period_us * 1e-6
+    w = [math.degrees(a) / period for a in m.delta_angle_rad]
+    f = [v / period for v in m.delta_velocity_mps]
+    return (f"{m.time_s:12.3f} s  gyro {w[0]:10.5f} {w[1]:10.5f} {w[2]:10.5f} deg/s  "
+            f"accel {f[0]:9.5f} {f[1]:9.5f} {f[2]:9.5f} m/s^2  {m.temperature_c:.1f} C")
 
 
 def _stage(stage: int) -> str:
