@@ -32,7 +32,33 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                        help="where to write the client station file")
     serve.add_argument("--memory", type=Path, help="the simulated unit's non-volatile memory (JSON)")
     serve.add_argument("--seconds", type=float, help="stop after this many wall seconds (default: on Ctrl-C)")
-    parser.set_defaults(run=run)
+    serve.set_defaults(run=run)
+    reset = actions.add_parser(
+        "reset", help="forget a simulated unit's stored coefficients (its memory in reports/sim-nvm/)",
+        description="Delete a simulated unit's non-volatile memory, so that it powers on with the coefficients "
+                    "of its definition file again (a degraded unit is degraded again). The memory is "
+                    "reports/sim-nvm/<serial>.json, or the folder named by $BENCH_SIM_NVM.")
+    reset.add_argument("--station", type=Path, default=DEFAULT_STATION, help="a station file with [simulation]")
+    reset.add_argument("--sim-unit", type=Path, help="simulated unit definition (default: the station's)")
+    reset.add_argument("--all", action="store_true", help="every simulated unit's memory")
+    reset.set_defaults(run=reset_memory)
+
+
+def reset_memory(args: argparse.Namespace) -> int:
+    from bench.sim.station import default_memory
+
+    if args.sim_unit is None:
+        station = load_station(args.station)
+        if station.simulation is None:
+            raise ConfigError(args.station, "simulation", "a [simulation] section (this station drives hardware)")
+    memory = default_memory(load_unit(args.sim_unit or station.simulation.unit))
+    files = sorted(memory.parent.glob("*.json")) if args.all else [memory] if memory.exists() else []
+    for path in files:
+        path.unlink()
+        print(f"removed {path}")
+    if not files:
+        print(f"nothing to reset: no stored coefficients in {memory.parent}")
+    return 0
 
 
 def run(args: argparse.Namespace) -> int:
