@@ -1,10 +1,16 @@
 """Raw-byte recorder and replay: what came over the line, exactly, with when it came.
 
-File format (little-endian), documented in docs/sg-protocol.md section "Recording":
+Record format (little-endian), documented in docs/sg-protocol.md section "Recording":
 an 8-byte magic ``SGRAW1\\r\\n``, then records of ``int64`` receive time (ns since
 the Unix epoch), ``uint8`` direction (0 from the unit, 1 to the unit), ``uint32``
-length and that many bytes. Each record is flushed as it is written, so a crash or a
-vanished port leaves every byte received up to that moment readable.
+length and that many bytes.
+
+The file is that stream compressed as gzip (RFC 1952, ``zcat unit.sgraw`` reads it). Each record
+is sync-flushed (``Z_SYNC_FLUSH``) and written to the file as it comes, so a crash or a vanished
+port leaves every byte received up to that moment readable, as before compression; the readers
+stop quietly at a stream cut short (no gzip trailer). Raw serial bytes compress about 4:1 in the
+large reads of a simulated station and about 3:1 in the frame-sized reads of a unit at real time
+(the price of flushing each). Uncompressed recordings (the format before compression) are still read.
 """
 
 from __future__ import annotations
@@ -12,6 +18,7 @@ from __future__ import annotations
 import struct
 import threading
 import time
+import zlib
 from collections.abc import Iterator
 from pathlib import Path
 from typing import BinaryIO, NamedTuple
@@ -21,9 +28,13 @@ from bench.sgunit.messages import Message
 from bench.sgunit.parser import FrameParser, ParserStats
 
 MAGIC = b"SGRAW1\r\n"
+GZIP_MAGIC = b"\x1f\x8b"
 _RECORD = struct.Struct("<qBI")
 FROM_UNIT = 0
 TO_UNIT = 1
+LEVEL = 6
+_GZIP_WBITS = 31  # zlib: a gzip header and trailer
+_CHUNK = 1 << 16
 
 
 class Record(NamedTuple):
@@ -33,42 +44,88 @@ class Record(NamedTuple):
 
 
 class Recorder:
-    """Appends chunks to a recording; safe to call from the reader and the command thread."""
+    """Appends chunks to a gzip recording; safe to call from the reader and the command thread."""
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
         self._file: BinaryIO = self.path.open("wb")
-        self._file.write(MAGIC)
-        self._file.flush()
+        self._zip = zlib.compressobj(LEVEL, zlib.DEFLATED, _GZIP_WBITS)
         self._lock = threading.Lock()
+        self._append(MAGIC)
 
     def write(self, data: bytes, direction: int = FROM_UNIT, time_ns: int | None = None) -> None:
         stamp = time.time_ns() if time_ns is None else time_ns
         with self._lock:
             if self._file.closed:
                 return
-            self._file.write(_RECORD.pack(stamp, direction, len(data)) + data)
-            self._file.flush()
+            self._append(_RECORD.pack(stamp, direction, len(data)) + data)
 
     def close(self) -> None:
         with self._lock:
+            if self._file.closed:
+                return
+            self._file.write(self._zip.flush(zlib.Z_FINISH))
             self._file.close()
+
+    def _append(self, data: bytes) -> None:
+        self._file.write(self._zip.compress(data) + self._zip.flush(zlib.Z_SYNC_FLUSH))
+        self._file.flush()
+
+
+def _stream(path: str | Path) -> Iterator[bytes]:
+    """The recording's bytes, decompressed if it is gzip; a compressed stream cut short ends quietly."""
+    with Path(path).open("rb") as handle:
+        head = handle.read(2)
+        if head != GZIP_MAGIC:
+            yield head
+            while chunk := handle.read(_CHUNK):
+                yield chunk
+            return
+        unzip = zlib.decompressobj(_GZIP_WBITS)
+        data = head
+        while data:
+            try:
+                out = unzip.decompress(data)
+            except zlib.error as exc:
+                raise ConfigError(path, "", "an SG raw recording (gzip)", str(exc)) from None
+            if out:
+                yield out
+            if unzip.eof:
+                return
+            data = handle.read(_CHUNK)
+
+
+class _Reader:
+    """Exact reads from a stream of chunks."""
+
+    def __init__(self, chunks: Iterator[bytes]) -> None:
+        self._chunks, self._buffer = chunks, bytearray()
+
+    def read(self, size: int) -> bytes:
+        while len(self._buffer) < size:
+            chunk = next(self._chunks, None)
+            if chunk is None:
+                break
+            self._buffer += chunk
+        out = bytes(self._buffer[:size])
+        del self._buffer[:size]
+        return out
 
 
 def read_records(path: str | Path) -> Iterator[Record]:
     """Every complete record; a record cut short by a crash ends the iteration quietly."""
-    with Path(path).open("rb") as handle:
-        if handle.read(len(MAGIC)) != MAGIC:
-            raise ConfigError(path, "", "an SG raw recording (starting with SGRAW1)")
-        while True:
-            head = handle.read(_RECORD.size)
-            if len(head) < _RECORD.size:
-                return
-            stamp, direction, length = _RECORD.unpack(head)
-            data = handle.read(length)
-            if len(data) < length:
-                return
-            yield Record(stamp, direction, data)
+    reader = _Reader(_stream(path))
+    if reader.read(len(MAGIC)) != MAGIC:
+        raise ConfigError(path, "", "an SG raw recording (starting with SGRAW1, plain or gzip)")
+    while True:
+        head = reader.read(_RECORD.size)
+        if len(head) < _RECORD.size:
+            return
+        stamp, direction, length = _RECORD.unpack(head)
+        data = reader.read(length)
+        if len(data) < length:
+            return
+        yield Record(stamp, direction, data)
 
 
 def received_bytes(path: str | Path) -> bytes:

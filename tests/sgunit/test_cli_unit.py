@@ -84,9 +84,10 @@ def test_no_port_is_a_clear_error() -> None:
         run("info")
 
 
-def test_vanished_port_exits_1_with_a_message(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert run("info", "--port", str(tmp_path / "ttyNONE")) == 1
-    assert "cannot open" in capsys.readouterr().err
+def test_vanished_port_exits_2_with_one_message(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli_main.main(["unit", "info", "--port", str(tmp_path / "ttyNONE")]) == 2  # issue 16.2
+    err = capsys.readouterr().err
+    assert err.startswith("bench: error: cannot open") and err.count("[Errno") == 1
 
 
 STATIONS = Path(__file__).parents[2] / "fixtures" / "stations"
@@ -95,7 +96,7 @@ STATIONS = Path(__file__).parents[2] / "fixtures" / "stations"
 def test_station_file_supplies_the_port(capsys: pytest.CaptureFixture[str]) -> None:
     assert run("info", "--station", str(STATIONS / "sim.toml"), "--json") == 0  # simulated: started in-process
     assert json.loads(capsys.readouterr().out)["identity"]["serial_number"] == "SIM-PAPER-0001"
-    assert run("info", "--station", str(STATIONS / "socketcan-lab.toml")) == 1  # no /dev/ttyUSB0 here
+    assert cli_main.main(["unit", "info", "--station", str(STATIONS / "socketcan-lab.toml")]) == 2  # no ttyUSB0
     assert "/dev/ttyUSB0" in capsys.readouterr().err
 
 

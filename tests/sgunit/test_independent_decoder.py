@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import struct
+import zlib
 from pathlib import Path
 
 from fake_core import heading_at
@@ -26,8 +27,9 @@ def crc32_from_doc(data: bytes) -> int:
 
 
 def recording_from_doc(path: Path) -> bytes:
-    """Section 9: magic, then (i64 time, u8 direction, u32 length, bytes) records; direction 0 = from unit."""
-    data = path.read_bytes()
+    """Section 9: a gzip stream of magic, then (i64 time, u8 direction, u32 length, bytes) records;
+    direction 0 = from unit."""
+    data = zlib.decompressobj(wbits=31).decompress(path.read_bytes())  # gzip, trailer or not
     assert data[:8] == b"SGRAW1\r\n"
     pos, out = 8, bytearray()
     while pos + 13 <= len(data):
