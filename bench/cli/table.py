@@ -15,7 +15,8 @@ from pathlib import Path
 
 import can
 
-from bench.cli.arguments import error_text, fail, number
+from bench.cli.arguments import fail, number
+from bench.cli.diagnose import can_open_failure
 from bench.config import ConfigError
 from bench.station import AXIS_NAMES, DEFAULT_STATION, load_station
 from bench.turntable import Turntable, TurntableFault, open_turntable
@@ -55,8 +56,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         table = open_turntable(station, args.can_log)
     except (can.CanError, OSError) as exc:
-        return fail(f"cannot open CAN {station.can.interface} channel {station.can.channel!r} "
-                    f"({args.station}): {error_text(exc)}")
+        return fail(can_open_failure(station, exc))
     except TurntableFault as exc:
         print(f"bench: table fault: {exc}", file=sys.stderr)
         return 1

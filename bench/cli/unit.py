@@ -199,8 +199,9 @@ def _set_rates(driver: UnitDriver, sub: Any, args: argparse.Namespace) -> None:
         divisors = [d for d in range(1, int(sample_rate) + 1) if sample_rate % d == 0]
         raise ConfigError("command line", "--attitude-rate/--raw-rate/--nmea-rate",
                           f"rates in Hz the unit accepts ({exc}): 0 (off) or a divisor of its sample rate "
-                          f"{sample_rate:g} Hz ({', '.join(map(str, divisors))}), with attitude*54 + raw*74 + "
-                          f"nmea*82 B/s within 90 % of {driver.baudrate} Bd / 10",
+                          f"{sample_rate:g} Hz ({', '.join(map(str, divisors))}); attitude and NMEA at most, and dividing, "
+                          f"the unit's attitude solution rate; attitude*54 + raw*74 + nmea*82 B/s within 90 % of "
+                          f"{driver.baudrate} Bd / 10",
                           f"attitude {rates['attitude']}, raw {rates['raw']}, nmea {rates['nmea']}") from None
 
 

@@ -12,9 +12,11 @@ last :class:`Finished` or :class:`Failed`. GUI to child: one of ``COMMANDS`` at 
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
 import queue
+import shutil
 import signal
 import threading
 import time
@@ -30,6 +32,7 @@ from bench.campaign.runner import HISTORY, Outcome, run_campaign
 from bench.config import ConfigError
 from bench.engine.engine import Engine
 from bench.engine.events import Event, LogLine
+from bench.records.record import SNAPSHOT
 from bench.gui.live_feed import LiveFeed
 from bench.gui.station_view import StationView
 from bench.sgunit.driver import UnitDriver
@@ -54,6 +57,10 @@ class CampaignRequest:
     out: Path | None = None
     history: Path = HISTORY
     render_report: bool = True
+    resume: Path | None = None
+    """An unfinished record to go on with (run_campaign(resume=...): its procedure and parameters)."""
+    confirmation: str = ""
+    """What the operator confirmed before the start (unit mounted, table clear): recorded as an event."""
 
 
 @dataclass(frozen=True)
@@ -121,6 +128,7 @@ class _Child:
         self.started = threading.Event()
         """Set at the engine's first state change: from then on it obeys commands."""
         self.cancelled = False
+        self.refused: Path | None = None
         self.done = threading.Event()
 
     def run(self) -> None:
@@ -140,11 +148,13 @@ class _Child:
         r = self.request
         try:
             outcome = run_campaign(r.procedure, r.station, sim_unit=r.sim_unit, assignments=r.assignments, out=r.out,
-                                   history=r.history, subscribers=[self._event], on_open=self._opened,
-                                   on_engine=self._engine)
+                                   resume=r.resume, history=r.history, subscribers=[self._event],
+                                   on_open=self._opened, on_engine=self._engine)
         except Cancelled:
+            self._remove_orphan()
             return Failed("cancelled before the campaign started")
         except ConfigError as exc:
+            self._remove_orphan()
             return Failed(str(exc))
         except (UnitError, TurntableFault, can.CanError, OSError) as exc:
             return Failed(f"could not finish: {exc}")
@@ -155,17 +165,33 @@ class _Child:
     # --- run_campaign's hooks ------------------------------------------------------------------------
     def _opened(self, table: Any, unit: UnitDriver) -> None:
         identity = unit.identity()
+        if unit.recorder is not None and self.request.resume is None:
+            self.refused = unit.recorder.current_path().parent  # the new record's directory, until the unit is accepted
         if identity.serial_number != self.request.unit_serial.strip():
             raise ConfigError("unit", "serial_number", f"the serial number of the unit on the station "
                               f"({identity.serial_number})", self.request.unit_serial)
         if self.cancelled:
             raise Cancelled()
+        self.refused = None
         self.table, self.unit = table, unit
         self.feed.attach(table, unit)
         self.events.put(Opened(identity))
 
     def _engine(self, engine: Engine) -> None:
         self.engine = engine
+        if self.request.confirmation:  # into the record's event log (events.jsonl), before the first step
+            engine.bus.publish(LogLine("info", f"operator confirmed: {self.request.confirmation}"))
+
+    def _remove_orphan(self) -> None:
+        """A campaign refused once its station was open (a wrong serial, a cancel) leaves no record behind:
+        the new directory then holds only this attempt's serial and CAN logs, and no snapshot."""
+        directory, self.refused = self.refused, None
+        if directory is None or not directory.is_dir() or (directory / SNAPSHOT).exists():
+            return
+        shutil.rmtree(directory, ignore_errors=True)
+        if self.request.out is None:
+            with contextlib.suppress(OSError):
+                directory.parent.rmdir()  # reports/<serial>/ if this was its only record
 
     def _event(self, event: Event) -> None:
         self.events.put(event)

@@ -10,16 +10,19 @@ from PyQt6.QtWidgets import (
     QAbstractItemView, QHBoxLayout, QPushButton, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget,
 )
 
+from bench.cli.history import figures_text, local_time, read_history
 from bench.gui.campaign import render_in_thread
-from bench.records.history import Entry, History
+from bench.records.history import Entry
 
 VERDICT_COLOURS = {"PASS": "#c8f0c8", "FAIL": "#f5c0c0", "UNFINISHED": "#f0e0a0"}
-COLUMNS = ("started", "unit", "procedure", "verdict", "key figures", "record")
+COLUMNS = ("started (local time)", "unit", "procedure", "verdict", "key figures", "record")
 
 
 class HistoryPanel(QWidget):
     report_ready = pyqtSignal(str)
     log = pyqtSignal(str, str)
+    resume_requested = pyqtSignal(str)
+    """The record directory of an unfinished campaign the operator wants to go on with."""
 
     def __init__(self, history: Path, parent: QWidget | None = None) -> None:
         super().__init__(parent)
@@ -34,36 +37,56 @@ class HistoryPanel(QWidget):
         self.refresh_button = QPushButton("Refresh")
         self.open_button = QPushButton("Open report")
         self.regenerate_button = QPushButton("Regenerate report")
+        self.resume_button = QPushButton("Resume selected")
+        self.resume_button.setObjectName("resume-record")
+        self.resume_button.setToolTip("go on with an UNFINISHED campaign in its own record (what it measured is "
+                                      "kept; the same procedure, parameters and unit)")
+        self.resume_button.setEnabled(False)
+        self.resume_button.clicked.connect(self.request_resume)
         self.refresh_button.clicked.connect(self.refresh)
         self.open_button.clicked.connect(self.open_report)
         self.regenerate_button.clicked.connect(self.regenerate)
         self.opener = lambda path: QDesktopServices.openUrl(QUrl.fromLocalFile(str(path)))
         """How a report is shown (tests replace it)."""
         buttons = QHBoxLayout()
-        for b in (self.refresh_button, self.open_button, self.regenerate_button):
+        for b in (self.refresh_button, self.open_button, self.regenerate_button, self.resume_button):
             buttons.addWidget(b)
         buttons.addStretch(1)
         layout = QVBoxLayout(self)
         layout.addWidget(self.table)
         layout.addLayout(buttons)
         self._renders: list[object] = []
+        self.table.itemSelectionChanged.connect(self._selection_changed)
         self.refresh()
 
     def refresh(self) -> None:
         try:
-            self.entries = list(reversed(History(self.history).entries()))  # newest first
+            self.entries = list(reversed(read_history(self.history, must_exist=False)))  # newest first
         except Exception as exc:  # a locked or broken database is reported, not raised
-            self.log.emit("error", f"history {self.history}: {type(exc).__name__}: {exc}")
+            self.log.emit("error", f"history: {exc}")
             return
         self.table.setRowCount(len(self.entries))
         for row, e in enumerate(self.entries):
-            figures = "  ".join(f"{k} {v:.4f}" for k, v in e.key_figures.items())
-            for column, text in enumerate((e.started, e.unit_serial, e.procedure, e.verdict, figures, e.record_path)):
+            figures = figures_text(e.key_figures)
+            for column, text in enumerate((local_time(e.started), e.unit_serial, e.procedure, e.verdict, figures,
+                                           e.record_path)):
                 item = QTableWidgetItem(text)
+                item.setToolTip(text if column != 4 else "\n".join(f"{k} = {v}" for k, v in e.key_figures.items()))
                 if column == 3:
                     item.setBackground(QColor(VERDICT_COLOURS.get(e.verdict, "#ffffff")))
                 self.table.setItem(row, column, item)
         self.table.resizeColumnsToContents()
+
+    def _selection_changed(self) -> None:
+        entry = self.selected()
+        self.resume_button.setEnabled(entry is not None and entry.verdict == "UNFINISHED")
+
+    def request_resume(self) -> None:
+        entry = self.selected()
+        if entry is None or entry.verdict != "UNFINISHED":
+            self.log.emit("warning", "select an UNFINISHED campaign to resume")
+            return
+        self.resume_requested.emit(entry.record_path)
 
     def selected(self) -> Entry | None:
         rows = self.table.selectionModel().selectedRows()

@@ -11,8 +11,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from PyQt6.QtCore import pyqtSignal
-from PyQt6.QtGui import QColor, QFont
+from PyQt6.QtCore import Qt, QUrl, pyqtSignal
+from PyQt6.QtGui import QColor, QDesktopServices, QFont
 from PyQt6.QtWidgets import (
     QComboBox, QFormLayout, QHBoxLayout, QLabel, QLineEdit, QListWidget, QListWidgetItem, QProgressBar, QPushButton,
     QScrollArea, QVBoxLayout, QWidget,
@@ -105,6 +105,17 @@ class ProcedurePanel(QWidget):
         self.rule = QLabel("")
         self.rule.setObjectName("decision-rule")
         self.rule.setWordWrap(True)
+        self.report_button = QPushButton("Open report")
+        self.report_button.setObjectName("open-report")
+        self.report_button.setEnabled(False)
+        self.report_button.clicked.connect(self.open_report)
+        self.record_path = QLabel("")
+        self.record_path.setObjectName("record-path")
+        self.record_path.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
+        self.record_path.setStyleSheet("QLabel { font-family: monospace; }")
+        self.report: Path | None = None
+        self.opener = lambda path: QDesktopServices.openUrl(QUrl.fromLocalFile(str(path)))
+        """How a report is shown (tests replace it)."""
 
         top = QFormLayout()
         top.addRow("procedure", self.picker)
@@ -124,11 +135,17 @@ class ProcedurePanel(QWidget):
         layout.addWidget(self.steps, 2)
         layout.addWidget(QLabel("measurements"))
         layout.addWidget(self.measurements, 1)
-        layout.addWidget(self.banner)
+        verdict_row = QHBoxLayout()
+        verdict_row.addWidget(self.banner, 1)
+        verdict_row.addWidget(self.report_button)
+        layout.addLayout(verdict_row)
+        layout.addWidget(self.record_path)
         layout.addWidget(self.rule)
 
         self.picker.currentTextChanged.connect(self.pick)
         self.start_button.clicked.connect(self.request_start)
+        self.unavailable: str | None = None
+        """Why the station cannot open (Start is disabled meanwhile), or None."""
         self.verdicts: dict[str, str] = {}
         self._measured: list[Measurement] = []
         self._step_items: dict[int, QListWidgetItem] = {}
@@ -158,6 +175,8 @@ class ProcedurePanel(QWidget):
 
     def request_start(self) -> bool:
         """Check the form and the serial number; emit start_requested. False (with the reason shown) if not."""
+        if self.unavailable:
+            return self._refuse(f"the station is not available: {self.unavailable}")
         if self.form is None:
             return self._refuse(self.message.text() or "pick a procedure")
         if self.form.validate() is None:
@@ -187,6 +206,8 @@ class ProcedurePanel(QWidget):
         self.rule.setText("")
         self.banner.setProperty("verdict", None)
         self.banner.setStyleSheet("")
+        self.record_path.setText("")
+        self.set_report(None)
         self.progress.setValue(0)
         self.remaining.setText("")
         self.state.setText("opening the station …")
@@ -194,7 +215,8 @@ class ProcedurePanel(QWidget):
     def set_live(self, state: State | None) -> None:
         """Enable the buttons that make sense in ``state`` (None: no campaign)."""
         idle = state is None
-        self.start_button.setEnabled(idle)
+        self._live_state = state
+        self.start_button.setEnabled(idle and not self.unavailable)
         self.picker.setEnabled(idle)
         self.form_area.setEnabled(idle)
         self.serial.setEnabled(idle)
@@ -202,6 +224,16 @@ class ProcedurePanel(QWidget):
         self.resume_button.setEnabled(state in (State.PAUSING, State.PAUSED))
         self.stop_button.setEnabled(state in (State.RUNNING, State.PAUSING, State.PAUSED))
         self.abort_button.setEnabled(state in (State.RUNNING, State.PAUSING, State.PAUSED, State.STOPPING))
+
+    def set_station_unavailable(self, text: str | None) -> None:
+        """The station cannot open (``text`` says why): Start is disabled until it opens again."""
+        self.unavailable = text
+        if self._live_state is None:
+            self.set_live(None)
+            if text:
+                self.state.setText("station not available — Start disabled until Connect succeeds")
+            elif self.state.text().startswith("station not available"):
+                self.state.setText("idle")
 
     def set_starting(self) -> None:
         """While the campaign's station opens: no engine yet, so nothing to press."""
@@ -251,14 +283,28 @@ class ProcedurePanel(QWidget):
         if outcome.results is None:
             verdict = "UNFINISHED"
             self.banner.setText(f"UNFINISHED — {outcome.detail}")
-            self.rule.setText(f"No verdict: the campaign did not finish. The record is kept: {outcome.directory}")
+            self.rule.setText("No verdict: the campaign did not finish. The record is kept: resume it from the "
+                              "History tab (Resume selected) or with `bench run --resume`.")
         else:
             verdict = outcome.results["verdict"]
             rules = "; ".join(f"{m.name} {m.value:.4g} {m.unit} {limit_text(m)}: {m.verdict}" for m in self._measured)
             self.banner.setText(f"{verdict} — {outcome.results['procedure']} on {outcome.results['unit_serial']}")
-            self.rule.setText(f"Decision rule: {DECISION_RULE}. {rules}. Record: {outcome.directory}")
+            self.rule.setText(f"Decision rule: {DECISION_RULE}. {rules}.")
+        self.record_path.setText(f"record: {outcome.directory}")
+        self.set_report(next((outcome.directory / n for n in ("report.pdf", "report.html")
+                              if (outcome.directory / n).exists()), None))
         self.banner.setProperty("verdict", verdict)
         self.banner.setStyleSheet(f"QLabel {{ background: {LAMP[verdict]}; color: white; padding: 8px; }}")
+
+    def set_report(self, path: Path | None) -> None:
+        """The report beside the verdict: enabled once it exists (it is rendered after the end)."""
+        self.report = Path(path) if path else None
+        self.report_button.setEnabled(self.report is not None)
+        self.report_button.setToolTip(str(self.report) if self.report else "no report (yet)")
+
+    def open_report(self) -> None:
+        if self.report is not None:
+            self.opener(self.report)
 
     def show_failure(self, text: str) -> None:
         self.set_live(None)

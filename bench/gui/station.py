@@ -21,6 +21,7 @@ import can
 from PyQt6.QtCore import QObject, pyqtSignal
 
 from bench.campaign.runner import open_station
+from bench.cli.diagnose import can_open_failure
 from bench.config import ConfigError
 from bench.sgunit.errors import UnitError
 from bench.station import load_station
@@ -31,6 +32,10 @@ IDLE_ATTITUDE_HZ = 10
 IDLE_RAW_HZ = 100
 
 
+class StationUnavailable(RuntimeError):
+    """The station's bus cannot be opened; the message says which, why and what to try."""
+
+
 class StationConnection(QObject):
     opened = pyqtSignal(object, object, object)
     """(table, unit, identity)"""
@@ -39,6 +44,8 @@ class StationConnection(QObject):
     busy = pyqtSignal(str)
     """What the station is doing ("" when it is free for the next command)."""
     done = pyqtSignal(str)
+    unavailable = pyqtSignal(str)
+    """The station could not be opened: why (a CAN interface names its bus, channel and likely cause)."""
 
     def __init__(self, parent: QObject | None = None) -> None:
         super().__init__(parent)
@@ -71,8 +78,14 @@ class StationConnection(QObject):
                 table, unit = open_station(station, stack, sim_unit=sim_unit, speed=speed)
                 identity = unit.identity()
                 unit.set_output(attitude_rate_hz=IDLE_ATTITUDE_HZ, raw_rate_hz=raw_rate_hz)
-            except BaseException:
+            except (can.CanError, OSError) as exc:  # the unit's port errors are UnitErrors: this is the bus
                 stack.close()
+                text = can_open_failure(station, exc)
+                self.unavailable.emit(text)
+                raise StationUnavailable(text) from None
+            except BaseException as exc:
+                stack.close()
+                self.unavailable.emit(str(exc) or type(exc).__name__)
                 raise
             self._stack, self.table, self.unit, self.identity = stack, table, unit, identity
             self.station_path = Path(station_path)
@@ -148,7 +161,7 @@ class StationConnection(QObject):
                 message = action()
                 if message:
                     self.done.emit(message)
-            except ConfigError as exc:
+            except (ConfigError, StationUnavailable) as exc:
                 self.error.emit(str(exc))
             except (UnitError, TurntableFault, can.CanError, OSError, TimeoutError) as exc:
                 self.error.emit(f"{what}: {exc}")

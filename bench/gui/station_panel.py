@@ -12,7 +12,7 @@ import math
 from collections.abc import Callable
 from typing import Any
 
-from PyQt6.QtCore import QTimer
+from PyQt6.QtCore import QTimer, pyqtSignal
 from PyQt6.QtWidgets import (
     QDoubleSpinBox, QGridLayout, QGroupBox, QLabel, QMessageBox, QPushButton, QVBoxLayout, QWidget,
 )
@@ -46,7 +46,13 @@ def flags_text(flags: int) -> str:
     return ", ".join(names) or "none"
 
 
+TABLE_CLEAR = "Is the table clear (nobody and nothing within its reach) and the unit mounted?"
+
+
 class StationPanel(QWidget):
+    confirmed = pyqtSignal(str, bool)
+    """(question, answer) of every confirmation the operator was asked: the window records each."""
+
     def __init__(self, connection: StationConnection, feed: LiveFeed, source: Callable[[], StationView | None],
                  parent: QWidget | None = None) -> None:
         super().__init__(parent)
@@ -60,6 +66,14 @@ class StationPanel(QWidget):
         self.connect_button = QPushButton("Connect")
         self.disconnect_button = QPushButton("Disconnect")
         self.activity = QLabel("")
+        self.link = QLabel("")
+        self.link.setObjectName("link-state")
+        """Connected or not, shown in the window's status bar (and here): the one place the operator looks."""
+        self.link_here = QLabel("")
+        self.link_here.setObjectName("link-state-panel")
+        self.link_here.setWordWrap(True)
+        self.unavailable: str | None = None
+        """Why the last open failed (None once the station opened)."""
         self.bus = QLabel("closed")
         self.bus.setObjectName("can-bus")
         top = QGridLayout()
@@ -70,6 +84,7 @@ class StationPanel(QWidget):
         top.addWidget(self.connect_button, 2, 0)
         top.addWidget(self.disconnect_button, 2, 1)
         top.addWidget(self.activity, 2, 2, 1, 2)
+        top.addWidget(self.link_here, 3, 0, 1, 4)
 
         axes_box = QGroupBox("Turntable")
         grid = QGridLayout(axes_box)
@@ -124,6 +139,7 @@ class StationPanel(QWidget):
         self.reset_button.clicked.connect(self.reset)
         connection.busy.connect(self.activity.setText)
         connection.opened.connect(self._opened)
+        connection.unavailable.connect(self._unavailable)
         self.identity_text = "–"
         self.campaign_running = False
         self.timer = QTimer(self)
@@ -145,7 +161,7 @@ class StationPanel(QWidget):
             self.connection.error.emit(str(exc))
             return False
         target = math.degrees(current) + delta_deg
-        if not self.confirm(f"Move the {axis} axis by {delta_deg:+g} deg, to {target:.3f} deg?"):
+        if not self.ask_recorded(f"Move the {axis} axis by {delta_deg:+g} deg, to {target:.3f} deg? {TABLE_CLEAR}"):
             return False
         try:
             self.connection.jog(axis, delta_deg)
@@ -158,10 +174,17 @@ class StationPanel(QWidget):
         if not self.connection.is_open or self.campaign_running:
             self.connection.error.emit("homing: the idle station is not open")
             return False
-        if not self.confirm("Home all three axes (each drive's homing method from the station file)?"):
+        if not self.ask_recorded("Home all three axes (each drive's homing method from the station file)? "
+                                 + TABLE_CLEAR):
             return False
         self.connection.home()
         return True
+
+    def ask_recorded(self, question: str) -> bool:
+        """The operator's answer to ``question``, announced (``confirmed``) so that it is recorded."""
+        answer = bool(self.confirm(question))
+        self.confirmed.emit(question, answer)
+        return answer
 
     def reset(self) -> None:
         if self.connection.is_open and not self.campaign_running:
@@ -175,10 +198,33 @@ class StationPanel(QWidget):
         idle = self.connection.is_open and not self.campaign_running
         for button in (*self.jog_buttons, self.home_button, self.reset_button):
             button.setEnabled(idle)
-        self.connect_button.setEnabled(not self.campaign_running)
+        self.connect_button.setEnabled(not self.campaign_running and not self.connection.is_open)
         self.disconnect_button.setEnabled(idle)
+        self._show_link()
+
+    def _show_link(self) -> None:
+        if self.campaign_running:
+            text, colour = "● station in use by the campaign", "#1f5fbf"
+        elif self.connection.is_open:
+            serial = getattr(self.connection.identity, "serial_number", "?")
+            text, colour = f"● connected — {self.connection.station_path} — unit {serial}", "#2e7d32"
+        elif self.unavailable:
+            text, colour = f"✖ not connected: {self.unavailable}", "#c62828"
+        else:
+            text, colour = "○ not connected (press Connect on the Station tab)", "#666666"
+        if text != self.link.text():
+            for label in (self.link, self.link_here):
+                label.setText(text)
+                label.setStyleSheet(f"QLabel {{ color: {colour}; font-weight: bold; }}")
+            self.link.setToolTip(text)
+
+    def _unavailable(self, text: str) -> None:
+        self.unavailable = text
+        self._enable_commands()
 
     def _opened(self, table: Any, unit: Any, identity: Any) -> None:
+        if table is not None:
+            self.unavailable = None
         self.identity_text = (f"{identity.serial_number} — {identity.model}, firmware {identity.firmware}, "
                               f"calibration v{identity.calibration_version}, {identity.sample_rate_hz:g} Hz")
         self._enable_commands()

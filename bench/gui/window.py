@@ -23,7 +23,9 @@ from bench.gui.procedure_panel import ProcedurePanel
 from bench.gui.station import IDLE_RAW_HZ, StationConnection
 from bench.gui.station_panel import StationPanel
 from bench.gui.station_view import StationView
-from bench.records.record import campaign_id
+from bench.config import ConfigError
+from bench.gui.journal import JOURNAL, OperatorJournal
+from bench.records.record import Record, campaign_id
 from bench.station import DEFAULT_STATION
 
 
@@ -55,7 +57,7 @@ class MainWindow(QMainWindow):
 
         self.log = LogPane()
         self.procedure = ProcedurePanel(settings.procedure)
-        self.live = LivePanel(self.feed)
+        self.live = LivePanel(self.feed, self.current_station)
         self.station = StationPanel(self.connection, self.feed, self.current_station)
         self.station.station_file.setText(str(settings.station))
         self.history = HistoryPanel(settings.history)
@@ -85,13 +87,18 @@ class MainWindow(QMainWindow):
         self.controller.failed.connect(self.on_failed)
         self.controller.log.connect(self.log.add)
         self.controller.opened.connect(self._campaign_opened)
-        self.controller.report_ready.connect(lambda path: self.log.add("info", f"report {path}"))
+        self.controller.report_ready.connect(self._report_ready)
         self.history.log.connect(self.log.add)
         self.history.report_ready.connect(self._report_regenerated)
+        self.history.resume_requested.connect(lambda path: self.resume_campaign(Path(path)))
+        self.journal = OperatorJournal(settings.history.parent / JOURNAL)
+        self.station.confirmed.connect(self.journal.add)
         self.connection.error.connect(self._station_error)
         self.connection.done.connect(lambda text: self.log.add("info", text))
         self.connection.opened.connect(lambda table, unit, identity: self._idle_opened(identity))
         self.connection.closed.connect(self._idle_closed)
+        self.connection.unavailable.connect(self.procedure.set_station_unavailable)
+        self.statusBar().addPermanentWidget(self.station.link)
         self.station.connect_button.clicked.connect(self.connect_station)
         self.station.disconnect_button.clicked.connect(self.connection.close)
         self._pending: CampaignRequest | None = None
@@ -113,7 +120,7 @@ class MainWindow(QMainWindow):
                              raw_rate_hz=self.settings.raw_rate_hz)
 
     def _idle_opened(self, identity) -> None:  # noqa: ANN001
-        self.live.clear()
+        self.procedure.set_station_unavailable(None)  # the live traces stay until the operator clears them
 
     def _idle_closed(self) -> None:
         if self._pending is not None:
@@ -131,12 +138,27 @@ class MainWindow(QMainWindow):
         self.station.set_identity(identity)
         self.log.add("info", "campaign station open")
 
-    def start_campaign(self, procedure: str, assignments: list[str], serial: str) -> None:
+    def start_campaign(self, procedure: str, assignments: list[str], serial: str,
+                       resume: Path | None = None) -> bool:
+        """Check what can be checked here, ask the operator's confirmation (recorded), launch. False if refused."""
+        identity = self.connection.identity
+        if identity is not None and identity.serial_number != serial:  # refused before any record is begun
+            self.procedure.show_failure(f"unit: serial_number: expected the serial number of the unit on the station "
+                                        f"({identity.serial_number}), got {serial!r}")
+            return False
+        what = f"resume {resume.name} ({procedure})" if resume else procedure
+        question = (f"Before the campaign ({what}): is the unit {serial} mounted on the table as the station file "
+                    f"says, and is the table clear (nobody and nothing within its reach)? The table will move.")
+        if not self.station.ask_recorded(question):
+            self.procedure.show_failure("not started: the operator did not confirm that the unit is mounted and "
+                                        "the table clear")
+            return False
         out = None
-        if self.settings.records is not None:
+        if self.settings.records is not None and resume is None:
             out = self.settings.records / f"{serial}-{campaign_id()}-{uuid.uuid4().hex[:6]}"
         request = CampaignRequest(procedure, self.settings.station, serial, list(assignments), self.settings.sim_unit,
-                                  out, self.settings.history, self.settings.render_reports)
+                                  out, self.settings.history, self.settings.render_reports, resume=resume,
+                                  confirmation=f"{question} — yes")
         self._limit_from_form()
         self.station.set_campaign_running(True)
         self.procedure.set_starting()
@@ -146,9 +168,26 @@ class MainWindow(QMainWindow):
             self.connection.close()
         else:
             self._launch(request)
+        return True
+
+    def resume_campaign(self, directory: Path) -> bool:
+        """Go on with an unfinished record (``run_campaign(resume=...)`` checks it: same procedure, parameters
+        and unit); the serial number must be entered as for a new campaign."""
+        try:
+            snapshot = Record.open(directory).snapshot
+        except (ConfigError, OSError, ValueError) as exc:
+            self.procedure.show_failure(f"cannot resume {directory}: {exc}")
+            return False
+        serial = self.procedure.serial.text().strip()
+        if not serial:
+            self.procedure.show_failure("unit serial number: required before resuming (as on the unit's label)")
+            return False
+        self.procedure.picker.setCurrentText(snapshot["procedure"])
+        self.procedure.reset_view()
+        self.log.add("info", f"resuming {directory}")
+        return self.start_campaign(snapshot["procedure"], [], serial, resume=directory)
 
     def _launch(self, request: CampaignRequest) -> None:
-        self.live.clear()
         self.controller.start(request)
 
     def on_event(self, event: Event) -> None:
@@ -175,8 +214,14 @@ class MainWindow(QMainWindow):
         if self.settings.connect:
             self.connect_station()
 
+    def _report_ready(self, path: str) -> None:
+        self.log.add("info", f"report {path}")
+        self.procedure.set_report(Path(path))
+
     def _report_regenerated(self, path: str) -> None:
         self.log.add("info", f"report regenerated: {path}")
+        if self.procedure.record_path.text() == f"record: {Path(path).parent}":
+            self.procedure.set_report(Path(path))
         self.history.refresh()
 
     def _limit_from_form(self) -> None:

@@ -29,7 +29,8 @@ def test_a_short_campaign_runs_to_the_end_and_shows_the_verdict_of_results_json(
     results = json.loads((outcome.directory / "results.json").read_text())
     assert panel.verdict == results["verdict"] == results["run_to_run"]["verdict"]
     assert panel.banner.text().startswith(results["verdict"])
-    assert "Decision rule" in panel.rule.text() and str(outcome.directory) in panel.rule.text()
+    assert "Decision rule" in panel.rule.text() and panel.record_path.text() == f"record: {outcome.directory}"
+    assert not panel.report_button.isEnabled()              # no report rendered in these tests (yet)
     lamps = [panel.measurements.item(i).text() for i in range(panel.measurements.count())]
     section = results["run_to_run"]
     assert len(lamps) == 2
@@ -60,6 +61,10 @@ def test_a_short_campaign_runs_to_the_end_and_shows_the_verdict_of_results_json(
     assert (outcome.directory / "report.pdf").stat().st_size > 0
     history.open_report()
     assert opened == [outcome.directory / "report.pdf"]
+    panel.opener = opened.append                            # and by the verdict, now that it exists (16.6)
+    qtbot.waitUntil(panel.report_button.isEnabled, timeout=5000)
+    click(qtbot, panel.report_button)
+    assert opened[-1] == outcome.directory / "report.pdf"
 
 
 def test_pause_holds_at_a_step_boundary_and_resume_goes_on_to_the_end(make_window, qtbot, artifacts):

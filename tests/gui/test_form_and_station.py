@@ -79,7 +79,10 @@ def test_the_idle_station_jogs_within_the_soft_limits_homes_and_streams_live_dat
     station.confirm = lambda text: questions.append(text) or True
     station.jog_steps["middle"].setValue(5.0)
     qtbot.mouseClick(station.findChild(type(station.home_button), "jog-middle-plus"), Qt.MouseButton.LeftButton)
-    assert questions == ["Move the middle axis by +5 deg, to 5.000 deg?"]
+    assert questions == ["Move the middle axis by +5 deg, to 5.000 deg? Is the table clear (nobody and nothing "
+                         "within its reach) and the unit mounted?"]
+    journal = window.journal.entries()                           # every confirmation is recorded (issue 16.11)
+    assert [(e["question"], e["answer"]) for e in journal] == [(questions[0], "yes")]
     middle = window.connection.table.axes["middle"]
     qtbot.waitUntil(lambda: "middle moved by +5 deg" in window.log.toPlainText(), timeout=20_000)
     assert math.degrees(middle.angle()) == pytest.approx(5.0, abs=0.01)
