@@ -51,6 +51,12 @@ def clock_text(seconds: float, spacing: float = 1.0) -> str:
     return sign + text
 
 
+def degrees_text(radians: float, decimals: int) -> str:
+    """An angle in degrees with no "-0.000" for a value that rounds to zero."""
+    value = math.degrees(radians)
+    return f"{0.0 if abs(value) < 0.5 * 10 ** -decimals else value:.{decimals}f}"
+
+
 class UnitTimeAxis(pg.AxisItem):
     """A bottom axis of unit time in ``m:ss`` / ``h:mm:ss`` with no SI prefix ("ks" is no time people read)."""
 
@@ -267,4 +273,4 @@ class LivePanel(QWidget):
         view = self.station()
         for name in AXIS_NAMES:
             axis = view.reading.axes.get(name) if view is not None else None
-            self.readouts[f"table-{name}"].setText("–" if axis is None else f"{math.degrees(axis.angle):.3f}")
+            self.readouts[f"table-{name}"].setText("–" if axis is None else degrees_text(axis.angle, 3))

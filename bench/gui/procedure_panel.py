@@ -15,7 +15,7 @@ from PyQt6.QtCore import Qt, QUrl, pyqtSignal
 from PyQt6.QtGui import QColor, QDesktopServices, QFont
 from PyQt6.QtWidgets import (
     QComboBox, QFormLayout, QHBoxLayout, QLabel, QLineEdit, QListWidget, QListWidgetItem, QProgressBar, QPushButton,
-    QScrollArea, QVBoxLayout, QWidget,
+    QScrollArea, QSizePolicy, QVBoxLayout, QWidget,
 )
 
 from bench.campaign.runner import Outcome, load_procedure
@@ -73,6 +73,7 @@ class ProcedurePanel(QWidget):
         self.message.setObjectName("procedure-message")
         self.message.setWordWrap(True)
         self.message.setStyleSheet("color: #b00000;")
+        self.message.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Minimum)  # never squeezed
 
         self.start_button = QPushButton("Start")
         self.pause_button = QPushButton("Pause")

@@ -212,9 +212,12 @@ class StationPanel(QWidget):
             text, colour = f"✖ not connected: {self.unavailable}", "#c62828"
         else:
             text, colour = "○ not connected (press Connect on the Station tab)", "#666666"
-        if text != self.link.text():
+        # the status bar's label stays short (the whole text is on the Station tab and in its tooltip)
+        short = text if len(text) <= 90 else text[:87] + "…"
+        if text != self.link_here.text():
+            self.link_here.setText(text)
+            self.link.setText(short)
             for label in (self.link, self.link_here):
-                label.setText(text)
                 label.setStyleSheet(f"QLabel {{ color: {colour}; font-weight: bold; }}")
             self.link.setToolTip(text)
 
@@ -250,7 +253,8 @@ class StationPanel(QWidget):
         for name, axis in view.reading.axes.items():
             labels = self.axis_labels[name]
             labels["state"].setText(axis.state.replace("_", " ").lower())
-            labels["angle"].setText(f"{math.degrees(axis.angle):.4f}")
+            angle = math.degrees(axis.angle)
+            labels["angle"].setText(f"{0.0 if abs(angle) < 5e-5 else angle:.4f}")
             labels["rate"].setText(f"{math.degrees(axis.rate):.3f}")
             drive_fault = "FAULT" if axis.statusword & 0x0008 else "–"
             labels["fault"].setText(view.fault if view.fault_axis == name else drive_fault)

@@ -129,7 +129,8 @@ class MainWindow(QMainWindow):
 
     def _station_error(self, text: str) -> None:
         self.log.add("error", text)
-        self.statusBar().showMessage(text, 15000)
+        if self.connection.is_open:  # a failed command; a station that cannot open shows in the link label
+            self.statusBar().showMessage(text, 15000)
         if self._pending is not None and not self.connection.is_open:
             self._idle_closed()
 
