@@ -52,6 +52,10 @@ def read_history(path: Path, *, must_exist: bool = True) -> list[Entry]:
         with path.open("rb") as handle:
             if handle.read(16) != b"SQLite format 3\x00":
                 raise sqlite3.DatabaseError("not an SQLite file")
+        with sqlite3.connect(f"file:{path}?mode=ro", uri=True) as db:  # looked at, never changed
+            tables = {row[0] for row in db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+        if "campaigns" not in tables:
+            raise sqlite3.DatabaseError(f"no table campaigns (tables: {', '.join(sorted(tables)) or 'none'})")
         return History(path).entries()
     except (sqlite3.DatabaseError, ValueError, TypeError) as exc:
         raise ConfigError(path, "", "a campaign history database (SQLite, table campaigns)", str(exc)) from None

@@ -25,11 +25,20 @@ COMMANDS = ("simulate", "unit", "table", "sim", "run", "history", "report", "gui
             "procedures")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The parser; given the command line, only the sub-command it names is imported (some import the report
+    renderer or the unit model, seconds of start-up that ``bench --version`` or ``bench table`` should not pay)."""
     parser = BenchParser(prog="bench", description="Strapdown gyrocompass test-and-calibration bench.")
     parser.add_argument("--version", action="version", version=f"bench {__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name in COMMANDS:
+    first = next((a for a in argv or () if not a.startswith("-")), None)
+    if argv and argv[0] == "--version":
+        wanted: Sequence[str] = ()
+    elif first in COMMANDS:
+        wanted = (first,)
+    else:  # `bench`, `bench --help`, a misspelt command: every command, for the listing
+        wanted = COMMANDS
+    for name in wanted:
         module = importlib.import_module(f"bench.cli.{name}")
         module.add_parser(subparsers)
     return parser
@@ -39,7 +48,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     # python-can's socketcand client warns whenever a TCP read splits a frame (no data is lost):
     # noise on a station served by `bench sim serve`
     logging.getLogger("can.interfaces.socketcand.socketcand").setLevel(logging.ERROR)
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     try:
         return int(args.run(args))

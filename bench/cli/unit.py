@@ -206,27 +206,25 @@ def _set_rates(driver: UnitDriver, sub: Any, args: argparse.Namespace) -> None:
 
 
 def _current_rates(driver: UnitDriver, sub: Any, sample_rate: float) -> dict[str, int]:
-    """The output rates now, from the time stamps of one unit second of messages (NMEA counted)."""
-    first: dict[type, float] = {}
-    counts = {Attitude: 0, RawData: 0, NmeaSentence: 0}
+    """The output rates now, from the time stamps of about one unit second of messages (NMEA: counted)."""
+    stamps: dict[type, list[float]] = {Attitude: [], RawData: []}
+    nmea = 0
     start = driver.clock.sleep(0.0)
-    while True:
+    while (driver.clock.now() or start) <= start + 1.05:
         message = sub.get(timeout=driver.clock.watchdog_s)
-        now = driver.clock.now() or start
-        if now > start + 1.0:
-            break
-        counts[type(message)] += 1
-        if not isinstance(message, NmeaSentence):
-            first.setdefault(type(message), message.time_s)
-    span = max(now - start, 1e-9)
+        if isinstance(message, NmeaSentence):
+            nmea += 1
+        elif type(message) in stamps and message.time_s >= start:
+            stamps[type(message)].append(message.time_s)
+    divisors = [d for d in range(1, int(sample_rate) + 1) if sample_rate % d == 0]
 
-    def rate(kind: type) -> int:
-        estimate = (counts[kind] - (kind in first)) / max(now - first[kind], 1e-9) if kind in first \
-            else counts[kind] / 2 / span  # two sentences per NMEA solution
-        divisors = [d for d in range(1, int(sample_rate) + 1) if sample_rate % d == 0]
-        return 0 if counts[kind] == 0 else min(divisors, key=lambda d: abs(d - estimate))
+    def nearest(estimate: float) -> int:
+        return min(divisors, key=lambda d: abs(d - estimate))
 
-    return {"attitude": rate(Attitude), "raw": rate(RawData), "nmea": rate(NmeaSentence)}
+    rates = {name: nearest((len(t) - 1) / (t[-1] - t[0])) if len(t) > 1 and t[-1] > t[0] else len(t)
+             for name, t in (("attitude", stamps[Attitude]), ("raw", stamps[RawData]))}
+    rates["nmea"] = nearest(nmea / 2 / 1.05) if nmea else 0  # two sentences per NMEA solution
+    return rates
 
 
 def _raw_line(m: RawData) -> str:
