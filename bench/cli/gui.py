@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from bench.campaign.runner import HISTORY
-from bench.config import ConfigError
+from bench.cli.arguments import number
 from bench.station import DEFAULT_STATION, load_station
 
 
@@ -20,15 +20,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--history", type=Path, default=HISTORY, help="campaign history database (SQLite)")
     parser.add_argument("--procedure", default="run_to_run", help="procedure shown first")
     parser.add_argument("--no-connect", action="store_true", help="do not open the station at start-up")
-    parser.add_argument("--sim-speed", type=float, default=1.0, metavar="X",
-                        help="pace of a simulated station between campaigns, x real time (default 1)")
+    parser.add_argument("--sim-speed", type=number(above=0.0, maximum=1000.0), default=1.0, metavar="X",
+                        help="pace of a simulated station between campaigns, x real time")
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     load_station(args.station)  # a bad station file is a ConfigError (exit 2) before any window opens
-    if args.sim_speed <= 0:
-        raise ConfigError("command line", "--sim-speed", "a positive pace (x real time)", args.sim_speed)
     from bench.gui.app import run_gui  # Qt is loaded only for this command
     from bench.gui.window import GuiSettings
 

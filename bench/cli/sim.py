@@ -8,6 +8,7 @@ import signal
 import threading
 from pathlib import Path
 
+from bench.cli.arguments import integer, number
 from bench.config import ConfigError
 from bench.sim.serve import ServedStation
 from bench.sim.unit.definition import load_unit
@@ -26,12 +27,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     serve.add_argument("--station", type=Path, default=DEFAULT_STATION, help="a station file with [simulation]")
     serve.add_argument("--sim-unit", type=Path, help="simulated unit definition (overrides the station's)")
     serve.add_argument("--unit-transport", choices=("pty", "socket"), default="pty")
-    serve.add_argument("--unit-port", type=int, default=0, help="TCP port for --unit-transport socket (0: any)")
-    serve.add_argument("--can-port", type=int, default=0, help="TCP port of the socketcand bridge (0: any)")
+    serve.add_argument("--unit-port", type=integer(0, 65535), default=0,
+                       help="TCP port for --unit-transport socket (0: any)")
+    serve.add_argument("--can-port", type=integer(0, 65535), default=0, help="TCP port of the socketcand bridge (0: any)")
     serve.add_argument("--write-station", type=Path, default=REPO_ROOT / "reports" / "served-station.toml",
                        help="where to write the client station file")
     serve.add_argument("--memory", type=Path, help="the simulated unit's non-volatile memory (JSON)")
-    serve.add_argument("--seconds", type=float, help="stop after this many wall seconds (default: on Ctrl-C)")
+    serve.add_argument("--seconds", type=number(above=0.0), help="stop after this many wall seconds (default: on Ctrl-C)")
     serve.set_defaults(run=run)
     reset = actions.add_parser(
         "reset", help="forget a simulated unit's stored coefficients (its memory in reports/sim-nvm/)",
