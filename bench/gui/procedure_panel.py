@@ -66,6 +66,7 @@ class ProcedurePanel(QWidget):
         self.doc.setWordWrap(True)
         self.form_area = QScrollArea()
         self.form_area.setWidgetResizable(True)
+        self.form_area.setMinimumHeight(80)
         self.serial = QLineEdit()
         self.serial.setObjectName("unit-serial")
         self.serial.setPlaceholderText("required: the serial number on the unit's label")
@@ -73,7 +74,6 @@ class ProcedurePanel(QWidget):
         self.message.setObjectName("procedure-message")
         self.message.setWordWrap(True)
         self.message.setStyleSheet("color: #b00000;")
-        self.message.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Minimum)  # never squeezed
 
         self.start_button = QPushButton("Start")
         self.pause_button = QPushButton("Pause")
@@ -94,8 +94,10 @@ class ProcedurePanel(QWidget):
         self.remaining = QLabel("")
         self.steps = QListWidget()
         self.steps.setObjectName("steps")
+        self.steps.setMinimumHeight(60)  # the lists scroll; the verdict and messages below them must not shrink
         self.measurements = QListWidget()
         self.measurements.setObjectName("measurements")
+        self.measurements.setMinimumHeight(40)
         self.banner = QLabel("")
         self.banner.setObjectName("banner")
         self.banner.setWordWrap(True)
@@ -103,17 +105,21 @@ class ProcedurePanel(QWidget):
         font.setPointSize(16)
         font.setBold(True)
         self.banner.setFont(font)
+        for label in (self.banner, self.message):
+            label.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Minimum)  # never squeezed
         self.rule = QLabel("")
         self.rule.setObjectName("decision-rule")
         self.rule.setWordWrap(True)
+        self.rule.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Minimum)
         self.report_button = QPushButton("Open report")
         self.report_button.setObjectName("open-report")
         self.report_button.setEnabled(False)
         self.report_button.clicked.connect(self.open_report)
-        self.record_path = QLabel("")
+        self.record_path = QLineEdit("")  # read-only: a long path scrolls and copies, never clipped or wrapped
         self.record_path.setObjectName("record-path")
-        self.record_path.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
-        self.record_path.setStyleSheet("QLabel { font-family: monospace; }")
+        self.record_path.setReadOnly(True)
+        self.record_path.setFrame(False)
+        self.record_path.setStyleSheet("QLineEdit { font-family: monospace; background: transparent; }")
         self.report: Path | None = None
         self.opener = lambda path: QDesktopServices.openUrl(QUrl.fromLocalFile(str(path)))
         """How a report is shown (tests replace it)."""

@@ -211,7 +211,7 @@ class StationPanel(QWidget):
         elif self.unavailable:
             text, colour = f"✖ not connected: {self.unavailable}", "#c62828"
         else:
-            text, colour = "○ not connected (press Connect on the Station tab)", "#666666"
+            text, colour = "○ not connected", "#666666"
         # the status bar's label stays short (the whole text is on the Station tab and in its tooltip)
         short = text if len(text) <= 90 else text[:87] + "…"
         if text != self.link_here.text():

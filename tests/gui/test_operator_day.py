@@ -174,6 +174,11 @@ def test_an_unfinished_record_is_resumed_from_the_window_and_confirmations_are_i
         click(qtbot, panel.stop_button)
     directory = finished.args[0].directory
     assert finished.args[0].results is None
+    qtbot.waitUntil(lambda: panel.verdict == "UNFINISHED", timeout=5000)
+    QApplication.processEvents()
+    for label in (panel.banner, panel.rule):                # the verdict and its rule are never squeezed
+        assert label.height() >= label.heightForWidth(label.width()), label.objectName()
+    assert panel.record_path.text() == f"record: {directory}" and panel.record_path.isReadOnly()
     history = window.history
     qtbot.waitUntil(lambda: not window.controller.running, timeout=10_000)
     history.refresh()
