@@ -10,6 +10,7 @@ from pathlib import Path
 from bench.history import History
 from bench.history.chart_plot import plot
 from bench.history.control_chart import METHODS, SHEWHART, station_chart
+from bench.history.display import figures_text, local_time
 from bench.history.entry import VERDICTS
 from bench.history.export import to_csv, to_json
 from bench.history.location import require_existing
@@ -72,9 +73,8 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(to_csv(entries))
     else:
         for e in entries:
-            figures = "  ".join(f"{k} {_number(v)}" for k, v in e.key_figures.items())
-            print(f"{e.started}  {e.station:<12} {e.unit_serial:<20} {e.procedure:<22} {e.verdict:<10} {figures}  "
-                  f"{e.record_path}")
+            print(f"{local_time(e.started)}  {e.station:<12} {e.unit_serial:<20} {e.procedure:<22} {e.verdict:<10} "
+                  f"{figures_text(e.key_figures):<48}  {e.record_path}")
         if not entries:
             print("no campaigns match" if _filtered(args) else "no campaigns yet")
     return EXIT_OK
@@ -100,7 +100,3 @@ def _chart(history: History, args: argparse.Namespace) -> int:
 
 def _filtered(args: argparse.Namespace) -> bool:
     return any(getattr(args, k) is not None for k in ("unit", "station", "procedure", "verdict", "since", "until"))
-
-
-def _number(value: object) -> str:
-    return f"{value:.4f}" if isinstance(value, float) else str(value)
