@@ -35,6 +35,9 @@ from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION, REPO_ROOT, Station, load_station
 from bench.station.open import open_station
+from bench.power.operator import Ask
+from bench.units.capabilities import require
+from bench.units.registry import capabilities
 from bench.turntable.errors import TurntableFault
 
 EXIT_PASS, EXIT_FAIL, EXIT_UNFINISHED = 0, 1, 2
@@ -61,10 +64,11 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
                  assignments: list[str] = (), out: Path | None = None, resume: Path | None = None,
                  subscribers: list[Callable[[Event], None]] = (), history: Path = HISTORY,
                  on_open: Callable[[Any, UnitDriver], None] | None = None,
-                 on_engine: Callable[[Engine], None] | None = None) -> Outcome:
+                 on_engine: Callable[[Engine], None] | None = None, ask: Ask | None = None) -> Outcome:
     """The campaign, start to end (blocks). ``on_open(table, unit)`` runs once the station is open and
     before the record is created (it may raise ConfigError to refuse the unit); ``on_engine(engine)``
-    runs just before the engine starts (a front end's handle for pause, stop and abort).
+    runs just before the engine starts (a front end's handle for pause, stop and abort); ``ask`` is
+    the front end's operator prompt (a unit whose power the operator switches).
 
     ``station_path`` None is the default station, or on ``--resume`` the station the campaign started
     with (its text from the snapshot). A resume re-reads the unit's identity and refuses another unit,
@@ -75,17 +79,20 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
     if record is None and out is not None and (out / RESULTS).exists():
         raise ConfigError(out, "", "a new record directory (this one holds a campaign: use --resume)")
     station = _station(record, station_path)
+    require(capabilities(station.unit), getattr(module, "REQUIRES", ()), procedure)  # before anything moves
     if record is not None and sim_unit is None and "simulated_unit" in record.snapshot:
         sim_unit = Path(record.snapshot["simulated_unit"]["file"])  # resume with the unit it started with
     closing = _Closing()
     with closing as stack:
         lock_directory = record.directory if record is not None else out or _incoming()
         stack.enter_context(RecordLock(lock_directory))
-        table, unit, directory = _open(station, sim_unit, record, lock_directory, out is not None, stack)
-        if record is not None:
-            _check_unit(record, unit)
-        if on_open is not None:
-            on_open(table, unit)
+        def accept(table, unit) -> None:  # noqa: ANN001 - the unit is checked before the record takes its name
+            if record is not None:
+                _check_unit(record, unit)
+            if on_open is not None:
+                on_open(table, unit)
+
+        table, unit, directory = _open(station, sim_unit, record, lock_directory, out is not None, stack, ask, accept)
         if record is None:
             snapshot = _snapshot(station, module, procedure, params, unit)
             if station.simulation is not None:
@@ -266,16 +273,19 @@ def _incoming() -> Path:
 
 
 def _open(station: Station, sim_unit: Path | None, record: Record | None, incoming: Path, named: bool,
-          stack: contextlib.ExitStack) -> tuple[Any, UnitDriver, Path]:
+          stack: contextlib.ExitStack, ask: Ask | None,
+          accept: Callable[[Any, UnitDriver], None]) -> tuple[Any, UnitDriver, Path]:
     """The station's table, then its unit (so the table's start-up does not stall an unthrottled unit
-    being watched for silence), both logging into the record directory, named once the unit is known."""
+    being watched for silence), both logging into the record directory, named once the unit is known
+    and accepted (``accept`` raises to refuse it; a refused new record leaves no directory behind)."""
     incoming.mkdir(parents=True, exist_ok=True)
     attempt = sum(1 for _ in incoming.glob("unit*.sgraw"))
     suffix = f"-{attempt}" if attempt else ""
     serial_log = incoming / SERIAL_LOG.replace(".sgraw", f"{suffix}.sgraw")
     can_log = incoming / CAN_LOG.replace(".asc", f"{suffix}.asc")
     try:
-        table, unit = open_station(station, stack, sim_unit=sim_unit, can_log=can_log, serial_log=serial_log)
+        table, unit = open_station(station, stack, sim_unit=sim_unit, can_log=can_log, serial_log=serial_log, ask=ask)
+        accept(table, unit)
     except BaseException:
         if record is None and not named:
             shutil.rmtree(incoming, ignore_errors=True)  # a refused start leaves no empty record behind

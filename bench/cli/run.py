@@ -9,8 +9,8 @@ from pathlib import Path
 import can
 
 from bench.campaign.runner import EXIT_UNFINISHED, HISTORY, run_campaign
+from bench.cli.diagnose import can_open_failure
 from bench.engine.events import Event, LogLine, Progress, StateChanged
-from bench.reports import render_report
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION, REPO_ROOT
 from bench.turntable import TurntableFault
@@ -21,7 +21,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                                    description="Run a procedure script from procedures/ on a station. Exit 0 when "
                                                "it finished and passed, 1 when it finished and failed, 2 when it "
                                                "could not finish (the record is kept; --resume DIR goes on).")
-    parser.add_argument("procedure", help="procedure name (procedures/NAME.py) or a script path")
+    parser.add_argument("procedure", help="procedure name (procedures/NAME.py) or a script path; "
+                                          "`bench procedures` lists them with their parameters")
     parser.add_argument("--station", type=Path, help=f"station file (default {DEFAULT_STATION.relative_to(REPO_ROOT)};"
                         " on --resume the station the campaign started with)")
     parser.add_argument("--sim-unit", type=Path, help="simulated unit definition (overrides a simulated station's)")
@@ -38,7 +39,10 @@ def run(args: argparse.Namespace) -> int:
         outcome = run_campaign(args.procedure, args.station, sim_unit=args.sim_unit, assignments=args.param,
                                out=args.out, resume=args.resume, subscribers=[ProgressPrinter(sys.stderr)],
                                history=args.history)
-    except (UnitError, TurntableFault, can.CanError, OSError) as exc:
+    except can.CanError as exc:
+        print(f"\nbench run: could not start: {can_open_failure(_station_for(args), exc)}", file=sys.stderr)
+        return EXIT_UNFINISHED
+    except (UnitError, TurntableFault, OSError) as exc:
         print(f"\nbench run: could not start: {exc}", file=sys.stderr)
         return EXIT_UNFINISHED
     if outcome.warning:
@@ -47,9 +51,41 @@ def run(args: argparse.Namespace) -> int:
         print(f"\nbench run: unfinished: {outcome.detail}\n  record kept in {outcome.directory}\n"
               f"  resume with: bench run {args.procedure} --resume {outcome.directory}", file=sys.stderr)
         return outcome.exit_code
+    from bench.reports import render_report  # seconds of start-up that a refused or failed run need not pay
+
     html, pdf = render_report(outcome.directory)
+    for line in summary_lines(outcome.results):
+        print(line)
     print(f"{outcome.results['verdict']}  record {outcome.directory}\n      report {pdf} ({html.name})")
     return outcome.exit_code
+
+
+def summary_lines(results: dict) -> list[str]:
+    """Each measurement beside its limits and verdict; a failed one says by how much it missed."""
+    lines = []
+    calibration = results.get("calibration", {})
+    if "coefficients_after" in calibration:
+        lines.append(f"  coefficients written and stored in the unit: version "
+                     f"{calibration['coefficients_before']['version']} -> {calibration['coefficients_after']['version']}")
+    for m in results.get("measurements", ()):
+        if m.get("verdict") not in ("PASS", "FAIL"):
+            continue  # figures without a limit are in the report
+        low, high, value = m.get("low"), m.get("high"), m["value"]
+        limits = " ".join(part for part in (f">= {low:g}" if low is not None else "",
+                                             f"<= {high:g}" if high is not None else "") if part)
+        missed = ""
+        if m.get("verdict") == "FAIL":
+            over = value - high if high is not None and value > high else low - value if low is not None else 0.0
+            missed = f"  (missed by {over:.4g} {m.get('unit', '')})"
+        lines.append(f"  {m['verdict']:<4}  {m['name']}: {value:.6g} {m.get('unit', '')}"
+                     f"{'  limit ' + limits if limits else ''}{missed}")
+    return lines
+
+
+def _station_for(args: argparse.Namespace):  # noqa: ANN202 - for the CAN failure's message only
+    from bench.station import load_station
+
+    return load_station(args.station or DEFAULT_STATION)
 
 
 class ProgressPrinter:

@@ -17,6 +17,8 @@ from bench.sgunit.driver import UnitDriver
 from bench.station.model import Station
 from bench.turntable.connect import connect_turntable
 from bench.turntable.table import Turntable
+from bench.power.operator import Ask
+from bench.units.registry import open_unit
 
 
 def open_table(station: Station, can_log: Path | None = None, *, start: bool = True) -> Turntable:
@@ -31,10 +33,11 @@ def open_table(station: Station, can_log: Path | None = None, *, start: bool = T
 
 def open_station(station: Station, stack: contextlib.ExitStack, *, sim_unit: Path | None = None,
                  can_log: Path | None = None, serial_log: Path | None = None,
-                 speed: float | None = None) -> tuple[Turntable, UnitDriver]:
-    """The station's table (started), then its unit (open), both closed by ``stack``. A simulated station
-    is built in-process (``sim_unit``: another unit definition; ``speed``: its pace, x real time,
-    default the station file's)."""
+                 speed: float | None = None, ask: Ask | None = None) -> tuple[Turntable, UnitDriver]:
+    """The station's table (started), then its unit (open, with the driver of its protocol), both closed
+    by ``stack``. A simulated station is built in-process (``sim_unit``: another unit definition;
+    ``speed``: its pace, x real time, default the station file's). ``ask``: the operator's prompt for a
+    unit whose power the operator switches (the CLI's console by default, a dialog in the GUI)."""
     if station.simulation is not None:
         from bench.sim.station import SimulatedStation, default_memory
         from bench.sim.unit.definition import load_unit
@@ -43,11 +46,11 @@ def open_station(station: Station, stack: contextlib.ExitStack, *, sim_unit: Pat
         simulated = stack.enter_context(SimulatedStation(station, definition, memory=default_memory(definition),
                                                          speed=speed))
         table = stack.enter_context(simulated.open_turntable(can_log))
-        unit = simulated.open_unit(serial_log)
+        unit = simulated.open_unit(serial_log, ask)
     else:
         port = unit_port(station, stack)
         table = stack.enter_context(connect_turntable(station, can_log))
-        unit = UnitDriver(port, station.unit.baudrate, record_to=serial_log).open()
+        unit = open_unit(station.unit, url=port, record_to=serial_log, ask=ask, source=station.source)
     stack.callback(unit.shutdown)
     return table, unit
 
