@@ -176,7 +176,7 @@ class LivePanel(QWidget):
         self.legends = []
         for plot, curves in ((self.gyro_plot, self.gyro_curves), (self.accel_plot, self.accel_curves)):
             # one row of three entries at the top right: a column of three was cut off in a short plot
-            legend = plot.addLegend(offset=(-5, 5), colCount=3)
+            legend = plot.addLegend(offset=(5, 5), colCount=3)
             self.legends.append(legend)
             for name, colour in zip("xyz", AXIS_COLOURS):
                 curves.append(plot.plot(pen=pg.mkPen(colour, width=1), name=name))
@@ -263,7 +263,7 @@ class LivePanel(QWidget):
     def _note_raw(self, now: float) -> None:
         """Say on the raw plots that the unit sends no raw data now, when attitude keeps coming without it."""
         quiet = now - self._last_attitude < RAW_QUIET_S and now - self._last_raw > RAW_QUIET_S
-        note = " — no raw data from the unit now (not asked for by the procedure); last trace kept" if quiet else ""
+        note = " — none now (the procedure does not ask for it)" if quiet else ""
         if note != self.raw_note:
             self.raw_note = note
             self.gyro_plot.setTitle(GYRO_TITLE + note)

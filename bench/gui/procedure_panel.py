@@ -100,17 +100,22 @@ class ProcedurePanel(QWidget):
         self.measurements.setMinimumHeight(40)
         self.banner = QLabel("")
         self.banner.setObjectName("banner")
-        self.banner.setWordWrap(True)
+        # one line, never wrapped: a wrapped label in this crowded column was squeezed to half a line
         font = QFont()
-        font.setPointSize(16)
+        font.setPointSize(13)
         font.setBold(True)
         self.banner.setFont(font)
-        for label in (self.banner, self.message):
-            label.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Minimum)  # never squeezed
+        self.banner.setMinimumHeight(self.banner.fontMetrics().height() + 20)  # the text and its 8-px padding
+        self.message.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Minimum)
         self.rule = QLabel("")
         self.rule.setObjectName("decision-rule")
         self.rule.setWordWrap(True)
-        self.rule.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Minimum)
+        self.rule.setAlignment(Qt.AlignmentFlag.AlignTop | Qt.AlignmentFlag.AlignLeft)
+        self.rule_area = QScrollArea()  # a fixed room that scrolls: the rule is read whole, never cut
+        self.rule_area.setWidgetResizable(True)
+        self.rule_area.setWidget(self.rule)
+        self.rule_area.setFixedHeight(4 * self.rule.fontMetrics().lineSpacing() + 8)
+        self.rule_area.setFrameShape(QScrollArea.Shape.NoFrame)
         self.report_button = QPushButton("Open report")
         self.report_button.setObjectName("open-report")
         self.report_button.setEnabled(False)
@@ -147,7 +152,7 @@ class ProcedurePanel(QWidget):
         verdict_row.addWidget(self.report_button)
         layout.addLayout(verdict_row)
         layout.addWidget(self.record_path)
-        layout.addWidget(self.rule)
+        layout.addWidget(self.rule_area)
 
         self.picker.currentTextChanged.connect(self.pick)
         self.start_button.clicked.connect(self.request_start)
@@ -289,14 +294,15 @@ class ProcedurePanel(QWidget):
         self.set_live(None)
         if outcome.results is None:
             verdict = "UNFINISHED"
-            self.banner.setText(f"UNFINISHED — {outcome.detail}")
-            self.rule.setText("No verdict: the campaign did not finish. The record is kept: resume it from the "
-                              "History tab (Resume selected) or with `bench run --resume`.")
+            self.banner.setText("UNFINISHED")
+            self.rule.setText(f"No verdict: the campaign did not finish ({outcome.detail}). The record is kept: "
+                              "resume it from the History tab (Resume selected) or with `bench run --resume`.")
         else:
             verdict = outcome.results["verdict"]
             rules = "; ".join(f"{m.name} {m.value:.4g} {m.unit} {limit_text(m)}: {m.verdict}" for m in self._measured)
-            self.banner.setText(f"{verdict} — {outcome.results['procedure']} on {outcome.results['unit_serial']}")
-            self.rule.setText(f"Decision rule: {DECISION_RULE}. {rules}.")
+            self.banner.setText(f"{verdict} — {outcome.results['procedure']}")
+            self.rule.setText(f"{outcome.results['procedure']} on unit {outcome.results['unit_serial']}. "
+                              f"Decision rule: {DECISION_RULE}. {rules}.")
         self.record_path.setText(f"record: {outcome.directory}")
         self.set_report(next((outcome.directory / n for n in ("report.pdf", "report.html")
                               if (outcome.directory / n).exists()), None))

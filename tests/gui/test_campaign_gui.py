@@ -102,7 +102,8 @@ def test_abort_quick_stops_the_table_and_keeps_the_record(make_window, qtbot, ar
         click(qtbot, panel.abort_button)
     outcome = finished.args[0]
     qtbot.waitUntil(lambda: panel.verdict == "UNFINISHED", timeout=5000)
-    assert outcome.results is None and "aborted by the operator" in panel.banner.text()
+    assert outcome.results is None and panel.banner.text() == "UNFINISHED"
+    assert "aborted by the operator" in panel.rule.text()
     assert (outcome.directory / "snapshot.json").exists() and not (outcome.directory / "results.json").exists()
     assert json.loads((outcome.directory / "snapshot.json").read_text())["unit"]["serial_number"] == SERIAL
     assert states(outcome.directory)[-2:] == ["aborting", "failed"]

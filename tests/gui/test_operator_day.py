@@ -86,7 +86,8 @@ def test_the_raw_plots_say_when_no_raw_data_comes(make_window, qtbot, monkeypatc
     live = window.live
     row = np.array([[1.0, 10.0, 0.0, 0.0, 3, 0, 0.01]])
     qtbot.waitUntil(lambda: (window.feed.extend(row, np.empty((0, 7))), live.raw_note != "")[1], timeout=5000)
-    assert "no raw data" in live.gyro_plot.getPlotItem().titleLabel.text
+    title = live.gyro_plot.getPlotItem().titleLabel
+    assert "none now" in title.text and "does not ask" in title.text
 
 
 def test_the_window_shows_whether_it_is_connected(make_window, qtbot):
@@ -176,8 +177,10 @@ def test_an_unfinished_record_is_resumed_from_the_window_and_confirmations_are_i
     assert finished.args[0].results is None
     qtbot.waitUntil(lambda: panel.verdict == "UNFINISHED", timeout=5000)
     QApplication.processEvents()
-    for label in (panel.banner, panel.rule):                # the verdict and its rule are never squeezed
-        assert label.height() >= label.heightForWidth(label.width()), label.objectName()
+    banner = panel.banner                                   # the verdict is one whole line, never squeezed
+    assert not clipped(banner) and banner.height() >= banner.fontMetrics().height() + 16
+    assert panel.rule_area.height() >= 4 * panel.rule.fontMetrics().lineSpacing()   # room for the rule, scrolling
+    assert panel.rule.text().startswith("No verdict")
     assert panel.record_path.text() == f"record: {directory}" and panel.record_path.isReadOnly()
     history = window.history
     qtbot.waitUntil(lambda: not window.controller.running, timeout=10_000)
