@@ -7,6 +7,7 @@ import argparse
 import math
 import re
 import sys
+from collections.abc import Callable
 from typing import NoReturn
 
 ERROR_PREFIX = "bench: error:"
@@ -53,7 +54,7 @@ class BenchParser(argparse.ArgumentParser):
 
 
 def number(minimum: float | None = None, maximum: float | None = None, *, above: float | None = None,
-           unit: str = "") -> callable:
+           unit: str = "") -> Callable[[str], float]:
     """An argparse type: a finite float within the limits (``above``: strictly greater than)."""
 
     def parse(text: str) -> float:
@@ -79,7 +80,7 @@ def number(minimum: float | None = None, maximum: float | None = None, *, above:
     return parse
 
 
-def integer(minimum: int | None = None, maximum: int | None = None) -> callable:
+def integer(minimum: int | None = None, maximum: int | None = None) -> Callable[[str], int]:
     """An argparse type: an integer within the limits."""
 
     def parse(text: str) -> int:
