@@ -8,6 +8,9 @@ import errno
 from bench.cli.arguments import error_text
 from bench.station import Station
 
+CAN_FAILURE = "cannot open CAN interface"
+"""How every such message begins (a front end recognises it)."""
+
 _CAUSES = {
     errno.EAFNOSUPPORT: "no SocketCAN in this kernel (load it: modprobe can can_raw; a container may not offer it)",
     errno.ENODEV: "no such CAN interface (wrong channel in the station file, or the adapter is not plugged in)",
@@ -24,5 +27,5 @@ def can_open_failure(station: Station, exc: BaseException) -> str:
     if not cause and isinstance(exc, (ImportError, ModuleNotFoundError)):
         cause = "the interface's driver library is not installed"
     cause = cause.format(channel=station.can.channel, bitrate=station.can.bitrate)
-    return (f"cannot open CAN interface {station.can.interface!r} channel {station.can.channel!r} "
+    return (f"{CAN_FAILURE} {station.can.interface!r} channel {station.can.channel!r} "
             f"({station.source}): {cause + '; ' if cause else ''}{error_text(exc)}")

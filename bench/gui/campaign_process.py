@@ -29,6 +29,7 @@ import can
 import numpy as np
 
 from bench.campaign.runner import HISTORY, Outcome, run_campaign
+from bench.cli.diagnose import can_open_failure
 from bench.config import ConfigError
 from bench.engine.engine import Engine
 from bench.engine.events import Event, LogLine
@@ -156,7 +157,12 @@ class _Child:
         except ConfigError as exc:
             self._remove_orphan()
             return Failed(str(exc))
-        except (UnitError, TurntableFault, can.CanError, OSError) as exc:
+        except (can.CanError, OSError) as exc:
+            if self.table is None:  # the bus did not open: name it, its channel and the likely cause
+                self._remove_orphan()
+                return Failed(can_open_failure(load_station(r.station), exc))
+            return Failed(f"could not finish: {exc}")
+        except (UnitError, TurntableFault) as exc:
             return Failed(f"could not finish: {exc}")
         except Exception as exc:  # reported to the window, which shows it as a message
             return Failed(f"{type(exc).__name__}: {exc}")
@@ -183,9 +189,12 @@ class _Child:
             engine.bus.publish(LogLine("info", f"operator confirmed: {self.request.confirmation}"))
 
     def _remove_orphan(self) -> None:
-        """A campaign refused once its station was open (a wrong serial, a cancel) leaves no record behind:
-        the new directory then holds only this attempt's serial and CAN logs, and no snapshot."""
+        """A campaign refused before its record began (a wrong serial, a cancel, a bus that did not open) leaves
+        no record behind: the new directory then holds only this attempt's serial and CAN logs, no snapshot.
+        (With no --out, a bus that did not open leaves the runner's reports/.incoming/ directory: the runner's.)"""
         directory, self.refused = self.refused, None
+        if directory is None and self.request.resume is None and self.table is None:
+            directory = self.request.out  # refused before the unit was seen (the bus did not open)
         if directory is None or not directory.is_dir() or (directory / SNAPSHOT).exists():
             return
         shutil.rmtree(directory, ignore_errors=True)

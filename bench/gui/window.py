@@ -25,6 +25,7 @@ from bench.gui.station_panel import StationPanel
 from bench.gui.station_view import StationView
 from bench.config import ConfigError
 from bench.gui.journal import JOURNAL, OperatorJournal
+from bench.cli.diagnose import CAN_FAILURE
 from bench.records.record import Record, campaign_id
 from bench.station import DEFAULT_STATION
 
@@ -206,6 +207,9 @@ class MainWindow(QMainWindow):
 
     def on_failed(self, text: str) -> None:
         self.procedure.show_failure(text)
+        if text.startswith(CAN_FAILURE):  # the campaign's own station could not open its bus
+            self.station.unavailable = text
+            self.procedure.set_station_unavailable(text)
         self.log.add("error", text)
         self._campaign_over()
 

@@ -201,3 +201,14 @@ def test_an_unfinished_record_is_resumed_from_the_window_and_confirmations_are_i
     assert len(confirmed) == 2 and all("mounted" in text and "table clear" in text for text in confirmed)
     assert [e.verdict for e in window.history.entries] == [results["verdict"]]
     assert math.isfinite(results["run_to_run"]["sigma_heading_deg"])
+
+
+def test_a_campaign_whose_bus_cannot_open_names_it_and_disables_start(make_window, qtbot):
+    window = make_window(station=LAB_STATION)                    # not connected first: the campaign finds out
+    panel = window.procedure
+    fill(window, runs=2, average_s=5)
+    with qtbot.waitSignal(window.controller.failed, timeout=CAMPAIGN_S) as failed:
+        click(qtbot, panel.start_button)
+    assert failed.args[0].startswith("cannot open CAN interface 'socketcan' channel 'can0'")
+    assert not panel.start_button.isEnabled() and panel.unavailable == failed.args[0]
+    assert not window.settings.records.exists() or list(window.settings.records.iterdir()) == []
