@@ -86,7 +86,8 @@ def test_the_raw_plots_say_when_no_raw_data_comes(make_window, qtbot, monkeypatc
     live = window.live
     row = np.array([[1.0, 10.0, 0.0, 0.0, 3, 0, 0.01]])
     qtbot.waitUntil(lambda: (window.feed.extend(row, np.empty((0, 7))), live.raw_note != "")[1], timeout=5000)
-    assert "no raw data" in live.gyro_plot.getPlotItem().titleLabel.text
+    title = live.gyro_plot.getPlotItem().titleLabel
+    assert "none now" in title.text and "does not ask" in title.text
 
 
 def test_the_window_shows_whether_it_is_connected(make_window, qtbot):
@@ -176,8 +177,10 @@ def test_an_unfinished_record_is_resumed_from_the_window_and_confirmations_are_i
     assert finished.args[0].results is None
     qtbot.waitUntil(lambda: panel.verdict == "UNFINISHED", timeout=5000)
     QApplication.processEvents()
-    for label in (panel.banner, panel.rule):                # the verdict and its rule are never squeezed
-        assert label.height() >= label.heightForWidth(label.width()), label.objectName()
+    banner = panel.banner                                   # the verdict is one whole line, never squeezed
+    assert not clipped(banner) and banner.height() >= banner.fontMetrics().height() + 16
+    assert panel.rule_area.height() >= 4 * panel.rule.fontMetrics().lineSpacing()   # room for the rule, scrolling
+    assert panel.rule.text().startswith("No verdict")
     assert panel.record_path.text() == f"record: {directory}" and panel.record_path.isReadOnly()
     history = window.history
     qtbot.waitUntil(lambda: not window.controller.running, timeout=10_000)
@@ -198,3 +201,14 @@ def test_an_unfinished_record_is_resumed_from_the_window_and_confirmations_are_i
     assert len(confirmed) == 2 and all("mounted" in text and "table clear" in text for text in confirmed)
     assert [e.verdict for e in window.history.entries] == [results["verdict"]]
     assert math.isfinite(results["run_to_run"]["sigma_heading_deg"])
+
+
+def test_a_campaign_whose_bus_cannot_open_names_it_and_disables_start(make_window, qtbot):
+    window = make_window(station=LAB_STATION)                    # not connected first: the campaign finds out
+    panel = window.procedure
+    fill(window, runs=2, average_s=5)
+    with qtbot.waitSignal(window.controller.failed, timeout=CAMPAIGN_S) as failed:
+        click(qtbot, panel.start_button)
+    assert failed.args[0].startswith("cannot open CAN interface 'socketcan' channel 'can0'")
+    assert not panel.start_button.isEnabled() and panel.unavailable == failed.args[0]
+    assert not window.settings.records.exists() or list(window.settings.records.iterdir()) == []
