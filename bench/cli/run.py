@@ -9,7 +9,7 @@ from pathlib import Path
 import can
 
 from bench.campaign.runner import EXIT_UNFINISHED, HISTORY, run_campaign
-from bench.cli.diagnose import can_open_failure
+from bench.station.diagnose import can_open_failure
 from bench.engine.events import Event, LogLine, Progress, StateChanged
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION, REPO_ROOT

@@ -17,7 +17,7 @@ from pathlib import Path
 import can
 
 from bench.cli.arguments import fail, number
-from bench.cli.diagnose import can_open_failure
+from bench.station.diagnose import can_open_failure
 from bench.config import ConfigError
 from bench.station import AXIS_NAMES, DEFAULT_STATION, load_station
 from bench.station.open import open_table

@@ -29,7 +29,7 @@ import can
 import numpy as np
 
 from bench.campaign.runner import HISTORY, Outcome, run_campaign
-from bench.cli.diagnose import can_open_failure
+from bench.station.diagnose import can_open_failure
 from bench.config import ConfigError
 from bench.engine.engine import Engine
 from bench.engine.events import Event, LogLine

@@ -20,7 +20,7 @@ from typing import Any
 import can
 from PyQt6.QtCore import QObject, pyqtSignal
 
-from bench.cli.diagnose import can_open_failure
+from bench.station.diagnose import can_open_failure
 from bench.config import ConfigError
 from bench.sgunit.errors import UnitError
 from bench.station import load_station

@@ -25,7 +25,7 @@ from bench.gui.station_panel import StationPanel
 from bench.gui.station_view import StationView
 from bench.config import ConfigError
 from bench.gui.journal import JOURNAL, OperatorJournal
-from bench.cli.diagnose import CAN_FAILURE
+from bench.station.diagnose import CAN_FAILURE
 from bench.records.record import Record, campaign_id
 from bench.station import DEFAULT_STATION
 
