@@ -10,6 +10,10 @@ misbehaving). Each message says what is wrong and where, for an operator to act 
 
 from __future__ import annotations
 
+import re
+
+_ERRNO = re.compile(r"\[Errno -?\d+\] ")
+
 
 class BenchError(Exception):
     """Anything the bench itself reports as wrong (never a programming error)."""
@@ -17,3 +21,11 @@ class BenchError(Exception):
 
 class ProcedureError(BenchError):
     """A procedure broke the engine's rules, or the station did not deliver what a step needs."""
+
+
+def error_text(exc: BaseException) -> str:
+    """The message once: OS errors wrapped by pyserial or python-can repeat ``[Errno N]``; keep the last."""
+    text = str(exc)
+    for _ in _ERRNO.findall(text)[:-1]:
+        text = _ERRNO.sub("", text, count=1)
+    return text

@@ -5,23 +5,12 @@ from __future__ import annotations
 
 import argparse
 import math
-import re
 import sys
 from collections.abc import Callable
 from typing import NoReturn
 
 ERROR_PREFIX = "bench: error:"
 
-_ERRNO = re.compile(r"\[Errno -?\d+\] ")
-
-
-def error_text(exc: BaseException) -> str:
-    """The message once: OS errors wrapped by pyserial or python-can repeat ``[Errno N]``; keep the last."""
-    text = str(exc)
-    stamps = _ERRNO.findall(text)
-    for _ in stamps[:-1]:
-        text = _ERRNO.sub("", text, count=1)
-    return text
 
 
 def fail(text: str) -> int:

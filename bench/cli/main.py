@@ -20,7 +20,8 @@ from collections.abc import Sequence
 import can
 
 from bench import __version__
-from bench.cli.arguments import BenchParser, error_text, fail
+from bench.cli.arguments import BenchParser, fail
+from bench.errors import error_text
 from bench.errors import BenchError
 
 # Sub-command modules under bench.cli; each defines add_parser(subparsers) and run(args) -> int.

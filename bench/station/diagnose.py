@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import errno
 
-from bench.cli.arguments import error_text
+from bench.errors import error_text
 from bench.station import Station
 
 CAN_FAILURE = "cannot open CAN interface"
