@@ -12,7 +12,6 @@ from typing import NoReturn
 ERROR_PREFIX = "bench: error:"
 
 
-
 def fail(text: str) -> int:
     """Print the one front-end error form and give the exit status 2."""
     print(f"{ERROR_PREFIX} {text}", file=sys.stderr)
