@@ -69,7 +69,8 @@ def distributions(summaries: list[dict[str, Any]]) -> list[Distribution]:
         values = np.array([v for v in values if v is not None])
         key = name.split(".", 1)[1]
         constant = len(values) > 1 and np.ptp(values) == 0.0  # a parameter or count, not a measurement
-        if len(values) and not key.startswith(("limit_", "paper_")) and not constant:
+        # limits, the paper's figures and the reference's uncertainty are the station's, not measurements
+        if len(values) and not key.startswith(("limit_", "paper_", "u_reference")) and not constant:
             out.append(Distribution(name, values))
     return out
 
