@@ -194,8 +194,10 @@ def run_study(spec: StudySpec, directory: Path, *, scheduler: str | None = None,
     if progress:
         progress(done, spec.seeds)
     if todo:
+        # this machine only: every socket on 127.0.0.1, the scheduler's HTTP routes on a free port, no dashboard
         cluster = None if scheduler else LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                      dashboard_address=None)
+                                                      host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                                      scheduler_kwargs={"dashboard": False})
         try:
             with Client(scheduler or cluster) as client:
                 futures = [client.submit(run_seed, spec, str(directory), s, key=f"study-seed-{s}-{directory.name}",
