@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 from bench.station import DEFAULT_STATION, REPO_ROOT
@@ -33,23 +34,34 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
+class StudyProgress:
+    """A one-line progress bar of finished campaigns on a terminal, plain lines otherwise."""
 
+    def __init__(self, stream) -> None:  # noqa: ANN001
+        self.stream = stream
+        self.tty = stream.isatty()
+        self.start = time.monotonic()
+        self.first: int | None = None
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.first is None:
+            self.first = done  # kept from an earlier run: no part of this run's pace
+        elapsed = time.monotonic() - self.start
+        ran = done - self.first
+        left = f"  about {elapsed / ran * (total - done) / 60:.0f} min left" if ran and done < total else ""
+        filled = round(30 * done / total)
+        line = f"[{'#' * filled}{'.' * (30 - filled)}] {done}/{total} campaigns, {elapsed / 60:.1f} min{left}"
+        self.stream.write(("\r" + line + ("\n" if done == total else "")) if self.tty else line + "\n")
+        self.stream.flush()
+
+
+def run(args: argparse.Namespace) -> int:
     unit = args.sim_unit or args.population
     out = args.out or REPO_ROOT / "reports" / "studies" / f"{Path(args.procedure).stem}-{unit.stem}"
     spec = StudySpec(args.procedure, str(args.station), args.seeds, list(args.param),
                      str(args.sim_unit) if args.sim_unit else None, str(args.population) if args.population else None,
                      args.noise_runs)
-    bar = tqdm(total=args.seeds, unit="campaign", file=sys.stderr, desc="study")
-
-    def progress(done: int, total: int) -> None:
-        bar.update(done - bar.n)
-
-    try:
-        summaries = run_study(spec, out, scheduler=args.scheduler, workers=args.workers, progress=progress)
-    finally:
-        bar.close()
+    summaries = run_study(spec, out, scheduler=args.scheduler, workers=args.workers, progress=StudyProgress(sys.stderr))
     report = write_report(out.resolve(), summaries)
     unfinished = [s["seed"] for s in summaries if s["results"] is None]
     passed = sum(s["verdict"] == "PASS" for s in summaries)
