@@ -4,6 +4,8 @@ The attitude is updated once a block (0.1 s by default) from a rotation vector t
 includes the coning correction, and the specific force from a velocity increment with the
 rotation and sculling corrections (Savage's two-speed structure), so that turning through
 large angles during a block costs no accuracy. All blocks of a chunk are computed at once.
+This numpy form is the reference loop's (bench/gyrocompass/reference.py); the unit runs the
+compiled one, ``bench.gyrocompass.kernel.block_increments``, checked against it term by term.
 """
 
 from __future__ import annotations

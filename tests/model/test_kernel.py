@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from bench.gyrocompass import increments, kernel
 from bench.gyrocompass.calibration import Calibration, TriadCalibration
 from bench.gyrocompass.reference import ReferenceGyrocompass
 from bench.physics.earth import STANDARD_GRAVITY, Site
@@ -61,3 +62,10 @@ def test_compiled_unit_equals_the_reference(motion):
     assert int(reference[699 * 10, 10]) == 3  # through to the operational mode (then stage 1 anew)
     assert angles_apart(reference[:, 1:6], compiled[:, 1:6]) < TOLERANCE
     assert np.abs(reference[:, 6:10] - compiled[:, 6:10]).max() < TOLERANCE
+
+
+def test_compiled_block_increments_equal_the_numpy_ones():
+    rng = np.random.default_rng(3)
+    dtheta, dv = rng.normal(0.0, 0.01, (200, 3)), rng.normal(0.0, 0.1, (200, 3))  # large: coning and sculling count
+    for got, want in zip(kernel.block_increments(dtheta, dv, 10), increments.block_increments(dtheta, dv, 10)):
+        assert np.abs(got - want).max() <= 1e-15 * np.abs(want).max()
