@@ -11,7 +11,6 @@ after a 30 s dwell (docs/study.md); JITTER_DEG bounds that, well below the popul
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import subprocess
 import sys
@@ -110,12 +109,11 @@ def test_a_changed_study_is_not_resumed_into_the_same_folder(local_study, capsys
     assert "study.json" in capsys.readouterr().err
 
 
-def test_an_explicit_scheduler_gives_the_same_numbers(local_study, tmp_path):
+def test_an_explicit_scheduler_gives_the_same_units_and_figures(local_study, tmp_path):
     directory, _ = local_study
     scheduler_file = tmp_path / "scheduler.json"
-    env = {**os.environ, "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
     processes = [subprocess.Popen([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                                   "--scheduler-file", str(scheduler_file)], env=env,
+                                   "--scheduler-file", str(scheduler_file)],
                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
     try:
         deadline = time.monotonic() + 60
@@ -125,7 +123,7 @@ def test_an_explicit_scheduler_gives_the_same_numbers(local_study, tmp_path):
         assert address.startswith("tcp://127.0.0.1:")
         for _ in range(2):
             processes.append(subprocess.Popen([str(DASK), "worker", address, "--host", "127.0.0.1", "--nthreads", "1",
-                                               "--no-dashboard"], env=env, cwd=tmp_path,
+                                               "--no-dashboard"], cwd=tmp_path,
                                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         from distributed import Client
 
