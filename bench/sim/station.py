@@ -7,7 +7,7 @@ to the end of that block, and the table's drives stamp their TPDOs with that sim
 as fast as the bench reads its serial port, so the bench's reader paces the whole station and
 nothing queues up. While a procedure waits on the table the master samples as fast as the
 drives answer and says so in its SYNC (the counter byte), and the unit holds the table within
-``SAMPLE_LEAD_S`` of the last sample, so settling and supervision are judged at a fine grain;
+``SimulatedTable.sample_lead`` (0.2 s) of the last sample, so settling and supervision are judged at a fine grain;
 otherwise the table runs freely.
 """
 
@@ -32,10 +32,6 @@ from bench.station import REPO_ROOT, Station
 from bench.sim.pacing import sampled
 from bench.sim.table.connect import open_simulated_turntable
 from bench.turntable.table import Turntable
-
-SAMPLE_LEAD_S = 0.2
-"""The longest single step of the table's clock, and how far ahead of the master's last sample the unit
-may take the table while the master is attentive, s."""
 
 
 class TableMotion:

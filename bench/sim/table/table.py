@@ -26,7 +26,7 @@ INTERNAL_PERIOD = 1e-3
 """Fixed integration step of the servo dynamics, s."""
 
 MASTER_GONE_S = 0.5
-"""Wall seconds without a SYNC or command after which a waiting master is taken to have left."""
+"""Wall seconds without any frame from the master after which a waiting master is taken to have left."""
 
 HISTORY_SECONDS = 30.0
 """How far back the true platform motion can be asked for, s."""
@@ -145,6 +145,7 @@ class SimulatedTable:
         def counted_put(*args, **kwargs) -> None:
             with self._frames:
                 self._received += 1
+            self.last_heard = time.monotonic()  # on arrival: a master is there even while dispatch lags
             put(*args, **kwargs)
 
         def locked_notify(*args) -> None:
