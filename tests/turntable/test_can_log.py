@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import time
 
 import can
@@ -37,3 +38,14 @@ def test_can_log_reads_back_with_the_session_frames(tmp_path, suffix):
     # reader gives them relative to the start of the measurement, BLF absolute).
     times = [msg.timestamp for msg in frames]
     assert 0.0 < max(times) - min(times) <= closed - opened
+
+
+def test_the_can_log_is_flushed_at_a_fault_and_ends_with_a_marker(tmp_path):
+    path = tmp_path / "fault.asc"
+    with open_turntable(load_station(STATIONS / "sim.toml"), path) as table:
+        table.master.trip("inner", "injected for the test")
+        text = path.read_text()  # the file as a crash right now would leave it
+        assert "bench: fault latched: axis inner: injected for the test" in text
+        assert re.search(r" 203\s+Tx\s+d 6 02 00", text)  # the quick stop (RPDO 1 of node 3) is in the file too
+    lines = path.read_text().splitlines()
+    assert any("bench: end of log, closed after fault: axis inner: injected for the test" in line for line in lines[-3:])
