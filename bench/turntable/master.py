@@ -213,8 +213,9 @@ class Master:
             self._heartbeat_stop.set()
             if self._heartbeat_thread is not None:
                 self._heartbeat_thread.join(timeout=1.0)
-            self.network.disconnect()
+            # the end marker before the notifier stops (which would close the log as a plain listener)
             self.recorder.stop(f"closed{'' if self.fault is None else f' after fault: {self.fault}'}")
+            self.network.disconnect()
 
     # --- the SYNC cycle ----------------------------------------------------------------------------
     def tpdo_arrived(self, axis: str) -> None:
