@@ -70,7 +70,8 @@ class Master:
         self.clock = pacing.clock
         """Where station time comes from now: the pacing's, or "drive" once every drive is found to stamp
         its TPDOs (0x1013) with a clock that runs (checked at start)."""
-        self._stamps: dict[str, tuple[int, int, int]] = {}  # axis: (offset us, last raw stamp, unwrapped us)
+        self._last_stamps: dict[str, int] = {}  # axis: its last raw 0x1013 stamp
+        self._clock_axis: str | None = None  # the drive whose stamps advance station time
         self._drive_us: int | None = None
         self._waiters = 0
         self._fault_listeners: list[Callable[[TurntableFault], None]] = []
@@ -111,19 +112,22 @@ class Master:
         return (sum(gaps) / len(gaps), max(gaps)) if gaps else None
 
     def observe_drive_time(self, axis: str, stamp_us: int) -> None:
-        """A drive's 0x1013 time stamp (UNSIGNED32 us, wraps every 71.6 min). Each drive's stamps are
-        unwrapped on their own and start from the station time at its first stamp (no jump); station
-        time is the latest of them and never goes back."""
+        """A drive's 0x1013 time stamp (UNSIGNED32 us, wraps every 71.6 min). One drive's clock advances
+        station time, by its stamps' increments (never back), from where station time stood at its first
+        stamp (no jump); drives' clocks are never mixed. When that drive no longer sends PDOs, the next
+        drive that does takes over from the present station time."""
         with self._cycle_done:
-            if axis not in self._stamps:
-                start = self._drive_us if self._drive_us is not None else round(self._base_time() * 1e6)
-                self._stamps[axis] = (start, stamp_us, 0)
-            else:
-                offset, last, unwrapped = self._stamps[axis]
-                step = (stamp_us - last) & 0xFFFFFFFF
-                self._stamps[axis] = (offset, stamp_us, unwrapped + (step if step < 0x80000000 else 0))
-            offset, _, unwrapped = self._stamps[axis]
-            self._drive_us = max(self._drive_us or 0, offset + unwrapped)
+            if self._drive_us is None:
+                self._drive_us = round(self._base_time() * 1e6)
+            clock = self._clock_axis
+            if clock is None or (clock != axis and not self.axes[clock].pdo_live):
+                self._clock_axis = clock = axis
+                self._last_stamps[axis] = stamp_us  # taking over: no step from a stale stamp
+            if axis == clock:
+                step = (stamp_us - self._last_stamps.get(axis, stamp_us)) & 0xFFFFFFFF
+                if step < 0x80000000:
+                    self._drive_us += step
+            self._last_stamps[axis] = stamp_us
 
     # --- start-up and shut-down --------------------------------------------------------------------
     def start(self) -> None:
