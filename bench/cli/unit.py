@@ -70,6 +70,9 @@ def link(args: argparse.Namespace, stack: ExitStack) -> tuple[str, int]:
         from bench.station.loader import load_station
 
         station = load_station(args.station)
+        if getattr(station.unit, "protocol", "sg-binary") != "sg-binary":  # docs/units.md
+            raise ConfigError(args.station, "unit.protocol", "'sg-binary': bench unit speaks the binary protocol "
+                              "(an NMEA unit is read by bench run through its own driver)", station.unit.protocol)
         baudrate = baudrate or station.unit.baudrate
         port = port or station.unit.port
         if port is None and station.simulation is not None:

@@ -69,3 +69,11 @@ def test_a_hardware_scpi_supply_needs_its_resource_and_sane_commands(tmp_path):
         ("operator", 30.0, "reception")
     with pytest.raises(ConfigError, match=r"power\.sorce"):
         load_station(station(tmp_path, base + unit + '[power]\nsorce = "scpi"\n'))
+
+
+def test_bench_unit_refuses_an_nmea_station_with_a_clear_message(capsys):
+    from bench.cli.main import main
+
+    assert main(["unit", "info", "--station", "fixtures/stations/sim-nmea.toml"]) == 2
+    err = capsys.readouterr().err
+    assert "unit.protocol" in err and "Traceback" not in err
