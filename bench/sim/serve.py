@@ -44,6 +44,8 @@ class ServedStation:
                        "bitrate": data.get("can", {}).get("bitrate", 1_000_000),
                        "options": {"host": "127.0.0.1", "port": self.bridge.port}}
         data.setdefault("unit", {})["port"] = self.simulation.unit_url
+        if self.simulation.served.supply is not None:  # the simulated SCPI supply, reached as an instrument
+            data.setdefault("power", {})["resource"] = self.simulation.served.supply.resource
         header = data.setdefault("station", {})
         header["name"] = f"{header.get('name', 'sim')}-served"
         header["description"] = f"served by `bench sim serve` from {self.station.source}"

@@ -159,3 +159,25 @@ def test_the_simulated_unit_refuses_a_configuration_4800_baud_cannot_carry():
             assert driver.stats.cycles >= 2 and driver.stats.checksum_errors == 0
     finally:
         server.stop()
+
+
+def test_a_served_nmea_station_is_reached_as_hardware_unit_and_supply(tmp_path):
+    """``bench sim serve`` of sim-nmea.toml: the client station names the unit's pty and the supply's VISA
+    resource; the bench opens both from that file as it would open hardware (real time, so briefly)."""
+    from bench.sim.serve import ServedStation
+    from bench.units.registry import open_unit
+
+    served_station = ServedStation(STATION)
+    try:
+        path = tmp_path / "client.toml"
+        served_station.write_client_station(path)
+        client = load_station(path)
+        assert client.simulation is None and client.unit.power.resource.startswith("TCPIP0::127.0.0.1::")
+        driver = open_unit(client.unit, source=path)
+        try:
+            assert driver.clock.sleep(0.5) >= 0.5 and driver.stats.checksum_errors == 0
+            assert driver.power.identity.startswith("BENCH-SIM")    # *IDN? through pyvisa-py
+        finally:
+            driver.shutdown()
+    finally:
+        served_station.close()
