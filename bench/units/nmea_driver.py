@@ -203,22 +203,22 @@ class NmeaUnitDriver:
         """A power cycle through the power source; returns once the unit's output is back."""
         if self.power is None:
             raise MissingCapability("restart", {Capability.POWER_CYCLE}, PROTOCOL)
-        self._powered_off = True
+        self._powered_off = True  # no silence alarm until the output is back (or return_s has passed)
         self._power_on_cycle = -1  # the next cycle is the first after power-on
         try:
             cycle = self.power.cycle()
             seen = self.stats.cycles
+            deadline = time.monotonic() + self.power.config.return_s
+            while self.stats.cycles == seen:
+                self.check()
+                if time.monotonic() > deadline:
+                    raise UnitTimeout(f"the unit's output did not return within {self.power.config.return_s:g} s "
+                                      f"after power came back")
+                time.sleep(0.01)
         finally:
+            self._last_sentence = time.monotonic()
             self._powered_off = False
-        self._last_sentence = time.monotonic()
         self.power_cycles.append(cycle)
-        deadline = time.monotonic() + self.power.config.return_s
-        while self.stats.cycles == seen:
-            self.check()
-            if time.monotonic() > deadline:
-                raise UnitTimeout(f"the unit's output did not return within {self.power.config.return_s:g} s "
-                                  f"after power came back")
-            time.sleep(0.01)
 
     def read_calibration(self):  # noqa: ANN201
         raise MissingCapability("reading the unit's coefficients", {Capability.CALIBRATION}, PROTOCOL)

@@ -4,6 +4,7 @@ supply (pyvisa-py over 127.0.0.1) or by the operator through the CLI prompt."""
 import dataclasses
 import io
 import math
+import threading
 import time
 
 import numpy as np
@@ -181,3 +182,36 @@ def test_a_served_nmea_station_is_reached_as_hardware_unit_and_supply(tmp_path):
             driver.shutdown()
     finally:
         served_station.close()
+
+
+def test_a_unit_slow_to_talk_after_power_on_is_not_called_silent():
+    """Power back, the unit boots 5.5 s before its first sentence (longer than the 5-s silence limit): the
+    driver waits up to return_s for the output to return instead of calling the unit silent."""
+    from bench.power.base import PowerCycle
+    from bench.units.config import PowerConfig
+    from bench.units.nmea_driver import NmeaUnitDriver
+
+    unit = served("none")
+
+    class SlowSupply:
+        name = "slow"
+        config = PowerConfig(source="scpi", return_s=10.0)
+
+        def cycle(self) -> PowerCycle:
+            unit.set_power(False)
+            off_at = time.time()
+            time.sleep(0.3)
+            threading.Timer(5.5, unit.set_power, (True,)).start()   # booting: silent though powered
+            return PowerCycle(self.name, off_at, time.time())
+
+        def close(self) -> None:
+            pass
+
+    try:
+        with NmeaUnitDriver(unit.server.url, STATION.unit.baudrate, STATION.unit.nmea, power=SlowSupply()) as driver:
+            driver.clock.sleep(1.0)
+            driver.restart()
+            assert driver.power_cycles[0].off_s >= 0.3 and unit.server.power_ons == 1
+            assert driver.clock.sleep(1.0) and driver.failure is None
+    finally:
+        unit.stop()
