@@ -30,14 +30,13 @@ from bench.records.history import History, entry_from_record
 from bench.records.lock import RecordLock
 from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, SUMMARY, Record, campaign_id, software_identity
 from bench.records.summary import results_view
-from bench.sgunit import calfile
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION, REPO_ROOT, Station, load_station
 from bench.station.open import open_station
 from bench.power.operator import Ask
 from bench.units.capabilities import require
-from bench.units.registry import capabilities
+from bench.units.registry import capabilities, describe
 from bench.turntable.errors import TurntableFault
 
 EXIT_PASS, EXIT_FAIL, EXIT_UNFINISHED = 0, 1, 2
@@ -79,7 +78,8 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
     if record is None and out is not None and (out / RESULTS).exists():
         raise ConfigError(out, "", "a new record directory (this one holds a campaign: use --resume)")
     station = _station(record, station_path)
-    require(capabilities(station.unit), getattr(module, "REQUIRES", ()), procedure)  # before anything moves
+    require(capabilities(station.unit), getattr(module, "REQUIRES", ()), procedure,  # before anything moves
+            station.unit.protocol)
     if record is not None and sim_unit is None and "simulated_unit" in record.snapshot:
         sim_unit = Path(record.snapshot["simulated_unit"]["file"])  # resume with the unit it started with
     closing = _Closing()
@@ -319,5 +319,5 @@ def _snapshot(station: Station, module: ModuleType, procedure: str, params: dict
               unit: UnitDriver) -> dict[str, Any]:
     return {"procedure": procedure, "procedure_doc": (module.__doc__ or "").strip(), "parameters": dict(params),
             "station_file": str(station.source), "station_text": Path(station.source).read_text(),
-            "unit": asdict(unit.identity()), "unit_calibration": calfile.to_dict(unit.read_calibration()),
+            "unit": asdict(unit.identity()), **describe(unit),
             "software": software_identity(REPO_ROOT), "started": campaign_id()}
