@@ -11,7 +11,6 @@ aligned anew at each position (as a borehole tool at a survey station).
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from bench.analysis import error_inversion
