@@ -36,8 +36,8 @@ def test_a_short_campaign_runs_to_the_end_and_shows_the_verdict_of_results_json(
     assert lamps[0].startswith("PASS" if section["sigma_heading_deg"] <= section["limit_sigma_deg"] else "FAIL")
     assert f"{section['sigma_heading_deg']:.4g}" in lamps[0]
     steps = [panel.steps.item(i).text() for i in range(panel.steps.count())]
-    assert steps == ["✔ position the table", "✔ run 1", "✔ run 2"]
-    assert panel.progress.value() == panel.progress.maximum() == 3
+    assert steps == ["✔ position the table", "✔ run 1", "✔ run 2", "✔ statistics"]  # the plan, step by step
+    assert panel.progress.value() == panel.progress.maximum() == 4
     assert panel.state.text() == "finished"
     assert results["unit_serial"] == SERIAL and outcome.directory.parent == window.settings.records
     history = window.history
