@@ -42,6 +42,13 @@ def recorded(record: Path) -> list[dict]:
     return [json.loads(line) for line in path.read_text().splitlines() if line.endswith("}")] if path.exists() else []
 
 
+def finished_with_its_verdict(finished: subprocess.CompletedProcess, record: Path) -> None:
+    """Exit 0 for a PASS and 1 for a FAIL, as results.json says (the seeds decide which)."""
+    assert (record / "results.json").exists(), finished.stderr
+    verdict = json.loads((record / "results.json").read_text())["verdict"]
+    assert finished.returncode == {"PASS": 0, "FAIL": 1}[verdict], finished.stderr
+
+
 def killed_and_resumed(station: Path, record: Path) -> list[float]:
     for attempt, kill_at in enumerate(KILL_AFTER):
         process = subprocess.Popen(command(station, record, resume=attempt > 0), cwd=ROOT,
@@ -53,14 +60,14 @@ def killed_and_resumed(station: Path, record: Path) -> list[float]:
         process.wait(timeout=60)
     finished = subprocess.run(command(station, record, resume=True), cwd=ROOT, capture_output=True, text=True,
                               timeout=600)
-    assert finished.returncode in (0, 1), finished.stderr
+    finished_with_its_verdict(finished, record)
     return [entry["heading_deg"] for entry in recorded(record)]
 
 
 def run_through(station: Path, record: Path) -> list[float]:
     finished = subprocess.run(command(station, record, resume=False), cwd=ROOT, capture_output=True, text=True,
                               timeout=600)
-    assert finished.returncode in (0, 1), finished.stderr
+    finished_with_its_verdict(finished, record)
     return [entry["heading_deg"] for entry in recorded(record)]
 
 
