@@ -11,8 +11,6 @@ aligned anew at each position (as a borehole tool at a survey station).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from bench.analysis import error_inversion
