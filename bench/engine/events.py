@@ -91,11 +91,18 @@ class Measurement(Event):
     """The results section it belongs to (its verdict is that of its measurements)."""
     figure: str | None = None
     """Its key among the history's key figures (several sharing one: the largest magnitude)."""
+    acceptance_low: float | None = None
+    acceptance_high: float | None = None
+    """The acceptance limits the decision rule applied (equal to the limits under simple acceptance)."""
+    risk: float | None = None
+    """Specific risk of the verdict for this result (false accept for a PASS, false reject for a FAIL)."""
 
     def __post_init__(self) -> None:
         if not self.verdict:
             judged = self.low is not None or self.high is not None
-            passed = (self.low is None or self.value >= self.low) and (self.high is None or self.value <= self.high)
+            low = self.low if self.acceptance_low is None else self.acceptance_low
+            high = self.high if self.acceptance_high is None else self.acceptance_high
+            passed = (low is None or self.value >= low) and (high is None or self.value <= high)
             object.__setattr__(self, "verdict", (PASS if passed else FAIL) if judged else INFO)
 
     @property

@@ -16,8 +16,9 @@ from typing import Any
 
 from bench.engine.events import FAIL, PASS, Measurement
 from bench.errors import ProcedureError
+from bench.metrology.decision import Rule, decide
 
-SIMPLE_ACCEPTANCE = "simple acceptance (ILAC-G8, guard band w = 0): PASS when the measured value is within its limits"
+SIMPLE_ACCEPTANCE = Rule()
 
 Limit = float | str | Callable[[Any], float] | None
 """A number, the name of a parameter holding it, a function of the parameters (``lambda p: -p.limit_deg``),
@@ -33,7 +34,9 @@ class Spec:
     high: Limit = None
     validator: Callable[[float, Any], bool] | None = None
     """``(value, parameters) -> passed``, for a rule limits cannot state; replaces low and high."""
-    rule: str = SIMPLE_ACCEPTANCE
+    rule: Rule | Callable[[Any], Rule] = SIMPLE_ACCEPTANCE
+    """The decision rule (bench/metrology/decision.py), or a function of the parameters that picks it
+    (``decision.from_parameters``: the procedure's ``decision_rule`` parameters)."""
     doc: str = ""
     section: str | None = None
     """The results section whose verdict it counts in."""
@@ -49,12 +52,18 @@ class Spec:
                                  f"({value})")
         low = low if low is not None else _limit(self.low, parameters)
         high = high if high is not None else _limit(self.high, parameters)
-        verdict = ""
+        uncertainty = None if uncertainty is None else float(uncertainty)
+        rule = self.rule if isinstance(self.rule, Rule) else self.rule(parameters)
+        verdict, text, applied, risk = "", rule.text(), (low, high), None
         if self.validator is not None:
             verdict = PASS if self.validator(value, parameters) else FAIL
-        return Measurement(self.name.format(**names), value, self.unit, low, high, verdict, step,
-                           None if uncertainty is None else float(uncertainty), self.rule, self.doc,
-                           self.section, self.figure.format(**names) if self.figure else None)
+        elif low is not None or high is not None:
+            decision = decide(rule, value, uncertainty, low, high)
+            verdict, text, risk = decision.verdict, decision.rule, decision.risk
+            applied = (decision.acceptance_low, decision.acceptance_high)
+        return Measurement(self.name.format(**names), value, self.unit, low, high, verdict, step, uncertainty, text,
+                           self.doc, self.section, self.figure.format(**names) if self.figure else None,
+                           *applied, risk)
 
 
 def _limit(limit: Limit, parameters: Any) -> float | None:

@@ -32,10 +32,14 @@ def failures(measurements: list[Measurement]) -> list[str]:
     for m in measurements:
         if m.verdict != FAIL:
             continue
-        if m.high is not None and m.value > m.high:
-            lines.append(f"{m.name} {m.value:.4g} {m.unit} exceeds {m.high:.4g} {m.unit}")
-        elif m.low is not None and m.value < m.low:
-            lines.append(f"{m.name} {m.value:.4g} {m.unit} is below {m.low:.4g} {m.unit}")
+        low = m.low if m.acceptance_low is None else m.acceptance_low
+        high = m.high if m.acceptance_high is None else m.acceptance_high
+        if high is not None and m.value > high:
+            guarded = f" (acceptance limit of the limit {m.high:.4g} {m.unit})" if high != m.high else ""
+            lines.append(f"{m.name} {m.value:.4g} {m.unit} exceeds {high:.4g} {m.unit}{guarded}")
+        elif low is not None and m.value < low:
+            guarded = f" (acceptance limit of the limit {m.low:.4g} {m.unit})" if low != m.low else ""
+            lines.append(f"{m.name} {m.value:.4g} {m.unit} is below {low:.4g} {m.unit}{guarded}")
         else:
             lines.append(f"{m.name} {m.value:.4g} {m.unit} fails: {m.rule}")
     return lines
