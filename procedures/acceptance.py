@@ -10,7 +10,8 @@ from bench.engine.parameters import Parameters, Values
 from bench.engine.procedure import load_procedure
 
 PARTS = {"static": load_procedure("static_characteristic"), "run_to_run": load_procedure("run_to_run")}
-PARAMETERS = Parameters.compose({name: part.PARAMETERS for name, part in PARTS.items()})
+PARAMETERS = Parameters.compose({name: part.PARAMETERS for name, part in PARTS.items()},
+                                shared=("decision_rule", "guard_r", "max_false_accept"))
 
 
 def plan(p: Values) -> list[str]:

@@ -13,9 +13,11 @@ import math
 import numpy as np
 from scipy.stats import chi2
 
-from bench.campaign.session import Session, wrap_deg
+from bench.campaign.session import Session
 from bench.engine.measurements import Spec
 from bench.engine.parameters import Parameter, Parameters, Values
+from bench.metrology import budget, decision
+from bench.metrology.circular import heading_statistics
 
 PARAMETERS = Parameters(
     Parameter("runs", int, 26, minimum=2, maximum=500, doc="power-on runs"),
@@ -29,12 +31,13 @@ PARAMETERS = Parameters(
     Parameter("inner_deg", float, 0.0, unit="deg", minimum=-360.0, maximum=360.0),
     Parameter("limit_sigma_deg", float, 0.054, unit="deg", minimum=0.0, doc="acceptance limit on sigma"),
     Parameter("limit_spread_deg", float, 0.3, unit="deg", minimum=0.0, doc="acceptance limit on max - min"),
+    *decision.RULE_PARAMETERS,
 )
 
-SIGMA = Spec("run-to-run sigma of heading", "deg", high="limit_sigma_deg", section="run_to_run",
-             figure="sigma_heading_deg")
-SPREAD = Spec("run-to-run spread of heading", "deg", high="limit_spread_deg", section="run_to_run",
-              figure="spread_heading_deg")
+SIGMA = Spec("run-to-run sigma of heading", "deg", high="limit_sigma_deg", rule=decision.from_parameters,
+             section="run_to_run", figure="sigma_heading_deg")
+SPREAD = Spec("run-to-run spread of heading", "deg", high="limit_spread_deg", rule=decision.from_parameters,
+              section="run_to_run", figure="spread_heading_deg")
 
 
 def plan(p: Values) -> list[str]:
@@ -57,14 +60,17 @@ def _run(session: Session, p: Values) -> dict:
 
 
 def summarize(session: Session, headings: list[float], p: Values) -> dict:
-    deviations = np.array([wrap_deg(h - headings[0]) for h in headings])  # unwrapped around the first run
-    n = len(headings)
-    sigma = float(np.std(deviations, ddof=1))
-    spread = float(np.ptp(deviations))
+    """σ and spread of the headings about their circular mean (bench/metrology/circular.py: across 0/360°)."""
+    stats = heading_statistics(headings)
+    n, sigma, spread = len(headings), stats.sigma_deg, stats.spread_deg
     low = sigma * math.sqrt((n - 1) / chi2.ppf(0.975, n - 1))
     high = sigma * math.sqrt((n - 1) / chi2.ppf(0.025, n - 1))
-    session.measure(SIGMA, sigma)
+    uncertainty = budget.run_to_run_sigma(np.array(stats.deviations_deg),
+                                          math.degrees(session.station.installation.u_azimuth))
+    session.measure(SIGMA, sigma, uncertainty=uncertainty.u, expanded_uncertainty=uncertainty.U)
     session.measure(SPREAD, spread)
     return {"run_to_run": {
         "n_runs": n, "sigma_heading_deg": sigma, "spread_heading_deg": spread, "sigma_ci95_deg": [low, high],
-        "limit_sigma_deg": p.limit_sigma_deg, "limit_spread_deg": p.limit_spread_deg, "headings_deg": headings}}
+        "mean_heading_deg": stats.mean_deg, "deviations_deg": list(stats.deviations_deg),
+        "limit_sigma_deg": p.limit_sigma_deg, "limit_spread_deg": p.limit_spread_deg, "headings_deg": headings,
+        "budget": uncertainty.to_dict()}}

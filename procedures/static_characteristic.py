@@ -20,6 +20,7 @@ from bench.analysis.error_inversion_section import section as inversion_section
 from bench.campaign.session import Session, wrap_deg
 from bench.engine.measurements import Spec
 from bench.engine.parameters import Parameter, Parameters, Values
+from bench.metrology import budget, decision
 from bench.station import Station
 
 PARAMETERS = Parameters(
@@ -36,10 +37,11 @@ PARAMETERS = Parameters(
     Parameter("average_s", float, 60.0, unit="s", minimum=1.0),
     Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0),
     Parameter("limit_deg", float, 0.34, unit="deg", minimum=0.0, doc="limit on the max |heading error|"),
+    *decision.RULE_PARAMETERS,
 )
 
-MAX_ERROR = Spec("static max |heading error|", "deg", high="limit_deg", section="static_characteristic",
-                 figure="max_abs_heading_error_deg")
+MAX_ERROR = Spec("static max |heading error|", "deg", high="limit_deg", rule=decision.from_parameters,
+                 section="static_characteristic", figure="max_abs_heading_error_deg")
 
 
 def positions(p: Values) -> list[tuple[float, float, float]]:
@@ -87,13 +89,17 @@ def summarize(session: Session, entries: list[dict], p: Values) -> dict:
         heading = [e["heading_error_deg"] for e in at]
         rows.append({"outer_deg": outer, "middle_deg": middle, "inner_deg": inner,
                      "heading_error_deg": float(np.mean(heading)), "heading_spread_deg": float(np.ptp(heading)),
+                     "heading_passes_deg": heading,
                      "pitch_error_deg": float(np.mean([e["pitch_error_deg"] for e in at])),
                      "roll_error_deg": float(np.mean([e["roll_error_deg"] for e in at]))})
     worst = max(abs(r["heading_error_deg"]) for r in rows)
-    session.measure(MAX_ERROR, worst)
+    u_reference = max(e["u_reference_heading_deg"] for e in entries)
+    uncertainty = budget.static_max([r["heading_passes_deg"] for r in rows], u_reference,
+                                    math.degrees(session.station.turntable.axes["outer"].rad_per_count))
+    session.measure(MAX_ERROR, worst, uncertainty=uncertainty.u, expanded_uncertainty=uncertainty.U)
     return {"static_characteristic": {
         "max_abs_heading_error_deg": worst, "limit_deg": p.limit_deg, "mode": p.mode, "passes": p.passes,
-        "u_reference_heading_deg": max(e["u_reference_heading_deg"] for e in entries), "positions": rows},
+        "u_reference_heading_deg": u_reference, "positions": rows, "budget": uncertainty.to_dict()},
         "error_inversion": invert(rows, p, session.station)}
 
 

@@ -96,6 +96,8 @@ class Measurement(Event):
     """The acceptance limits the decision rule applied (equal to the limits under simple acceptance)."""
     risk: float | None = None
     """Specific risk of the verdict for this result (false accept for a PASS, false reject for a FAIL)."""
+    expanded_uncertainty: float | None = None
+    """U where the result states it (its budget's coverage interval), in ``unit``."""
 
     def __post_init__(self) -> None:
         if not self.verdict:

@@ -44,8 +44,10 @@ class Spec:
     """Its key among the history's key figures."""
 
     def take(self, value: float, parameters: Any, *, step: str | None = None, uncertainty: float | None = None,
-             low: float | None = None, high: float | None = None, **names: Any) -> Measurement:
-        """The measurement of ``value``, judged now (``low``/``high``: limits computed from the data)."""
+             expanded_uncertainty: float | None = None, low: float | None = None, high: float | None = None,
+             **names: Any) -> Measurement:
+        """The measurement of ``value``, judged now (``low``/``high``: limits computed from the data;
+        ``uncertainty``: its standard uncertainty, ``expanded_uncertainty``: its U, default 2·u)."""
         value = float(value)
         if not math.isfinite(value):
             raise ProcedureError(f"measurement {self.name.format(**names)!r}: the value is not a finite number "
@@ -58,12 +60,12 @@ class Spec:
         if self.validator is not None:
             verdict = PASS if self.validator(value, parameters) else FAIL
         elif low is not None or high is not None:
-            decision = decide(rule, value, uncertainty, low, high)
+            decision = decide(rule, value, uncertainty, low, high, expanded_uncertainty)
             verdict, text, risk = decision.verdict, decision.rule, decision.risk
             applied = (decision.acceptance_low, decision.acceptance_high)
         return Measurement(self.name.format(**names), value, self.unit, low, high, verdict, step, uncertainty, text,
                            self.doc, self.section, self.figure.format(**names) if self.figure else None,
-                           *applied, risk)
+                           *applied, risk, expanded_uncertainty)
 
 
 def _limit(limit: Limit, parameters: Any) -> float | None:

@@ -27,7 +27,7 @@ class Rule:
     r: float = 1.0
     """Guard band w = r·U for the guarded rules."""
     k: float = 2.0
-    """Coverage factor of U = k·u."""
+    """Coverage factor of U = k·u for a result that states u alone."""
     max_false_accept: float = 0.025
     """The largest specific false-accept risk an accepted result may carry (MAX_FALSE_ACCEPT)."""
 
@@ -43,11 +43,11 @@ class Rule:
             return "simple acceptance (ILAC-G8:2019, guard band w = 0): PASS when the result is within its limits"
         w = "w = U" if self.r == 1.0 else f"w = {self.r:g}·U"
         if self.kind == GUARDED_ACCEPTANCE:
-            return (f"guarded acceptance (ILAC-G8:2019, {w}, U = {self.k:g}·u): PASS only when the result is within "
-                    "its limits narrowed by w")
+            return (f"guarded acceptance (ILAC-G8:2019, {w}, U the result's expanded uncertainty): PASS only when the "
+                    "result is within its limits narrowed by w")
         if self.kind == GUARDED_REJECTION:
-            return (f"guarded rejection (ILAC-G8:2019, {w}, U = {self.k:g}·u): FAIL only when the result is outside "
-                    "its limits widened by w")
+            return (f"guarded rejection (ILAC-G8:2019, {w}, U the result's expanded uncertainty): FAIL only when the "
+                    "result is outside its limits widened by w")
         return (f"maximum specific false-accept risk {100 * self.max_false_accept:g} % (JCGM 106:2012, normal "
                 "distribution): PASS only when the probability that the true value is outside the limits is at most that")
 
@@ -65,8 +65,10 @@ class Decision:
     """The rule's text, with a note when it could not be applied as chosen."""
 
 
-def decide(rule: Rule, value: float, u: float | None, low: float | None, high: float | None) -> Decision:
-    """The verdict of ``value`` (standard uncertainty ``u``) against tolerance limits ``low``/``high`` under ``rule``.
+def decide(rule: Rule, value: float, u: float | None, low: float | None, high: float | None,
+           expanded: float | None = None) -> Decision:
+    """The verdict of ``value`` (standard uncertainty ``u``; expanded uncertainty ``expanded``, default k·u)
+    against tolerance limits ``low``/``high`` under ``rule``.
 
     A rule that needs the uncertainty, given a result without one, is applied as simple acceptance and says so.
     """
@@ -74,7 +76,7 @@ def decide(rule: Rule, value: float, u: float | None, low: float | None, high: f
     if u is None and rule.kind != SIMPLE:
         text = f"{Rule().text()}; the rule chosen ({rule.kind}) needs the result's uncertainty, which is not stated"
         rule = Rule()
-    a_low, a_high = _acceptance_limits(rule, u or 0.0, low, high)
+    a_low, a_high = _acceptance_limits(rule, u or 0.0, low, high, expanded)
     passed = (a_low is None or value >= a_low) and (a_high is None or value <= a_high)
     if rule.kind == MAX_FALSE_ACCEPT:
         passed = false_accept(value, u, low, high) <= rule.max_false_accept
@@ -93,12 +95,13 @@ def false_accept(value: float, u: float | None, low: float | None, high: float |
     return float(below + above)
 
 
-def _acceptance_limits(rule: Rule, u: float, low: float | None, high: float | None
+def _acceptance_limits(rule: Rule, u: float, low: float | None, high: float | None, expanded: float | None
                        ) -> tuple[float | None, float | None]:
     if rule.kind == SIMPLE:
         return low, high
     if rule.kind in (GUARDED_ACCEPTANCE, GUARDED_REJECTION):
-        w = rule.r * rule.k * u * (1.0 if rule.kind == GUARDED_ACCEPTANCE else -1.0)
+        U = rule.k * u if expanded is None else expanded  # noqa: N806 - the GUM's symbol
+        w = rule.r * U * (1.0 if rule.kind == GUARDED_ACCEPTANCE else -1.0)
         return (None if low is None else low + w), (None if high is None else high - w)
     return _risk_limits(rule.max_false_accept, u, low, high)
 
