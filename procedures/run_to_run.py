@@ -16,7 +16,7 @@ from scipy.stats import chi2
 from bench.campaign.session import Session
 from bench.engine.measurements import Spec
 from bench.engine.parameters import Parameter, Parameters, Values
-from bench.metrology import budget, decision
+from bench.metrology import budget, decision, paper
 from bench.metrology.circular import heading_statistics
 
 PARAMETERS = Parameters(
@@ -73,4 +73,4 @@ def summarize(session: Session, headings: list[float], p: Values) -> dict:
         "n_runs": n, "sigma_heading_deg": sigma, "spread_heading_deg": spread, "sigma_ci95_deg": [low, high],
         "mean_heading_deg": stats.mean_deg, "deviations_deg": list(stats.deviations_deg),
         "limit_sigma_deg": p.limit_sigma_deg, "limit_spread_deg": p.limit_spread_deg, "headings_deg": headings,
-        "budget": uncertainty.to_dict()}}
+        "budget": uncertainty.to_dict(), "method_deviations": paper.run_to_run_deviations(p, PARAMETERS.resolve({}))}}

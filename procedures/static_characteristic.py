@@ -20,7 +20,7 @@ from bench.analysis.error_inversion_section import section as inversion_section
 from bench.campaign.session import Session, wrap_deg
 from bench.engine.measurements import Spec
 from bench.engine.parameters import Parameter, Parameters, Values
-from bench.metrology import budget, decision
+from bench.metrology import budget, decision, paper
 from bench.station import Station
 
 PARAMETERS = Parameters(
@@ -99,7 +99,9 @@ def summarize(session: Session, entries: list[dict], p: Values) -> dict:
     session.measure(MAX_ERROR, worst, uncertainty=uncertainty.u, expanded_uncertainty=uncertainty.U)
     return {"static_characteristic": {
         "max_abs_heading_error_deg": worst, "limit_deg": p.limit_deg, "mode": p.mode, "passes": p.passes,
-        "u_reference_heading_deg": u_reference, "positions": rows, "budget": uncertainty.to_dict()},
+        "u_reference_heading_deg": u_reference, "positions": rows, "budget": uncertainty.to_dict(),
+        "method_deviations": paper.static_deviations(p, plan, PARAMETERS.resolve({}),
+                                                     len(positions(PARAMETERS.resolve({}))))},
         "error_inversion": invert(rows, p, session.station)}
 
 

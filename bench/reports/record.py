@@ -26,6 +26,7 @@ from typing import Any
 from bench.config import ConfigError, Table
 from bench.engine.events import FAIL, INFO, PASS
 from bench.records.record import EVENTS, NOT_DIGESTED, read_json
+from bench.reports import metrology
 from bench.station import load_station
 
 NOT_RECORDED = "not recorded"
@@ -73,8 +74,8 @@ def _measurements(root: Table) -> list[dict[str, Any]]:
         m = Table(item, root.source, root.key_path(f"measurements[{i}]"))
         row = {"name": m.str("name"), "value": m.float("value"), "unit": m.str("unit", ""),
                "verdict": m.str("verdict", choices=(*VERDICTS, INFO)), "step": item.get("step"),
-               "rule": m.str("rule", "")}
-        for key in ("low", "high", "uncertainty"):
+               "rule": m.str("rule", ""), "section": item.get("section"), "figure": item.get("figure")}
+        for key in ("low", "high", "uncertainty", "acceptance_low", "acceptance_high", "risk", "expanded_uncertainty"):
             row[key] = m.float(key) if item.get(key) is not None else None
         rows.append(row)
     return rows
@@ -91,11 +92,16 @@ def _static(table: Table) -> dict[str, Any]:
             raise table.error(f"positions[{i}]", "an object", position)
         row = Table(position, table.source, table.key_path(f"positions[{i}]"))
         rows.append({key: row.float(key) for key in keys})
+        passes = position.get("heading_passes_deg")
+        rows[-1]["heading_passes_deg"] = [float(x) for x in row.vector("heading_passes_deg", len(passes))] \
+            if isinstance(passes, list) else None
     return {
         "max_abs_heading_error_deg": table.float("max_abs_heading_error_deg", minimum=0.0),
         "limit_deg": table.float("limit_deg", minimum=0.0, exclusive_minimum=True),
         "verdict": table.str("verdict", choices=VERDICTS),
         "positions": rows,
+        "budget": metrology.load_budget(table),
+        "method_deviations": metrology.strings(table, "method_deviations"),
     }
 
 
@@ -112,6 +118,8 @@ def _run_to_run(table: Table) -> dict[str, Any]:
         "limit_spread_deg": table.float("limit_spread_deg", minimum=0.0, exclusive_minimum=True),
         "verdict": table.str("verdict", choices=VERDICTS),
         "headings_deg": [float(x) for x in table.vector("headings_deg", len(headings))],
+        "budget": metrology.load_budget(table),
+        "method_deviations": metrology.strings(table, "method_deviations"),
     }
 
 

@@ -19,7 +19,8 @@ import bench
 from bench.config import ConfigError
 from bench.engine.procedure import PROCEDURES, load_procedure
 from bench.records.record import REPORT_HTML, REPORT_PDF, SNAPSHOT, SUMMARY
-from bench.reports import figures, offline
+from bench.metrology import paper
+from bench.reports import figures, metrology, offline
 from bench.reports.sections import SECTIONS, Section
 from bench.reports.record import (
     NOT_RECORDED, digests, event_log, load_results, load_snapshot, lookup, reference_uncertainty_deg, utc_text,
@@ -66,7 +67,14 @@ def context(record_dir: Path, results: dict[str, Any], snapshot: dict[str, Any],
     campaign = str(lookup(snapshot, "started", record_dir.name))  # the campaign id is its start, UTC
     ended, logged_deviations = event_log(record_dir)
     static, runs = results.get("static_characteristic"), results.get("run_to_run")
+    method_deviations = [d for part in (static, runs) if part for d in part["method_deviations"]]
+    judged = metrology.conformity(results, u_ref)
     return {
+        "report_title": f"{kind[1]} report" + (" (reduced method)" if method_deviations else ""),
+        "method_deviations": method_deviations,
+        "judged": judged,
+        "rules": metrology.rules(judged),
+        "paper": paper,
         "report_id": report_id(results["unit_serial"], campaign, kind[0]),
         "report_kind": kind[1],
         "campaign_id": campaign,
@@ -80,7 +88,6 @@ def context(record_dir: Path, results: dict[str, Any], snapshot: dict[str, Any],
         "issued": utc_text(datetime.now(UTC)),
         "parameters": parameters(snapshot),
         "u_ref": u_ref,
-        "static_decision": _decision(static["limit_deg"], u_ref) if static else None,
         "static_figure": figures.static_figure(static) if static else None,
         "run_figure": figures.run_to_run_figure(runs) if runs else None,
         "sections": [{"title": s.title, "template": s.template, "section": results[s.key],
@@ -104,13 +111,6 @@ def parameters(snapshot: dict[str, Any]) -> list[tuple[str, str]]:
 def report_id(serial: str, campaign: str, prefix: str = ACCEPTANCE[0]) -> str:
     """A unique, CSS-safe id: the kind of report, the unit and its campaign (one record directory per campaign)."""
     return re.sub(r"[^A-Za-z0-9._-]+", "_", f"{prefix}-{serial}-{campaign}")
-
-
-def _decision(limit: float, u_ref: float | None) -> dict[str, Any]:
-    """TUR and the guarded limit a w = U rule would use, for the conformity statement."""
-    if not u_ref:
-        return {"tur": None, "guarded_limit": None}
-    return {"tur": limit / u_ref, "guarded_limit": max(limit - u_ref, 0.0)}
 
 
 def _environment(sections: list[Section] = SECTIONS) -> jinja2.Environment:

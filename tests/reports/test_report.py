@@ -56,7 +56,23 @@ def _results(static: bool = True) -> dict:
             "max_abs_heading_error_deg": max(abs(p["heading_error_deg"]) for p in positions), "limit_deg": 0.34,
             "verdict": "PASS", "positions": positions}
         results["deviations"] = ["position 3 repeated after a table following-error fault"]
+    results["measurements"] = _measurements(results)
     return results
+
+
+def _measurements(results: dict) -> list[dict]:
+    """The judged measurements as the engine records them (simple acceptance, no uncertainty of their own)."""
+    from bench.engine.measurements import Spec
+
+    specs = [(Spec("run-to-run sigma of heading", "deg", high=0.054, section="run_to_run", figure="sigma_heading_deg"),
+              results["run_to_run"]["sigma_heading_deg"]),
+             (Spec("run-to-run spread of heading", "deg", high=0.3, section="run_to_run", figure="spread_heading_deg"),
+              results["run_to_run"]["spread_heading_deg"])]
+    if "static_characteristic" in results:
+        specs.append((Spec("static max |heading error|", "deg", high=0.34, section="static_characteristic",
+                           figure="max_abs_heading_error_deg"),
+                      results["static_characteristic"]["max_abs_heading_error_deg"]))
+    return [spec.take(value, None).to_dict() for spec, value in specs]
 
 
 LAB_STATION = Path(__file__).resolve().parents[2] / "fixtures" / "stations" / "socketcan-lab.toml"

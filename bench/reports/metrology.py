@@ -1,0 +1,75 @@
+"""What the report reads and states of a result's metrology: its budget, its decision, the paper beside it.
+
+Strict like the rest of the results loader (a wrong key names the file and key); a section written
+before budgets existed has none, and the report says "not stated".
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from bench.config import Table
+from bench.metrology import paper
+
+
+def load_budget(section: Table, key: str = "budget") -> dict[str, Any] | None:
+    """A results section's uncertainty budget (bench.metrology.budget.Budget.to_dict), checked; None if absent."""
+    if section.data.get(key) is None:
+        return None
+    table = section.table(key)
+    inputs = table.data.get("inputs")
+    if not isinstance(inputs, list) or not inputs:
+        raise table.error("inputs", "a non-empty list of input quantities", inputs)
+    rows = []
+    for i, item in enumerate(inputs):
+        if not isinstance(item, dict):
+            raise table.error(f"inputs[{i}]", "an object", item)
+        row = Table(item, table.source, table.key_path(f"inputs[{i}]"))
+        rows.append({"name": row.str("name"), "value": row.float("value") if item.get("value") is not None else None,
+                     "u": row.float("u", minimum=0.0), "distribution": row.str("distribution"),
+                     "sensitivity": row.float("sensitivity"), "contribution": row.float("contribution", minimum=0.0),
+                     "dof": row.float("dof", minimum=0.0) if item.get("dof") is not None else None,
+                     "note": row.str("note", "")})
+    return {"quantity": table.str("quantity"), "value": table.float("value"), "unit": table.str("unit"),
+            "method": table.str("method"), "inputs": rows, "u_analytic": table.float("u_analytic", minimum=0.0),
+            "dof": table.float("dof", minimum=0.0) if table.data.get("dof") is not None else None,
+            "k": table.float("k", minimum=0.0), "u": table.float("u", minimum=0.0),
+            "U": table.float("U", minimum=0.0),
+            "interval": [float(x) for x in table.vector("interval", 2)],
+            "notes": [str(n) for n in table.data.get("notes", [])],
+            "monte_carlo": table.data.get("monte_carlo")}
+
+
+def strings(table: Table, key: str) -> list[str]:
+    value = table.data.get(key, [])
+    if not isinstance(value, list) or not all(isinstance(item, str) for item in value):
+        raise table.error(key, "a list of strings", value)
+    return value
+
+
+def conformity(results: dict[str, Any], u_reference: float | None) -> list[dict[str, Any]]:
+    """One row per judged measurement: result, U, limit, acceptance limit applied, TUR, specific risk, rule,
+    verdict, and the seed paper's figure where the paper has one. A static result recorded without its own
+    uncertainty (a record from before the budgets) gets the reference's U (``u_reference``, k = 2), marked so."""
+    budgets = {key: (results.get(key) or {}).get("budget") for key in ("static_characteristic", "run_to_run")}
+    rows = []
+    for m in results["measurements"]:
+        if m["verdict"] not in ("PASS", "FAIL"):
+            continue
+        budget = budgets.get(m.get("section") or "") if m.get("uncertainty") is not None else None
+        U = m.get("expanded_uncertainty")  # noqa: N806 - the GUM's symbol
+        reference_only = U is None and m.get("uncertainty") is None and m.get("section") == "static_characteristic"
+        if reference_only:
+            U = u_reference  # noqa: N806
+        limit = m["high"] if m["high"] is not None else m["low"]
+        applied = m["acceptance_high"] if m["high"] is not None else m["acceptance_low"]
+        rows.append({**m, "U": U, "k": budget["k"] if budget else None, "limit": limit, "reference_only": reference_only,
+                     "applied": applied if applied is not None else limit,
+                     "tur": abs(limit) / U if U and limit is not None and m["low"] is None else None,
+                     "paper": paper.FIGURES.get(m.get("figure") or "")})
+    return rows
+
+
+def rules(rows: list[dict[str, Any]]) -> list[str]:
+    """The decision rules the verdicts were decided under, each once, in order."""
+    return list(dict.fromkeys(row["rule"] for row in rows if row["rule"]))
