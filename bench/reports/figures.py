@@ -15,43 +15,52 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from bench.metrology.circular import heading_statistics
+
 STYLE = {"font.family": "DejaVu Sans", "font.size": 9, "svg.fonttype": "path"}
 """matplotlib settings of every report figure (the section figures too)."""
 
 
 def static_figure(static: dict[str, Any]) -> str:
-    """Heading error per position with the ±limit lines (the paper's Fig. 1)."""
+    """Heading error per position: every pass, their mean and spread, the ±limit lines (the paper's Fig. 1 and more)."""
     errors = [p["heading_error_deg"] for p in static["positions"]]
+    passes = [p.get("heading_passes_deg") or [] for p in static["positions"]]
     limit = static["limit_deg"]
     index = np.arange(1, len(errors) + 1)
     with matplotlib.rc_context({**STYLE, "svg.hashsalt": "static"}):
         fig, ax = _axes()
-        ax.plot(index, errors, "o-", color="tab:blue", label="heading error")
+        if all(len(each) > 1 for each in passes):
+            low, high = [min(each) for each in passes], [max(each) for each in passes]
+            ax.fill_between(index, low, high, color="tab:blue", alpha=0.15, label="spread over the passes")
+            for n in range(len(passes[0])):
+                ax.plot(index, [each[n] for each in passes], ".", color="tab:gray", markersize=4,
+                        label="each pass" if n == 0 else None)
+        ax.plot(index, errors, "o-", color="tab:blue", label="mean over the passes")
         for sign in (1, -1):
             ax.axhline(sign * limit, color="tab:red", linestyle="--", label=f"±{limit:g}° limit" if sign > 0 else None)
         ax.set_xlabel("position")
         ax.set_ylabel("heading error, °")
         ax.set_xticks(index)
-        span = max(limit, max(abs(e) for e in errors)) * 1.25
+        span = max(limit, max(abs(e) for each in passes for e in each) if any(passes) else 0.0,
+                   max(abs(e) for e in errors)) * 1.25
         ax.set_ylim(-span, span)
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
+        ax.legend(loc="best", fontsize=7, ncol=2)
         return svg(fig)
 
 
 def run_to_run_figure(runs: dict[str, Any]) -> str:
-    """Heading per run with its mean and the ±σ band (the paper's Fig. 2)."""
-    headings = np.asarray(runs["headings_deg"])
-    mean, sigma = float(headings.mean()), runs["sigma_heading_deg"]
-    index = np.arange(1, len(headings) + 1)
+    """Heading per run about its circular mean, with the ±σ band (the paper's Fig. 2, across 0/360°)."""
+    stats = heading_statistics(runs["headings_deg"])
+    deviations, sigma = np.asarray(stats.deviations_deg), stats.sigma_deg
+    index = np.arange(1, len(deviations) + 1)
     with matplotlib.rc_context({**STYLE, "svg.hashsalt": "run_to_run"}):
         fig, ax = _axes()
-        ax.axhspan(mean - sigma, mean + sigma, color="tab:orange", alpha=0.2, label=f"mean ± σ (σ = {sigma:.4f}°)")
-        ax.axhline(mean, color="tab:orange", label=f"mean {mean:.4f}°")
-        ax.plot(index, headings, "o", color="tab:blue", label="heading")
+        ax.axhspan(-sigma, sigma, color="tab:orange", alpha=0.2, label=f"±σ (σ = {sigma:.4f}°)")
+        ax.axhline(0.0, color="tab:orange", label=f"circular mean {stats.mean_deg:.4f}°")
+        ax.plot(index, deviations, "o", color="tab:blue", label="heading − mean")
         ax.set_xlabel("run")
-        ax.set_ylabel("heading, °")
-        ax.ticklabel_format(axis="y", useOffset=False)
+        ax.set_ylabel("heading − circular mean, °")
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right", fontsize=8)
         return svg(fig)
