@@ -94,7 +94,8 @@ def summarize(session: Session, entries: list[dict], p: Values) -> dict:
                      "roll_error_deg": float(np.mean([e["roll_error_deg"] for e in at]))})
     worst = max(abs(r["heading_error_deg"]) for r in rows)
     u_reference = max(e["u_reference_heading_deg"] for e in entries)
-    uncertainty = budget.static_max([r["heading_passes_deg"] for r in rows], u_reference,
+    u_positions = [max(e["u_reference_heading_deg"] for e in entries[i::len(plan)]) for i in range(len(plan))]
+    uncertainty = budget.static_max([r["heading_passes_deg"] for r in rows], u_positions,
                                     math.degrees(session.station.turntable.axes["outer"].rad_per_count))
     session.measure(MAX_ERROR, worst, uncertainty=uncertainty.u, expanded_uncertainty=uncertainty.U)
     return {"static_characteristic": {

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from bench.errors import BenchError
 
 # Sub-command modules under bench.cli; each defines add_parser(subparsers) and run(args) -> int.
-COMMANDS = ("simulate", "unit", "table", "sim", "run", "history", "report", "gui")
+COMMANDS = ("simulate", "unit", "table", "sim", "run", "history", "report", "gui", "approve")
 
 
 def build_parser() -> argparse.ArgumentParser:

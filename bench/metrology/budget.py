@@ -115,17 +115,18 @@ def tur(budget: Budget, limit: float) -> float | None:
     return limit / budget.U if budget.U > 0 else None
 
 
-def static_max(passes: np.ndarray, u_reference: float, resolution: float, seed: int = 0) -> Budget:
+def static_max(passes: np.ndarray, u_reference: float | np.ndarray, resolution: float, seed: int = 0) -> Budget:
     """The budget of max over positions of |mean over passes of the heading error| (degrees).
 
     ``passes``: (positions, passes) heading errors; ``u_reference``: standard uncertainty of the reference
-    heading (the table's north alignment, common to every position); ``resolution``: the table's
-    encoder step. Pass-to-pass repeatability is pooled over the positions (one method, one unit); it
+    heading, one for all or one per position (the table's north alignment and level, taken as fully
+    correlated between positions); ``resolution``: the table's encoder step. Pass-to-pass repeatability is pooled over the positions (one method, one unit); it
     holds the averaging noise of the unit's output and its settling within the dwell.
     """
     passes = np.atleast_2d(np.asarray(passes, dtype=float))
     positions, n = passes.shape
     means = passes.mean(axis=1)
+    u_ref = np.broadcast_to(np.asarray(u_reference, dtype=float), (positions,))
     worst = int(np.argmax(np.abs(means)))
     value, sign = float(abs(means[worst])), float(np.sign(means[worst]) or 1.0)
     notes = []
@@ -138,8 +139,8 @@ def static_max(passes: np.ndarray, u_reference: float, resolution: float, seed: 
                        "one pass: the repeatability of each position is not known and not in U")
         notes.append("One pass only: U lacks the pass-to-pass repeatability (a deviation from the paper's 3 passes).")
     inputs = (
-        Input("reference heading (table north alignment, station certificate)", 0.0, u_reference, "normal, type B",
-              sign),
+        Input("reference heading at that position (table alignment, station certificate)", 0.0, float(u_ref[worst]),
+              "normal, type B", sign),
         repeat,
         Input("table angle resolution (outer encoder step / √12)", resolution, resolution / math.sqrt(12.0),
               "rectangular, type B", sign),
@@ -149,7 +150,7 @@ def static_max(passes: np.ndarray, u_reference: float, resolution: float, seed: 
     chunk = 20_000
     for start in range(0, TRIALS, chunk):
         size = min(chunk, TRIALS - start)
-        trial = (means[None, :] + rng.normal(0.0, u_reference, (size, 1))
+        trial = (means[None, :] + rng.normal(0.0, 1.0, (size, 1)) * u_ref[None, :]
                  + rng.normal(0.0, repeat.u, (size, positions))
                  + rng.uniform(-resolution / 2, resolution / 2, (size, positions)))
         draws[start:start + size] = np.abs(trial).max(axis=1)

@@ -21,6 +21,7 @@ import datetime as dt
 import enum
 import json
 import os
+import re
 import subprocess
 from pathlib import Path
 from typing import Any
@@ -42,8 +43,19 @@ LOCK = ".lock"
 """Held (flock) by the campaign running on the record; holds its pid."""
 REPORT_HTML, REPORT_PDF = "report.html", "report.pdf"
 REPORTS = (REPORT_HTML, REPORT_PDF)
-NOT_DIGESTED = (LOCK, *REPORTS)
-"""Files of a record that its report does not digest (the report itself, the lock)."""
+APPROVALS = "approvals.jsonl"
+"""Append-only: one line per approval (who, role, when, the digest of the revision approved)."""
+NOT_DIGESTED = (LOCK, *REPORTS, APPROVALS)
+"""Files of a record that its report does not digest (the report and its revisions, approvals, the lock)."""
+
+
+def report_revision(number: int) -> tuple[str, str]:
+    """The (HTML, PDF) file names of revision ``number`` of the report (1: report.html, then report-r2.html, …)."""
+    return REPORTS if number == 1 else (f"report-r{number}.html", f"report-r{number}.pdf")
+
+
+def is_report_revision(name: str) -> bool:
+    return name in NOT_DIGESTED or re.fullmatch(r"report-r[0-9]+\.(html|pdf)", name) is not None
 
 def software_identity(repo: Path) -> dict[str, str]:
     """The bench's version and the git commit it runs from (``unknown`` outside a checkout)."""

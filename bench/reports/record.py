@@ -25,7 +25,7 @@ from typing import Any
 
 from bench.config import ConfigError, Table
 from bench.engine.events import FAIL, INFO, PASS
-from bench.records.record import EVENTS, NOT_DIGESTED, read_json
+from bench.records.record import EVENTS, is_report_revision, read_json
 from bench.reports import metrology
 from bench.station import load_station
 
@@ -229,7 +229,7 @@ def digests(record_dir: Path) -> list[tuple[str, str]]:
     rows = []
     for path in sorted(record_dir.rglob("*")):
         relative = path.relative_to(record_dir).as_posix()
-        if path.is_file() and relative not in NOT_DIGESTED:
+        if path.is_file() and not is_report_revision(relative):
             rows.append((relative, _sha256(path)))
     return rows
 

@@ -18,7 +18,7 @@ import weasyprint
 import bench
 from bench.config import ConfigError
 from bench.engine.procedure import PROCEDURES, load_procedure
-from bench.records.record import REPORT_HTML, REPORT_PDF, SNAPSHOT, SUMMARY
+from bench.records.record import APPROVALS, SNAPSHOT, SUMMARY, report_revision
 from bench.metrology import paper
 from bench.reports import figures, metrology, offline
 from bench.reports.sections import SECTIONS, Section
@@ -33,20 +33,31 @@ RECOMMENDED_TUR = 4.0
 """The usual minimum test uncertainty ratio; below it the report says so beside the verdict."""
 
 
-def render_report(record_dir: Path) -> tuple[Path, Path]:
-    """Write ``report.html`` and ``report.pdf`` into ``record_dir``; return their paths."""
+def render_report(record_dir: Path, revision: dict[str, Any] | None = None) -> tuple[Path, Path]:
+    """Write ``report.html`` and ``report.pdf`` into ``record_dir``; return their paths.
+
+    ``revision`` (bench/reports/approval.py): a later revision, written to its own files and never over an
+    existing one; once a record holds approvals, its first revision is not rendered again.
+    """
     record_dir = Path(record_dir).resolve()  # a relative path has no file URI
     if not record_dir.is_dir():
         raise ConfigError(record_dir, "", "a campaign record directory")
+    if revision is None and (record_dir / APPROVALS).exists():
+        raise ConfigError(record_dir / APPROVALS, "", "no approval, to render revision 1 again (an approved report "
+                          "changes only as a new revision: bench approve)")
     snapshot = load_snapshot(record_dir / SNAPSHOT)
     kind, sections = procedure_report(str(snapshot.get("procedure", "")))
     results = load_results(record_dir / SUMMARY, sections)
     html = _environment(sections).get_template(TEMPLATE).render(**context(record_dir, results, snapshot, kind,
-                                                                          sections))
-    html_path, pdf_path = record_dir / REPORT_HTML, record_dir / REPORT_PDF
-    html_path.write_text(html, encoding="utf-8")
+                                                                          sections), revision=revision)
+    names = report_revision(revision["number"] if revision else 1)
+    html_path, pdf_path = record_dir / names[0], record_dir / names[1]
+    mode = "x" if revision else "w"  # a later revision never replaces a file
+    with html_path.open(mode, encoding="utf-8") as handle:
+        handle.write(html)
     document = weasyprint.HTML(string=html, base_url=record_dir.as_uri() + "/", url_fetcher=offline.offline_fetcher())
-    document.write_pdf(pdf_path)
+    with pdf_path.open(mode + "b") as handle:
+        document.write_pdf(handle)
     return html_path, pdf_path
 
 

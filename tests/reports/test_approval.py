@@ -1,0 +1,66 @@
+"""``bench approve``: an approval recorded with the digest of what was approved, a signed revision, nothing overwritten."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from bench.config import ConfigError
+from bench.reports import render_report
+from bench.reports.approval import approve, revisions
+from test_report import _record, _results
+
+
+def _sha(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _bench(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "bench.cli.main", *args], capture_output=True, text=True,
+                          check=False, timeout=180)
+
+
+def test_approve_renders_revision_2_naming_the_approver_and_revision_1_stays_byte_for_byte(tmp_path: Path) -> None:
+    record = _record(tmp_path, _results(static=False))
+    html1, pdf1 = render_report(record)
+    before = {p.name: p.read_bytes() for p in (html1, pdf1)}
+    done = _bench("approve", str(record), "--by", "A. Quality", "--role", "quality manager")
+    assert done.returncode == 0, done.stderr
+    html2, pdf2 = record / "report-r2.html", record / "report-r2.pdf"
+    assert done.stdout.split() == [str(html2), str(pdf2)]
+    assert {p.name: p.read_bytes() for p in (html1, pdf1)} == before
+    text = html2.read_text(encoding="utf-8")
+    digest = hashlib.sha256(before["report.pdf"]).hexdigest()
+    assert "A. Quality" in text and "quality manager" in text and digest in text
+    assert "replaces revision 1" in text and pdf2.read_bytes().startswith(b"%PDF")
+    [entry] = [json.loads(line) for line in (record / "approvals.jsonl").read_text().splitlines()]
+    assert entry["pdf_sha256"] == digest and entry["html_sha256"] == hashlib.sha256(before["report.html"]).hexdigest()
+    assert (entry["by"], entry["role"], entry["revision_approved"], entry["revision_rendered"]) == (
+        "A. Quality", "quality manager", 1, 2)
+    assert revisions(record) == 2
+
+    # a second approval signs revision 2 into revision 3; neither earlier revision changes
+    second = {p.name: p.read_bytes() for p in (html2, pdf2)}
+    approve(record, "B. Head", "head of laboratory")
+    assert {p.name: p.read_bytes() for p in (html2, pdf2)} == second
+    assert {p.name: p.read_bytes() for p in (html1, pdf1)} == before
+    third = (record / "report-r3.html").read_text(encoding="utf-8")
+    assert _sha(pdf2) in third and "A. Quality" in third and "B. Head" in third
+    # revision 1 is not rendered again over an approved report, and the digests list no revision
+    with pytest.raises(ConfigError, match="approvals.jsonl"):
+        render_report(record)
+    assert '<td class="mono">report-r2.pdf</td>' not in third and "approvals.jsonl" not in third
+
+
+def test_approve_needs_a_report_and_a_name(tmp_path: Path) -> None:
+    record = _record(tmp_path, _results(static=False))
+    done = _bench("approve", str(record), "--by", "A. Quality", "--role", "quality manager")
+    assert done.returncode == 2 and "bench report DIR first" in done.stderr
+    with pytest.raises(ConfigError, match="--by"):
+        approve(record, " ", "quality manager")
+    assert not (record / "approvals.jsonl").exists()
