@@ -77,7 +77,8 @@ def _measure(session: Session, angles: tuple[float, float, float], p: Values) ->
     return {"heading_error_deg": wrap_deg(mean.heading_deg - reference["heading_deg"]),
             "pitch_error_deg": mean.pitch_deg - reference["pitch_deg"],
             "roll_error_deg": wrap_deg(mean.roll_deg - reference["roll_deg"]),
-            "u_reference_heading_deg": reference["u_heading_deg"]}
+            "u_reference_heading_deg": reference["u_heading_deg"], "u_reference_pitch_deg": reference["u_pitch_deg"],
+            "u_reference_roll_deg": reference["u_roll_deg"]}
 
 
 def summarize(session: Session, entries: list[dict], p: Values) -> dict:
@@ -103,16 +104,28 @@ def summarize(session: Session, entries: list[dict], p: Values) -> dict:
         "u_reference_heading_deg": u_reference, "positions": rows, "budget": uncertainty.to_dict(),
         "method_deviations": paper.static_deviations(p, plan, PARAMETERS.resolve({}),
                                                      len(positions(PARAMETERS.resolve({}))))},
-        "error_inversion": invert(rows, p, session.station)}
+        "error_inversion": invert(rows, p, session.station, _a_priori_sigma(entries, len(plan)))}
 
 
-def invert(rows: list[dict], p: Values, station: Station) -> dict:
+def _a_priori_sigma(entries: list[dict], n: int) -> np.ndarray | None:
+    """(positions, 3) rad: the a-priori σ of each position's mean heading, pitch and roll error (the fit's judge)."""
+    channels = ("heading", "pitch", "roll")
+    passes = np.array([[[e[f"{c}_error_deg"] for c in channels] for e in entries[i::n]] for i in range(n)])
+    u_ref = np.array([[max(e.get(f"u_reference_{c}_deg", 0.0) for e in entries[i::n]) for c in channels]
+                      for i in range(n)])
+    sigma = budget.position_sigma(passes, u_ref)
+    return None if sigma is None else np.radians(sigma)
+
+
+def invert(rows: list[dict], p: Values, station: Station, sigma: np.ndarray | None = None) -> dict:
     """The paper's error equations inverted over the positions (bench/analysis/error_inversion.py), at the
-    attitudes the station file's installation and mount give the table angles."""
+    attitudes the station file's installation and mount give the table angles, and judged by χ² against the
+    a-priori ``sigma`` (rad) of the errors."""
     model = error_inversion.ErrorModel.for_unit(p.mode, station.site)
     angles = [(r["outer_deg"], r["middle_deg"], r["inner_deg"]) for r in rows]
     measured = np.radians([[r["heading_error_deg"], r["pitch_error_deg"], r["roll_error_deg"]] for r in rows])
     attitudes = error_inversion.table_attitudes(angles, station.installation.euler, station.mount.body_to_platform())
     inversion = error_inversion.invert(model, attitudes, measured)
     labels = [{"outer_deg": o, "middle_deg": m, "inner_deg": i} for o, m, i in angles]
-    return inversion_section(model, inversion, labels, p.dwell_s if p.mode == "tracking" else None)
+    return inversion_section(model, inversion, labels, p.dwell_s if p.mode == "tracking" else None,
+                             error_inversion.judge(model, inversion, sigma))

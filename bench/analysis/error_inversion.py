@@ -259,3 +259,41 @@ def table_attitudes(angles_deg: list[tuple[float, float, float]], installation: 
     with an aligned mount). Installation errors of arcminutes change the design matrix only at second order.
     """
     return [body_to_ned(installation, np.radians(angles), mount) for angles in angles_deg]
+
+
+FIT_P_MIN = 0.001
+"""Below this probability of a χ² at least as large, the model is taken not to explain the data."""
+
+
+@dataclass(frozen=True)
+class FitJudgement:
+    """The fit judged against a-priori σ of the measured errors (never against its own residuals)."""
+
+    chi_square: float | None
+    dof: int
+    p_value: float | None
+    withheld: str | None
+    """Why the estimates are not valid for this campaign (None: they are, or the fit could not be judged)."""
+    statement: str
+
+
+def judge(model: ErrorModel, inversion: Inversion, sigma: np.ndarray | None) -> FitJudgement:
+    """χ² of the residuals against the a-priori σ (rad, (n, 3): the repeatability of each position's mean
+    and the reference's uncertainty); the estimates are withheld when P(χ² ≥ observed) < FIT_P_MIN."""
+    dof = inversion.dof
+    if sigma is None or dof <= 0:
+        why = "no a-priori σ of the errors (one pass)" if sigma is None else "no redundancy"
+        return FitJudgement(None, dof, None, None, f"The fit is not judged: {why}; χ² from the residuals' own "
+                            "variance is its degrees of freedom by construction and says nothing of the fit.")
+    chi_square = float(np.sum((inversion.residuals / np.asarray(sigma, dtype=float)) ** 2))
+    p = float(stats.chi2.sf(chi_square, dof))
+    if p >= FIT_P_MIN:
+        return FitJudgement(chi_square, dof, p, None, f"The model explains the data: χ² = {chi_square:.3g} on "
+                            f"{dof} degrees of freedom against the a-priori σ (p = {p:.2g}).")
+    cause = ("in tracking mode the level and azimuth loops have not settled within the dwell, which the "
+             "steady-state model assumes" if model.mode == "tracking" else
+             "errors the constant-bias model does not hold (scale factor, misalignment, table errors) exceed "
+             "the a-priori σ")
+    reason = (f"not valid for this campaign: χ² = {chi_square:.3g} on {dof} degrees of freedom against the "
+              f"a-priori σ (p = {p:.1e} < {FIT_P_MIN:g}); the model does not explain the data ({cause})")
+    return FitJudgement(chi_square, dof, p, reason, f"The estimates are withheld: {reason}.")

@@ -12,15 +12,16 @@ from typing import Any
 
 import numpy as np
 
-from bench.analysis.error_inversion import CHANNELS, ErrorModel, Inversion
+from bench.analysis.error_inversion import CHANNELS, ErrorModel, FitJudgement, Inversion
 from bench.physics.earth import DEG_PER_HOUR, MICRO_G, schuler_frequency
 
 _UNITS = np.array([DEG_PER_HOUR] * 3 + [MICRO_G] * 3)
 
 
 def section(model: ErrorModel, inversion: Inversion, labels: list[dict[str, Any]],
-            dwell_s: float | None = None) -> dict[str, Any]:
-    """The section; ``labels`` (one dict per position, e.g. its table angles) lead each position row."""
+            dwell_s: float | None = None, judgement: FitJudgement | None = None) -> dict[str, Any]:
+    """The section; ``labels`` (one dict per position, e.g. its table angles) lead each position row;
+    ``judgement``: the fit against a-priori σ (``withheld``: why the estimates are not valid, then not shown)."""
     x = inversion.estimate / _UNITS
     u = inversion.sigma() / _UNITS
     rows = []
@@ -46,6 +47,10 @@ def section(model: ErrorModel, inversion: Inversion, labels: list[dict[str, Any]
         "chi_square": inversion.chi_square, "dof": inversion.dof, "p_value": inversion.p_value,
         "rank": inversion.rank, "unobservable": inversion.unobservable,
         "observability": observability_note(inversion, len(labels)),
+        "fit": None if judgement is None else {
+            "chi_square": judgement.chi_square, "dof": judgement.dof, "p_value": judgement.p_value,
+            "statement": judgement.statement},
+        "withheld": None if judgement is None else judgement.withheld,
         "positions": rows,
     }
 

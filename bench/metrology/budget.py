@@ -192,3 +192,17 @@ def _with_monte_carlo(budget: Budget, draws: np.ndarray) -> Budget:
 
 def _finite(x: float) -> float | None:
     return x if math.isfinite(x) else None
+
+
+def position_sigma(passes: np.ndarray, u_reference: np.ndarray) -> np.ndarray | None:
+    """A-priori standard uncertainty of each position's mean error, per channel (degrees), or None.
+
+    ``passes``: (positions, passes, channels) errors; ``u_reference``: (positions, channels) standard
+    uncertainty of the reference attitude. The repeatability of a mean over the passes is the pooled
+    standard deviation over the passes (one per channel) over √passes; one pass leaves it unknown (None).
+    """
+    passes = np.asarray(passes, dtype=float)
+    if passes.shape[1] < 2:
+        return None
+    pooled = np.sqrt(np.mean(passes.var(axis=1, ddof=1), axis=0))
+    return np.sqrt(np.asarray(u_reference, dtype=float) ** 2 + pooled[None, :] ** 2 / passes.shape[1])

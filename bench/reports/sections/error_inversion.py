@@ -49,8 +49,20 @@ def load(table: Table) -> dict[str, Any]:
         "chi_square": table.float("chi_square", minimum=0.0),
         "dof": table.int("dof", minimum=0),
         "rank": table.int("rank", minimum=0, maximum=6),
+        "fit": _fit(table),
+        "withheld": table.str("withheld") if table.data.get("withheld") is not None else None,
         "positions": rows,
     }
+
+
+def _fit(table: Table) -> dict[str, Any] | None:
+    """The fit judged against a-priori σ (absent from records made before it was)."""
+    if table.data.get("fit") is None:
+        return None
+    fit = table.table("fit")
+    return {"statement": fit.str("statement"), "dof": fit.int("dof", minimum=0),
+            **{key: fit.float(key, minimum=0.0) if fit.data.get(key) is not None else None
+               for key in ("chi_square", "p_value")}}
 
 
 def figures(section: dict[str, Any]) -> dict[str, str]:
