@@ -120,7 +120,8 @@ def static_max(passes: np.ndarray, u_reference: float | np.ndarray, resolution: 
 
     ``passes``: (positions, passes) heading errors; ``u_reference``: standard uncertainty of the reference
     heading, one for all or one per position (the table's north alignment and level, taken as fully
-    correlated between positions); ``resolution``: the table's encoder step. Pass-to-pass repeatability is pooled over the positions (one method, one unit); it
+    correlated between positions); ``resolution``: the table's encoder step. Pass-to-pass repeatability is
+    pooled over the positions (one method, one unit); it
     holds the averaging noise of the unit's output and its settling within the dwell.
     """
     passes = np.atleast_2d(np.asarray(passes, dtype=float))
@@ -132,7 +133,8 @@ def static_max(passes: np.ndarray, u_reference: float | np.ndarray, resolution: 
     notes = []
     if n >= 2:
         pooled = float(np.sqrt(np.mean(passes.var(axis=1, ddof=1))))
-        repeat = Input("pass-to-pass repeatability (pooled s over positions, / √passes)", pooled, pooled / math.sqrt(n),
+        repeat = Input("pass-to-pass repeatability (pooled s over positions, / √passes)", pooled,
+                       pooled / math.sqrt(n),
                        f"normal, type A ({positions} positions × {n} passes)", sign, positions * (n - 1))
     else:
         repeat = Input("pass-to-pass repeatability", None, 0.0, "not evaluable", sign, math.inf,
@@ -169,7 +171,8 @@ def run_to_run_sigma(deviations: np.ndarray, u_reference: float, seed: int = 0) 
     n = deviations.size
     s = float(np.std(deviations, ddof=1))
     inputs = (
-        Input(f"sampling of σ from {n} runs (s / √(2 (n − 1)))", s, s / math.sqrt(2 * (n - 1)), "χ², type A", 1.0,
+        Input(f"sampling of σ from {n} runs (s / √(2 (n − 1)))", s, s / math.sqrt(2 * (n - 1)), "χ², type A",
+              1.0,
               n - 1),
         Input("reference heading (table north alignment)", 0.0, u_reference, "normal, type B", 0.0, math.inf,
               "common to every run: cancels in σ"),

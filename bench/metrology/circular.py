@@ -51,4 +51,5 @@ def heading_statistics(headings_deg: list[float] | np.ndarray) -> HeadingStatist
     mean = 0.0 if mean >= 360.0 else mean  # -1e-15 % 360 is 360.0
     deviations = wrap180(np.degrees(angles) - mean)
     sigma = float(np.std(deviations, ddof=1)) if deviations.size > 1 else 0.0
-    return HeadingStatistics(mean, tuple(float(d) for d in deviations), sigma, float(np.ptp(deviations)), min(length, 1.0))
+    return HeadingStatistics(mean, tuple(float(d) for d in deviations), sigma, float(np.ptp(deviations)),
+                             min(length, 1.0))

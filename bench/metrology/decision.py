@@ -49,7 +49,8 @@ class Rule:
             return (f"guarded rejection (ILAC-G8:2019, {w}, U the result's expanded uncertainty): FAIL only when the "
                     "result is outside its limits widened by w")
         return (f"maximum specific false-accept risk {100 * self.max_false_accept:g} % (JCGM 106:2012, normal "
-                "distribution): PASS only when the probability that the true value is outside the limits is at most that")
+                "distribution): PASS only when the probability that the true value is outside the limits is at "
+                "most that")
 
 
 @dataclass(frozen=True)

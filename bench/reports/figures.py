@@ -22,7 +22,8 @@ STYLE = {"font.family": "DejaVu Sans", "font.size": 9, "svg.fonttype": "path"}
 
 
 def static_figure(static: dict[str, Any]) -> str:
-    """Heading error per position: every pass, their mean and spread, the ±limit lines (the paper's Fig. 1 and more)."""
+    """Heading error per position: every pass, their mean and spread, the ±limit lines (the paper's Fig. 1, and
+    what its mean hides)."""
     errors = [p["heading_error_deg"] for p in static["positions"]]
     passes = [p.get("heading_passes_deg") or [] for p in static["positions"]]
     limit = static["limit_deg"]
@@ -37,7 +38,8 @@ def static_figure(static: dict[str, Any]) -> str:
                         label="each pass" if n == 0 else None)
         ax.plot(index, errors, "o-", color="tab:blue", label="mean over the passes")
         for sign in (1, -1):
-            ax.axhline(sign * limit, color="tab:red", linestyle="--", label=f"±{limit:g}° limit" if sign > 0 else None)
+            ax.axhline(sign * limit, color="tab:red", linestyle="--",
+                       label=f"±{limit:g}° limit" if sign > 0 else None)
         ax.set_xlabel("position")
         ax.set_ylabel("heading error, °")
         ax.set_xticks(index)

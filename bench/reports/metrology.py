@@ -63,7 +63,8 @@ def conformity(results: dict[str, Any], u_reference: float | None) -> list[dict[
             U = u_reference  # noqa: N806
         limit = m["high"] if m["high"] is not None else m["low"]
         applied = m["acceptance_high"] if m["high"] is not None else m["acceptance_low"]
-        rows.append({**m, "U": U, "k": budget["k"] if budget else None, "limit": limit, "reference_only": reference_only,
+        rows.append({**m, "U": U, "k": budget["k"] if budget else None, "limit": limit,
+                     "reference_only": reference_only,
                      "applied": applied if applied is not None else limit,
                      "tur": abs(limit) / U if U and limit is not None and m["low"] is None else None,
                      "paper": paper.FIGURES.get(m.get("figure") or "")})

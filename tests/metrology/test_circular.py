@@ -20,7 +20,7 @@ def test_the_statistics_do_not_depend_on_where_the_circle_is_cut():
     errors = rng.normal(0.0, 0.05, 26)
     for true in (0.0, 0.02, 90.0, 359.98, 180.0):
         stats = heading_statistics((true + errors) % 360.0)
-        assert wrap180(stats.mean_deg - true - errors.mean()) == pytest.approx(0.0, abs=1e-6)  # third order in the errors
+        assert wrap180(stats.mean_deg - true - errors.mean()) == pytest.approx(0.0, abs=1e-6)  # third order
         assert stats.sigma_deg == pytest.approx(np.std(errors, ddof=1))
         assert stats.spread_deg == pytest.approx(np.ptp(errors))
 

@@ -14,7 +14,7 @@ PASS_OFFSET = (-0.01, 0.0, 0.01)
 
 
 def marginal_unit(angles, power_ons):  # noqa: ANN001
-    """Heading error 0.335° at outer 90° (inside 0.34°, above 0.34° − U), pass-to-pass scatter ±0.01° everywhere."""
+    """Heading error 0.335° at outer 90° (inside 0.34°, above 0.34° − U), pass-to-pass scatter ±0.01°."""
     offset = PASS_OFFSET[(power_ons - 2) // POSITIONS]
     return (0.335 if angles[0] == 90.0 else 0.05) + offset, 0.0, 0.0
 
@@ -34,7 +34,8 @@ def test_guarded_acceptance_w_equals_u_turns_a_marginal_unit_from_pass_to_fail()
     section = guarded.results["static_characteristic"]["budget"]
     assert b.acceptance_high == pytest.approx(0.34 - section["U"]) and b.acceptance_high < 0.335
     assert (b.verdict, guarded.results["verdict"]) == ("FAIL", "FAIL") and simple.results["verdict"] == "PASS"
-    assert a.rule.startswith("simple acceptance") and b.rule.startswith("guarded acceptance (ILAC-G8:2019, w = U, U the result")
+    assert a.rule.startswith("simple acceptance")
+    assert b.rule.startswith("guarded acceptance (ILAC-G8:2019, w = U, U the result")
     assert a.risk == pytest.approx(norm.sf((0.34 - 0.335) / a.uncertainty))      # the PASS may be false
     assert b.risk == pytest.approx(1.0 - a.risk)                                  # the FAIL may be false
     recorded = next(m for m in guarded.results["measurements"] if m["name"] == "static max |heading error|")

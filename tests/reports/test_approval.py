@@ -1,4 +1,4 @@
-"""``bench approve``: an approval recorded with the digest of what was approved, a signed revision, nothing overwritten."""
+"""``bench approve``: an approval with the digest of what was approved, a signed revision, nothing overwritten."""
 
 from __future__ import annotations
 

@@ -29,6 +29,7 @@ def test_a_reduced_acceptance_says_so_in_its_title_and_lists_its_deviations_besi
     for line in ("1 pass instead of the paper&#39;s 3", "6 runs instead of the paper&#39;s 26",
                  "7 positions instead of the reference method&#39;s 19", "dwell 0 s instead of the reference"):
         assert line in text, line
-    assert "Seed paper: 0.34°" in text and "Uncertainty budget of σ" in text and "Uncertainty budget of the maximum" in text
+    assert "Seed paper: 0.34°" in text and "Uncertainty budget of σ" in text
+    assert "Uncertainty budget of the maximum" in text
     assert "guarded acceptance (ILAC-G8:2019, w = U" in text and "false accept" in text
     assert "One pass only: U lacks the pass-to-pass repeatability" in text
