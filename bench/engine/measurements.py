@@ -65,7 +65,8 @@ class Spec:
             applied = (decision.acceptance_low, decision.acceptance_high)
         return Measurement(self.name.format(**names), value, self.unit, low, high, verdict, step, uncertainty, text,
                            self.doc, self.section, self.figure.format(**names) if self.figure else None,
-                           *applied, risk, expanded_uncertainty)
+                           acceptance_low=applied[0], acceptance_high=applied[1], risk=risk,
+                           expanded_uncertainty=expanded_uncertainty)
 
 
 def _limit(limit: Limit, parameters: Any) -> float | None:
