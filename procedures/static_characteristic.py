@@ -18,6 +18,7 @@ from bench.analysis.error_inversion_section import section as inversion_section
 from bench.campaign.session import Session, wrap_deg
 from bench.engine.measurements import Spec
 from bench.engine.parameters import Parameter, Parameters, Values
+from bench.metrology import budget, decision, paper
 from bench.station import Station
 
 PARAMETERS = Parameters(
@@ -34,10 +35,11 @@ PARAMETERS = Parameters(
     Parameter("average_s", float, 60.0, unit="s", minimum=1.0),
     Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0),
     Parameter("limit_deg", float, 0.34, unit="deg", minimum=0.0, doc="limit on the max |heading error|"),
+    *decision.RULE_PARAMETERS,
 )
 
-MAX_ERROR = Spec("static max |heading error|", "deg", high="limit_deg", section="static_characteristic",
-                 figure="max_abs_heading_error_deg")
+MAX_ERROR = Spec("static max |heading error|", "deg", high="limit_deg", rule=decision.from_parameters,
+                 section="static_characteristic", figure="max_abs_heading_error_deg")
 
 
 def positions(p: Values) -> list[tuple[float, float, float]]:
@@ -73,7 +75,8 @@ def _measure(session: Session, angles: tuple[float, float, float], p: Values) ->
     return {"heading_error_deg": wrap_deg(mean.heading_deg - reference["heading_deg"]),
             "pitch_error_deg": mean.pitch_deg - reference["pitch_deg"],
             "roll_error_deg": wrap_deg(mean.roll_deg - reference["roll_deg"]),
-            "u_reference_heading_deg": reference["u_heading_deg"]}
+            "u_reference_heading_deg": reference["u_heading_deg"], "u_reference_pitch_deg": reference["u_pitch_deg"],
+            "u_reference_roll_deg": reference["u_roll_deg"]}
 
 
 def summarize(session: Session, entries: list[dict], p: Values) -> dict:
@@ -85,23 +88,42 @@ def summarize(session: Session, entries: list[dict], p: Values) -> dict:
         heading = [e["heading_error_deg"] for e in at]
         rows.append({"outer_deg": outer, "middle_deg": middle, "inner_deg": inner,
                      "heading_error_deg": float(np.mean(heading)), "heading_spread_deg": float(np.ptp(heading)),
+                     "heading_passes_deg": heading,
                      "pitch_error_deg": float(np.mean([e["pitch_error_deg"] for e in at])),
                      "roll_error_deg": float(np.mean([e["roll_error_deg"] for e in at]))})
     worst = max(abs(r["heading_error_deg"]) for r in rows)
-    session.measure(MAX_ERROR, worst)
+    u_reference = max(e["u_reference_heading_deg"] for e in entries)
+    u_positions = [max(e["u_reference_heading_deg"] for e in entries[i::len(plan)]) for i in range(len(plan))]
+    uncertainty = budget.static_max([r["heading_passes_deg"] for r in rows], u_positions,
+                                    math.degrees(session.station.turntable.axes["outer"].rad_per_count))
+    session.measure(MAX_ERROR, worst, uncertainty=uncertainty.u, expanded_uncertainty=uncertainty.U)
     return {"static_characteristic": {
         "max_abs_heading_error_deg": worst, "limit_deg": p.limit_deg, "mode": p.mode, "passes": p.passes,
-        "u_reference_heading_deg": max(e["u_reference_heading_deg"] for e in entries), "positions": rows},
-        "error_inversion": invert(rows, p, session.station)}
+        "u_reference_heading_deg": u_reference, "positions": rows, "budget": uncertainty.to_dict(),
+        "method_deviations": paper.static_deviations(p, plan, PARAMETERS.resolve({}),
+                                                     len(positions(PARAMETERS.resolve({}))))},
+        "error_inversion": invert(rows, p, session.station, _a_priori_sigma(entries, len(plan)))}
 
 
-def invert(rows: list[dict], p: Values, station: Station) -> dict:
+def _a_priori_sigma(entries: list[dict], n: int) -> np.ndarray | None:
+    """(positions, 3) rad: the a-priori σ of each position's mean heading, pitch and roll error (the fit's judge)."""
+    channels = ("heading", "pitch", "roll")
+    passes = np.array([[[e[f"{c}_error_deg"] for c in channels] for e in entries[i::n]] for i in range(n)])
+    u_ref = np.array([[max(e.get(f"u_reference_{c}_deg", 0.0) for e in entries[i::n]) for c in channels]
+                      for i in range(n)])
+    sigma = budget.position_sigma(passes, u_ref)
+    return None if sigma is None else np.radians(sigma)
+
+
+def invert(rows: list[dict], p: Values, station: Station, sigma: np.ndarray | None = None) -> dict:
     """The paper's error equations inverted over the positions (bench/analysis/error_inversion.py), at the
-    attitudes the station file's installation and mount give the table angles."""
+    attitudes the station file's installation and mount give the table angles, and judged by χ² against the
+    a-priori ``sigma`` (rad) of the errors."""
     model = error_inversion.ErrorModel.for_unit(p.mode, station.site)
     angles = [(r["outer_deg"], r["middle_deg"], r["inner_deg"]) for r in rows]
     measured = np.radians([[r["heading_error_deg"], r["pitch_error_deg"], r["roll_error_deg"]] for r in rows])
     attitudes = error_inversion.table_attitudes(angles, station.installation.euler, station.mount.body_to_platform())
     inversion = error_inversion.invert(model, attitudes, measured)
     labels = [{"outer_deg": o, "middle_deg": m, "inner_deg": i} for o, m, i in angles]
-    return inversion_section(model, inversion, labels, p.dwell_s if p.mode == "tracking" else None)
+    return inversion_section(model, inversion, labels, p.dwell_s if p.mode == "tracking" else None,
+                             error_inversion.judge(model, inversion, sigma))

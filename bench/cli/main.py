@@ -25,7 +25,7 @@ from bench.errors import error_text
 from bench.errors import BenchError
 
 # Sub-command modules under bench.cli; each defines add_parser(subparsers) and run(args) -> int.
-COMMANDS = ("simulate", "unit", "table", "sim", "run", "history", "report", "gui", "study", "procedures")
+COMMANDS = ("simulate", "unit", "table", "sim", "run", "history", "report", "approve", "gui", "study", "procedures")
 
 
 def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
