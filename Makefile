@@ -10,6 +10,7 @@ $(BIN)/bench: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/python -c "from bench.sim.unit.model import compile_kernels; compile_kernels()"  # numba's cache, once
 	touch $(BIN)/bench
 
 setup: $(BIN)/bench

@@ -10,6 +10,7 @@ from bench.engine.parameters import Parameters, Values
 from bench.engine.procedure import load_procedure
 
 PARTS = {"static": load_procedure("static_characteristic"), "run_to_run": load_procedure("run_to_run")}
+REQUIRES = set().union(*(getattr(part, "REQUIRES", set()) for part in PARTS.values()))
 PARAMETERS = Parameters.compose({name: part.PARAMETERS for name, part in PARTS.items()},
                                 shared=("decision_rule", "guard_r", "max_false_accept"))
 

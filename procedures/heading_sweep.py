@@ -15,6 +15,8 @@ from bench.config import Table
 from bench.engine.parameters import Parameter, Parameters, Values
 from bench.reports.section import Section
 
+REQUIRES = {"power_cycle"}  # each alignment starts from a power cycle (bench/units); refused before the table moves
+
 PARAMETERS = Parameters(
     Parameter("headings", int, 8, minimum=2, maximum=72, doc="equally spaced headings over the full turn"),
     Parameter("settle_s", float, 5.0, unit="s", minimum=0.0, doc="unit time after the table settled"),

@@ -19,6 +19,8 @@ from bench.engine.parameters import Parameter, Parameters, Values
 from bench.metrology import budget, decision, paper
 from bench.metrology.circular import heading_statistics
 
+REQUIRES = {"power_cycle"}  # each alignment starts from a power cycle (bench/units); refused before the table moves
+
 PARAMETERS = Parameters(
     Parameter("runs", int, 26, minimum=2, maximum=500, doc="power-on runs"),
     Parameter("average_s", float, 60.0, unit="s", minimum=1.0, maximum=3600.0,

@@ -21,6 +21,8 @@ from bench.engine.parameters import Parameter, Parameters, Values
 from bench.metrology import budget, decision, paper
 from bench.station import Station
 
+REQUIRES = {"power_cycle"}  # each alignment starts from a power cycle (bench/units); refused before the table moves
+
 PARAMETERS = Parameters(
     Parameter("passes", int, 3, minimum=1, maximum=20),
     Parameter("mode", str, "tracking", choices=("tracking", "realign")),

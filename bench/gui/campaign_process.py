@@ -160,6 +160,8 @@ class _Child:
         except (can.CanError, OSError) as exc:
             if self.table is None:  # the bus did not open: name it, its channel and the likely cause
                 self._remove_orphan()
+                if r.station is None:  # a resume: the snapshot's station
+                    return Failed(f"the station's CAN bus did not open: {exc}")
                 return Failed(can_open_failure(load_station(r.station), exc))
             return Failed(f"could not finish: {exc}")
         except (UnitError, TurntableFault) as exc:
