@@ -79,10 +79,6 @@ class NoiseFit:
     def avar(self, tau_s: np.ndarray) -> np.ndarray:
         return basis(tau_s) @ self.coefficients
 
-    def dominant_alpha(self, tau_s: np.ndarray) -> np.ndarray:
-        """The PSD exponent of the term that contributes most at each τ."""
-        return _ALPHAS[np.argmax(basis(tau_s) * self.coefficients, axis=1)]
-
 
 def fit(curve: AllanCurve) -> NoiseFit:
     """Weighted non-negative least squares of the model to the Allan variance of ``curve``."""

@@ -20,8 +20,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 
 @dataclass(frozen=True)
 class LoopGains:
@@ -30,14 +28,6 @@ class LoopGains:
     k1: float
     k2: float
     k3: float
-
-    def characteristic(self, schuler_frequency: float) -> np.ndarray:
-        """Coefficients [1, a2, a1, a0] of the level loop's characteristic polynomial."""
-        ws2 = schuler_frequency**2
-        return np.array([1.0, self.k1, (1.0 + self.k2) * ws2, self.k3 * ws2])
-
-    def is_stable(self, schuler_frequency: float) -> bool:
-        return bool(np.all(np.roots(self.characteristic(schuler_frequency)).real < 0.0))
 
 
 def alignment_gains(settling_period: float, damping: float, schuler_frequency: float) -> LoopGains:

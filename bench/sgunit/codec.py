@@ -37,11 +37,6 @@ _SET_OUTPUT = struct.Struct("<HHHH")
 _CRC = struct.Struct("<I")
 
 
-def crc(data: bytes | bytearray | memoryview) -> int:
-    """CRC-32 (ISO-HDLC, the zlib/Ethernet one) of ``data``."""
-    return zlib.crc32(data)
-
-
 def _angle(value_deg: float) -> int:
     return round(value_deg / ANGLE_LSB_DEG)
 
@@ -166,14 +161,6 @@ def encode_frame(message: Message, sequence: int) -> bytes:
     payload = SPECS[msg_type].encode(message)
     body = struct.pack("<HBB", len(payload), msg_type, sequence & 0xFF) + payload
     return SYNC + body + _CRC.pack(zlib.crc32(body))
-
-
-def decode_payload(msg_type: int, payload: bytes) -> Message:
-    """Decode a payload whose type and length are already known to match (raises otherwise)."""
-    spec = SPECS[msg_type]
-    if len(payload) != spec.length:
-        raise ValueError(f"type 0x{msg_type:02X} needs {spec.length} payload bytes, got {len(payload)}")
-    return spec.decode(payload, 0)
 
 
 class FrameEncoder:

@@ -162,15 +162,21 @@ def _installation(table: Table) -> Installation:
         raise table.error("coverage_factor", "no coverage factor unless uncertainty_statement = 'expanded'")
     divisor = {"bound": math.sqrt(3.0), "standard": 1.0, "expanded": k}[statement]
     return Installation(
-        azimuth_offset=math.radians(table.float("azimuth_offset_deg", 0.0, minimum=-180.0, maximum=180.0)),
-        level_pitch=table.float("level_pitch_arcmin", 0.0, minimum=-600.0, maximum=600.0) * ARCMIN,
-        level_roll=table.float("level_roll_arcmin", 0.0, minimum=-600.0, maximum=600.0) * ARCMIN,
+        *_installation_angles(table),
         u_azimuth=math.radians(table.float("azimuth_uncertainty_deg", 0.0, minimum=0.0)) / divisor,
         u_level=table.float("level_uncertainty_arcmin", 0.0, minimum=0.0) * ARCMIN / divisor,
         u_axis=table.float("axis_accuracy_arcsec", 0.0, minimum=0.0) * ARCSEC / divisor,
         certificate=table.str("certificate", ""),
         certificate_due=table.str("certificate_due", ""),
     )
+
+
+def _installation_angles(table: Table) -> tuple[float, float, float]:
+    """Azimuth offset and the two level errors (rad), read the same way in [installation] (what the lab
+    measured) and in [simulation] (the truth a simulated table hides)."""
+    return (math.radians(table.float("azimuth_offset_deg", 0.0, minimum=-180.0, maximum=180.0)),
+            table.float("level_pitch_arcmin", 0.0, minimum=-600.0, maximum=600.0) * ARCMIN,
+            table.float("level_roll_arcmin", 0.0, minimum=-600.0, maximum=600.0) * ARCMIN)
 
 
 def _mount(table: Table) -> Mount:
@@ -186,12 +192,7 @@ def _simulation(table: Table) -> Simulation:
         unit_text = table.str("unit")
         # Existence is checked by the unit simulator that reads it, which names that file.
         unit = Path(unit_text) if Path(unit_text).is_absolute() else REPO_ROOT / unit_text
-    true_installation = Installation(
-        azimuth_offset=math.radians(table.float("azimuth_offset_deg", 0.0, minimum=-180.0, maximum=180.0)),
-        level_pitch=table.float("level_pitch_arcmin", 0.0, minimum=-600.0, maximum=600.0) * ARCMIN,
-        level_roll=table.float("level_roll_arcmin", 0.0, minimum=-600.0, maximum=600.0) * ARCMIN,
-        u_azimuth=0.0, u_level=0.0, u_axis=0.0,
-    )
+    true_installation = Installation(*_installation_angles(table), u_azimuth=0.0, u_level=0.0, u_axis=0.0)
     fault_table = table.table("fault")
     fault = None
     if fault_table.data:
