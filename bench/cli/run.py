@@ -11,6 +11,7 @@ import can
 from bench.campaign.runner import EXIT_UNFINISHED, HISTORY, run_campaign
 from bench.station.diagnose import can_open_failure
 from bench.engine.events import Event, LogLine, Progress, StateChanged
+from bench.metrology.paper import FIGURES as PAPER_FIGURES
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION, REPO_ROOT
 from bench.turntable import TurntableFault
@@ -77,8 +78,9 @@ def summary_lines(results: dict) -> list[str]:
         if m.get("verdict") == "FAIL":
             over = value - high if high is not None and value > high else low - value if low is not None else 0.0
             missed = f"  (missed by {over:.4g} {m.get('unit', '')})"
+        paper = PAPER_FIGURES.get(m.get("figure"))
         lines.append(f"  {m['verdict']:<4}  {m['name']}: {value:.6g} {m.get('unit', '')}"
-                     f"{'  limit ' + limits if limits else ''}{missed}")
+                     f"{'  limit ' + limits if limits else ''}{f'  (seed paper: {paper:g})' if paper else ''}{missed}")
     return lines
 
 
@@ -94,6 +96,7 @@ class ProgressPrinter:
     def __init__(self, stream) -> None:  # noqa: ANN001
         self.stream = stream
         self.tty = stream.isatty()
+        self._width = 0
 
     def __call__(self, event: Event) -> None:
         if isinstance(event, Progress) and event.total:
@@ -101,7 +104,11 @@ class ProgressPrinter:
             filled = round(width * event.done / event.total)
             left = "" if event.wall_seconds_left is None else (
                 f"  {event.unit_seconds_left / 60:.0f} unit min / {event.wall_seconds_left:.0f} s wall left")
-            line = f"[{'#' * filled}{'.' * (width - filled)}] {event.done}/{event.total}{left}"
+            phase = f"  {event.phase}" if event.phase else ""
+            line = f"[{'#' * filled}{'.' * (width - filled)}] {event.done}/{event.total}{phase}{left}"
+            if self.tty:
+                line = line.ljust(self._width)  # a shorter line wipes the longer one before it
+                self._width = len(line)
             self.stream.write(("\r" + line) if self.tty else line + "\n")
         elif isinstance(event, LogLine) and event.level == "error":
             self.stream.write(f"\n{event.text}\n")
