@@ -11,6 +11,7 @@ aligned anew at each position (as a borehole tool at a survey station).
 
 from __future__ import annotations
 
+import math
 import numpy as np
 
 from bench.analysis import error_inversion

@@ -46,13 +46,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def reset_memory(args: argparse.Namespace) -> int:
-    from bench.sim.station import default_memory
-
+    sim = simulation_commands()
     if args.sim_unit is None:
         station = load_station(args.station)
         if station.simulation is None:
             raise ConfigError(args.station, "simulation", "a [simulation] section (this station drives hardware)")
-    memory = default_memory(load_unit(args.sim_unit or station.simulation.unit))
+    memory = sim.default_memory(sim.load_unit(args.sim_unit or station.simulation.unit))
     files = sorted(memory.parent.glob("*.json")) if args.all else [memory] if memory.exists() else []
     for path in files:
         path.unlink()

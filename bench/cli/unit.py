@@ -129,7 +129,7 @@ def _stream(driver: UnitDriver, args: argparse.Namespace) -> int:
             writer.writeheader()
         start = driver.clock.sleep(0.0)
         end, next_print, counts = start + args.seconds, start, {"attitude": 0, "raw": 0, "nmea": 0}
-        last_time, latest_raw = start, None  # a sentence has the unit time of the frame before it
+        last_time = start  # a sentence has the unit time of the frame before it
         in_window = False
         while True:
             message = sub.get(timeout=driver.clock.watchdog_s)

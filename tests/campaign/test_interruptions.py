@@ -4,7 +4,6 @@ of a campaign, and resumes that must not go on with another unit, another statio
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import signal
 import sqlite3

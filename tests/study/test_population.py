@@ -24,7 +24,7 @@ POPULATION = REPO_ROOT / "fixtures" / "populations" / "sim-paper.toml"
 def test_members_are_drawn_reproducibly_and_differ(tmp_path):
     population = load_population(POPULATION)
     first = population.write_member(3, tmp_path / "a.toml")
-    again = population.write_member(3, tmp_path / "b.toml")
+    population.write_member(3, tmp_path / "b.toml")
     other = population.write_member(4, tmp_path / "c.toml")
     assert (tmp_path / "a.toml").read_text().splitlines()[1:] == (tmp_path / "b.toml").read_text().splitlines()[1:]
     assert first.serial == "SIM-POP-0003" and other.serial == "SIM-POP-0004"
