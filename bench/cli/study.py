@@ -8,8 +8,7 @@ import time
 from pathlib import Path
 
 from bench.station import DEFAULT_STATION, REPO_ROOT
-from bench.study.report import write_report
-from bench.study.runner import StudySpec, run_study
+from bench.station.open import simulation_commands
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -58,6 +57,7 @@ class StudyProgress:
 def run(args: argparse.Namespace) -> int:
     unit = args.sim_unit or args.population
     out = args.out or REPO_ROOT / "reports" / "studies" / f"{Path(args.procedure).stem}-{unit.stem}"
+    StudySpec, run_study, write_report = simulation_commands().study_tools()
     spec = StudySpec(args.procedure, str(args.station), args.seeds, list(args.param),
                      str(args.sim_unit) if args.sim_unit else None, str(args.population) if args.population else None,
                      args.noise_runs)

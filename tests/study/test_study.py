@@ -21,11 +21,12 @@ import pytest
 
 from bench.cli.main import main
 from bench.station import DEFAULT_STATION, REPO_ROOT
-from bench.study.runner import SUMMARY, StudySpec, load_summaries, run_study
+from bench.sim.study.runner import SUMMARY, StudySpec, load_summaries, run_study
 
 POPULATION = REPO_ROOT / "fixtures" / "populations" / "sim-paper.toml"
-SHORT = ["passes=1", "outer_step_deg=180", "middle_max_deg=0", "inner_step_deg=360", "dwell_s=30",
-         "average_s=10", "runs=2", "settle_s=1"]
+SHORT = ["static.passes=1", "static.outer_step_deg=180", "static.middle_max_deg=0", "static.inner_step_deg=360",
+         "static.dwell_s=30", "static.average_s=10", "static.settle_s=1", "run_to_run.average_s=10",
+         "run_to_run.runs=2", "run_to_run.settle_s=1"]
 """Two static positions, two power-ons: about 40 min of unit time a campaign."""
 SEEDS = 2
 NOISE_RUNS = 3
@@ -104,7 +105,7 @@ def test_a_study_resumes_keeping_the_finished_seeds(local_study, tmp_path):
 
 def test_a_changed_study_is_not_resumed_into_the_same_folder(local_study, capsys):
     directory, args = local_study
-    changed = [a if a != "runs=2" else "runs=3" for a in args]
+    changed = [a if a != "run_to_run.runs=2" else "run_to_run.runs=3" for a in args]
     assert main(changed) == 2
     assert "study.json" in capsys.readouterr().err
 

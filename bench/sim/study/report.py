@@ -16,7 +16,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from bench.study.statistics import decision_rates, distributions, verdict_rates  # noqa: E402
+from bench.sim.study.statistics import decision_rates, distributions, verdict_rates  # noqa: E402
 
 TEMPLATES = Path(__file__).parent / "templates"
 

@@ -32,8 +32,8 @@ from bench.sgunit.errors import UnitError
 from bench.sim.station import NVM_DIRECTORY_ENV
 from bench.sim.unit.definition import load_unit
 from bench.station import load_station
-from bench.study.population import load_population
-from bench.study.truth import truth
+from bench.sim.study.population import load_population
+from bench.sim.study.truth import truth
 from bench.turntable import TurntableFault
 
 SUMMARY = "summary.json"
@@ -150,13 +150,13 @@ def _truth(spec: StudySpec, station_path: Path, definition) -> dict[str, Any] | 
     """The unit's true state against the procedure's limits, when the procedure has both parts."""
     module = load_procedure(spec.procedure)
     p = module.PARAMETERS.resolve(parse_assignments(list(spec.assignments)))
-    if not {"limit_deg", "limit_sigma_deg", "mode", "outer_deg"} <= set(p):
+    static, run = getattr(p, "static", None), getattr(p, "run_to_run", None)  # an acceptance's two parts
+    if static is None or run is None:
         return None
-    static = load_procedure("static_characteristic")
-    positions = static.positions({k: p[k] for k in static.PARAMETERS.declared})
+    positions = load_procedure("static_characteristic").positions(static)
     site = load_station(station_path).site
-    t = truth(definition, site, positions, p["mode"], (p["outer_deg"], p["middle_deg"], p["inner_deg"]),
-              p["limit_deg"], p["limit_sigma_deg"], settle_s=p["settle_s"], average_s=p["average_s"],
+    t = truth(definition, site, positions, static.mode, (run.outer_deg, run.middle_deg, run.inner_deg),
+              static.limit_deg, run.limit_sigma_deg, settle_s=run.settle_s, average_s=run.average_s,
               noise_runs=spec.noise_runs, seed=load_station(station_path).simulation.seed)
     return asdict(t)
 
