@@ -104,7 +104,7 @@ def test_version_and_the_procedures_with_their_parameters():
 
 def test_history_refuses_a_missing_or_non_database_file_and_creates_nothing(tmp_path):
     missing = tmp_path / "histroy.sqlite"
-    assert "no such file" in error_line(bench("history", "--history", str(missing)))
+    assert "expected an existing history database" in error_line(bench("history", "--history", str(missing)))
     assert not missing.exists()
     text_file = tmp_path / "notes.txt"
     text_file.write_text("not a database")
@@ -112,7 +112,7 @@ def test_history_refuses_a_missing_or_non_database_file_and_creates_nothing(tmp_
     other = tmp_path / "other.sqlite"
     with sqlite3.connect(other) as db:
         db.execute("CREATE TABLE something (x)")
-    assert "no table campaigns" in error_line(bench("history", "--history", str(other)))
+    assert "no campaigns table" in error_line(bench("history", "--history", str(other)))
     with sqlite3.connect(other) as db:                  # and it was not changed
         assert [row[0] for row in db.execute("SELECT name FROM sqlite_master")] == ["something"]
 

@@ -144,7 +144,8 @@ def test_damaged_or_foreign_files_are_errors_naming_them_and_reading_creates_not
 def test_rebuild_from_the_records_alone(database, tmp_path):
     reports = tmp_path / "reports"
     make_record(reports / "U1" / "20261201T080000Z", started="20261201T080000Z", results={
-        "verdict": "PASS", "run_to_run": {"sigma_heading_deg": 0.05, "spread_heading_deg": 0.2}})
+        "verdict": "PASS", "measurements": [{"name": "sigma", "value": 0.05, "figure": "sigma_heading_deg"},
+                                            {"name": "spread", "value": 0.2, "figure": "spread_heading_deg"}]})
     make_record(reports / "U2" / "20261202T080000Z", unit="U2", station="kpa5", started="20261202T080000Z")
     broken = reports / "U3" / "20261203T080000Z"
     broken.mkdir(parents=True)

@@ -16,6 +16,7 @@ from bench.campaign.runner import run_campaign
 from bench.history import History
 from bench.history.control_chart import station_chart
 from bench.history.store import QUEUE_ENV
+from bench.sim.station import NVM_DIRECTORY_ENV
 
 ROOT = Path(__file__).parents[2]
 SHORT = ["--param", "runs=2", "--param", "average_s=5", "--param", "settle_s=0"]
@@ -83,7 +84,7 @@ def test_a_killed_campaign_leaves_its_unfinished_row(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_drifting_check_standard_raises_the_alarm_at_the_campaign_that_leaves_its_limits(tmp_path):
+def test_a_drifting_check_standard_raises_the_alarm_at_the_campaign_that_leaves_its_limits(tmp_path, monkeypatch):
     """Nine static campaigns at north of one simulated unit: five at its nominal east gyro bias set the limits,
     then the bias drifts by 0.001 deg/h a campaign (a few thousandths of a degree of heading each). The alarm
     is at the first campaign outside the limits computed here from the baseline's values, none before."""
@@ -95,6 +96,9 @@ def test_a_drifting_check_standard_raises_the_alarm_at_the_campaign_that_leaves_
         east = -0.025 + 0.001 * max(0, n - 5)
         unit = tmp_path / f"unit-{n}.toml"
         unit.write_text(text.replace(nominal, f"bias_dph = [0.030, {east:.4f}, 0.020]"))
+        # a fresh memory each campaign: the same power-on draw (its turn-on biases), so that only the
+        # programmed drift changes from campaign to campaign (the unit keeps its power-on count in memory)
+        monkeypatch.setenv(NVM_DIRECTORY_ENV, str(tmp_path / f"nvm-{n}"))
         outcome = run_campaign("static_characteristic", ROOT / "fixtures" / "stations" / "sim.toml", sim_unit=unit,
                                assignments=STATIC_AT_NORTH, out=tmp_path / f"campaign-{n}", history=history)
         assert outcome.results is not None, outcome.detail

@@ -44,7 +44,8 @@ def test_queries_and_exports(bench, database, tmp_path):
 
 def test_rebuild_writes_the_rows_of_the_records(bench, database, tmp_path):
     make_record(tmp_path / "reports" / "U9" / "20261205T080000Z", unit="U9", started="20261205T080000Z",
-                results={"verdict": "PASS", "static_characteristic": {"max_abs_heading_error_deg": 0.3}})
+                results={"verdict": "PASS", "measurements": [{"name": "static max", "value": 0.3,
+                                                              "figure": "max_abs_heading_error_deg"}]})
     done = bench("--history", database, "--rebuild", str(tmp_path / "reports"))
     assert done.returncode == 0 and "1 record(s) written" in done.stdout, done.stderr
     assert [(e.unit_serial, e.verdict, e.key_figures) for e in History(database).entries()] == [
