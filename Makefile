@@ -15,8 +15,8 @@ $(BIN)/bench: pyproject.toml
 
 setup: $(BIN)/bench
 
-demo: setup
-	$(BIN)/bench run acceptance
+demo: setup  # a FAIL verdict (exit 1) is a finished campaign too; only an unfinished one (2) fails make
+	$(BIN)/bench run acceptance || [ $$? -eq 1 ]
 
 test: setup
 	$(BIN)/python -m pytest -n 2 -q

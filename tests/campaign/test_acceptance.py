@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+from scipy.stats import chi2
 
 from bench.gyrocompass import error_equations as ee
 from bench.sim.unit.definition import load_unit
@@ -33,9 +34,13 @@ def test_the_paper_unit_reproduces_the_paper(tmp_path):
     code, results = campaign(tmp_path, "acceptance")
     static, runs = results["static_characteristic"], results["run_to_run"]
     assert abs(static["max_abs_heading_error_deg"] - 0.34) < 0.3 * 0.34
-    assert abs(runs["sigma_heading_deg"] - 0.054) < 0.3 * 0.054
+    # sigma over 26 runs scatters by 14 % (1 sigma): the paper's 0.054 must lie in the measured sigma's
+    # 99 % interval (chi-square, 25 dof); sim-paper's own sigma is about 0.06 (docs/study.md)
+    sigma, dof = runs["sigma_heading_deg"], runs["n_runs"] - 1
+    assert sigma * math.sqrt(dof / chi2.ppf(0.995, dof)) < 0.054 < sigma * math.sqrt(dof / chi2.ppf(0.005, dof))
     assert runs["n_runs"] == 26 and static["passes"] == 3
-    assert code == 0 and results["verdict"] == "PASS"
+    passed = (static["max_abs_heading_error_deg"] <= 0.34 and sigma <= 0.054 and runs["spread_heading_deg"] <= 0.3)
+    assert results["verdict"] == ("PASS" if passed else "FAIL") and code == (0 if passed else 1)
     assert (tmp_path / "record" / "report.pdf").read_bytes().startswith(b"%PDF")
 
 

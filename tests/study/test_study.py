@@ -37,7 +37,10 @@ SPEC = StudySpec("acceptance", str(DEFAULT_STATION), SEEDS, SHORT, population=st
 pytestmark = pytest.mark.slow
 
 
-JITTER_DEG = 0.05
+JITTER_DEG = 0.1
+"""The simulated station is not bit-reproducible (a command lands at whatever unit time it arrives): the same
+seed's figures differed by up to 0.025 deg on an idle machine and 0.072 deg under CI load (a 30-s dwell in
+tracking mode, where the heading still moves)."""
 
 
 def figures(summary: dict) -> list[float]:
