@@ -83,13 +83,34 @@ def test_a_killed_campaign_leaves_its_unfinished_row(tmp_path):
     assert row.verdict == "UNFINISHED" and row.record_path == str(tmp_path / "record") and row.station == "sim"
 
 
+NOISE_KEYS = ("bias_instability_dph", "arw_deg_rth", "quantization_arcsec", "bias_instability_ug", "noise_ug_rthz",
+              "quantization_um_s")
+
+
+def quiet(unit_text: str) -> str:
+    """A unit file with every noise term zero (its fixed errors and turn-on draw kept)."""
+    lines = unit_text.splitlines()
+    for i, line in enumerate(lines):
+        key = line.split("=")[0].strip()
+        if key in NOISE_KEYS:
+            lines[i] = f"{key} = " + ("0.0" if "quantization" in key else "[0.0, 0.0, 0.0]")
+    quieted = "\n".join(lines)
+    assert sum(f"{k} = " in quieted for k in NOISE_KEYS) == len(NOISE_KEYS), "the unit file's noise keys changed"
+    return quieted
+
+
 @pytest.mark.slow
 def test_a_drifting_check_standard_raises_the_alarm_at_the_campaign_that_leaves_its_limits(tmp_path, monkeypatch):
     """Nine static campaigns at north of one simulated unit: five at its nominal east gyro bias set the limits,
     then the bias drifts by 0.001 deg/h a campaign (a few thousandths of a degree of heading each). The alarm
-    is at the first campaign outside the limits computed here from the baseline's values, none before."""
+    is at the first campaign outside the limits computed here from the baseline's values, none before.
+
+    The check standard is sim-paper with its noise switched off: with noise, each campaign's heading depends on
+    where in the noise stream the unit's restart happens to land (a few seconds of unit time on a loaded
+    machine, 0.02-0.05 deg of heading), which would hide the drift and could put a baseline campaign outside
+    its own limits. Without it the campaigns scatter by 1e-4 deg and the drift is the only signal."""
     history = str(tmp_path / "history.sqlite")
-    text = (ROOT / "fixtures" / "units" / "sim-paper.toml").read_text()
+    text = quiet((ROOT / "fixtures" / "units" / "sim-paper.toml").read_text())
     nominal = "bias_dph = [0.030, -0.025, 0.020]"
     assert nominal in text
     for n in range(1, 10):
