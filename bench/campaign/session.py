@@ -88,6 +88,7 @@ class Session:
         ``rate_deg_s``, default the station's) and settle."""
         moved = self.table.move_to(*(None if a is None else math.radians(a) for a in (outer, middle, inner)),
                                    rate=None if rate_deg_s is None else math.radians(rate_deg_s))
+        self.unit.catch_up()
         return Position(tuple(float(a) for a in np.degrees(moved.angles)),
                         {k: float(v) for k, v in self.table.reference(moved.angles).as_degrees().items()})
 
@@ -101,13 +102,17 @@ class Session:
         per_count = self.station.turntable.axes[axis].rad_per_count
         commanded = round(math.radians(rate_deg_s) / per_count) * per_count
         self.table.run_rate(axis, commanded)
+        self.unit.catch_up()
         return math.degrees(commanded)
 
     def stop(self, axis: str) -> None:
         self.table.stop(axis)
+        self.unit.catch_up()
 
     def now(self) -> float:
-        """Unit time, s (data time: it moves only as the unit's data arrives)."""
+        """Unit time, s (data time: it moves only as the unit's data arrives). After a table command the
+        session first catches up with the unit (:meth:`UnitDriver.catch_up`), so a wait or window from now
+        starts after the table's change in the unit's time too."""
         return self.unit.clock.now() or 0.0
 
     def wait(self, seconds: float) -> None:

@@ -289,6 +289,16 @@ class UnitDriver:
     def identity(self) -> Identity:
         return self._query(GetIdentity(), Identity)  # type: ignore[return-value]
 
+    def catch_up(self) -> float:
+        """The unit time once everything the unit sent before now has been read, s.
+
+        The line is in order and a reply follows the data sent before it, so a query's round trip brings the
+        bench's view of unit time up to the unit's own. A simulated unit may run seconds of unit time ahead of
+        its reader (what the pty buffers); a wait "from now" after the table settles must not start earlier.
+        """
+        self.identity()
+        return self.clock.now() or 0.0
+
     def read_calibration(self) -> Calibration:
         return self._query(ReadCalibration(), Calibration)  # type: ignore[return-value]
 

@@ -191,6 +191,11 @@ class NmeaUnitDriver:
     def ensure_streaming(self, wait_s: float = 1.0) -> None:
         """Nothing to ask: a talk-only unit sends what it is configured to send."""
 
+    def catch_up(self) -> float:
+        """The newest unit time read: a talk-only unit cannot be asked, and one that talks in real time is
+        only the line's latency ahead of its reader."""
+        return self.clock.now() or 0.0
+
     def set_output(self, attitude_rate_hz: int = 0, raw_rate_hz: int = 0, nmea_rate_hz: int = 0) -> None:
         """The unit's output cannot be commanded: accepted only when it asks for what the unit sends anyway."""
         if raw_rate_hz:

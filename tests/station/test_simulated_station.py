@@ -31,6 +31,7 @@ def test_unit_on_the_table_at_rest_agrees_with_the_model_alone(tmp_path):
         table = station.open_turntable(tmp_path / "can.asc")
         try:
             table.move_to(outer=math.radians(heading), middle=math.radians(pitch), inner=math.radians(roll))
+            before = unit.clock.now()  # the newest unit time the bench has seen: the unit is there or later
             unit.restart()  # the second power-on of this seeded unit
             restart = unit.clock.now()
             end = restart + alignment_seconds(PAPER) + 60.0
@@ -40,7 +41,7 @@ def test_unit_on_the_table_at_rest_agrees_with_the_model_alone(tmp_path):
         finally:
             table.close()
             unit.close()
-    assert restart - 10.0 < powered_on <= restart  # it took effect between two blocks, before its ACK came
+    assert before <= powered_on <= restart  # it took effect after the command was sent, before its ACK came
     window = [m for m in window if m.time_s > powered_on + alignment_seconds(PAPER)]
     end = window[-1].time_s
     direct = simulate(PAPER, *np.radians([heading, pitch, roll]), STATION.site.latitude,
@@ -60,7 +61,9 @@ def test_heading_follows_the_turning_table(tmp_path):
             unit.clock.wait_until(aligned)
             with unit.subscribe([Attitude]) as subscription:
                 table.run_rate("outer", math.radians(10.0))
-                unit.clock.sleep(12.0)
+                # 12 s on the station's time line: the bench's view of unit time may lag the station's by
+                # seconds of unit time on a loaded machine (a backlog in the serial reader), then catch up
+                unit.clock.wait_until(station.table.clock.now + 12.0)
                 table.stop()
                 truth_end = station.table.clock.now
                 messages = []
