@@ -145,8 +145,12 @@ def _axis(table: Table, name: str) -> AxisConfig:
         eds = eds if eds.is_absolute() else REPO_ROOT / eds
         if not eds.is_file():
             raise table.error("eds", "an EDS or DCF file of the drive", str(eds))
+    positioning = table.str("positioning", "auto", choices=("auto", "modulo", "relative"))
+    if positioning == "modulo" and not continuous:
+        raise table.error("positioning", '"auto" or "relative" on a limited axis (modulo is for continuous '
+                          "rotation)", positioning)
     return AxisConfig(name, node_id, counts, continuous, travel, max_rate, max_accel, max_jerk, window, settle,
-                      fe_window, fe_timeout, homing_method, homing_rate, home_offset, mapping, eds)
+                      fe_window, fe_timeout, homing_method, homing_rate, home_offset, mapping, eds, positioning)
 
 
 def _site(table: Table) -> Site:

@@ -60,6 +60,9 @@ class AxisConfig:
     """"write": the bench writes its PDO mapping; "static": the drive's own mapping is read and verified."""
     eds: Path | None = None
     """The drive's EDS/DCF: with a static mapping, the mapping the drive must show."""
+    positioning: str = "auto"
+    """"modulo": the drive's modulo positioning (0x60F2, 0x607B); "relative": linear, targets relative to
+    the actual position; "auto": modulo on a continuous axis whose drive has both objects, else relative."""
 
     @property
     def rad_per_count(self) -> float:

@@ -19,7 +19,7 @@ from canopen.sdo import SdoAbortedError, SdoCommunicationError
 
 from bench.station import AxisConfig
 from bench.turntable import cia402 as c
-from bench.turntable.cia402 import PowerState, describe_emcy, wrap_int32
+from bench.turntable.cia402 import PowerState, describe_emcy
 from bench.turntable.drive_setup import DriveSetup
 
 if TYPE_CHECKING:
@@ -45,6 +45,9 @@ class Axis:
         self.pdo_live = False
         self.booted = False
         self._raw: int | None = None
+        """The drive's position register as last received (its position units)."""
+        self._unwrapped = 0
+        """The register's turns counted by the master (position units, beyond INT32 and 0x607B)."""
         self._last_heartbeat: float | None = None
         self._heartbeat_pending = False
         self._nmt_state: int | None = None
@@ -148,7 +151,8 @@ class Axis:
             index = var.index
             if index == c.POSITION_ACTUAL:
                 raw = var.raw
-                self.position = raw if self._raw is None else self.position + wrap_int32(raw - self._raw)
+                self._unwrapped = raw if self._raw is None else self._unwrapped + self.setup.wrap(raw - self._raw)
+                self.position = self.setup.units.position_counts(self._unwrapped)
                 self._raw = raw
             elif index == c.STATUSWORD:
                 self.statusword = var.raw
@@ -175,7 +179,8 @@ class Axis:
     def rebase(self) -> None:
         """After homing the drive's zero moved: restart the multi-turn count from its register."""
         if self._raw is not None:
-            self.position = self._raw
+            self._unwrapped = self._raw
+            self.position = self.setup.units.position_counts(self._raw)
         self.goal = None
 
     def send_controlword(self, word: int, target: int | None = None) -> None:
@@ -190,10 +195,14 @@ class Axis:
             pdo.transmit()
 
     def register_target(self, target: int) -> int:
-        """The drive's 0x607A for unwrapped ``target``: its own register plus the distance to go, so a
-        linear drive moves exactly that distance; a value outside INT32 is refused before any frame."""
+        """The drive's 0x607A for unwrapped ``target`` (counts): on a modulo drive the target within its
+        range (it takes the shortest way); on a linear one its own register plus the distance to go, so
+        it moves exactly that distance, and a value outside INT32 is refused before any frame."""
+        value = self.setup.units.position_value(target)
+        if self.setup.modulus is not None:
+            return value % self.setup.modulus
         raw = self._raw if self._raw is not None else 0
-        value = raw + (target - self.position)
+        value = raw + (value - self._unwrapped)
         if not -2**31 <= value < 2**31:
             raise ValueError(value)
         return value

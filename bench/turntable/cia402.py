@@ -25,6 +25,8 @@ POSITION_WINDOW = 0x6067
 POSITION_WINDOW_TIME = 0x6068
 VELOCITY_ACTUAL = 0x606C
 TARGET_POSITION = 0x607A
+POSITION_RANGE_LIMIT = 0x607B
+"""Sub 1 min, sub 2 max (position units): with both set, position actual and targets wrap within them (modulo)."""
 HOME_OFFSET = 0x607C
 PROFILE_VELOCITY = 0x6081
 PROFILE_ACCELERATION = 0x6083
@@ -37,7 +39,12 @@ TARGET_VELOCITY = 0x60FF
 PROFILE_JERK = 0x60A4
 SI_UNIT_POSITION = 0x60A8
 SI_UNIT_VELOCITY = 0x60A9
+SI_UNIT_ACCELERATION = 0x60AA
+ENCODER_RESOLUTION = 0x608F
+GEAR_RATIO = 0x6091
+FEED_CONSTANT = 0x6092
 POSITIONING_OPTION = 0x60F2
+"""Bits 6-7, rotary axis: 00 linear within 0x607B, 01 negative direction only, 10 positive only, 11 shortest way."""
 
 # Modes of operation.
 PROFILE_POSITION = 1

@@ -1,6 +1,8 @@
 """The object dictionary of a CiA 402 servo drive, as the master and the simulator describe it.
 
-It lists only the standard objects this bench uses (it plays the role of the drive's EDS).
+It lists only the standard objects this bench uses (it plays the role of the drive's EDS). The
+master's copy also has the optional objects it probes that our simulated drive lacks (the position
+range limit, the factor group, the acceleration unit): the master must be able to ask for them.
 """
 
 from __future__ import annotations
@@ -44,14 +46,29 @@ _VARIABLES = [
     (c.POSITIONING_OPTION, "Positioning option code", UNSIGNED16, "rw", 0),
 ]
 
+_PROBED_VARIABLES = [(c.SI_UNIT_ACCELERATION, "SI unit acceleration", UNSIGNED32, "rw", 0)]
+_PROBED_RECORDS = [  # index, name, sub 1, sub 2, type
+    (c.POSITION_RANGE_LIMIT, "Position range limit", "Min position range limit", "Max position range limit", INTEGER32),
+    (c.ENCODER_RESOLUTION, "Position encoder resolution", "Encoder increments", "Motor revolutions", UNSIGNED32),
+    (c.GEAR_RATIO, "Gear ratio", "Motor revolutions", "Shaft revolutions", UNSIGNED32),
+    (c.FEED_CONSTANT, "Feed constant", "Feed", "Shaft revolutions", UNSIGNED32),
+]
+
 PDO_COUNT = 4
 
 
-def drive_dictionary() -> ObjectDictionary:
-    """A fresh dictionary (one per node: canopen keeps PDO state in it)."""
+def drive_dictionary(probed: bool = True) -> ObjectDictionary:
+    """A fresh dictionary (one per node: canopen keeps PDO state in it); ``probed``: with the optional
+    objects only the master asks for (the master's copy; the simulated drive has none of them)."""
     od = ObjectDictionary()
-    for index, name, data_type, access, default in _VARIABLES:
+    for index, name, data_type, access, default in _VARIABLES + (_PROBED_VARIABLES if probed else []):
         od.add_object(_variable(name, index, 0, data_type, access, default))
+    for index, name, first, second, data_type in _PROBED_RECORDS if probed else []:
+        record = ODRecord(name, index)
+        record.add_member(_variable("Highest sub-index", index, 0, UNSIGNED8, "const", 2))
+        record.add_member(_variable(first, index, 1, data_type, "rw", 0))
+        record.add_member(_variable(second, index, 2, data_type, "rw", 0))
+        od.add_object(record)
     homing = ODRecord("Homing speeds", c.HOMING_SPEEDS)
     homing.add_member(_variable("Highest sub-index", c.HOMING_SPEEDS, 0, UNSIGNED8, "const", 2))
     homing.add_member(_variable("Speed for switch search", c.HOMING_SPEEDS, 1, UNSIGNED32, "rw", 0))
@@ -85,11 +102,14 @@ def _variable(name: str, index: int, subindex: int, data_type: int, access: str,
 
 def _communication(index: int, name: str, cob_base: int, receive: bool) -> ODRecord:
     record = ODRecord(name, index)
-    record.add_member(_variable("Highest sub-index", index, 0, UNSIGNED8, "const", 2))
+    record.add_member(_variable("Highest sub-index", index, 0, UNSIGNED8, "const", 2 if receive else 5))
     # Disabled until the master maps it (the master writes the COB-ID with its node id).
     cob = _variable("COB-ID", index, 1, UNSIGNED32, "rw", (1 << 31) | cob_base)
     record.add_member(cob)
     record.add_member(_variable("Transmission type", index, 2, UNSIGNED8, "rw", 255 if receive else 1))
+    if not receive:  # an event-driven TPDO's inhibit time (100 us) and event timer (ms)
+        record.add_member(_variable("Inhibit time", index, 3, UNSIGNED16, "rw", 0))
+        record.add_member(_variable("Event timer", index, 5, UNSIGNED16, "rw", 0))
     return record
 
 

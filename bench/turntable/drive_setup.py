@@ -1,11 +1,15 @@
 """Setting a CiA 402 drive up at connect, as a lab has it: every choice a station key, nothing assumed.
 
 - Optional objects (0x6066 following-error time-out, 0x6068 position window time, 0x60A4 jerk,
-  0x607C home offset, 0x60A8/0x60A9 units, 0x60F2 positioning option) are probed over SDO; a drive
-  without one is met without it, and a drive whose value the master cannot honour is refused.
+  0x607C home offset, the unit objects and the factor group, 0x60F2 positioning option, 0x607B
+  position range limit) are probed over SDO; a drive without one is met without it, and a drive
+  whose value the master cannot honour is refused naming the object and the value.
+- Continuous axes: the drive's own modulo positioning (0x607B = one revolution, 0x60F2 rotary bits
+  "shortest way") where it has both objects, otherwise targets relative to its actual position
+  (``positioning`` = "auto", "modulo" or "relative"; the choice is made and checked here).
 - PDO mapping: ``pdo_mapping = "write"`` writes the bench's mapping; ``"static"`` reads the drive's
   (its EDS named by ``eds`` is the expected one), verifies that it carries what the master needs and
-  only enables the PDOs used.
+  only enables the PDOs used, event-driven ones as they are (with an inhibit time).
 - Drive-side supervision of the master: consumer heartbeat 0x1016 on the master's heartbeat and the
   abort connection option 0x6007, so a dead bench or a cut bus stops the table on its own.
 """
@@ -27,7 +31,11 @@ QUICK_STOP_DECEL_FACTOR = 2.0
 """Quick-stop deceleration as a multiple of the axis's maximum acceleration."""
 
 ROTARY_BITS = 0x00C0
-"""0x60F2 bits 6-7: rotary-axis (modulo) positioning; the bench keeps targets relative, so they must be 0."""
+"""0x60F2 bits 6-7, rotary axis: 00 linear (within 0x607B if set), 11 the shortest way within 0x607B."""
+SHORTEST_WAY = 0x00C0
+
+EVENT_DRIVEN = (254, 255)
+"""TPDO transmission types sent on the drive's own events (CiA 301), not on SYNC."""
 
 WRITTEN_TPDOS = {1: [c.STATUSWORD, c.POSITION_ACTUAL, c.MODE_DISPLAY], 2: [c.VELOCITY_ACTUAL]}
 WRITTEN_RPDOS = {1: [c.CONTROLWORD, c.TARGET_POSITION], 2: [c.TARGET_VELOCITY]}
@@ -47,6 +55,9 @@ class DriveSetup:
         """Optional objects the drive does not have, for the log and the status."""
         self.time_stamped = False
         """TPDO 2 carries the drive's 0x1013 time stamp: station time can come from the drive's clock."""
+        self.modulus: int | None = None
+        """Modulo positioning: the drive's position range (0x607B max - min, position units) is one
+        revolution and it takes the shortest way to a target; None: linear, targets relative."""
 
     def configure(self) -> None:
         a, cfg = self.axis, self.axis.config
@@ -54,12 +65,13 @@ class DriveSetup:
         self.time_stamped = False
         self._units()
         self._positioning()
+        position = self.units.position_value
         a.write(c.HEARTBEAT_TIME, round(a.master.heartbeat_period * 1000))
         self._supervision()
         a.write(c.QUICK_STOP_OPTION, 2)  # quick-stop ramp, then switch on disabled
-        a.write(c.FOLLOWING_ERROR_WINDOW, a.counts(cfg.following_error_window))
+        a.write(c.FOLLOWING_ERROR_WINDOW, position(a.counts(cfg.following_error_window)))
         a.fe_timeout_on_drive = self._optional(c.FOLLOWING_ERROR_TIMEOUT, round(cfg.following_error_timeout * 1000))
-        a.write(c.POSITION_WINDOW, max(1, a.counts(cfg.position_window)))
+        a.write(c.POSITION_WINDOW, max(1, position(a.counts(cfg.position_window))))
         self._optional(c.POSITION_WINDOW_TIME, 0)  # the master does the settle timing itself
         a._profile = None
         a.set_profile(cfg.max_rate, cfg.max_accel)
@@ -87,16 +99,61 @@ class DriveSetup:
     def _units(self) -> None:
         a = self.axis
         try:
-            self.units = drive_units(a.probe(c.SI_UNIT_POSITION), a.probe(c.SI_UNIT_VELOCITY), a.config.counts_per_rev)
+            self.units = drive_units(a.probe, a.config.counts_per_rev)
         except ValueError as exc:
             raise self._refuse(f"drive units not honoured: {exc}") from None
+        step = 1.0 / self.units.position  # counts per position unit
+        if step / 2.0 > a.counts(a.config.position_window):
+            raise self._refuse(f"the drive's position unit ({self.units.description.split(',')[0]}, {step:.4g} "
+                               f"counts) is too coarse for the position window ({a.counts(a.config.position_window)} "
+                               "counts): a target could never settle")
 
     def _positioning(self) -> None:
-        option = self.axis.probe(c.POSITIONING_OPTION)
+        """Modulo where asked for (or, with "auto", on a continuous axis whose drive has 0x60F2 and
+        0x607B), else linear with relative targets; either way written and read back."""
+        a, cfg = self.axis, self.axis.config
+        option = a.probe(c.POSITIONING_OPTION)
+        limits = None if option is None else a.probe(c.POSITION_RANGE_LIMIT, 1)
+        modulo = cfg.positioning == "modulo" or (cfg.positioning == "auto" and cfg.continuous and limits is not None)
+        self.modulus = None
+        if modulo:
+            if limits is None:
+                missing = "0x60F2 and 0x607B" if option is None else "0x607B"
+                raise self._refuse(f'positioning = "modulo" needs the positioning option code 0x60F2 and the '
+                                   f'position range limit 0x607B; the drive lacks {missing} (use "relative": '
+                                   "targets relative to the actual position)")
+            span = self.units.position_value(cfg.counts_per_rev)
+            self._set_range(0, span)
+            self._set_option((option & ~ROTARY_BITS) | SHORTEST_WAY)
+            self.modulus = span
+            return
         if option is not None and option & ROTARY_BITS:
-            raise self._refuse(f"positioning option code 0x60F2 = 0x{option:04X} selects rotary (modulo) "
-                               "positioning; the bench sends targets relative to the actual position and "
-                               "needs normal (linear) positioning (bits 6-7 = 0)")
+            self._set_option(option & ~ROTARY_BITS)
+        if limits is not None and (limits, a.probe(c.POSITION_RANGE_LIMIT, 2)) != (0, 0):
+            self._set_range(0, 0)  # no wrap inside the drive: the master counts the turns
+
+    def _set_range(self, low: int, high: int) -> None:
+        a = self.axis
+        a.write(c.POSITION_RANGE_LIMIT, low, 1)
+        a.write(c.POSITION_RANGE_LIMIT, high, 2)
+        shown = (a.read(c.POSITION_RANGE_LIMIT, 1), a.read(c.POSITION_RANGE_LIMIT, 2))
+        if shown != (low, high):
+            raise self._refuse(f"position range limit 0x607B written as {low}..{high}, the drive shows "
+                               f"{shown[0]}..{shown[1]}")
+
+    def _set_option(self, value: int) -> None:
+        self.axis.write(c.POSITIONING_OPTION, value)
+        shown = self.axis.read(c.POSITIONING_OPTION)
+        if shown & ROTARY_BITS != value & ROTARY_BITS:
+            raise self._refuse(f"positioning option code 0x60F2 written as 0x{value:04X}, the drive shows "
+                               f"0x{shown:04X}")
+
+    def wrap(self, delta: int) -> int:
+        """A change of the drive's position register, as the distance it stands for."""
+        if self.modulus is None:
+            return c.wrap_int32(delta)
+        half = self.modulus // 2
+        return (delta + half) % self.modulus - half
 
     def _supervision(self) -> None:
         a, tt = self.axis, self.axis.master.station.turntable
@@ -128,11 +185,11 @@ class DriveSetup:
         a.write(c.HOMING_SPEEDS, speed, 2)  # search for zero (index pulse / switch edge)
         a.write(c.HOMING_ACCELERATION, self.units.acceleration_value(a.counts(cfg.max_accel)))
         if cfg.home_offset is not None:
-            a.write(c.HOME_OFFSET, cfg.home_offset)
+            a.write(c.HOME_OFFSET, self.units.position_value(cfg.home_offset))
             a.home_offset = cfg.home_offset
         else:
             stored = a.probe(c.HOME_OFFSET)
-            a.home_offset = stored or 0
+            a.home_offset = self.units.position_counts(stored or 0)
 
     # --- PDOs ------------------------------------------------------------------------------------
     def _written_pdos(self) -> None:
@@ -173,19 +230,25 @@ class DriveSetup:
             raise self._refuse("static PDO mapping lacks what the master needs (TPDOs with 0x6041, 0x6064, "
                                "0x6061; an RPDO with 0x6040 + 0x607A; one with 0x60FF): drive maps "
                                + _describe(a.node))
-        used = [p for p in tpdos if (p.trans_type is not None and 1 <= p.trans_type <= 240)
-                or not _carries(p, c.VELOCITY_ACTUAL)]
-        for pdo in used + [position, velocity]:
-            self._enable(pdo, sync=pdo in used)
+        events = [p for p in tpdos if p.trans_type in EVENT_DRIVEN
+                  and not (_carries(p, c.POSITION_ACTUAL) or _carries(p, c.MODE_DISPLAY))]
+        synchronous = [p for p in tpdos if p not in events]
+        for pdo in synchronous + [position, velocity]:
+            self._enable(pdo, sync=pdo in synchronous)
+        for pdo in events:  # statusword and velocity as the drive sends them, on its events
+            self._enable(pdo, sync=False, inhibit=a.master.sync_period)
         self.position_rpdo, self.velocity_rpdo = position, velocity
-        sync_tpdos = [p for p in used if 1 <= p.trans_type <= 240]
-        self.last_tpdo = max(sync_tpdos, key=lambda p: p.com_record.od.index).cob_id
+        self.last_tpdo = max(synchronous, key=lambda p: p.com_record.od.index).cob_id
 
-    def _enable(self, pdo, *, sync: bool) -> None:
-        """Communication parameters only (the mapping is the drive's): valid COB-ID, SYNC for TPDOs."""
+    def _enable(self, pdo, *, sync: bool, inhibit: float | None = None) -> None:
+        """Communication parameters only (the mapping is the drive's): SYNC for a TPDO of the sample, an
+        inhibit time (0x18xx:3, where the drive takes one) bounding an event-driven one's bus load, then
+        a valid COB-ID."""
         com = pdo.com_record
         if sync and not 1 <= (pdo.trans_type or 0) <= 240:
             self.axis._sdo(lambda: setattr(com[2], "raw", 1), f"setting 0x{com.od.index:04X}:2 to SYNC")
+        if inhibit is not None:
+            self._optional(com.od.index, round(inhibit * 10_000), 3)
         cob = pdo.cob_id or pdo.predefined_cob_id
         self.axis._sdo(lambda: setattr(com[1], "raw", cob), f"enabling PDO 0x{cob:03X}")
         self.axis._sdo(pdo.read, f"reading PDO configuration 0x{com.od.index:04X}")

@@ -30,6 +30,13 @@ RATE_WINDOW = 1.0
 RATE_TOLERANCE = 1e-3
 """Relative deviation of the measured rate from the command accepted as reached (with its uncertainty)."""
 
+MODULO_LEG = 0.4
+"""Longest leg of a move on a modulo drive, revolutions: shortest way is unambiguous below one half."""
+
+LEG_HANDOVER = 0.05
+"""Distance to a leg's goal (revolutions) at which the next leg is sent: the next goal is then
+less than half a revolution away whatever the axis does meanwhile."""
+
 RATE_TRIES = 5
 """Windows a rate may take to be judged reached after the ramp, before the command faults."""
 
@@ -188,18 +195,35 @@ class Turntable:
             plan.append((axis, axis.counts(goal), abs(axis_rate), axis_accel))
         started = self.master.time
         expected = 0.0
+        legs = {}
         for axis, goal_counts, axis_rate, axis_accel in plan:
             self._ready(axis)
             axis.set_profile(axis_rate, axis_accel)
             expected = max(expected, profile_time((goal_counts - axis.position) * axis.config.rad_per_count,
                                                   axis_rate, axis_accel, axis.config.max_jerk))
-            axis.start_move(goal_counts)
+            legs[axis.name] = _legs(axis, goal_counts)
+        for leg in range(max(len(goals) for goals in legs.values())):
+            moving = {name: goals[leg] for name, goals in legs.items() if leg < len(goals)}
+            if leg:
+                self._near({name: legs[name][leg - 1] for name in moving}, expected + 1.0)
+            for name, goal_counts in moving.items():
+                self.axes[name].start_move(goal_counts)
         angles = self._settle({axis.name: goal for axis, goal, _, _ in plan}, 1.5 * expected + 1.0)
         reading = self.read()
         result = reading.angles
         for name, value in angles.items():
             result[AXIS_NAMES.index(name)] = value
         return MoveResult(result, reading.time, reading.time - started)
+
+    def _near(self, goals: dict[str, int], timeout: float) -> None:
+        """Wait until each axis is within :data:`LEG_HANDOVER` of a revolution of its leg's goal."""
+        def near(name: str) -> bool:
+            axis = self.axes[name]
+            return abs(axis.position - goals[name]) <= LEG_HANDOVER * axis.config.counts_per_rev
+
+        self.master.wait_until(lambda: all(near(name) for name in goals), timeout,
+                               lambda: "did not reach its leg of a long move on its modulo drive",
+                               lambda: next((name for name in goals if not near(name)), None))
 
     def _settle(self, goals: dict[str, int], timeout: float) -> dict[str, float]:
         """Wait until every axis held its position window for its settle time; mean angles then."""
@@ -338,12 +362,11 @@ class Turntable:
             word = axis.read(c.STATUSWORD)
             raw = axis.read(c.POSITION_ACTUAL)
             try:
-                units = drive_units(axis.probe(c.SI_UNIT_POSITION), axis.probe(c.SI_UNIT_VELOCITY),
-                                    axis.config.counts_per_rev)
+                units = drive_units(axis.probe, axis.config.counts_per_rev)
                 velocity = units.velocity_counts(axis.read(c.VELOCITY_ACTUAL))
-            except ValueError:  # units the bench does not honour: no rate to show
-                velocity = math.nan
-            angle = raw * axis.config.rad_per_count
+                angle = units.position_counts(raw) * axis.config.rad_per_count
+            except ValueError:  # units the bench does not honour: no angle or rate to show
+                velocity = angle = math.nan
             axes[name] = AxisReading(name, _wrap(name, angle, axis.config.continuous), angle,
                                      velocity * axis.config.rad_per_count, PowerState.decode(word).name, word,
                                      self.master.time)
@@ -359,6 +382,17 @@ class Turntable:
             raise self.master.latched()
         if axis.state != PowerState.OPERATION_ENABLED:
             axis.enable()
+
+
+def _legs(axis: Axis, goal: int) -> list[int]:
+    """The set-points of a move: one on a linear drive; on a modulo drive (shortest way) legs of at most
+    :data:`MODULO_LEG` of a revolution, each handed over before the axis stops, so a move of half a
+    revolution or more still turns the way it was told."""
+    if axis.setup.modulus is None:
+        return [goal]
+    distance = goal - axis.position
+    count = max(1, math.ceil(abs(distance) / (MODULO_LEG * axis.config.counts_per_rev)))
+    return [axis.position + round(distance * k / count) for k in range(1, count)] + [goal]
 
 
 def _check_register(axis: Axis, goal: int) -> None:

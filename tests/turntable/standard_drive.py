@@ -6,8 +6,11 @@ profile velocity), profile velocity (ramped at the profile acceleration), homing
 position; 17-30 a home switch at ``switch_at`` counts, searched at 0x6099:1), quick stop, the consumer
 heartbeat 0x1016 with the abort connection option 0x6007, and a stored home offset 0x607C.
 Options give the variations a lab meets: a noisy velocity actual, a start far from zero, a static
-PDO mapping (the ROS-Industrial CIA402VTD EDS), other velocity units, missing optional objects,
-a following-error bit raised as a warning.
+PDO mapping (the ROS-Industrial CIA402VTD EDS, its velocity TPDO event-driven: sent when its data
+change, no more often than its inhibit time), user units (position, velocity and acceleration as
+multiples of encoder counts, stated in the unit objects and the factor group), modulo positioning
+(0x607B position range limit with the 0x60F2 rotary-axis option), missing optional objects, a
+following-error bit raised as a warning.
 """
 
 from __future__ import annotations
@@ -33,7 +36,9 @@ BASE_OBJECTS = {  # index: (type, access)
     0x6083: (UNSIGNED32, "rw"), 0x6084: (UNSIGNED32, "rw"), 0x6085: (UNSIGNED32, "rw"), 0x6098: (INTEGER8, "rw"),
     0x609A: (UNSIGNED32, "rw"), 0x60FF: (INTEGER32, "rw"),
 }
-OPTIONAL_OBJECTS = {0x6066: (UNSIGNED16, "rw"), 0x6068: (UNSIGNED16, "rw"), 0x60A9: (UNSIGNED32, "rw")}
+OPTIONAL_OBJECTS = {0x6066: (UNSIGNED16, "rw"), 0x6068: (UNSIGNED16, "rw"), 0x60A8: (UNSIGNED32, "rw"),
+                    0x60A9: (UNSIGNED32, "rw"), 0x60AA: (UNSIGNED32, "rw"), 0x60F2: (UNSIGNED16, "rw")}
+OPTIONAL_RECORDS = {0x607B: INTEGER32, 0x608F: UNSIGNED32, 0x6091: UNSIGNED32, 0x6092: UNSIGNED32}  # subs 1, 2
 READ_ONLY = 0x06010002
 
 
@@ -56,10 +61,17 @@ def dictionary(static: bool, optional: tuple[int, ...], node_id: int) -> canopen
                     record.add_member(_var(f"sub{sub}", base + n, sub, UNSIGNED8 if small else UNSIGNED32))
                 od.add_object(record)
     objects = dict(BASE_OBJECTS)
-    objects.update({index: OPTIONAL_OBJECTS[index] for index in optional})
+    objects.update({index: OPTIONAL_OBJECTS[index] for index in optional if index in OPTIONAL_OBJECTS})
     for index, (data_type, access) in objects.items():
         if index not in od:
             od.add_object(_var(f"0x{index:04X}", index, 0, data_type, access))
+    for index in optional:
+        if index in OPTIONAL_RECORDS and index not in od:
+            record = ODRecord(f"0x{index:04X}", index)
+            record.add_member(_var("sub0", index, 0, UNSIGNED8, "ro", 2))
+            for sub in (1, 2):
+                record.add_member(_var(f"sub{sub}", index, sub, OPTIONAL_RECORDS[index]))
+            od.add_object(record)
     for index, subs in ((0x6099, 2), (0x1016, 1)):
         if index not in od:
             record = ODRecord(f"0x{index:04X}", index)
@@ -75,21 +87,32 @@ class StandardDrive:
     def __init__(self, network: canopen.Network, node_id: int, *, start_position: int = 0, home_offset: int = 0,
                  velocity_noise: float = 0.0, static_pdo: bool = False, velocity_unit: int | None = None,
                  optional: tuple[int, ...] = (0x6066, 0x6068), switch_at: int = 5000,
-                 homing_methods: tuple[int, ...] = (*range(17, 31), 35, 37), seed: int = 0) -> None:
+                 homing_methods: tuple[int, ...] = (*range(17, 31), 35, 37), seed: int = 0,
+                 units: dict[int, int | tuple[int, int]] | None = None,
+                 scales: tuple[float, float, float] = (1.0, 1.0, 1.0), modulo: bool = False) -> None:
+        """``units``: the unit objects (0x60A8/0x60A9/0x60AA values, 0x608F/0x6091/0x6092 ratios) the drive
+        states; ``scales``: what its user units are, as user units per count (per count/s, per count/s^2);
+        ``modulo``: it has 0x607B and 0x60F2."""
         self.network, self.id = network, node_id
         self.static_pdo = static_pdo
-        self.node = canopen.LocalNode(node_id, dictionary(static_pdo, optional + ((0x60A9,) if velocity_unit else ()),
-                                                         node_id))
-        network.add_node(self.node)
-        self.node.add_write_callback(self.on_write)
-        self.node.add_read_callback(self.on_read)
-        self.velocity_unit = velocity_unit
-        self.per_count_s = 1.0
+        units = dict(units or {})
+        self.pos_scale, self.per_count_s, self.acc_scale = scales
         if velocity_unit is not None:
             prefix = (velocity_unit >> 24) & 0xFF
             prefix = prefix - 256 if prefix >= 128 else prefix
-            self.per_count_s = 60.0 / 8388608 / 10.0 ** prefix  # rev/min with a prefix, 2^23 counts/rev
-            self.store(0x60A9, velocity_unit)
+            self.per_count_s = self.acc_scale = 60.0 / 8388608 / 10.0 ** prefix  # rev/min, 2^23 counts/rev
+            units[0x60A9] = velocity_unit
+        extra = tuple(units) + ((0x607B, 0x60F2) if modulo else ())
+        self.node = canopen.LocalNode(node_id, dictionary(static_pdo, optional + extra, node_id))
+        network.add_node(self.node)
+        self.node.add_write_callback(self.on_write)
+        self.node.add_read_callback(self.on_read)
+        for index, value in units.items():
+            if isinstance(value, tuple):
+                self.store(index, value[0], 1)
+                self.store(index, value[1], 2)
+            else:
+                self.store(index, value)
         self.homing_methods = homing_methods
         self.switch_at = switch_at
         self.noise = velocity_noise
@@ -112,6 +135,9 @@ class StandardDrive:
         self.setpoints: list[int] = []
         self.rpdo: dict[int, list[tuple[int, int, int]]] = {}
         self.tpdo: list[tuple[int, int, list[tuple[int, int, int]]]] = []
+        self.events: list[dict] = []
+        """Event-driven TPDOs: cob, inhibit time (s), mapping, the last payload sent and when."""
+        self.event_frames = 0
         network.subscribe(0, self.on_nmt)
         network.subscribe(0x80, self.on_sync)
 
@@ -130,7 +156,7 @@ class StandardDrive:
         if index == 0x6041:
             return self.statusword()
         if index == 0x6064:
-            return wrap(round(self.p))
+            return self.register()
         if index == 0x606C:
             noisy = self.v * (1.0 + self.rng.gauss(0.0, self.noise)) if self.noise else self.v
             return round(noisy * self.per_count_s)
@@ -159,6 +185,32 @@ class StandardDrive:
     def on_master_heartbeat(self, can_id, data, timestamp) -> None:
         self.master_seen = time.monotonic()
 
+    def span(self) -> tuple[int, int] | None:
+        """The position range limit (min, max) when set: position actual and targets wrap within it."""
+        if 0x607B not in self.node.object_dictionary:
+            return None
+        low, high = self.value(0x607B, 1), self.value(0x607B, 2)
+        return (low, high) if high > low else None
+
+    def register(self) -> int:
+        """Position actual 0x6064 in user units: INT32 wrap, or modulo the position range limit."""
+        value = round(self.p * self.pos_scale)
+        limits = self.span()
+        if limits is None:
+            return wrap(value)
+        return limits[0] + (value - limits[0]) % (limits[1] - limits[0])
+
+    def distance(self, value: int) -> float:
+        """Counts to go for a target 0x607A: linear, or on a modulo axis as the 0x60F2 rotary bits say."""
+        register, limits = self.register(), self.span()
+        if limits is None:
+            return (value - register) / self.pos_scale
+        span = limits[1] - limits[0]
+        rotary = (self.value(0x60F2) >> 6) & 3
+        go = {0: value - register, 1: -((register - value) % span), 2: (value - register) % span,
+              3: (value - register + span // 2) % span - span // 2}[rotary]
+        return go / self.pos_scale
+
     # --- NMT and PDOs ----------------------------------------------------------------------------
     def on_nmt(self, can_id, data, timestamp) -> None:
         command, target = data[0], data[1]
@@ -173,7 +225,7 @@ class StandardDrive:
             self.consumer = None
         elif command == 0x01:
             self.node.nmt.state = "OPERATIONAL"
-            self.rpdo, self.tpdo = {}, []
+            self.rpdo, self.tpdo, self.events = {}, [], []
             for n in range(4):
                 cob = self.value(0x1400 + n, 1)
                 if not cob & 1 << 31:
@@ -182,6 +234,10 @@ class StandardDrive:
                 cob = self.value(0x1800 + n, 1)
                 if not cob & 1 << 31 and 1 <= self.value(0x1800 + n, 2) <= 240:
                     self.tpdo.append((cob & 0x7FF, self.value(0x1800 + n, 2), self.mapping(0x1A00 + n)))
+                elif not cob & 1 << 31 and self.value(0x1800 + n, 2) in (254, 255):
+                    inhibit = self.value(0x1800 + n, 3) / 10_000 if 3 in self.node.object_dictionary[0x1800 + n] else 0.0
+                    self.events.append({"cob": cob & 0x7FF, "inhibit": inhibit, "map": self.mapping(0x1A00 + n),
+                                        "sent": None, "at": -math.inf})
         elif command == 0x80:
             self.node.nmt.state = "PRE-OPERATIONAL"
         elif command == 0x02:
@@ -206,6 +262,19 @@ class StandardDrive:
                     self.mode = struct.unpack("<b", chunk)[0]
             if word is not None:
                 self.controlword(word)
+        self.send_events()
+
+    def send_events(self) -> None:
+        """Event-driven TPDOs: sent when their data change, at most once per inhibit time."""
+        if self.node.nmt.state != "OPERATIONAL":
+            return
+        now = time.monotonic()
+        for event in self.events:
+            payload = b"".join(self.node.get_data(i, s)[:size] for i, s, size in event["map"])
+            if payload != event["sent"] and now - event["at"] >= event["inhibit"]:
+                event["sent"], event["at"] = payload, now
+                self.event_frames += 1
+                self.network.send_message(event["cob"], payload)
 
     def on_sync(self, can_id, data, timestamp) -> None:
         with self.lock:
@@ -215,6 +284,7 @@ class StandardDrive:
         for cob, _, entries in self.tpdo:
             payload = b"".join(self.node.get_data(i, s)[:size] for i, s, size in entries)
             self.network.send_message(cob, payload)
+        self.send_events()
 
     # --- CiA 402 ---------------------------------------------------------------------------------
     def statusword(self) -> int:
@@ -251,7 +321,7 @@ class StandardDrive:
         if self.mode == 1 and rising & 0x10:
             value = self.value(0x607A)
             self.setpoints.append(value)
-            self.target = self.p + (value - wrap(round(self.p)))  # linear: the register's distance
+            self.target = self.p + self.distance(value)
             self.moving, self.ack = True, True
         if not word & 0x10:
             self.ack = False
@@ -276,7 +346,7 @@ class StandardDrive:
             self.v = 0.0
             return
         if self.mode == 1 and self.moving:
-            speed = self.value(0x6081)
+            speed = self.value(0x6081) / self.per_count_s
             distance = self.target - self.p
             if abs(distance) <= speed * dt:
                 self.p, self.v, self.moving = self.target, 0.0, False
@@ -285,19 +355,19 @@ class StandardDrive:
                 self.p += self.v * dt
         elif self.mode == 3:
             goal = self.value(0x60FF) / self.per_count_s
-            accel = self.value(0x6083) / self.per_count_s
+            accel = self.value(0x6083) / self.acc_scale
             change = max(-accel * dt, min(accel * dt, goal - self.v))
             self.p += (self.v + change / 2.0) * dt
             self.v += change
         elif self.mode == 6 and self.homing == "here":
-            self.p, self.homing, self.homed = float(self.value(0x607C)), None, True
+            self.p, self.homing, self.homed = self.value(0x607C) / self.pos_scale, None, True
         elif self.mode == 6 and self.homing == "switch":
             speed = self.value(0x6099, 1) / self.per_count_s
             if self.p < self.switch_at:
                 self.v = speed
                 self.p = min(self.p + speed * dt, float(self.switch_at))
             else:  # the switch edge is the home position: position actual becomes the home offset
-                self.p, self.v, self.homing, self.homed = float(self.value(0x607C)), 0.0, None, True
+                self.p, self.v, self.homing, self.homed = self.value(0x607C) / self.pos_scale, 0.0, None, True
                 self.target = self.p
         else:
             self.v = 0.0

@@ -130,6 +130,15 @@ def test_a_static_pdo_mapping_from_the_published_eds_is_read_and_verified(bench)
     result = table.move_to(outer=math.radians(30.0), inner=math.radians(-15.0))
     assert result.angles[0] == pytest.approx(math.radians(30.0), abs=1e-5)
     assert drives["outer"].value(0x1A02, 2) == 0x60640020  # the drive's own mapping, untouched
+    # TPDO 4 (0x6041 + 0x606C) stays event-driven, bounded by an inhibit time of one SYNC period
+    inner, drive = table.axes["inner"], drives["inner"]
+    assert drive.value(0x1803, 2) == 0xFE and drive.value(0x1803, 3) == 100
+    frames = drive.event_frames
+    table.run_rate("inner", math.radians(25.0))
+    assert drive.event_frames > frames
+    assert math.degrees(inner.rate()) == pytest.approx(25.0, rel=1e-6)  # velocity actual from its events
+    table.stop("inner")
+    assert inner.rate() == 0.0 and drive.v == 0.0
 
 
 def test_a_drive_in_rpm_is_driven_in_rpm(bench):
@@ -141,9 +150,69 @@ def test_a_drive_in_rpm_is_driven_in_rpm(bench):
 
 
 def test_a_drive_in_units_the_bench_cannot_honour_is_refused(tmp_path):
-    degrees_per_s = 0x00410300  # 0x41: degrees
-    with pytest.raises(TurntableFault, match=r"velocity unit 0x60A9 = 0x00410300"):
-        open_bench(tmp_path, options={"middle": {"velocity_unit": degrees_per_s}})
+    metres_per_s = 0x00010300  # 0x01: metres (a linear unit on a rotary axis)
+    with pytest.raises(TurntableFault, match=r"velocity unit 0x60A9 = 0x00010300"):
+        open_bench(tmp_path, options={"middle": {"velocity_unit": metres_per_s}})
+
+
+MILLIDEGREES = {0x60A8: 0xFD410000, 0x60A9: 0xFD410300, 0x60AA: 0xFD410300,  # 1e-3 deg, deg/s, deg/s per s
+                0x608F: (2**21, 1), 0x6091: (4, 1), 0x6092: (360_000, 1)}  # 2^21 x 4 = 2^23 increments/rev
+MDEG_PER_COUNT = 360_000 / 2**23
+
+
+def test_a_drive_in_millidegrees_is_driven_at_the_right_speed_acceleration_and_angle(bench):
+    scales = (MDEG_PER_COUNT,) * 3
+    table, drives, _ = bench(options={"outer": {"units": MILLIDEGREES, "scales": scales}})
+    outer, drive = table.axes["outer"], drives["outer"]
+    assert drive.value(0x6083) == 120_000  # max_accel_deg_s2 = 120, in 1e-3 deg/s^2
+    result = table.run_rate("outer", math.radians(20.0))
+    assert drive.value(0x60FF) == 20_000
+    assert drive.v * 360.0 / 2**23 == pytest.approx(20.0, rel=1e-6)  # the drive's true speed, deg/s
+    assert result.measured == pytest.approx(math.radians(20.0), rel=1e-3)
+    table.stop("outer")
+    start = drive.p
+    table.move_by(outer=math.radians(30.0))
+    assert (drive.p - start) * 360.0 / 2**23 == pytest.approx(30.0, abs=1e-3)  # one user unit
+    assert outer.angle() == pytest.approx(math.radians(drive.register() / 1000.0), abs=outer.config.rad_per_count)
+
+
+def test_an_encoder_resolution_that_disagrees_with_the_station_is_refused(tmp_path):
+    units = {0x608F: (2**20, 1), 0x6091: (4, 1)}  # 2^22 increments per revolution, the station says 2^23
+    with pytest.raises(TurntableFault, match=r"encoder resolution 0x608F = 1048576:1 x gear ratio 0x6091 = 4:1"):
+        open_bench(tmp_path, options={"inner": {"units": units}})
+
+
+def test_a_continuous_axis_uses_the_drives_modulo_positioning_and_turns_the_way_it_was_told(bench):
+    revolution = 2**23
+    table, drives, _ = bench(options={"outer": {"modulo": True, "start_position": revolution - 5000}})
+    outer, drive = table.axes["outer"], drives["outer"]
+    assert outer.setup.modulus == revolution
+    assert (drive.value(0x607B, 1), drive.value(0x607B, 2)) == (0, revolution)
+    assert drive.value(0x60F2) & 0xC0 == 0xC0  # shortest way, within one revolution
+    for turn in (20.0, 270.0, -400.0, 180.0):
+        start, angle = drive.p, outer.angle()
+        table.move_by(outer=math.radians(turn))
+        assert (drive.p - start) * 360.0 / revolution == pytest.approx(turn, abs=1e-4)  # that way round
+        assert math.degrees(outer.angle() - angle) == pytest.approx(turn, abs=1e-4)
+    assert all(0 <= value < revolution for value in drive.setpoints)
+    result = table.run_rate("outer", math.radians(60.0))  # the register wraps about every 6 s
+    assert result.measured == pytest.approx(math.radians(60.0), rel=1e-3)
+    table.stop("outer")
+
+
+def test_modulo_positioning_asked_of_a_drive_without_it_is_refused(tmp_path):
+    replace = {"node_id = 1\n": 'node_id = 1\npositioning = "modulo"\n'}
+    with pytest.raises(TurntableFault, match=r'positioning = "modulo" needs .* the drive lacks 0x607B'):
+        open_bench(tmp_path, station_replace=replace, options={"outer": {"optional": (0x6066, 0x6068, 0x60F2)}})
+
+
+def test_relative_positioning_switches_a_drives_own_modulo_off(bench):
+    replace = {"node_id = 1\n": 'node_id = 1\npositioning = "relative"\n'}
+    table, drives, _ = bench(station_replace=replace, options={"outer": {"modulo": True}})
+    assert table.axes["outer"].setup.modulus is None
+    assert drives["outer"].span() is None and drives["outer"].value(0x60F2) & 0xC0 == 0
+    table.move_by(outer=math.radians(-20.0))  # linear: the register goes negative, no wrap
+    assert drives["outer"].register() < 0
 
 
 def test_a_following_error_warning_shorter_than_the_time_out_does_not_trip(bench):

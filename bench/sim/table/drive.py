@@ -49,7 +49,7 @@ class SimulatedDrive:
         self.network = network
         self.counts_per_rev = counts_per_rev
         self._now = 0.0
-        self.node = canopen.LocalNode(node_id, drive_dictionary())
+        self.node = canopen.LocalNode(node_id, drive_dictionary(probed=False))
         self.node.nmt.start_heartbeat = self._set_heartbeat  # heartbeat in simulated time instead
         network.add_node(self.node)
         network.subscribe(0, self._on_nmt)
