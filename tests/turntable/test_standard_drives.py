@@ -6,6 +6,7 @@ reception, the drives stepping on their own clock.
 
 from __future__ import annotations
 
+import json
 import math
 import time
 import uuid
@@ -14,12 +15,13 @@ import can
 import canopen
 import pytest
 
+import bench.cli.main as cli
 from bench.turntable import SoftLimitError, Turntable, TurntableFault
 from bench.turntable.master import Master
 from bench.turntable.pacing import Pacing
 
 from standard_drive import EDS, StandardDrive
-from turntable_helpers import edited_station
+from turntable_helpers import STATIONS, edited_station
 
 LIMIT = 2**31 - 1
 
@@ -116,7 +118,11 @@ def test_near_the_int32_limit_no_move_crosses_it_and_moves_go_the_right_way(benc
 
 def test_a_foreign_operational_node_is_left_untouched(bench, tmp_path):
     table, drives, other = bench(foreign=True)
-    table.move_to(inner=math.radians(10.0))
+    table.move_to(inner=math.radians(10.0))  # what a campaign does: move, turn at a rate, stop, home
+    table.run_rate("outer", math.radians(15.0))
+    table.stop("outer")
+    table.home()
+    assert other.nmt.state == "OPERATIONAL"
     table.close()
     assert other.nmt.state == "OPERATIONAL"
     nmt = [bytes(m.data) for m in table.master.recorder.recent if m.arbitration_id == 0 and not m.is_rx]
@@ -268,3 +274,28 @@ def test_station_time_on_hardware_follows_the_host_clock_not_the_sync_count(benc
     assert table.time - t0 == pytest.approx(time.monotonic() - w0, abs=0.02)
     mean, largest = table.master.sync_period_check()
     assert mean == pytest.approx(table.master.sync_period, rel=0.2) and table.master.cycle > c0
+
+
+def test_bench_table_status_on_a_hardware_station_leaves_every_drive_as_it_was(tmp_path, capsys, monkeypatch):
+    channel = f"status-{uuid.uuid4().hex[:8]}"
+    text = (STATIONS / "sim.toml").read_text()
+    station = tmp_path / "lab.toml"  # a hardware station: no [simulation], its bus the drives' bus
+    station.write_text(text[:text.index("[simulation]")].replace('channel = "bench-sim"', f'channel = "{channel}"'))
+    network = canopen.Network(can.Bus(interface="virtual", channel=channel, ignore_config=True))
+    drives = {name: StandardDrive(network, node, start_position=1000 * node)
+              for name, node in (("outer", 1), ("middle", 2), ("inner", 3))}
+    network.connect()
+    try:
+        for drive in drives.values():  # running as a lab's table may be found: operational, enabled
+            drive.node.nmt.state, drive.status, drive.mode = "OPERATIONAL", 0x27, 1
+        drives["middle"].node.nmt.state = "PRE-OPERATIONAL"
+        before = {name: (d.node.nmt.state, d.statusword(), d.mode, d.p) for name, d in drives.items()}
+        monkeypatch.setattr(cli, "COMMANDS", ("table",))
+        code = cli.main(["table", "status", "--station", str(station), "--json", "--can-log", str(tmp_path / "s.asc")])
+        out, err = capsys.readouterr()
+        assert code == 0, err
+        assert {name: (d.node.nmt.state, d.statusword(), d.mode, d.p) for name, d in drives.items()} == before
+        axes = json.loads(out)["axes"]
+        assert axes["outer"]["state"] == "OPERATION_ENABLED" and axes["middle"]["state"] == "OPERATION_ENABLED"
+    finally:
+        network.disconnect()
