@@ -40,6 +40,9 @@ def test_kpa5_certificate_bounds_become_standard_uncertainties():
     ({}, "\n[simulation.fault]\naxis = \"middle\"\nkind = \"meteor\"\nat_s = 1.0\n", "simulation.fault.kind", "one of"),
     ({"settle_time_s = 0.2\nfollowing": "settle_time_s = 0.2\nsettle_tme_s = 1\nfollowing"}, "",
      "turntable.outer.settle_tme_s", "no such key"),
+    ({"node_id = 2\n": 'node_id = 2\npositioning = "modulo"\n'}, "", "turntable.middle.positioning",
+     "on a limited axis"),
+    ({"node_id = 1\n": 'node_id = 1\npositioning = "rotary"\n'}, "", "turntable.outer.positioning", "one of"),
 ])
 def test_bad_station_names_file_key_and_expectation(tmp_path, replace, append, key, expected):
     with pytest.raises(ConfigError) as caught:
