@@ -16,6 +16,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import canopen
@@ -113,16 +114,23 @@ class DriveSetup:
         0x607B), else linear with relative targets; either way written and read back."""
         a, cfg = self.axis, self.axis.config
         option = a.probe(c.POSITIONING_OPTION)
-        limits = None if option is None else a.probe(c.POSITION_RANGE_LIMIT, 1)
-        modulo = cfg.positioning == "modulo" or (cfg.positioning == "auto" and cfg.continuous and limits is not None)
+        limits = a.probe(c.POSITION_RANGE_LIMIT, 1)  # a range wraps position actual even without 0x60F2
+        per_rev = self.units.position * cfg.counts_per_rev
+        span = round(per_rev)
+        whole = math.isclose(per_rev, span, rel_tol=0.0, abs_tol=1e-6)
+        capable = option is not None and limits is not None and whole
+        modulo = cfg.positioning == "modulo" or (cfg.positioning == "auto" and cfg.continuous and capable)
         self.modulus = None
         if modulo:
-            if limits is None:
-                missing = "0x60F2 and 0x607B" if option is None else "0x607B"
+            if option is None or limits is None:
+                missing = " and ".join(name for name, value in (("0x60F2", option), ("0x607B", limits))
+                                       if value is None)
                 raise self._refuse(f'positioning = "modulo" needs the positioning option code 0x60F2 and the '
                                    f'position range limit 0x607B; the drive lacks {missing} (use "relative": '
                                    "targets relative to the actual position)")
-            span = self.units.position_value(cfg.counts_per_rev)
+            if not whole:
+                raise self._refuse(f'positioning = "modulo" needs a whole number of position units per '
+                                   f"revolution for 0x607B; the drive's unit gives {per_rev:.9g}")
             self._set_range(0, span)
             self._set_option((option & ~ROTARY_BITS) | SHORTEST_WAY)
             self.modulus = span
