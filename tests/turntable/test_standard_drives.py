@@ -299,3 +299,20 @@ def test_bench_table_status_on_a_hardware_station_leaves_every_drive_as_it_was(t
         assert axes["outer"]["state"] == "OPERATION_ENABLED" and axes["middle"]["state"] == "OPERATION_ENABLED"
     finally:
         network.disconnect()
+
+
+def test_a_modulo_drive_turned_many_revolutions_keeps_its_turn_count(bench):
+    revolution = 2**23
+    fast = {"max_rate_deg_s = 60.0": "max_rate_deg_s = 720.0", "max_accel_deg_s2 = 120.0": "max_accel_deg_s2 = 3600.0"}
+    table, drives, _ = bench(options={"outer": {"modulo": True}}, station_replace=fast)
+    outer, drive = table.axes["outer"], drives["outer"]
+    start = drive.p
+    table.run_rate("outer", math.radians(720.0))  # 2 revolutions a second: 7.2 deg a SYNC
+    table.measure_rate("outer", 2.0)
+    table.stop("outer")
+    turned = drive.p - start
+    assert turned > 4 * revolution  # the register wrapped at least four times
+    assert start == 0 and outer.position == pytest.approx(drive.p, abs=1.0)  # every wrap counted
+    before = drive.p
+    table.move_by(outer=math.radians(-100.0))
+    assert (drive.p - before) * 360.0 / revolution == pytest.approx(-100.0, abs=1e-4)
