@@ -84,6 +84,13 @@ class DriveSetup:
             self._static_pdos()
         else:
             self._written_pdos()
+        a.master.recorder.mark(f"axis {a.name}: {self.summary()}")  # the choices made, in the record
+
+    def summary(self) -> str:
+        """What connect chose and found: units, positioning, mapping, absent objects."""
+        positioning = "linear, relative targets" if self.modulus is None else f"modulo {self.modulus} per revolution"
+        return (f"units {self.units.description}; positioning {positioning}; PDO mapping {self.axis.config.pdo_mapping}; "
+                f"absent {', '.join(self.absent) or 'none'}")
 
     # --- probing ---------------------------------------------------------------------------------
     def _optional(self, index: int, value: int, subindex: int | None = None) -> bool:

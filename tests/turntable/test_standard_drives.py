@@ -195,6 +195,9 @@ def test_a_continuous_axis_uses_the_drives_modulo_positioning_and_turns_the_way_
     assert outer.setup.modulus == revolution
     assert (drive.value(0x607B, 1), drive.value(0x607B, 2)) == (0, revolution)
     assert drive.value(0x60F2) & 0xC0 == 0xC0  # shortest way, within one revolution
+    log = table.master.recorder.path.read_text()  # the choice is in the record
+    assert "bench: axis outer: units increments" in log and "positioning modulo 8388608 per revolution" in log
+    assert "bench: axis middle: units increments" in log and "positioning linear, relative targets" in log
     for turn in (20.0, 270.0, -400.0, 180.0):
         start, angle = drive.p, outer.angle()
         table.move_by(outer=math.radians(turn))
