@@ -230,6 +230,10 @@ class Axis:
             return f"heartbeat lost (none for {now - self._last_heartbeat:.3f} s, limit {heartbeat_timeout:.3f} s)"
         if self.statusword is None:
             return None
+        modulus = self.setup.modulus
+        if modulus is not None and self._raw is not None and not 0 <= self._raw < modulus:
+            return (f"position actual 0x6064 = {self._raw} outside the modulo range 0 ... {modulus} written to "
+                    "0x607B (max is read as min): the drive counts its range otherwise")
         state = PowerState.decode(self.statusword)
         if state in (PowerState.FAULT, PowerState.FAULT_REACTION_ACTIVE):
             return f"drive in {state.name} (statusword 0x{self.statusword:04X})"

@@ -319,3 +319,11 @@ def test_a_modulo_drive_turned_many_revolutions_keeps_its_turn_count(bench):
     before = drive.p
     table.move_by(outer=math.radians(-100.0))
     assert (drive.p - before) * 360.0 / revolution == pytest.approx(-100.0, abs=1e-4)
+
+
+def test_a_modulo_drive_reporting_outside_its_range_faults(bench):
+    revolution = 2**23
+    table, drives, _ = bench(options={"outer": {"modulo": True, "start_position": revolution - 1000}})
+    drives["outer"].store(0x607B, revolution + 5000, 2)  # a drive whose range is not what was written
+    with pytest.raises(TurntableFault, match=r"axis outer: position actual 0x6064 = \d+ outside the modulo range"):
+        table.move_by(outer=math.radians(0.05), rate=math.radians(1.0))  # 1 165 counts, slowly, past its end
