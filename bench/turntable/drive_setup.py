@@ -205,6 +205,10 @@ class DriveSetup:
         else:
             stored = a.probe(c.HOME_OFFSET)
             a.home_offset = self.units.position_counts(stored or 0)
+        value = self.units.position_value(a.home_offset)
+        if self.modulus is not None and not 0 <= value < self.modulus:
+            raise self._refuse(f"home offset 0x607C = {value} lies outside the modulo range 0 ... {self.modulus} "
+                               "(0x607B): homing could never settle there")
 
     # --- PDOs ------------------------------------------------------------------------------------
     def _written_pdos(self) -> None:

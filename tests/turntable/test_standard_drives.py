@@ -327,3 +327,12 @@ def test_a_modulo_drive_reporting_outside_its_range_faults(bench):
     drives["outer"].store(0x607B, revolution + 5000, 2)  # a drive whose range is not what was written
     with pytest.raises(TurntableFault, match=r"axis outer: position actual 0x6064 = \d+ outside the modulo range"):
         table.move_by(outer=math.radians(0.05), rate=math.radians(1.0))  # 1 165 counts, slowly, past its end
+
+
+def test_a_modulo_drive_homes_to_its_home_offset_and_one_outside_its_range_is_refused(bench, tmp_path):
+    table, drives, _ = bench(options={"outer": {"modulo": True, "home_offset": 1000, "start_position": 2**23 - 30}})
+    table.home()
+    assert table.axes["outer"].position == 1000 and drives["outer"].register() == 1000
+    (tmp_path / "second").mkdir()
+    with pytest.raises(TurntableFault, match=r"home offset 0x607C = -1000 lies outside the modulo range"):
+        open_bench(tmp_path / "second", options={"outer": {"modulo": True, "home_offset": -1000}})
