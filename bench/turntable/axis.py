@@ -45,6 +45,9 @@ class Axis:
         self.pdo_live = False
         self.booted = False
         self._raw: int | None = None
+        self._position_time: float | None = None
+        self._turns_lost = ""
+        """Why the turn count of a modulo drive was lost (samples too far apart), or empty."""
         """The drive's position register as last received (its position units)."""
         self._unwrapped = 0
         """The register's turns counted by the master (position units, beyond INT32 and 0x607B)."""
@@ -74,7 +77,11 @@ class Axis:
 
     # --- configuration (PRE-OPERATIONAL, SDO) -------------------------------------------------------
     def configure(self) -> None:
-        """Set the drive up for this bench (see :class:`DriveSetup`: every choice a station key)."""
+        """Set the drive up for this bench (see :class:`DriveSetup`: every choice a station key). A turn
+        count lost before restarts from the drive's register (the angle within a revolution is its own)."""
+        self._position_time = None  # no motion is judged across the restart
+        if self._turns_lost:
+            self._raw, self._turns_lost = None, ""
         self.setup.configure()
 
     def end_supervision(self) -> None:
@@ -151,6 +158,7 @@ class Axis:
             index = var.index
             if index == c.POSITION_ACTUAL:
                 raw = var.raw
+                self._count_turns_check(received if received is not None else self.master.time)
                 self._unwrapped = raw if self._raw is None else self._unwrapped + self.setup.wrap(raw - self._raw)
                 self.position = self.setup.units.position_counts(self._unwrapped)
                 self._raw = raw
@@ -167,6 +175,20 @@ class Axis:
                 self._heartbeat_pending = False
         if pdo.cob_id == self.setup.last_tpdo:
             self._sampled(received)
+
+    def _count_turns_check(self, now: float) -> None:
+        """On a modulo drive the turns are counted from the register's steps: samples must come closer
+        than half a revolution of motion (from the velocities seen and the acceleration limit), else
+        the count is lost and the table faults (:meth:`check`)."""
+        last, self._position_time = self._position_time, now
+        if self.setup.modulus is None or last is None or self._turns_lost:
+            return
+        gap, cfg = now - last, self.config
+        speed = abs(self.velocity) * cfg.rad_per_count
+        reach = min(cfg.max_rate * gap, speed * gap + cfg.max_accel * gap * gap / 2.0)
+        if reach >= math.pi:
+            self._turns_lost = (f"samples {gap:.3f} s apart: up to {math.degrees(reach):.0f} deg of motion between "
+                                "them, so the modulo drive's turns cannot be counted")
 
     def _sampled(self, received: float) -> None:
         """This cycle's TPDOs are in: the sample is complete (``received``: its station time). A TPDO still
@@ -230,6 +252,8 @@ class Axis:
             return f"heartbeat lost (none for {now - self._last_heartbeat:.3f} s, limit {heartbeat_timeout:.3f} s)"
         if self.statusword is None:
             return None
+        if self._turns_lost:
+            return self._turns_lost
         modulus = self.setup.modulus
         if modulus is not None and self._raw is not None and not 0 <= self._raw < modulus:
             return (f"position actual 0x6064 = {self._raw} outside the modulo range 0 ... {modulus} written to "

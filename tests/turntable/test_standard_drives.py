@@ -306,12 +306,12 @@ def test_bench_table_status_on_a_hardware_station_leaves_every_drive_as_it_was(t
 
 def test_a_modulo_drive_turned_many_revolutions_keeps_its_turn_count(bench):
     revolution = 2**23
-    fast = {"max_rate_deg_s = 60.0": "max_rate_deg_s = 720.0", "max_accel_deg_s2 = 120.0": "max_accel_deg_s2 = 3600.0"}
+    fast = {"max_rate_deg_s = 60.0": "max_rate_deg_s = 360.0", "max_accel_deg_s2 = 120.0": "max_accel_deg_s2 = 3600.0"}
     table, drives, _ = bench(options={"outer": {"modulo": True}}, station_replace=fast)
     outer, drive = table.axes["outer"], drives["outer"]
     start = drive.p
-    table.run_rate("outer", math.radians(720.0))  # 2 revolutions a second: 7.2 deg a SYNC
-    table.measure_rate("outer", 2.0)
+    table.run_rate("outer", math.radians(360.0))  # a revolution a second: 3.6 deg a SYNC
+    table.measure_rate("outer", 4.0)
     table.stop("outer")
     turned = drive.p - start
     assert turned > 4 * revolution  # the register wrapped at least four times
@@ -327,6 +327,18 @@ def test_a_modulo_drive_reporting_outside_its_range_faults(bench):
     drives["outer"].store(0x607B, revolution + 5000, 2)  # a drive whose range is not what was written
     with pytest.raises(TurntableFault, match=r"axis outer: position actual 0x6064 = \d+ outside the modulo range"):
         table.move_by(outer=math.radians(0.05), rate=math.radians(1.0))  # 1 165 counts, slowly, past its end
+
+
+def test_samples_too_far_apart_to_count_a_modulo_drives_turns_fault_the_table(bench):
+    fast = {"max_rate_deg_s = 60.0": "max_rate_deg_s = 360.0"}
+    table, drives, _ = bench(options={"outer": {"modulo": True}}, station_replace=fast)
+    table.run_rate("outer", math.radians(360.0))
+    drive = drives["outer"]
+    sent, drive.tpdo = drive.tpdo, []  # its TPDOs lost for 0.6 s: more than half a revolution unseen
+    time.sleep(0.6)
+    drive.tpdo = sent
+    with pytest.raises(TurntableFault, match=r"axis outer: samples 0\.\d+ s apart: up to \d+ deg of motion"):
+        table.master.wait_cycles(20)
 
 
 def test_a_modulo_drive_homes_to_its_home_offset_and_one_outside_its_range_is_refused(bench, tmp_path):
