@@ -38,11 +38,18 @@ PROFILE_JERK = 0x60A4
 SI_UNIT_POSITION = 0x60A8
 SI_UNIT_VELOCITY = 0x60A9
 POSITIONING_OPTION = 0x60F2
+IP_DATA_RECORD = 0x60C1
+"""Interpolation data record, sub 1: the next position set-point of interpolated position mode."""
+IP_TIME_PERIOD = 0x60C2
+"""Interpolation time period: sub 1 the value, sub 2 its power of ten in seconds (-3: ms)."""
+IP_BUFFER = 0x60C4
+"""Interpolation data configuration: sub 1 maximum buffer size, sub 2 actual buffer size (points held)."""
 
 # Modes of operation.
 PROFILE_POSITION = 1
 PROFILE_VELOCITY_MODE = 3
 HOMING = 6
+INTERPOLATED_POSITION = 7
 
 # Controlword commands (bits 0-3, 7) and operation-mode bits.
 CW_SHUTDOWN = 0x0006
@@ -50,7 +57,7 @@ CW_SWITCH_ON = 0x0007
 CW_ENABLE_OPERATION = 0x000F
 CW_QUICK_STOP = 0x0002
 CW_FAULT_RESET = 0x0080
-CW_NEW_SETPOINT = 0x0010  # profile position; "start homing" in homing mode
+CW_NEW_SETPOINT = 0x0010  # profile position; "start homing" in homing mode; "enable ip mode" in mode 7
 CW_CHANGE_IMMEDIATELY = 0x0020
 CW_RELATIVE = 0x0040
 CW_HALT = 0x0100
@@ -59,7 +66,8 @@ CW_HALT = 0x0100
 SW_REMOTE = 0x0200
 SW_TARGET_REACHED = 0x0400
 SW_INTERNAL_LIMIT = 0x0800
-SW_SETPOINT_ACK = 0x1000  # profile position; "speed = 0" in velocity mode; "homing attained" in homing
+SW_SETPOINT_ACK = 0x1000  # profile position; "speed = 0" in velocity mode; "homing attained" in homing;
+# "ip mode active" in interpolated position mode
 SW_FOLLOWING_ERROR = 0x2000  # profile position; "homing error" in homing mode
 
 

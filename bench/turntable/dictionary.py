@@ -46,6 +46,9 @@ _VARIABLES = [
 
 PDO_COUNT = 4
 
+IP_BUFFER_SIZE = 256
+"""Position set-points an interpolated-position drive buffers (0x60C4:1)."""
+
 
 def drive_dictionary() -> ObjectDictionary:
     """A fresh dictionary (one per node: canopen keeps PDO state in it)."""
@@ -65,6 +68,20 @@ def drive_dictionary() -> ObjectDictionary:
     jerk.add_member(_variable("Highest sub-index", c.PROFILE_JERK, 0, UNSIGNED8, "const", 1))
     jerk.add_member(_variable("Profile jerk 1", c.PROFILE_JERK, 1, UNSIGNED32, "rw", 0))
     od.add_object(jerk)
+    ip_data = ODRecord("Interpolation data record", c.IP_DATA_RECORD)
+    ip_data.add_member(_variable("Highest sub-index", c.IP_DATA_RECORD, 0, UNSIGNED8, "const", 1))
+    ip_data.add_member(_variable("Position set-point", c.IP_DATA_RECORD, 1, INTEGER32, "rw", 0))
+    od.add_object(ip_data)
+    ip_period = ODRecord("Interpolation time period", c.IP_TIME_PERIOD)
+    ip_period.add_member(_variable("Highest sub-index", c.IP_TIME_PERIOD, 0, UNSIGNED8, "const", 2))
+    ip_period.add_member(_variable("Interpolation time period value", c.IP_TIME_PERIOD, 1, UNSIGNED8, "rw", 1))
+    ip_period.add_member(_variable("Interpolation time index", c.IP_TIME_PERIOD, 2, INTEGER8, "rw", -3))
+    od.add_object(ip_period)
+    ip_buffer = ODRecord("Interpolation data configuration", c.IP_BUFFER)
+    ip_buffer.add_member(_variable("Highest sub-index", c.IP_BUFFER, 0, UNSIGNED8, "const", 2))
+    ip_buffer.add_member(_variable("Maximum buffer size", c.IP_BUFFER, 1, UNSIGNED32, "ro", IP_BUFFER_SIZE))
+    ip_buffer.add_member(_variable("Actual buffer size", c.IP_BUFFER, 2, UNSIGNED32, "ro", 0))
+    od.add_object(ip_buffer)
     for n in range(PDO_COUNT):
         od.add_object(_communication(0x1400 + n, f"RPDO {n + 1} communication", 0x200 + 0x100 * n, True))
         od.add_object(_mapping(0x1600 + n, f"RPDO {n + 1} mapping"))
@@ -78,7 +95,8 @@ def _variable(name: str, index: int, subindex: int, data_type: int, access: str,
     var.data_type = data_type
     var.access_type = access
     var.default = default
-    unmappable = (c.ABORT_CONNECTION, c.SI_UNIT_POSITION, c.SI_UNIT_VELOCITY, c.POSITIONING_OPTION)
+    unmappable = (c.ABORT_CONNECTION, c.SI_UNIT_POSITION, c.SI_UNIT_VELOCITY, c.POSITIONING_OPTION,
+                  c.IP_TIME_PERIOD, c.IP_BUFFER)
     var.pdo_mappable = (index >= 0x6000 and index not in unmappable) or index == c.TIME_STAMP
     return var
 

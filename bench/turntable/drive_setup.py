@@ -47,6 +47,9 @@ class DriveSetup:
         """Optional objects the drive does not have, for the log and the status."""
         self.time_stamped = False
         """TPDO 2 carries the drive's 0x1013 time stamp: station time can come from the drive's clock."""
+        self.interpolation_rpdo = None
+        """The RPDO carrying 0x60C1:1 (interpolated position set-points), None when the drive has no
+        interpolated position mode (trajectories are then refused, naming it)."""
 
     def configure(self) -> None:
         a, cfg = self.axis, self.axis.config
@@ -141,8 +144,12 @@ class DriveSetup:
             a.master.station.turntable.drive_time_stamps and a.probe(c.TIME_STAMP) is not None)
         second = [c.VELOCITY_ACTUAL, c.TIME_STAMP] if self.time_stamped else [c.VELOCITY_ACTUAL]
         self._write_map(a.node.tpdo, {1: WRITTEN_TPDOS[1], 2: second}, 1)
-        self._write_map(a.node.rpdo, WRITTEN_RPDOS, 255)
+        interpolates = a.probe(c.IP_DATA_RECORD, 1) is not None
+        self.interpolation_rpdo = None
+        self._write_map(a.node.rpdo, {**WRITTEN_RPDOS, **({3: [(c.IP_DATA_RECORD, 1)]} if interpolates else {})}, 255)
         self.position_rpdo, self.velocity_rpdo = a.node.rpdo[1], a.node.rpdo[2]
+        if interpolates:
+            self.interpolation_rpdo = a.node.rpdo[3]
         self.last_tpdo = a.node.tpdo[2].cob_id
 
     def _write_map(self, pdos, layout: dict[int, list[int]], trans_type: int) -> None:
@@ -151,8 +158,8 @@ class DriveSetup:
             pdo.cob_id = pdo.predefined_cob_id
             pdo.enabled = number in layout
             pdo.trans_type = trans_type
-            for index in layout.get(number, []):
-                pdo.add_variable(index)
+            for entry in layout.get(number, []):
+                pdo.add_variable(*(entry if isinstance(entry, tuple) else (entry,)))
             self.axis._sdo(pdo.save, f"mapping PDO 0x{pdo.cob_id:03X}")
 
     def _static_pdos(self) -> None:
@@ -178,6 +185,9 @@ class DriveSetup:
         for pdo in used + [position, velocity]:
             self._enable(pdo, sync=pdo in used)
         self.position_rpdo, self.velocity_rpdo = position, velocity
+        self.interpolation_rpdo = next((p for p in a.node.rpdo.map.values() if _carries(p, c.IP_DATA_RECORD)), None)
+        if self.interpolation_rpdo is not None:
+            self._enable(self.interpolation_rpdo, sync=False)
         sync_tpdos = [p for p in used if 1 <= p.trans_type <= 240]
         self.last_tpdo = max(sync_tpdos, key=lambda p: p.com_record.od.index).cob_id
 

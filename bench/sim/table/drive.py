@@ -5,7 +5,8 @@ own: boot-up after power-on and NMT reset, a heartbeat produced in *simulated* t
 (LocalNode's own producer runs on the wall clock, so it is disabled), a SYNC-driven
 TPDO transmitter and an RPDO consumer that follow whatever PDO mapping the master
 wrote, the CiA 402 power state machine, profile position, profile velocity and
-homing modes (with the FIR jerk filter of 0x60A4), its own following-error and position-window monitors, and faults a
+homing modes (with the FIR jerk filter of 0x60A4), interpolated position mode (0x60C1 set-points
+buffered FIFO, one taken per interpolation period 0x60C2 on the drive's clock, linear between them), its own following-error and position-window monitors, and faults a
 test can inject.
 
 The drive keeps the platform position as unbounded float counts and reports
@@ -20,6 +21,7 @@ fault) with EMCY 0x8130.
 
 from __future__ import annotations
 
+import collections
 import math
 import struct
 import time
@@ -32,7 +34,7 @@ from canopen.sdo import SdoAbortedError
 from bench.sim.table.servo import ServoAxis
 from bench.turntable import cia402 as c
 from bench.turntable.cia402 import PowerState, wrap_int32
-from bench.turntable.dictionary import PDO_COUNT, drive_dictionary
+from bench.turntable.dictionary import IP_BUFFER_SIZE, PDO_COUNT, drive_dictionary
 
 _PDO_DISABLED = 1 << 31
 _NMT_CODES = {name: code for code, name in NMT_STATES.items()}
@@ -109,6 +111,12 @@ class SimulatedDrive:
         self._last_controlword = 0
         self.connection_lost = False
         self._emcy: list[tuple[int, int]] = []
+        self.ip_buffer: collections.deque[float] = collections.deque()
+        """Interpolated-position set-points received, in the drive's internal (unbounded) counts."""
+        self.ip_active = False
+        self._ip_start = 0.0
+        self._ip_taken = 0
+        self._ip_last = 0.0
 
     def _set_heartbeat(self, period_ms: int) -> None:
         """Replaces LocalNode's wall-clock producer: record the period, produce it on the sim clock."""
@@ -133,10 +141,12 @@ class SimulatedDrive:
         self._written = True
         if index == c.MODE:
             mode = od.decode_raw(data)
-            if mode not in (0, c.PROFILE_POSITION, c.PROFILE_VELOCITY_MODE, c.HOMING):
+            if mode not in (0, c.PROFILE_POSITION, c.PROFILE_VELOCITY_MODE, c.HOMING, c.INTERPOLATED_POSITION):
                 raise SdoAbortedError(0x06090030)  # value range of parameter exceeded
         if index == c.CONSUMER_HEARTBEAT and subindex == 1:
             self._consume(od.decode_raw(data))
+        if index == c.IP_DATA_RECORD and subindex == 1:
+            self._buffer_point(od.decode_raw(data))
         if index == c.HOMING_SPEEDS and subindex == 2:
             self.homing_speed = od.decode_raw(data)
         elif index == c.PROFILE_JERK and subindex == 1:
@@ -159,6 +169,8 @@ class SimulatedDrive:
             return self.error_code
         if index == c.TIME_STAMP:
             return round(self._now * 1e6) & 0xFFFFFFFF
+        if index == c.IP_BUFFER and subindex == 2:
+            return len(self.ip_buffer)
         if index == 0x1001:
             return 1 if self.state in (PowerState.FAULT, PowerState.FAULT_REACTION_ACTIVE) else 0
         return None
@@ -278,6 +290,9 @@ class SimulatedDrive:
             word |= c.SW_SETPOINT_ACK if abs(self.servo.xd) < 10.0 else 0  # speed = 0
             reached = self.demand_done and abs(self.servo.xd - target) <= max(10.0, 1e-4 * abs(target))
             word |= c.SW_TARGET_REACHED if reached else 0
+        elif mode == c.INTERPOLATED_POSITION:
+            word |= (c.SW_SETPOINT_ACK if self.ip_active else 0) | (c.SW_FOLLOWING_ERROR if self.following_error else 0)
+            word |= c.SW_TARGET_REACHED if self.ip_active and not self.ip_buffer and self.demand_done else 0
         elif mode == c.HOMING:
             word |= (c.SW_SETPOINT_ACK if self.homing_attained else 0)
             word |= c.SW_TARGET_REACHED if self.homing_attained or self._halted() and self.demand_done else 0
@@ -343,6 +358,10 @@ class SimulatedDrive:
             self.mode_display = mode
             self.demand_done = True
             self.homing_attained = self.homing_active = False
+            self.ip_active = False
+            self.ip_buffer.clear()
+        if mode == c.INTERPOLATED_POSITION and bool(word & c.CW_NEW_SETPOINT) != self.ip_active:
+            self._enable_ip(bool(word & c.CW_NEW_SETPOINT))
         if rising & c.CW_NEW_SETPOINT and mode == c.PROFILE_POSITION:
             value = self.params[c.TARGET_POSITION]
             if word & c.CW_RELATIVE:
@@ -369,7 +388,8 @@ class SimulatedDrive:
         self._written = False
         self._apply_controlword()
         servo, p = self.servo, self.params
-        servo.set_jerk_time(p[c.PROFILE_ACCELERATION] / self.jerk if self.jerk else 0.0, dt)
+        interpolating = self.mode_display == c.INTERPOLATED_POSITION
+        servo.set_jerk_time(p[c.PROFILE_ACCELERATION] / self.jerk if self.jerk and not interpolating else 0.0, dt)
         if self.state == PowerState.OPERATION_ENABLED and not self._halted():
             if self.mode_display == c.PROFILE_POSITION:
                 self.demand_done = servo.position_step(self.target, p[c.PROFILE_VELOCITY],
@@ -377,6 +397,8 @@ class SimulatedDrive:
             elif self.mode_display == c.PROFILE_VELOCITY_MODE:
                 self.demand_done = servo.velocity_step(p[c.TARGET_VELOCITY], p[c.PROFILE_ACCELERATION],
                                                        p[c.PROFILE_DECELERATION], dt)
+            elif interpolating and self.ip_active:
+                self._interpolate(now, dt)
             elif self.mode_display == c.HOMING and self.homing_active:
                 if not self.demand_done:
                     self.demand_done = servo.position_step(self.target, self.homing_speed,
@@ -408,6 +430,8 @@ class SimulatedDrive:
                 return False
             if self.mode_display == c.PROFILE_POSITION and not (self.demand_done and self.in_window_since is not None):
                 return False
+            if self.mode_display == c.INTERPOLATED_POSITION and self.ip_active and (self.ip_buffer or not self.demand_done):
+                return False
         return self.servo.at_rest()
 
     def gliding(self, dt: float) -> bool:
@@ -425,6 +449,48 @@ class SimulatedDrive:
         """Jump a quiescent drive to ``now`` (the caller checked :meth:`quiescent`)."""
         self.servo.rest()
         self._now = now
+
+    # --- interpolated position mode ----------------------------------------------------------------
+    def _buffer_point(self, register: int) -> None:
+        """A 0x60C1:1 set-point (the register value) into the FIFO; a full buffer is a fault (CiA 402
+        leaves overflow to the device: this one refuses to run on with points lost)."""
+        if self.params[c.MODE] != c.INTERPOLATED_POSITION:
+            return
+        if len(self.ip_buffer) >= IP_BUFFER_SIZE:
+            self.raise_fault(0x8600)
+            return
+        last = self.ip_buffer[-1] if self.ip_buffer else (self._ip_last if self.ip_active else self.servo.p)
+        self.ip_buffer.append(last + wrap_int32(register - wrap_int32(round(last))))
+
+    def _ip_period(self) -> float:
+        value = self.node.get_data(c.IP_TIME_PERIOD, 1)[0]
+        index = struct.unpack("b", self.node.get_data(c.IP_TIME_PERIOD, 2))[0]
+        return value * 10.0 ** index
+
+    def _enable_ip(self, enable: bool) -> None:
+        """Controlword bit 4 in mode 7: interpolation starts from the profile position now, the first
+        buffered point due one interpolation period later; bit 4 low stops taking points (hold)."""
+        self.ip_active = enable
+        self._ip_start, self._ip_taken, self._ip_last = self._now, 0, self.servo.p
+        self.demand_done = not enable
+
+    def _interpolate(self, now: float, dt: float) -> None:
+        period = self._ip_period()
+        elapsed = now - self._ip_start
+        while self.ip_buffer and elapsed >= (self._ip_taken + 1) * period - 1e-9:
+            self._ip_last = self.ip_buffer.popleft()
+            self._ip_taken += 1
+        if self.ip_buffer:
+            fraction = (elapsed - self._ip_taken * period) / period
+            position = self._ip_last + (self.ip_buffer[0] - self._ip_last) * fraction
+        else:
+            position = self._ip_last
+        self.demand_done = not self.ip_buffer
+        self.servo.v = (position - self.servo.p) / dt
+        self.servo.p = position
+        if self.demand_done:
+            self.servo.v = 0.0
+        self.target = position
 
     def _finish_homing(self) -> None:
         self.servo.shift(self.params[c.HOME_OFFSET] - self.servo.p)

@@ -1,0 +1,171 @@
+"""A trajectory run on the drives in CiA 402 interpolated position mode (mode 7).
+
+Why mode 7 and not cyclic synchronous position: the drive keeps a FIFO of set-points (0x60C1:1, one
+RPDO each) and takes one per interpolation period (0x60C2) on its own clock, so a host that is late
+by a few SYNCs, or a simulated station whose unit runs the clock ahead of the master's samples, does
+not starve it; the master keeps the buffer ``LEAD`` seconds ahead of station time. The whole trajectory
+is checked against the soft limits first (:func:`check_trajectory`): a refused one sends no frame.
+The drives then start together (controlword bit 4, "enable ip mode", acknowledged by statusword bit 12);
+every SYNC sample of position actual is kept, the table's readings the reference in motion is built from.
+A buffer that would run empty before the last point is a fault (the table quick-stops).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from bench.station import AXIS_NAMES
+from bench.turntable import cia402 as c
+from bench.turntable.errors import SoftLimitError
+from bench.turntable.dictionary import IP_BUFFER_SIZE
+from bench.turntable.trajectory import Trajectory, check_trajectory
+
+LEAD = 0.5
+"""Station seconds of set-points the master keeps in each drive's buffer ahead of its clock."""
+
+END_TIMEOUT = 2.0
+"""Station seconds after the last point for every drive to report it reached (bit 10)."""
+
+
+@dataclass(frozen=True)
+class TrajectoryRun:
+    """What the table did: every SYNC sample of position actual during the run, beside the command."""
+
+    trajectory: Trajectory
+    period: float
+    """Interpolation period = SYNC period, s."""
+    start_time: float
+    """Station time the drives began interpolating, fitted to the samples (:func:`fitted_start`): the
+    command leaves within one SYNC of the drives' clock, and which SYNC is not known to the master."""
+    starts: np.ndarray
+    """(outer, middle, inner) positions at the start, rad, multi-turn."""
+    times: np.ndarray
+    """(N,) station time of each sample, s (the drives' sample times)."""
+    positions: np.ndarray
+    """(N, 3) position actual, rad, multi-turn (unwrapped)."""
+
+    def commanded(self, times: np.ndarray) -> np.ndarray:
+        """(N, 3) the commanded positions at station ``times``, rad (the analytic path the points sample)."""
+        return self.starts + self.trajectory.offsets(np.asarray(times, dtype=float) - self.start_time)
+
+
+def _period_objects(period: float) -> tuple[int, int]:
+    """0x60C2 (value, index) for ``period`` s: the smallest power of ten that holds it in UNSIGNED8."""
+    for index in (-3, -4, -2):
+        value = period / 10.0 ** index
+        if abs(value - round(value)) < 1e-6 and 1 <= round(value) <= 255:
+            return round(value), index
+    raise SoftLimitError("turntable", "sync_period_ms", "a SYNC period an interpolation period can express "
+                         "(whole 0.1 ms up to 25.5 ms, or whole ms up to 255 ms)", period * 1000.0)
+
+
+def run_trajectory(table, trajectory: Trajectory) -> TrajectoryRun:
+    """Run ``trajectory`` on ``table`` (a :class:`bench.turntable.Turntable`), from where it stands, at rest
+    at the end; returns the samples. Soft limits are checked for the whole trajectory before any frame."""
+    master, axes = table.master, [table.axes[name] for name in AXIS_NAMES]
+    period = master.sync_period
+    missing = [axis.name for axis in axes if axis.setup.interpolation_rpdo is None]
+    if missing:
+        raise SoftLimitError(missing[0], "trajectory", "a drive with interpolated position mode "
+                             "(0x60C1:1 mapped in an RPDO)", math.nan)
+    starts_counts = [axis.position if axis.goal is None else axis.goal for axis in axes]
+    starts = np.array([n * axis.config.rad_per_count for n, axis in zip(starts_counts, axes)])
+    points = check_trajectory([axis.config for axis in axes], starts, trajectory, period)
+    counts = np.column_stack([np.round(points[:, k] / axis.config.rad_per_count).astype(np.int64)
+                              for k, axis in enumerate(axes)])
+    for k, axis in enumerate(axes):
+        for extreme in (int(counts[:, k].min()), int(counts[:, k].max())):
+            try:
+                axis.register_target(extreme)
+            except ValueError:
+                raise SoftLimitError(axis.name, "trajectory", "positions inside the drive's INT32 register "
+                                     "(home the axis first)", float(extreme)) from None
+    value, index = _period_objects(period)
+    lead = min(max(2, math.ceil(LEAD / period)), IP_BUFFER_SIZE - 2)
+    with master.attention():
+        for axis in axes:
+            table._ready(axis)
+            axis.set_mode(c.INTERPOLATED_POSITION)
+            axis.write(c.IP_TIME_PERIOD, value, 1)
+            axis.write(c.IP_TIME_PERIOD, index, 2)
+        feeder = _Feeder(master, axes, counts, period, lead)
+        feeder.send_until(lead)
+        for axis in axes:
+            axis.goal = None
+            axis.send_controlword(c.CW_ENABLE_OPERATION | c.CW_NEW_SETPOINT)
+        feeder.start = master.time
+        master.wait_until(lambda: feeder.step() and all(a.statusword & c.SW_SETPOINT_ACK for a in axes),
+                          1.0, lambda: "interpolated position mode not active (bit 12)")
+        master.wait_until(feeder.finished, trajectory.duration + END_TIMEOUT,
+                          lambda: "trajectory not completed (bit 10)", feeder.lagging)
+        for k, axis in enumerate(axes):
+            axis.send_controlword(c.CW_ENABLE_OPERATION)  # bit 4 low: hold the last point
+            axis.goal = int(counts[-1, k])
+    times, positions = np.array(feeder.times), np.array(feeder.samples).reshape(-1, 3)
+    return TrajectoryRun(trajectory, period, fitted_start(trajectory, starts, times, positions, feeder.start),
+                         starts, times, positions)
+
+
+def fitted_start(trajectory: Trajectory, starts: np.ndarray, times: np.ndarray, positions: np.ndarray,
+                 guess: float) -> float:
+    """The start time that best explains the samples: Gauss-Newton on the time shift, the axis rates
+    as its sensitivities (the guess is the station time the command was sent)."""
+    start = guess
+    for _ in range(4):
+        rates = trajectory.rates(times - start)
+        residual = positions - starts - trajectory.offsets(times - start)
+        weight = float(np.sum(rates * rates))
+        if weight == 0.0:
+            return guess
+        start -= float(np.sum(rates * residual)) / weight
+    return start
+
+
+class _Feeder:
+    """Keeps each drive's buffer ``lead`` points ahead and records the samples; runs in the waits'
+    predicates (each SYNC cycle, cycle lock held: it only transmits RPDOs, never waits)."""
+
+    def __init__(self, master, axes, counts: np.ndarray, period: float, lead: int) -> None:
+        self.master, self.axes, self.counts, self.period, self.lead = master, axes, counts, period, lead
+        self.sent = 0
+        self.start: float | None = None
+        self.times: list[float] = []
+        self.samples: list[list[float]] = []
+
+    def send_until(self, upto: int) -> None:
+        upto = min(upto, len(self.counts))
+        while self.sent < upto:
+            for k, axis in enumerate(self.axes):
+                pdo = axis.setup.interpolation_rpdo
+                pdo[c.IP_DATA_RECORD].raw = axis.register_target(int(self.counts[self.sent, k]))
+                pdo.transmit()
+            self.sent += 1
+
+    def step(self) -> bool:
+        """Top the buffers up to station time + lead, record a new sample; a starved drive is a fault."""
+        now = self.master.time
+        stamps = [axis.sample_time for axis in self.axes]
+        sample = max(stamps)  # one cycle's sample only once every drive's is in (TPDOs arrive one by one)
+        if sample - min(stamps) < 0.5 * self.period and (not self.times or sample > self.times[-1]):
+            self.times.append(sample)
+            self.samples.append([axis.position * axis.config.rad_per_count for axis in self.axes])
+        due = math.floor((now - self.start) / self.period + 1e-9)
+        if self.sent < len(self.counts) and due >= self.sent:
+            self.master.trip(self.axes[0].name, f"interpolation buffer ran empty at point {due} of "
+                             f"{len(self.counts)} (the master fell behind the drives)")
+            return False
+        self.send_until(due + self.lead)
+        return True
+
+    def finished(self) -> bool:
+        if not self.step() or self.sent < len(self.counts):
+            return False
+        if self.master.time - self.start < len(self.counts) * self.period:
+            return False
+        return all(axis.statusword & c.SW_TARGET_REACHED for axis in self.axes)
+
+    def lagging(self) -> str | None:
+        return next((a.name for a in self.axes if not a.statusword & c.SW_TARGET_REACHED), None)
