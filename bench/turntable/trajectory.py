@@ -207,7 +207,7 @@ def tumble(outer_rate: float, inner_rate: float, middle_amplitude: float, middle
     attitude, pitch through ±90 deg (the paper's unlimited turning)."""
     hold = lambda rate: max(0.0, duration - 2.0 * RateProfile.transition(rate, accel, jerk))  # noqa: E731
     return Trajectory(outer=RateProfile(((outer_rate, hold(outer_rate)),), accel, jerk) if outer_rate else Still(),
-                      middle=Harmonic(middle_amplitude, middle_period, duration),
+                      middle=Harmonic(middle_amplitude, middle_period, duration, ramp=middle_period / 4.0),
                       inner=RateProfile(((inner_rate, hold(inner_rate)),), accel, jerk) if inner_rate else Still(),
                       name="tumbling")
 

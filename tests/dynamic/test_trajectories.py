@@ -1,0 +1,102 @@
+"""Trajectories on the table: limits over the whole trajectory before any frame, and motion in mode 7."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bench.station import REPO_ROOT, load_station
+from bench.turntable import SoftLimitError, open_turntable
+from bench.turntable import cia402 as c
+from bench.turntable.interpolation import run_trajectory
+from bench.turntable.trajectory import Harmonic, RateProfile, Trajectory, check_trajectory, scorsby, tumble, turn
+
+D = math.radians
+STATION = REPO_ROOT / "fixtures" / "stations" / "sim.toml"
+
+
+@pytest.fixture
+def table(tmp_path: Path):
+    with open_turntable(load_station(STATION), tmp_path / "can.asc") as opened:
+        yield opened
+
+
+def test_rate_profile_turns_exactly_its_angle_and_rests_at_both_ends():
+    trajectory = turn(D(20), D(-360), D(60), D(600), dwell=2.0)
+    t = np.linspace(0.0, trajectory.duration, 20001)
+    offsets, rates = trajectory.offsets(t)[:, 0], trajectory.rates(t)[:, 0]
+    assert offsets[-1] == pytest.approx(D(-360), abs=1e-9)
+    assert rates[0] == rates[-1] == 0.0
+    assert rates.min() == pytest.approx(D(-20), rel=1e-9)
+    # the rate is the derivative of the offset (both analytic): integrate it independently
+    integral = np.concatenate([[0.0], np.cumsum(0.5 * (rates[1:] + rates[:-1]) * np.diff(t))])
+    assert np.max(np.abs(integral - offsets)) < 1e-6
+
+
+def test_harmonic_rate_is_the_derivative_of_its_offset():
+    motion = Harmonic(D(10), 6.0, 30.0, phase=0.7)
+    t = np.linspace(0.0, 30.0, 300001)
+    numeric = np.gradient(motion.offset(t), t)
+    assert np.max(np.abs(numeric - motion.rate(t))) < 1e-6
+    assert motion.offset(np.array([0.0, 30.0])) == pytest.approx([0.0, 0.0], abs=1e-12)
+
+
+@pytest.mark.parametrize(("trajectory", "message"), [
+    (tumble(D(10), D(10), D(100), 36.0, 40.0, D(60), D(600)), r"middle: trajectory position: expected within the "
+                                                               r"travel \[-95, 95\] deg"),
+    (turn(D(70), D(360), D(60)), r"outer: trajectory rate: expected \|rate\| <= max_rate_deg_s = 60"),
+    (scorsby((D(4), 1.0), (0.0, 1.0), (0.0, 1.0), 10.0), r"inner: trajectory acceleration: .*max_accel_deg_s2 = 120"),
+    (Trajectory(outer=RateProfile(((D(5), 1.0),), D(110))), r"outer: trajectory jerk: .*max_jerk_deg_s3 = 1200"),
+])
+def test_a_trajectory_beyond_a_soft_limit_is_refused_before_any_frame(table, trajectory, message):
+    heartbeat = 0x700 + table.station.turntable.master_node_id
+
+    def commands() -> list:
+        return [(m.arbitration_id, bytes(m.data)) for m in table.master.recorder.sent_frames()
+                if m.arbitration_id not in (0x80, heartbeat)]
+
+    before, cycle = commands(), table.master.cycle
+    with pytest.raises(SoftLimitError, match=message):
+        run_trajectory(table, trajectory)
+    table.master.wait_cycles(3)  # any frame the refused trajectory might have sent reaches the log
+    assert table.master.cycle > cycle
+    assert commands() == before  # only SYNC and the master's heartbeat: no SDO, no RPDO, no NMT
+    assert table.read().axes["middle"].position == pytest.approx(0.0, abs=1e-5)
+
+
+def test_the_whole_trajectory_is_checked_not_only_its_start():
+    station = load_station(STATION)
+    late = Trajectory(outer=RateProfile(((D(30), 5.0), (D(61), 1.0)), D(60), D(600)))
+    assert late.rates(np.array([1.0]))[0, 0] == pytest.approx(D(30))  # a lawful start
+    with pytest.raises(SoftLimitError, match="outer: trajectory rate"):
+        check_trajectory(station.axes, [0.0, 0.0, 0.0], late, 0.01)
+
+
+def test_ship_motion_runs_in_interpolated_position_mode_and_the_table_follows(table):
+    trajectory = scorsby(roll=(D(10), 8.0), pitch=(D(5), 6.0), yaw=(D(3), 10.0), duration=20.0)
+    run = run_trajectory(table, trajectory)
+    assert run.times[-1] - run.times[0] >= trajectory.duration
+    commanded = run.commanded(run.times)
+    # the samples follow the commanded path within the servo's lag and the encoder noise
+    assert np.degrees(np.max(np.abs(run.positions - commanded), axis=0)).max() < 0.02
+    assert np.degrees(np.ptp(run.positions, axis=0)) == pytest.approx(np.degrees(np.ptp(commanded, axis=0)), abs=0.01)
+    assert np.degrees(np.ptp(run.positions[:, 1])) == pytest.approx(10.0, abs=0.01)  # full ±5° pitch reached
+    frames = table.master.recorder.sent_frames()
+    mode_7 = [m for m in frames if m.arbitration_id == 0x600 + 1 and bytes(m.data[:4]) == bytes([0x2F, 0x60, 0x60, 0])
+              and m.data[4] == c.INTERPOLATED_POSITION]
+    setpoints = [m for m in frames if m.arbitration_id == 0x400 + 1]  # RPDO 3 of node 1: 0x60C1:1
+    assert mode_7 and len(setpoints) == pytest.approx(trajectory.duration / 0.01, abs=2)
+    # back to rest at the start, and an ordinary move works after it
+    assert np.degrees(run.positions[-1] - run.starts) == pytest.approx([0, 0, 0], abs=0.001)
+    assert math.degrees(table.move_to(outer=D(20)).angles[0]) == pytest.approx(20.0, abs=1 / 3600)
+
+
+def test_a_turn_ends_where_it_was_told_and_keeps_the_multi_turn_count(table):
+    run = run_trajectory(table, turn(D(20), D(-450), D(60), D(600)))
+    assert math.degrees(run.positions[-1, 0]) == pytest.approx(-450.0, abs=0.001)
+    rates = np.diff(run.positions[:, 0]) / np.diff(run.times)
+    assert math.degrees(rates.min()) == pytest.approx(-20.0, abs=0.05)
+    assert math.degrees(table.read().axes["outer"].position) == pytest.approx(-450.0, abs=0.001)
