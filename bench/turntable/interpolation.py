@@ -92,19 +92,23 @@ def run_trajectory(table, trajectory: Trajectory) -> TrajectoryRun:
             axis.write(c.IP_TIME_PERIOD, value, 1)
             axis.write(c.IP_TIME_PERIOD, index, 2)
         feeder = _Feeder(master, axes, counts, period, lead)
-        feeder.send_until(lead)
-        for axis in axes:
-            axis.goal = None
-            axis.send_controlword(c.CW_ENABLE_OPERATION | c.CW_NEW_SETPOINT)
-        feeder.start = master.time
-        master.wait_until(lambda: feeder.step() and all(a.statusword & c.SW_SETPOINT_ACK for a in axes),
-                          1.0, lambda: "interpolated position mode not active (bit 12)")
-        master.wait_until(feeder.finished, trajectory.duration + END_TIMEOUT,
-                          lambda: "trajectory not completed (bit 10)", feeder.lagging)
-        for k, axis in enumerate(axes):
-            axis.send_controlword(c.CW_ENABLE_OPERATION)  # bit 4 low: hold the last point
-            axis.goal = int(counts[-1, k])
-    times, positions = np.array(feeder.times), np.array(feeder.samples).reshape(-1, 3)
+        remove = master.add_sample_listener(feeder.sampled)
+        try:
+            feeder.send_until(lead)
+            for axis in axes:
+                axis.goal = None
+                axis.send_controlword(c.CW_ENABLE_OPERATION | c.CW_NEW_SETPOINT)
+            feeder.start = master.time
+            master.wait_until(lambda: feeder.step() and all(a.statusword & c.SW_SETPOINT_ACK for a in axes),
+                              1.0, lambda: "interpolated position mode not active (bit 12)")
+            master.wait_until(feeder.finished, trajectory.duration + END_TIMEOUT,
+                              lambda: "trajectory not completed (bit 10)", feeder.lagging)
+            for k, axis in enumerate(axes):
+                axis.send_controlword(c.CW_ENABLE_OPERATION)  # bit 4 low: hold the last point
+                axis.goal = int(counts[-1, k])
+        finally:
+            remove()
+    times, positions = feeder.record()
     return TrajectoryRun(trajectory, period, fitted_start(trajectory, starts, times, positions, feeder.start),
                          starts, times, positions)
 
@@ -132,8 +136,8 @@ class _Feeder:
         self.master, self.axes, self.counts, self.period, self.lead = master, axes, counts, period, lead
         self.sent = 0
         self.start: float | None = None
-        self.times: list[float] = []
-        self.samples: list[list[float]] = []
+        self.samples: dict[str, list[tuple[float, float]]] = {axis.name: [] for axis in axes}
+        self._by_name = {axis.name: axis for axis in axes}
 
     def send_until(self, upto: int) -> None:
         upto = min(upto, len(self.counts))
@@ -144,14 +148,23 @@ class _Feeder:
                 pdo.transmit()
             self.sent += 1
 
+    def sampled(self, name: str) -> None:
+        """A drive's cycle sample is complete (notifier thread): keep it (from before the start: the record
+        begins at rest)."""
+        axis = self._by_name.get(name)
+        if axis is not None:
+            self.samples[name].append((axis.sample_time, axis.position * axis.config.rad_per_count))
+
+    def record(self) -> tuple[np.ndarray, np.ndarray]:
+        """(N,) sample times of the first axis and (N, 3) positions, the others' samples interpolated onto
+        them (exact where the drives sample on the same SYNC, as they do)."""
+        series = [np.array(self.samples[axis.name]).reshape(-1, 2) for axis in self.axes]
+        times = series[0][:, 0]
+        return times, np.column_stack([np.interp(times, s[:, 0], s[:, 1]) for s in series])
+
     def step(self) -> bool:
-        """Top the buffers up to station time + lead, record a new sample; a starved drive is a fault."""
+        """Top the buffers up to station time + lead; a starved drive is a fault."""
         now = self.master.time
-        stamps = [axis.sample_time for axis in self.axes]
-        sample = max(stamps)  # one cycle's sample only once every drive's is in (TPDOs arrive one by one)
-        if sample - min(stamps) < 0.5 * self.period and (not self.times or sample > self.times[-1]):
-            self.times.append(sample)
-            self.samples.append([axis.position * axis.config.rad_per_count for axis in self.axes])
         due = math.floor((now - self.start) / self.period + 1e-9)
         if self.sent < len(self.counts) and due >= self.sent:
             self.master.trip(self.axes[0].name, f"interpolation buffer ran empty at point {due} of "

@@ -75,6 +75,7 @@ class Master:
         self._drive_us: int | None = None
         self._waiters = 0
         self._fault_listeners: list[Callable[[TurntableFault], None]] = []
+        self._sample_listeners: list[Callable[[str], None]] = []
         self.axes: dict[str, Axis] = {}
         for config in station.axes:
             node = canopen.RemoteNode(config.node_id, drive_dictionary())
@@ -222,8 +223,20 @@ class Master:
             self.network.disconnect()
 
     # --- the SYNC cycle ----------------------------------------------------------------------------
+    def add_sample_listener(self, callback: Callable[[str], None]) -> Callable[[], None]:
+        """``callback(axis name)`` on the notifier thread as each drive's cycle sample is complete (its
+        ``sample_time`` and ``position`` then belong together): every sample, none skipped, for a
+        trajectory's record. Keep it short; returns the function that removes it."""
+        self._sample_listeners = [*self._sample_listeners, callback]
+
+        def remove() -> None:
+            self._sample_listeners = [each for each in self._sample_listeners if each is not callback]
+        return remove
+
     def tpdo_arrived(self, axis: str) -> None:
         """Called by an axis from the notifier thread when its cycle TPDO came in."""
+        for listener in self._sample_listeners:
+            listener(axis)
         with self._cycle_done:
             if not self._arrived:
                 self._first_arrival = time.monotonic()

@@ -1,0 +1,52 @@
+"""The reference in motion against the simulated table's own truth, and its timing term."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bench.analysis.reference_motion import moving_reference
+from bench.analysis.timing import TimeRelation
+from bench.station import REPO_ROOT, load_station
+from bench.turntable import open_turntable
+from bench.turntable.interpolation import run_trajectory
+from bench.turntable.trajectory import scorsby
+
+D = math.radians
+
+
+def test_the_moving_reference_is_the_tables_true_attitude_at_the_units_instants(tmp_path: Path):
+    station = load_station(REPO_ROOT / "fixtures" / "stations" / "sim.toml")
+    with open_turntable(station, tmp_path / "can.asc") as table:
+        run = run_trajectory(table, scorsby(roll=(D(10), 8.0), pitch=(D(5), 6.0), yaw=(D(20), 10.0), duration=24.0))
+        offset, drift = 0.037, 20e-6  # the unit's clock 37 ms ahead, 20 ppm fast
+        relation = TimeRelation(offset, drift, 0.5e-3, 1e-6, float(run.times[0]), 0.0)
+        instants = np.arange(run.times[0] + 1.0, run.times[-1] - 1.0, 0.1)  # true instants, table clock
+        unit_times = relation.to_measured(instants)
+        reference = moving_reference(station, run.times, run.positions, unit_times, relation)
+        truth = table.simulation.body_to_ned(instants)
+    assert np.allclose(reference.table_times, instants, atol=1e-9)
+    # against the simulation's truth: encoder noise (0.3 arcsec) and interpolation between 10 ms samples
+    error = np.degrees(np.linalg.norm((reference.rotation * truth.inv()).as_rotvec(), axis=1)) * 3600.0
+    assert error.max() < 3.0
+    # the timing term is the attitude's rate times u(t): up to 20 deg * 2 pi / 10 s = 12.6 deg/s in heading
+    peak = np.argmax(np.abs(reference.rates[:, 0]))
+    assert math.degrees(abs(reference.rates[peak, 0])) == pytest.approx(12.57, rel=0.02)
+    u_t = math.hypot(0.5e-3, (reference.table_times[peak] - relation.epoch_s) * 1e-6)
+    assert reference.u_timing[peak, 0] == pytest.approx(abs(reference.rates[peak, 0]) * u_t, rel=1e-9)
+    assert np.all(reference.u[:, 0] >= reference.u_static[:, 0])
+    # a unit whose attitude is the truth shows no error
+    quaternions = truth.as_quat()[:, [3, 0, 1, 2]]
+    euler, rotvec = reference.errors(quaternions)
+    assert np.degrees(np.abs(euler)).max() * 3600.0 < 3.0 and np.degrees(np.abs(rotvec)).max() * 3600 < 3.0
+
+
+def test_outputs_outside_the_tables_record_are_refused():
+    station = load_station(REPO_ROOT / "fixtures" / "stations" / "sim.toml")
+    times = np.arange(0.0, 10.0, 0.01)
+    relation = TimeRelation(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match="outside the table's record"):
+        moving_reference(station, times, np.zeros((len(times), 3)), np.array([5.0, 12.0]), relation)
