@@ -13,6 +13,7 @@ A buffer that would run empty before the last point is a fault (the table quick-
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,8 +24,9 @@ from bench.turntable.errors import SoftLimitError
 from bench.turntable.dictionary import IP_BUFFER_SIZE
 from bench.turntable.trajectory import Trajectory, check_trajectory
 
-LEAD = 0.5
-"""Station seconds of set-points the master keeps in each drive's buffer ahead of its clock."""
+LEAD = 1.0
+"""Station seconds of set-points the master keeps in each drive's buffer ahead of its clock (a simulated
+station's unit may run the table 0.2 s past the master's last sample; a loaded host is late by a few SYNCs)."""
 
 END_TIMEOUT = 2.0
 """Station seconds after the last point for every drive to report it reached (bit 10)."""
@@ -129,8 +131,9 @@ def fitted_start(trajectory: Trajectory, starts: np.ndarray, times: np.ndarray, 
 
 
 class _Feeder:
-    """Keeps each drive's buffer ``lead`` points ahead and records the samples; runs in the waits'
-    predicates (each SYNC cycle, cycle lock held: it only transmits RPDOs, never waits)."""
+    """Keeps each drive's buffer ``lead`` points ahead and records the samples. It tops the buffers up at
+    every drive sample (the notifier thread, before the next SYNC) and in the waits' predicates; it only
+    transmits RPDOs, never waits."""
 
     def __init__(self, master, axes, counts: np.ndarray, period: float, lead: int) -> None:
         self.master, self.axes, self.counts, self.period, self.lead = master, axes, counts, period, lead
@@ -138,15 +141,17 @@ class _Feeder:
         self.start: float | None = None
         self.samples: dict[str, list[tuple[float, float]]] = {axis.name: [] for axis in axes}
         self._by_name = {axis.name: axis for axis in axes}
+        self._lock = threading.Lock()
 
     def send_until(self, upto: int) -> None:
-        upto = min(upto, len(self.counts))
-        while self.sent < upto:
-            for k, axis in enumerate(self.axes):
-                pdo = axis.setup.interpolation_rpdo
-                pdo[c.IP_DATA_RECORD].raw = axis.register_target(int(self.counts[self.sent, k]))
-                pdo.transmit()
-            self.sent += 1
+        with self._lock:
+            upto = min(upto, len(self.counts))
+            while self.sent < upto:
+                for k, axis in enumerate(self.axes):
+                    pdo = axis.setup.interpolation_rpdo
+                    pdo[c.IP_DATA_RECORD].raw = axis.register_target(int(self.counts[self.sent, k]))
+                    pdo.transmit()
+                self.sent += 1
 
     def sampled(self, name: str) -> None:
         """A drive's cycle sample is complete (notifier thread): keep it (from before the start: the record
@@ -154,11 +159,13 @@ class _Feeder:
         axis = self._by_name.get(name)
         if axis is not None:
             self.samples[name].append((axis.sample_time, axis.position * axis.config.rad_per_count))
+            if self.start is not None and self.master.fault is None:
+                self.step()
 
     def record(self) -> tuple[np.ndarray, np.ndarray]:
         """(N,) sample times of the first axis and (N, 3) positions, the others' samples interpolated onto
         them (exact where the drives sample on the same SYNC, as they do)."""
-        series = [np.array(self.samples[axis.name]).reshape(-1, 2) for axis in self.axes]
+        series = [_distinct(np.array(self.samples[axis.name]).reshape(-1, 2)) for axis in self.axes]
         times = series[0][:, 0]
         return times, np.column_stack([np.interp(times, s[:, 0], s[:, 1]) for s in series])
 
@@ -182,3 +189,11 @@ class _Feeder:
 
     def lagging(self) -> str | None:
         return next((a.name for a in self.axes if not a.statusword & c.SW_TARGET_REACHED), None)
+
+
+def _distinct(samples: np.ndarray) -> np.ndarray:
+    """(time, position) rows in time order, one per time (a station paced by its unit may answer two SYNCs
+    at one instant of its clock: the same sample twice)."""
+    samples = samples[np.argsort(samples[:, 0], kind="stable")]
+    keep = np.append(np.diff(samples[:, 0]) > 0.0, True)
+    return samples[keep]

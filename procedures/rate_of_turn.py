@@ -1,0 +1,120 @@
+"""Rate of turn: the unit's heading during and after turns at a set of rates, both ways, against the moving reference.
+
+The unit aligns on the level table; then, for each rate and direction, the outer axis turns
+``turn_deg`` (a rate profile run in interpolated position mode, limits checked before it starts) with
+the unit's attitude and raw outputs recorded ``before_s`` before and ``after_s`` after it (unit time).
+For each turn: the table/unit clock relation from the table's rate and the unit's z gyro, the heading
+error against the moving reference during the turn (its largest magnitude) and just after it, the
+change the turn left (a z scale-factor error S leaves S x angle), the unit's rate of turn against the
+table's, its latency and the follow-up error that latency makes. Limits as in marine type tests
+(defaults and their sources in docs/dynamic-tests.md); sec φ scaling as ISO 22090-1 states it.
+"""
+
+from __future__ import annotations
+
+import math
+
+from bench.analysis.dynamic_capture import capture
+from bench.analysis.dynamic_turn import analyse_turn
+from bench.campaign.session import Session
+from bench.config import ConfigError
+from bench.engine.measurements import Spec
+from bench.engine.parameters import Parameter, Parameters, Values
+from bench.turntable.trajectory import RateProfile, Trajectory
+
+REQUIRES = {"power_cycle"}  # the unit aligns from a power cycle (bench/units); refused before the table moves
+
+
+def rates(p: Values) -> list[float]:
+    """The signed rates of the turns, deg/s: each given rate clockwise, then anticlockwise."""
+    try:
+        given = [float(text) for text in p.rates_deg_s.split(",")]
+    except ValueError:
+        given = []
+    if not given or any(not 0.0 < r <= 60.0 for r in given):
+        raise ConfigError("--param", "rates_deg_s", "comma-separated rates in (0, 60] deg/s", p.rates_deg_s)
+    return [signed for rate in given for signed in (rate, -rate)]
+
+
+PARAMETERS = Parameters(
+    Parameter("rates_deg_s", str, "5,10,20", unit="deg/s",
+              doc="turn rates, each run both ways (IMO A.821, high-speed craft: turns up to 20 deg/s)"),
+    Parameter("turn_deg", float, 360.0, unit="deg", minimum=10.0, maximum=3600.0, doc="angle of each turn"),
+    Parameter("accel_deg_s2", float, 20.0, unit="deg/s^2", minimum=0.1, doc="the turns' acceleration"),
+    Parameter("before_s", float, 20.0, unit="s", minimum=5.0, doc="rest recorded before each turn (table time)"),
+    Parameter("after_s", float, 60.0, unit="s", minimum=10.0, doc="unit time recorded at rest after each turn"),
+    Parameter("window_s", float, 10.0, unit="s", minimum=1.0,
+              doc="averaging window just before the turn and just after it (from window_s/2 after the end)"),
+    Parameter("settle_s", float, 5.0, unit="s", minimum=0.0, doc="unit time after the table settled"),
+    Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0),
+    Parameter("limit_during_deg", float, 2.0, unit="deg", minimum=0.0,
+              doc="|heading error| during a turn, x sec(latitude): IMO A.424 dynamic error after a rapid "
+                  "alteration of course (2 deg), applied during the turn"),
+    Parameter("limit_after_deg", float, 0.75, unit="deg", minimum=0.0,
+              doc="|heading error| just after a turn, x sec(latitude): ISO 22090-1 settle point error "
+                  "(±0.75 deg sec φ)"),
+    check=lambda p: rates(p) and None,
+)
+
+
+def sec_latitude(session: Session) -> float:
+    """The secant of the station's latitude, by which the standards scale heading limits."""
+    return 1.0 / math.cos(session.station.site.latitude)
+
+
+DURING = Spec("max |heading error| during the turn at {rate:+g} deg/s", "deg",
+              high="limit_during_deg", section="rate_of_turn", figure="worst_error_during_deg",
+              doc="largest |unit heading - moving reference heading| while the table turns above half the rate")
+AFTER = Spec("heading error after the turn at {rate:+g} deg/s", "deg", low=lambda p: -p.limit_after_deg,
+             high="limit_after_deg", section="rate_of_turn",
+             doc="mean heading error over window_s, from window_s/2 after the turn")
+CHANGE = Spec("heading error change by the turn at {rate:+g} deg/s", "deg", section="rate_of_turn",
+              doc="after minus before (S x angle for a z-gyro scale-factor error S)")
+ROT = Spec("rate-of-turn error at {rate:+g} deg/s", "deg/s", section="rate_of_turn",
+           doc="the unit's heading rate minus the table's over the constant-rate part")
+LATENCY = Spec("latency at {rate:+g} deg/s", "s", section="rate_of_turn",
+               doc="the unit's heading against the reference through the clock relation")
+FOLLOW_UP = Spec("follow-up error at {rate:+g} deg/s", "deg", section="rate_of_turn",
+                 doc="table rate x latency at its largest")
+
+
+def plan(p: Values) -> list[str]:
+    return ["align at the start", *(f"turn at {rate:+g} deg/s" for rate in rates(p)), "summary"]
+
+
+def run(session: Session, p: Values) -> dict:
+    first, *keys, last = plan(p)
+    session.step(first, lambda: (session.move_to(0.0, 0.0, 0.0), session.wait(p.settle_s),
+                                 session.restart_and_align(p.alignment_limit_s)), repeat=True)
+    turns = [session.step(key, lambda: _turn(session, rate, p)) for key, rate in zip(keys, rates(p))]
+    return session.step(last, lambda: {"rate_of_turn": {
+        "turns": turns, "latitude_deg": math.degrees(session.station.site.latitude),
+        "limit_during_deg": p.limit_during_deg * sec_latitude(session),
+        "limit_after_deg": p.limit_after_deg * sec_latitude(session)}},
+        repeat=True)
+
+
+def _turn(session: Session, rate_deg_s: float, p: Values) -> dict:
+    axis = session.station.turntable.axes["outer"]
+    rate, accel = math.radians(rate_deg_s), math.radians(p.accel_deg_s2)
+    tau = RateProfile.transition(rate, accel, axis.max_jerk)
+    hold = math.radians(p.turn_deg) / abs(rate) - tau
+    if hold < 0.0:
+        raise ConfigError("--param", "turn_deg", f"a turn long enough to reach {rate_deg_s:g} deg/s at "
+                          f"{p.accel_deg_s2:g} deg/s^2", p.turn_deg)
+    # the rest before and just after the turn are part of the trajectory: the table's record covers them
+    segments = ((0.0, p.before_s), (rate, hold), (0.0, 1.5 * p.window_s + 1.0))
+    trajectory = Trajectory(outer=RateProfile(segments, accel, axis.max_jerk), name=f"turn {rate_deg_s:+g}")
+    data = capture(session, trajectory, 1.0, p.after_s)
+    result = analyse_turn(session.station, data, rate, p.window_s)
+    u_ref, sec = result.u_reference_max_deg, sec_latitude(session)  # the limits x sec(latitude), as stated
+    session.measure(DURING, abs(result.error_during_max_deg), rate=rate_deg_s, uncertainty=u_ref,
+                    high=p.limit_during_deg * sec)
+    session.measure(AFTER, result.error_after_deg, rate=rate_deg_s, uncertainty=u_ref,
+                    low=-p.limit_after_deg * sec, high=p.limit_after_deg * sec)
+    session.measure(CHANGE, result.change_deg, rate=rate_deg_s)
+    if math.isfinite(result.rot_error_deg_s):  # a turn too short to hold its rate has none
+        session.measure(ROT, result.rot_error_deg_s, rate=rate_deg_s)
+    session.measure(LATENCY, result.latency_s, rate=rate_deg_s, uncertainty=result.u_latency_s)
+    session.measure(FOLLOW_UP, result.follow_up_deg, rate=rate_deg_s)
+    return result.to_dict()
