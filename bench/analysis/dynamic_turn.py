@@ -1,7 +1,8 @@
 """A turn on the table against the unit's output: heading error during and after, rate of turn, latency.
 
-1. The clock relation (:func:`estimate_time_relation`, offset and drift) from the one signal both clocks
-   see: the table's outer-axis rate (its samples) and the unit's z-gyro rate (its raw increments, the
+1. The clock offset (:func:`estimate_time_relation`; the drift is not fitted on one turn's minute,
+   where 20 ppm moves the clocks by a millisecond and is not separable from the offset) from the one
+   signal both clocks see: the table's outer-axis rate (its samples) and the unit's z-gyro rate (its raw increments, the
    rest before the turn removed as the Earth rate and bias the table does not show). The unit's
    algorithm is not in this path, so its latency does not bias the relation.
 2. The reference heading at each output instant (:mod:`bench.analysis.reference_motion`) with the timing
@@ -65,7 +66,7 @@ def analyse_turn(station: Station, data: Capture, rate: float, window_s: float) 
     outer_rate = np.gradient(run.positions[:, 0], run.times)
     rest = data.raw_times < data.raw_times[0] + window_s
     gyro_z = data.gyro_rates[:, 2] - data.gyro_rates[rest, 2].mean()
-    relation = estimate_time_relation(run.times, outer_rate, data.raw_times, gyro_z, max_lag_s=1.0)
+    relation = estimate_time_relation(run.times, outer_rate, data.raw_times, gyro_z, max_lag_s=1.0, fit_drift=False)
     inside = (relation.to_reference(data.attitude_times) >= run.times[0]) & \
              (relation.to_reference(data.attitude_times) <= run.times[-1])
     times, headings, quaternions = data.attitude_times[inside], data.headings[inside], data.quaternions[inside]

@@ -1,0 +1,52 @@
+"""``procedures/rate_of_turn.py`` through the whole bench on the simulated station: sim-paper passes its
+default limits, sim-degraded fails, and the report says which measurement failed and why."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).parents[2]
+SHORT = ["--param", "rates_deg_s=20", "--param", "before_s=10", "--param", "after_s=20"]
+
+
+def bench(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "bench.cli.main", *args], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300)
+
+
+def campaign(tmp_path: Path, unit: str) -> tuple[int, dict, str]:
+    record = tmp_path / unit
+    done = bench("run", "rate_of_turn", "--sim-unit", f"fixtures/units/{unit}.toml", *SHORT, "--out", str(record),
+                 "--history", str(tmp_path / "history.sqlite"))
+    assert done.returncode in (0, 1), done.stderr  # a finished campaign, whatever its verdict
+    return done.returncode, json.loads((record / "results.json").read_text()), (record / "report.html").read_text()
+
+
+def test_sim_paper_passes_the_default_limits_in_both_directions(tmp_path):
+    code, results, html = campaign(tmp_path, "sim-paper")
+    assert code == 0 and results["verdict"] == "PASS"
+    section = results["rate_of_turn"]
+    assert [t["rate_deg_s"] for t in section["turns"]] == [20.0, -20.0]
+    first, second = section["turns"]
+    # the table's and the unit's clocks differ by one constant offset: both turns find the same one
+    spread = abs(first["clock_offset_s"] - second["clock_offset_s"])
+    assert spread < 3.0 * (first["u_clock_offset_s"] ** 2 + second["u_clock_offset_s"] ** 2) ** 0.5 + 1e-3
+    for turn in section["turns"]:
+        assert abs(turn["latency_s"]) < 3.0 * turn["u_latency_s"] + 0.005  # the model outputs without delay
+        assert max(map(abs, turn["series"]["reference_rate_deg_s"])) > 19.9  # the turn is in the record
+    judged = {m["name"]: m for m in results["measurements"] if m["verdict"] != "INFO"}
+    assert len(judged) == 4 and all(m["verdict"] == "PASS" for m in judged.values())
+    limit = judged["heading error after the turn at +20 deg/s"]["high"]
+    assert abs(limit - 0.75 / 0.6225) < 0.01  # ISO 22090-1's 0.75 deg x sec(51.53 deg)
+    assert "Rate of turn (heading in motion)" in html and "<svg" in html
+
+
+def test_sim_degraded_fails_and_the_report_names_the_failing_measurement_and_its_cause(tmp_path):
+    code, results, html = campaign(tmp_path, "sim-degraded")
+    assert code == 1 and results["verdict"] == "FAIL"
+    failed = [m["name"] for m in results["measurements"] if m["verdict"] == "FAIL"]
+    assert failed and all("heading error" in name for name in failed)
+    assert results["rate_of_turn"]["failures"]
+    assert "FAIL:</strong>" in html and failed[0] in html
+    assert "already at rest before the turn" in html  # the static error, not the turn, is the cause here
