@@ -1,10 +1,6 @@
 """A turn on the table against the unit's output: heading error during and after, rate of turn, latency.
 
-1. The clock offset (:func:`estimate_time_relation`; the drift is not fitted on one turn's minute,
-   where 20 ppm moves the clocks by a millisecond and is not separable from the offset) from the one
-   signal both clocks see: the table's outer-axis rate (its samples) and the unit's z-gyro rate (its raw increments, the
-   rest before the turn removed as the Earth rate and bias the table does not show). The unit's
-   algorithm is not in this path, so its latency does not bias the relation.
+1. The clock offset from the body rate both clocks see (:mod:`bench.analysis.dynamic_clock`).
 2. The reference heading at each output instant (:mod:`bench.analysis.reference_motion`) with the timing
    term in its uncertainty; the heading error during the turn (max |e| while the table turns faster
    than half the commanded rate), just before and after it (means over the windows).
@@ -22,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bench.analysis.dynamic_capture import Capture
+from bench.analysis.dynamic_clock import clock_relation, on_table_clock
 from bench.analysis.reference_motion import moving_reference
 from bench.analysis.timing import TimeRelation, estimate_time_relation
 from bench.station import Station
@@ -63,10 +60,7 @@ class TurnResult:
 def analyse_turn(station: Station, data: Capture, rate: float, window_s: float) -> TurnResult:
     """``rate``: the commanded rate, rad/s; ``window_s``: unit seconds averaged just before and after."""
     run = data.run
-    outer_rate = np.gradient(run.positions[:, 0], run.times)
-    rest = data.raw_times < data.raw_times[0] + window_s
-    gyro_z = data.gyro_rates[:, 2] - data.gyro_rates[rest, 2].mean()
-    relation = estimate_time_relation(run.times, outer_rate, data.raw_times, gyro_z, max_lag_s=1.0, fit_drift=False)
+    relation = clock_relation(station, data, window_s)
     inside = (relation.to_reference(data.attitude_times) >= run.times[0]) & \
              (relation.to_reference(data.attitude_times) <= run.times[-1])
     times, headings, quaternions = data.attitude_times[inside], data.headings[inside], data.quaternions[inside]
@@ -86,8 +80,7 @@ def analyse_turn(station: Station, data: Capture, rate: float, window_s: float) 
     during = float(error[turning][np.argmax(np.abs(error[turning]))])
 
     # latency: the unit heading (its pre-turn error removed) against the reference heading on the table clock
-    on_table = moving_reference(station, run.times, run.positions, run.times,
-                                TimeRelation(0.0, 0.0, 0.0, 0.0, float(run.times[0]), 0.0))
+    on_table = on_table_clock(station, data)
     reference_heading = np.unwrap(on_table.attitude[:, 0])
     unit_heading = headings - math.radians(e_before)
     unit_heading += 2.0 * math.pi * np.round((np.interp(relation.to_reference(times[0]), run.times,

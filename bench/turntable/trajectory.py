@@ -150,6 +150,26 @@ class RateProfile(Motion):
 
 
 @dataclass(frozen=True)
+class Delayed(Motion):
+    """``motion`` after ``delay`` s at rest (a record that begins with the table still)."""
+
+    motion: Motion
+    delay: float
+
+    @property
+    def duration(self) -> float:  # type: ignore[override]
+        return self.delay + self.motion.duration
+
+    def offset(self, t: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        return np.where(t >= self.delay, self.motion.offset(np.maximum(t - self.delay, 0.0)), 0.0)
+
+    def rate(self, t: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        return np.where(t >= self.delay, self.motion.rate(np.maximum(t - self.delay, 0.0)), 0.0)
+
+
+@dataclass(frozen=True)
 class Trajectory:
     """Offsets of (outer, middle, inner) from their start; an axis holds its end offset after its motion."""
 
@@ -183,9 +203,10 @@ class Trajectory:
 
 
 def scorsby(roll: tuple[float, float], pitch: tuple[float, float], yaw: tuple[float, float], duration: float,
-            phases: Sequence[float] = (0.0, 0.0, 0.0), ramp: float | None = None) -> Trajectory:
-    """Simultaneous harmonic roll (inner), pitch (middle) and yaw (outer): (amplitude rad, period s) each."""
-    motions = [Harmonic(a, p, duration, phase, ramp) if a else Still(duration)
+            phases: Sequence[float] = (0.0, 0.0, 0.0), ramp: float | None = None, rest: float = 0.0) -> Trajectory:
+    """Simultaneous harmonic roll (inner), pitch (middle) and yaw (outer): (amplitude rad, period s) each,
+    after ``rest`` s still."""
+    motions = [Delayed(Harmonic(a, p, duration, phase, ramp) if a else Still(duration), rest)
                for (a, p), phase in zip((yaw, pitch, roll), phases)]
     return Trajectory(*motions, name="ship motion")
 

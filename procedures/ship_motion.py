@@ -1,0 +1,82 @@
+"""Ship motion: the unit's heading on a Scorsby table (simultaneous roll, pitch and yaw), at north and intercardinal.
+
+The unit aligns on the level table at heading 0; the table then rolls (inner), pitches (middle) and
+yaws (outer) in simple harmonic motion at once (a trajectory in interpolated position mode, its soft
+limits checked before it starts), first at heading 0, then at heading 45° (intercardinal motion: the
+roll and pitch axes at 45° to the meridian). For each the heading error against the moving reference
+is judged after the unit has settled in motion: its mean and its peak. Periods and amplitudes are
+parameters; the defaults lie in ISO 22090-1's ranges (simple harmonic motion of any period 6–15 s,
+amplitude up to 5°); the limits are scaled by sec φ as the standard states them (docs/dynamic-tests.md).
+"""
+
+from __future__ import annotations
+
+import math
+
+from bench.analysis.dynamic_capture import capture
+from bench.analysis.dynamic_motion import analyse_motion
+from bench.campaign.session import Session
+from bench.engine.measurements import Spec
+from bench.engine.parameters import Parameter, Parameters, Values
+from bench.turntable.trajectory import scorsby
+
+REQUIRES = {"power_cycle"}  # the unit aligns from a power cycle (bench/units); refused before the table moves
+
+HEADINGS = (("at north", 0.0), ("intercardinal", 45.0))
+
+PARAMETERS = Parameters(
+    Parameter("roll_deg", float, 5.0, unit="deg", minimum=0.0, maximum=45.0,
+              doc="roll amplitude (ISO 22090-1: up to 5 deg)"),
+    Parameter("roll_period_s", float, 10.0, unit="s", minimum=1.0, maximum=60.0, doc="ISO 22090-1: 6-15 s"),
+    Parameter("pitch_deg", float, 5.0, unit="deg", minimum=0.0, maximum=45.0, doc="pitch amplitude (up to 5 deg)"),
+    Parameter("pitch_period_s", float, 7.0, unit="s", minimum=1.0, maximum=60.0, doc="ISO 22090-1: 6-15 s"),
+    Parameter("yaw_deg", float, 2.0, unit="deg", minimum=0.0, maximum=45.0, doc="yaw amplitude (bench default)"),
+    Parameter("yaw_period_s", float, 15.0, unit="s", minimum=1.0, maximum=60.0),
+    Parameter("motion_s", float, 180.0, unit="s", minimum=20.0, maximum=7200.0, doc="length of each motion"),
+    Parameter("settle_s", float, 60.0, unit="s", minimum=0.0,
+              doc="from the motion's start, before the error is judged (the unit settling in motion)"),
+    Parameter("rest_s", float, 15.0, unit="s", minimum=5.0, doc="rest recorded before each motion"),
+    Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0),
+    Parameter("limit_mean_deg", float, 0.75, unit="deg", minimum=0.0,
+              doc="|mean heading error| in motion, x sec(latitude): ISO 22090-1 settle point error (±0.75 deg sec φ)"),
+    Parameter("limit_peak_deg", float, 1.0, unit="deg", minimum=0.0,
+              doc="|peak heading error| in motion, x sec(latitude): IMO A.424 error due to rolling, pitching and "
+                  "yawing (1 deg sec φ)"),
+)
+
+MEAN = Spec("mean heading error in motion {where}", "deg", low=lambda p: -p.limit_mean_deg, high="limit_mean_deg",
+            section="ship_motion", doc="after settle_s of motion, against the moving reference")
+PEAK = Spec("peak |heading error| in motion {where}", "deg", high="limit_peak_deg", section="ship_motion",
+            figure="worst_peak_error_deg", doc="largest |error| after settle_s of motion")
+RMS = Spec("RMS heading error in motion {where}", "deg", section="ship_motion")
+
+
+def plan(p: Values) -> list[str]:
+    return ["align at the start", *(f"ship motion {where}" for where, _ in HEADINGS), "summary"]
+
+
+def run(session: Session, p: Values) -> dict:
+    first, *keys, last = plan(p)
+    session.step(first, lambda: (session.move_to(0.0, 0.0, 0.0), session.wait(5.0),
+                                 session.restart_and_align(p.alignment_limit_s)), repeat=True)
+    motions = [session.step(key, lambda: _motion(session, where, heading, p))
+               for key, (where, heading) in zip(keys, HEADINGS)]
+    sec = 1.0 / math.cos(session.station.site.latitude)
+    return session.step(last, lambda: {"ship_motion": {
+        "motions": motions, "latitude_deg": math.degrees(session.station.site.latitude),
+        "limit_mean_deg": p.limit_mean_deg * sec, "limit_peak_deg": p.limit_peak_deg * sec}}, repeat=True)
+
+
+def _motion(session: Session, where: str, heading: float, p: Values) -> dict:
+    session.move_to(heading, 0.0, 0.0)
+    trajectory = scorsby(roll=(math.radians(p.roll_deg), p.roll_period_s),
+                         pitch=(math.radians(p.pitch_deg), p.pitch_period_s),
+                         yaw=(math.radians(p.yaw_deg), p.yaw_period_s), duration=p.motion_s, rest=p.rest_s)
+    data = capture(session, trajectory, 1.0, 5.0)
+    result = analyse_motion(session.station, data, p.rest_s, p.settle_s)
+    sec, u = 1.0 / math.cos(session.station.site.latitude), result.u_reference_max_deg
+    session.measure(MEAN, result.mean_deg, where=where, uncertainty=u, low=-p.limit_mean_deg * sec,
+                    high=p.limit_mean_deg * sec)
+    session.measure(PEAK, abs(result.peak_deg), where=where, uncertainty=u, high=p.limit_peak_deg * sec)
+    session.measure(RMS, result.rms_deg, where=where)
+    return {"where": where, "heading_deg": heading, **result.to_dict()}
