@@ -37,9 +37,6 @@ class Capture:
     """(M,) unit time of each raw period's middle, s."""
     gyro_rates: np.ndarray
     """(M, 3) mean body rate over each raw period, rad/s."""
-    clock_guess_s: float
-    """Unit time minus station time as the two stood when the trajectory started (within the unit's lead on
-    the table's samples, a few tenths of a second): where the search for the clock offset is centred."""
 
 
 def capture(session, trajectory: Trajectory, before_s: float, after_s: float, raw_rate_hz: int = 10,
@@ -53,7 +50,6 @@ def capture(session, trajectory: Trajectory, before_s: float, after_s: float, ra
     try:
         with unit.subscribe([Attitude, RawData]) as subscription:
             session.wait(before_s)
-            guess = session.now() - session.table.time
             run = run_trajectory(session.table, trajectory)
             session.guard()
             end = session.now() + after_s
@@ -73,5 +69,5 @@ def capture(session, trajectory: Trajectory, before_s: float, after_s: float, ra
                    np.unwrap(np.radians([m.heading_deg for m in attitude])),
                    np.array([m.quaternion for m in attitude], dtype=float), np.array([m.stage for m in attitude]),
                    np.array([m.time_s - 0.5e-6 * m.period_us for m in raw]),
-                   np.array([np.asarray(m.delta_angle_rad, dtype=float) / (m.period_us * 1e-6) for m in raw]), guess)
+                   np.array([np.asarray(m.delta_angle_rad, dtype=float) / (m.period_us * 1e-6) for m in raw]))
 

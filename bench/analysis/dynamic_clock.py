@@ -4,7 +4,7 @@ The table's samples give the body -> NED rotation at each SYNC, so the body rate
 rotation between consecutive samples, in body axes. The unit's raw increments give the same rate from
 its gyros (plus the Earth rate and the gyro biases, removed as their mean at rest before the motion).
 The body axis that moves most carries the signal; :func:`estimate_time_relation` finds the offset within
-a second of the capture's guess (the two clocks read side by side at the start). The
+a second of where both clocks first see the motion. The
 unit's algorithm is not in this path, so its latency does not bias the relation. The drift is not fitted:
 over a record of minutes 20 ppm moves the clocks by a millisecond and is not separable from the offset.
 """
@@ -21,7 +21,7 @@ from bench.analysis.timing import TimeRelation, estimate_time_relation
 from bench.station import Station
 
 MAX_LAG_S = 1.0
-"""How far from the capture's guess (unit time - station time at the start) the clock offset is sought, s."""
+"""How far from the onset's guess the clock offset is sought, s."""
 
 def on_table_clock(station: Station, data: Capture) -> MovingReference:
     """The reference at the table's own sample times (no clock relation needed)."""
@@ -45,7 +45,17 @@ def clock_relation(station: Station, data: Capture, rest_s: float) -> TimeRelati
     if rest.sum() < 2:
         raise ValueError(f"the raw record holds no {rest_s:g} s at rest before the motion")
     gyro = data.gyro_rates[:, axis] - data.gyro_rates[rest, axis].mean()
-    guess = data.clock_guess_s  # the search runs within ±MAX_LAG_S of it: an oscillation has many peaks
+    guess = _onset(data.raw_times, gyro, mid, rates[:, axis])  # the search runs within ±MAX_LAG_S of it
     found = estimate_time_relation(mid, rates[:, axis], data.raw_times - guess, gyro, max_lag_s=MAX_LAG_S,
                                    fit_drift=False)
     return dataclasses.replace(found, offset_s=found.offset_s + guess)
+
+
+def _onset(raw_times: np.ndarray, gyro: np.ndarray, table_times: np.ndarray, table_rate: np.ndarray) -> float:
+    """Unit minus table time of the motion's onset: where each clock first sees the rate pass a fifth of its
+    peak (the same physical threshold on both: within a raw period of each other, whatever the host's load;
+    an oscillation's correlation has a peak every period, so the fine search must start near the right one)."""
+    threshold = 0.2 * np.abs(table_rate).max()
+    if threshold == 0.0 or not (np.abs(gyro) > threshold).any():
+        raise ValueError("no motion in the record to find the clock relation from")
+    return float(raw_times[np.argmax(np.abs(gyro) > threshold)] - table_times[np.argmax(np.abs(table_rate) > threshold)])
