@@ -78,7 +78,10 @@ def test_the_whole_trajectory_is_checked_not_only_its_start():
 def test_ship_motion_runs_in_interpolated_position_mode_and_the_table_follows(table):
     trajectory = scorsby(roll=(D(10), 8.0), pitch=(D(5), 6.0), yaw=(D(3), 10.0), duration=20.0)
     run = run_trajectory(table, trajectory)
-    assert run.times[0] <= run.start_time and run.times[-1] >= run.start_time + trajectory.duration - run.period
+    # the record covers the motion (from the SYNC the drives started on, or the next: the command is not
+    # synchronous with SYNC) to its end
+    assert run.times[0] <= run.start_time + 2 * run.period
+    assert run.times[-1] >= run.start_time + trajectory.duration - run.period
     assert np.median(np.diff(run.times)) == pytest.approx(run.period)  # a sample a SYNC (a late TPDO under load
     # is stamped at the next cycle and merged: the record never depends on the host's speed for its times)
     commanded = run.commanded(run.times)
