@@ -223,14 +223,14 @@ def turn(rate: float, angle: float, accel: float, jerk: float | None = None, dwe
 
 
 def tumble(outer_rate: float, inner_rate: float, middle_amplitude: float, middle_period: float, duration: float,
-           accel: float, jerk: float | None = None) -> Trajectory:
+           accel: float, jerk: float | None = None, rest: float = 0.0) -> Trajectory:
     """Outer and inner turning continuously while the middle axis sweeps ±``middle_amplitude`` (rad): every
-    attitude, pitch through ±90 deg (the paper's unlimited turning)."""
-    hold = lambda rate: max(0.0, duration - 2.0 * RateProfile.transition(rate, accel, jerk))  # noqa: E731
-    return Trajectory(outer=RateProfile(((outer_rate, hold(outer_rate)),), accel, jerk) if outer_rate else Still(),
-                      middle=Harmonic(middle_amplitude, middle_period, duration, ramp=middle_period / 4.0),
-                      inner=RateProfile(((inner_rate, hold(inner_rate)),), accel, jerk) if inner_rate else Still(),
-                      name="tumbling")
+    attitude, pitch through ±90 deg (the paper's unlimited turning); after ``rest`` s still."""
+    def turning(rate: float) -> Motion:
+        hold = max(0.0, duration - 2.0 * RateProfile.transition(rate, accel, jerk))
+        return Delayed(RateProfile(((rate, hold),), accel, jerk) if rate else Still(duration), rest)
+    middle = Delayed(Harmonic(middle_amplitude, middle_period, duration, ramp=middle_period / 4.0), rest)
+    return Trajectory(outer=turning(outer_rate), middle=middle, inner=turning(inner_rate), name="tumbling")
 
 
 def check_trajectory(axes: Sequence[AxisConfig], starts: Sequence[float], trajectory: Trajectory,

@@ -137,3 +137,72 @@ def motion_conformity(section: dict[str, Any]) -> list[dict[str, Any]]:
 
 MOTION_SECTION = register(Section("ship_motion", "Ship motion (Scorsby table)", load_motion, motion_figures,
                                   motion_conformity))
+
+
+MAP_NAMES = ("heading", "pitch", "roll")
+
+
+def _grid(table: Table, key: str, rows: int, columns: int) -> list[list[float | None]]:
+    """A rows x columns grid of finite numbers >= 0 or None (a bin the tumble did not visit)."""
+    grid = table.data.get(key)
+    ok = isinstance(grid, list) and len(grid) == rows and all(isinstance(r, list) and len(r) == columns for r in grid)
+    if not ok or not all(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool) and v >= 0.0)
+                         for r in grid for v in r):
+        raise table.error(key, f"{rows} x {columns} numbers >= 0 (or null)", grid)
+    return grid
+
+
+def load_tumbling(table: Table) -> dict[str, Any]:
+    pitch = table.data.get("pitch_edges_deg")
+    roll = table.data.get("roll_edges_deg")
+    if not isinstance(pitch, list) or len(pitch) < 2 or not isinstance(roll, list) or len(roll) < 2:
+        raise table.error("pitch_edges_deg", "lists of bin edges (pitch_edges_deg, roll_edges_deg)", pitch)
+    maps = table.table("maps", required=True)
+    maxima = table.table("maxima", required=True)
+    failures = table.data.get("failures", [])
+    if not isinstance(failures, list) or not all(isinstance(f, str) for f in failures):
+        raise table.error("failures", "a list of texts", failures)
+    return {"pitch_edges_deg": table.vector("pitch_edges_deg", len(pitch)).tolist(),
+            "roll_edges_deg": table.vector("roll_edges_deg", len(roll)).tolist(),
+            "maps": {name: _grid(maps, name, len(pitch) - 1, len(roll) - 1) for name in MAP_NAMES},
+            "maxima": {name: {key: maxima.table(name, required=True).float(key)
+                              for key in ("error_deg", "pitch_deg", "roll_deg")} for name in MAP_NAMES},
+            "coverage": table.float("coverage", minimum=0.0, maximum=1.0),
+            "clock_offset_s": table.float("clock_offset_s"), "u_clock_offset_s": table.float("u_clock_offset_s"),
+            "u_reference_max_deg": table.float("u_reference_max_deg", minimum=0.0),
+            "error_before_deg": table.float("error_before_deg"),
+            "latitude_deg": table.float("latitude_deg", minimum=-90.0, maximum=90.0),
+            "limit_heading_deg": table.float("limit_heading_deg", minimum=0.0),
+            "rate_deg_s": table.float("rate_deg_s"), "middle_deg": table.float("middle_deg"),
+            "verdict": table.str("verdict", choices=("PASS", "FAIL")), "failures": failures}
+
+
+def tumbling_figures(section: dict[str, Any]) -> dict[str, str]:
+    """The error maps: max |error| per (pitch, roll) bin, blank where the tumble did not pass."""
+    pitch, roll = section["pitch_edges_deg"], section["roll_edges_deg"]
+    with matplotlib.rc_context({**STYLE, "svg.hashsalt": "tumbling"}):
+        fig = Figure(figsize=(6.6, 2.4))
+        FigureCanvasAgg(fig)
+        for k, name in enumerate(MAP_NAMES):
+            ax = fig.add_subplot(1, 3, k + 1)
+            grid = np.array([[np.nan if v is None else v for v in row] for row in section["maps"][name]], float)
+            mesh = ax.pcolormesh(roll, pitch, np.ma.masked_invalid(grid), cmap="viridis", shading="flat")
+            fig.colorbar(mesh, ax=ax, label=f"max |{name} error|, °")
+            worst = section["maxima"][name]
+            ax.plot(worst["roll_deg"], worst["pitch_deg"], "x", color="tab:red")
+            ax.set_xlabel("roll, °")
+            ax.set_ylabel("pitch, °") if k == 0 else None
+            ax.set_title(name, fontsize=9)
+        fig.tight_layout()
+        return {"error_map": svg(fig)}
+
+
+def tumbling_conformity(section: dict[str, Any]) -> list[dict[str, Any]]:
+    worst = section["maxima"]["heading"]
+    return [{"specification": "Tumbling: max |heading error| over every attitude visited (limit × sec φ)",
+             "result": f"{abs(worst['error_deg']):.3f}° at pitch {worst['pitch_deg']:.1f}°, roll {worst['roll_deg']:.1f}°",
+             "limit": f"≤ {section['limit_heading_deg']:.3f}°", "verdict": section["verdict"]}]
+
+
+TUMBLING_SECTION = register(Section("tumbling", "Tumbling (every attitude)", load_tumbling, tumbling_figures,
+                                    tumbling_conformity))
