@@ -4,7 +4,7 @@ The sim-paper unit on the embedded default station, through the real CAN and ser
 17: >= 300x real time). The unit time is split into the part the table moves in (the trajectories, run in
 interpolated position mode with the master attending every SYNC) and the rest. Prints figures; asserts
 nothing. The simulated unit's memory goes to a temporary folder.
-Run: .venv/bin/python benchmarks/dynamic_speed.py [rate_of_turn] [ship_motion]
+Run: .venv/bin/python benchmarks/dynamic_speed.py [rate_of_turn] [ship_motion] [tumbling] [settling]
 """
 
 from __future__ import annotations
@@ -19,8 +19,7 @@ from bench.campaign.runner import run_campaign
 from bench.sim.station import NVM_DIRECTORY_ENV
 from bench.station import DEFAULT_STATION
 
-PROCEDURES = ("rate_of_turn", "ship_motion")
-"""The dynamic procedures built so far (settling and tumbling are not yet)."""
+PROCEDURES = ("rate_of_turn", "ship_motion", "tumbling", "settling")
 
 
 def main(procedures: list[str]) -> None:
@@ -36,7 +35,7 @@ def main(procedures: list[str]) -> None:
             print(f"  unit time {outcome.unit_seconds / 60:.1f} min in {wall:.0f} s wall ({cpu:.0f} s CPU): "
                   f"{outcome.unit_seconds / wall:.0f}x real time per wall s, {outcome.unit_seconds / cpu:.0f}x per CPU s")
             section = results.get(procedure, {})
-            records = section.get("turns", []) or section.get("motions", [])
+            records = section.get("turns", []) or section.get("motions", [])  # tumbling and settling keep no series
             moving = sum(r["series"]["time_s"][-1] - r["series"]["time_s"][0] for r in records)
             if records:
                 print(f"  of which about {moving / 60:.1f} min in the trajectories' records (the table moving, or "

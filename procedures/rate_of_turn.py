@@ -1,9 +1,10 @@
 """Rate of turn: the unit's heading during and after turns at a set of rates, both ways, against the moving reference.
 
 The unit aligns on the level table; then, for each rate and direction, the outer axis turns
-``turn_deg`` (a rate profile run in interpolated position mode, limits checked before it starts) with
-the unit's attitude and raw outputs recorded ``before_s`` before and ``after_s`` after it (unit time).
-For each turn: the table/unit clock relation from the table's rate and the unit's z gyro, the heading
+``turn_deg`` (a rate profile run in interpolated position mode, limits checked before it starts, the
+table resting ``before_s`` before it), the unit's attitude and raw outputs recorded throughout and
+``after_s`` of unit time after it. For each turn: the table/unit clock relation from the body rate the
+table imposes and the unit's gyros see, the heading
 error against the moving reference during the turn (its largest magnitude) and just after it, the
 change the turn left (a z scale-factor error S leaves S x angle), the unit's rate of turn against the
 table's, its latency and the follow-up error that latency makes. Limits as in marine type tests
@@ -14,7 +15,7 @@ from __future__ import annotations
 
 import math
 
-from bench.analysis.dynamic_capture import capture
+from bench.analysis.dynamic_capture import capture, precheck
 from bench.analysis.dynamic_turn import analyse_turn
 from bench.campaign.session import Session
 from bench.config import ConfigError
@@ -84,8 +85,9 @@ def plan(p: Values) -> list[str]:
 
 def run(session: Session, p: Values) -> dict:
     first, *keys, last = plan(p)
-    session.step(first, lambda: (session.move_to(0.0, 0.0, 0.0), session.wait(p.settle_s),
-                                 session.restart_and_align(p.alignment_limit_s)), repeat=True)
+    session.step(first, lambda: (session.move_to(0.0, 0.0, 0.0),
+                                 precheck(session, *(_trajectory(session, rate, p) for rate in rates(p))),
+                                 session.wait(p.settle_s), session.restart_and_align(p.alignment_limit_s)), repeat=True)
     turns = [session.step(key, lambda: _turn(session, rate, p)) for key, rate in zip(keys, rates(p))]
     return session.step(last, lambda: {"rate_of_turn": {
         "turns": turns, "latitude_deg": math.degrees(session.station.site.latitude),
@@ -94,17 +96,21 @@ def run(session: Session, p: Values) -> dict:
         repeat=True)
 
 
-def _turn(session: Session, rate_deg_s: float, p: Values) -> dict:
+def _trajectory(session: Session, rate_deg_s: float, p: Values) -> Trajectory:
+    """The turn at ``rate_deg_s``, the rest before and just after it included (the table's record covers them)."""
     axis = session.station.turntable.axes["outer"]
     rate, accel = math.radians(rate_deg_s), math.radians(p.accel_deg_s2)
-    tau = RateProfile.transition(rate, accel, axis.max_jerk)
-    hold = math.radians(p.turn_deg) / abs(rate) - tau
+    hold = math.radians(p.turn_deg) / abs(rate) - RateProfile.transition(rate, accel, axis.max_jerk)
     if hold < 0.0:
         raise ConfigError("--param", "turn_deg", f"a turn long enough to reach {rate_deg_s:g} deg/s at "
                           f"{p.accel_deg_s2:g} deg/s^2", p.turn_deg)
-    # the rest before and just after the turn are part of the trajectory: the table's record covers them
     segments = ((0.0, p.before_s), (rate, hold), (0.0, 1.5 * p.window_s + 1.0))
-    trajectory = Trajectory(outer=RateProfile(segments, accel, axis.max_jerk), name=f"turn {rate_deg_s:+g}")
+    return Trajectory(outer=RateProfile(segments, accel, axis.max_jerk), name=f"turn {rate_deg_s:+g}")
+
+
+def _turn(session: Session, rate_deg_s: float, p: Values) -> dict:
+    rate = math.radians(rate_deg_s)
+    trajectory = _trajectory(session, rate_deg_s, p)
     data = capture(session, trajectory, 1.0, p.after_s)
     result = analyse_turn(session.station, data, rate, p.window_s)
     u_ref, sec = result.u_reference_max_deg, sec_latitude(session)  # the limits x sec(latitude), as stated

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 
-from bench.analysis.dynamic_capture import capture
+from bench.analysis.dynamic_capture import capture, precheck
 from bench.analysis.dynamic_motion import analyse_motion
 from bench.campaign.session import Session
 from bench.engine.measurements import Spec
@@ -57,8 +57,8 @@ def plan(p: Values) -> list[str]:
 
 def run(session: Session, p: Values) -> dict:
     first, *keys, last = plan(p)
-    session.step(first, lambda: (session.move_to(0.0, 0.0, 0.0), session.wait(5.0),
-                                 session.restart_and_align(p.alignment_limit_s)), repeat=True)
+    session.step(first, lambda: (session.move_to(0.0, 0.0, 0.0), precheck(session, _trajectory(p)),
+                                 session.wait(5.0), session.restart_and_align(p.alignment_limit_s)), repeat=True)
     motions = [session.step(key, lambda: _motion(session, where, heading, p))
                for key, (where, heading) in zip(keys, HEADINGS)]
     sec = 1.0 / math.cos(session.station.site.latitude)
@@ -67,12 +67,14 @@ def run(session: Session, p: Values) -> dict:
         "limit_mean_deg": p.limit_mean_deg * sec, "limit_peak_deg": p.limit_peak_deg * sec}}, repeat=True)
 
 
+def _trajectory(p: Values):
+    return scorsby(roll=(math.radians(p.roll_deg), p.roll_period_s), pitch=(math.radians(p.pitch_deg), p.pitch_period_s),
+                   yaw=(math.radians(p.yaw_deg), p.yaw_period_s), duration=p.motion_s, rest=p.rest_s)
+
+
 def _motion(session: Session, where: str, heading: float, p: Values) -> dict:
     session.move_to(heading, 0.0, 0.0)
-    trajectory = scorsby(roll=(math.radians(p.roll_deg), p.roll_period_s),
-                         pitch=(math.radians(p.pitch_deg), p.pitch_period_s),
-                         yaw=(math.radians(p.yaw_deg), p.yaw_period_s), duration=p.motion_s, rest=p.rest_s)
-    data = capture(session, trajectory, 1.0, 5.0)
+    data = capture(session, _trajectory(p), 1.0, 5.0)
     result = analyse_motion(session.station, data, p.rest_s, p.settle_s)
     sec, u = 1.0 / math.cos(session.station.site.latitude), result.u_reference_max_deg
     session.measure(MEAN, result.mean_deg, where=where, uncertainty=u, low=-p.limit_mean_deg * sec,

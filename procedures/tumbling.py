@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 
-from bench.analysis.dynamic_capture import capture
+from bench.analysis.dynamic_capture import capture, precheck
 from bench.analysis.dynamic_map import NAMES, analyse_tumbling
 from bench.campaign.session import Session
 from bench.engine.measurements import Spec
@@ -46,8 +46,8 @@ def plan(p: Values) -> list[str]:
 
 def run(session: Session, p: Values) -> dict:
     first, key, last = plan(p)
-    session.step(first, lambda: (session.move_to(0.0, 0.0, 0.0), session.wait(5.0),
-                                 session.restart_and_align(p.alignment_limit_s)), repeat=True)
+    session.step(first, lambda: (session.move_to(0.0, 0.0, 0.0), precheck(session, _trajectory(session, p)),
+                                 session.wait(5.0), session.restart_and_align(p.alignment_limit_s)), repeat=True)
     result = session.step(key, lambda: _tumble(session, p))
     sec = 1.0 / math.cos(session.station.site.latitude)
     return session.step(last, lambda: {"tumbling": {
@@ -56,13 +56,15 @@ def run(session: Session, p: Values) -> dict:
         "middle_deg": p.middle_deg}}, repeat=True)
 
 
-def _tumble(session: Session, p: Values) -> dict:
+def _trajectory(session: Session, p: Values):
     rate, amplitude = math.radians(p.rate_deg_s), math.radians(p.middle_deg)
-    period = 2.0 * math.pi * amplitude / rate  # the middle's peak rate = rate
+    period = 2.0 * math.pi * amplitude / rate  # the middle's peak rate = rate (more while its envelope ramps)
     jerk = session.station.turntable.axes["middle"].max_jerk
-    trajectory = tumble(rate, rate, amplitude, period, p.sweeps * period, math.radians(p.accel_deg_s2), jerk,
-                        rest=p.rest_s)
-    data = capture(session, trajectory, 1.0, 5.0)
+    return tumble(rate, rate, amplitude, period, p.sweeps * period, math.radians(p.accel_deg_s2), jerk, rest=p.rest_s)
+
+
+def _tumble(session: Session, p: Values) -> dict:
+    data = capture(session, _trajectory(session, p), 1.0, 5.0)
     result = analyse_tumbling(session.station, data, p.rest_s)
     sec = 1.0 / math.cos(session.station.site.latitude)
     session.measure(HEADING, abs(result.maxima["heading"]["error_deg"]), uncertainty=result.u_reference_max_deg,

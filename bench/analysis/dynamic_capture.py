@@ -15,7 +15,7 @@ from bench.campaign.session import ATTITUDE_RATE_HZ
 from bench.errors import ProcedureError
 from bench.sgunit.messages import Attitude, RawData
 from bench.turntable.interpolation import TrajectoryRun, run_trajectory
-from bench.turntable.trajectory import Trajectory
+from bench.turntable.trajectory import Trajectory, check_trajectory
 
 POLL_S = 30.0
 """Wall seconds to wait for the unit's next message before the capture fails."""
@@ -71,3 +71,12 @@ def capture(session, trajectory: Trajectory, before_s: float, after_s: float, ra
                    np.array([m.time_s - 0.5e-6 * m.period_us for m in raw]),
                    np.array([np.asarray(m.delta_angle_rad, dtype=float) / (m.period_us * 1e-6) for m in raw]))
 
+
+
+def precheck(session, *trajectories: Trajectory) -> None:
+    """Every trajectory a campaign will run, checked against the soft limits from where the table stands now,
+    before the unit is aligned (a refused one then costs no alignment; each is checked again at its start)."""
+    table = session.table
+    starts = [axis.position * axis.config.rad_per_count for axis in table.axes.values()]
+    for trajectory in trajectories:
+        check_trajectory(session.station.axes, starts, trajectory, table.master.sync_period)
