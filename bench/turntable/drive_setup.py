@@ -144,15 +144,13 @@ class DriveSetup:
             a.master.station.turntable.drive_time_stamps and a.probe(c.TIME_STAMP) is not None)
         second = [c.VELOCITY_ACTUAL, c.TIME_STAMP] if self.time_stamped else [c.VELOCITY_ACTUAL]
         self._write_map(a.node.tpdo, {1: WRITTEN_TPDOS[1], 2: second}, 1)
-        interpolates = a.probe(c.IP_DATA_RECORD, 1) is not None
-        self.interpolation_rpdo = None
+        interpolates = a.probe(c.IP_DATA_RECORD, 1) is not None  # optional: mode 7 only where the drive has it
         self._write_map(a.node.rpdo, {**WRITTEN_RPDOS, **({3: [(c.IP_DATA_RECORD, 1)]} if interpolates else {})}, 255)
         self.position_rpdo, self.velocity_rpdo = a.node.rpdo[1], a.node.rpdo[2]
-        if interpolates:
-            self.interpolation_rpdo = a.node.rpdo[3]
+        self.interpolation_rpdo = a.node.rpdo[3] if interpolates else None
         self.last_tpdo = a.node.tpdo[2].cob_id
 
-    def _write_map(self, pdos, layout: dict[int, list[int]], trans_type: int) -> None:
+    def _write_map(self, pdos, layout: dict[int, list[int | tuple[int, int]]], trans_type: int) -> None:
         for number, pdo in pdos.map.items():
             pdo.clear()
             pdo.cob_id = pdo.predefined_cob_id
