@@ -117,6 +117,7 @@ class SimulatedDrive:
         self._ip_start = 0.0
         self._ip_taken = 0
         self._ip_last = 0.0
+        self._ip_step = 0.0
 
     def _set_heartbeat(self, period_ms: int) -> None:
         """Replaces LocalNode's wall-clock producer: record the period, produce it on the sim clock."""
@@ -472,10 +473,11 @@ class SimulatedDrive:
         buffered point due one interpolation period later; bit 4 low stops taking points (hold)."""
         self.ip_active = enable
         self._ip_start, self._ip_taken, self._ip_last = self._now, 0, self.servo.p
+        self._ip_step = self._ip_period()  # 0x60C2 as it stands when interpolation starts
         self.demand_done = not enable
 
     def _interpolate(self, now: float, dt: float) -> None:
-        period = self._ip_period()
+        period = self._ip_step
         elapsed = now - self._ip_start
         while self.ip_buffer and elapsed >= (self._ip_taken + 1) * period - 1e-9:
             self._ip_last = self.ip_buffer.popleft()
