@@ -13,6 +13,7 @@ import numpy as np
 
 from bench.campaign.raw import RawWindow
 from bench.campaign.supervisor import Supervisor
+from bench.campaign.unit_stream import UnitStream
 from bench.engine.engine import StepContext
 from bench.engine.events import Measurement
 from bench.engine.measurements import Spec
@@ -23,9 +24,6 @@ from bench.sgunit.driver import UnitDriver
 from bench.sgunit.messages import Attitude, RawData, Stage
 from bench.station import Station
 from bench.turntable.table import Turntable
-
-WAIT_SLICE_S = 10.0
-"""Unit seconds between abort checks during a long wait."""
 
 ATTITUDE_RATE_HZ = 10
 """The unit's attitude output during a campaign (its power-on default)."""
@@ -63,6 +61,12 @@ class Session:
     """The parameters of the procedure (or of the part of a composition) this session serves."""
     supervisor: Supervisor | None = None
     """The campaign's fault supervisor: asked before and after every wait and window."""
+    stream: UnitStream | None = None
+    """The unit's attitude as this campaign reads it (shared by the parts of a composition)."""
+
+    def __post_init__(self) -> None:
+        if self.stream is None:
+            self.stream = UnitStream(self.unit)
 
     def guard(self) -> None:
         """Raise if the run is aborting or the station has a fault (call it around every window)."""
@@ -88,7 +92,7 @@ class Session:
         ``rate_deg_s``, default the station's) and settle."""
         moved = self.table.move_to(*(None if a is None else math.radians(a) for a in (outer, middle, inner)),
                                    rate=None if rate_deg_s is None else math.radians(rate_deg_s))
-        self.unit.catch_up()
+        self._caught_up()
         return Position(tuple(float(a) for a in np.degrees(moved.angles)),
                         {k: float(v) for k, v in self.table.reference(moved.angles).as_degrees().items()})
 
@@ -102,65 +106,58 @@ class Session:
         per_count = self.station.turntable.axes[axis].rad_per_count
         commanded = round(math.radians(rate_deg_s) / per_count) * per_count
         self.table.run_rate(axis, commanded)
-        self.unit.catch_up()
+        self._caught_up()
         return math.degrees(commanded)
 
     def stop(self, axis: str) -> None:
         self.table.stop(axis)
-        self.unit.catch_up()
+        self._caught_up()
+
+    def _caught_up(self) -> None:
+        """After a table command: waits and windows count from the unit time the bench has caught up to,
+        which is after the table's change on the unit's time line too."""
+        self.stream.anchor = self.unit.catch_up()
 
     def now(self) -> float:
-        """Unit time, s (data time: it moves only as the unit's data arrives). After a table command the
-        session first catches up with the unit (:meth:`UnitDriver.catch_up`), so a wait or window from now
-        starts after the table's change in the unit's time too."""
+        """The newest unit time the bench has seen, s (data time: it moves only as the unit's data arrives)."""
         return self.unit.clock.now() or 0.0
 
     def wait(self, seconds: float) -> None:
-        """Wait ``seconds`` of unit time, checking for an abort every WAIT_SLICE_S."""
-        end = self.now() + seconds
+        """Wait ``seconds`` of unit time from the end of the procedure's previous event on the unit's stream
+        (:mod:`bench.campaign.unit_stream`), checking for an abort as it goes."""
         self.guard()
-        while self.now() < end - 1e-6:
-            self.guard()
-            self.unit.clock.wait_until(min(end, self.now() + WAIT_SLICE_S))
+        self.stream.skip_to(self.stream.start() + seconds, self.guard)
         self._verify_table()
 
     def restart_and_align(self, limit_s: float) -> None:
-        """Power-cycle the unit and wait for its alignment to finish, at most ``limit_s`` of unit time.
+        """Power-cycle the unit and wait for its alignment to finish, at most ``limit_s`` of unit time; the
+        next wait or window counts from the unit's first operational output.
 
         Output from before the restart may still be on its way (stage OPERATIONAL already): the
         alignment counts only once the unit has been seen back in its first stage.
         """
         self.guard()
-        with self.unit.subscribe([Attitude]) as subscription:
-            self.unit.restart()
-            end = self.now() + limit_s
-            restarted = False
-            while True:
-                self.guard()
-                message = subscription.get(timeout=30.0)
-                restarted = restarted or message.stage == Stage.COARSE_ALIGNMENT
-                if restarted and message.stage >= Stage.OPERATIONAL:
-                    break
-                if message.time_s > end:
-                    raise ProcedureError(f"the unit did not finish its alignment within {limit_s:g} s of unit time")
+        self.stream.open()
+        self.unit.restart()
+        end = self.now() + limit_s
+        restarted = False
+        while True:
+            self.guard()
+            message = self.stream.next()
+            restarted = restarted or message.stage == Stage.COARSE_ALIGNMENT
+            if restarted and message.stage >= Stage.OPERATIONAL:
+                break
+            if message.time_s > end:
+                raise ProcedureError(f"the unit did not finish its alignment within {limit_s:g} s of unit time")
+        self.stream.anchor = message.time_s
         self._verify_table()  # the unit aligned on a table that stayed still and fault-free throughout
 
     def average(self, seconds: float) -> MeanAttitude:
-        """The unit's heading, pitch and roll averaged over the next ``seconds`` of unit time; a fault
-        anywhere on the station before, during or at the end of the window raises instead."""
+        """The unit's heading, pitch and roll averaged over ``seconds`` of unit time from the end of the
+        procedure's previous event; a fault anywhere on the station before, during or at the end of the
+        window raises instead."""
         self.guard()
-        with self.unit.subscribe([Attitude]) as subscription:
-            start = self.now()
-            window: list[Attitude] = []
-            while True:
-                message = subscription.get(timeout=30.0)
-                if message.time_s <= start:
-                    continue
-                if message.time_s > start + seconds + 1e-6:
-                    break
-                window.append(message)
-                if len(window) % 100 == 0:
-                    self.guard()
+        window = self.stream.window(self.stream.start(), seconds, self.guard)
         self._verify_table()
         if not window:
             raise ProcedureError("the unit sent no attitude during the averaging window")
@@ -213,6 +210,7 @@ class Session:
                         self.guard()
         finally:
             self.unit.set_output(attitude_rate_hz=ATTITUDE_RATE_HZ)
+            self.stream.anchor = None  # the raw window began at the newest time seen: the next wait counts from now
 
 
 def circular_mean_deg(angles: list[float]) -> float:
