@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -31,12 +32,17 @@ class PowerSource(Protocol):
     config: PowerConfig
     name: str
 
-    def cycle(self) -> PowerCycle:
-        """Switch the unit off, keep it off, switch it on; blocks until power is back."""
+    def cycle(self, switched_off: SwitchedOff = lambda earliest_on: None) -> PowerCycle:
+        """Switch the unit off, keep it off, switch it on; blocks until power is back. ``switched_off``
+        is called once the unit is off (again, if it is switched off again), with the earliest wall time
+        power may be back: output received before then is from before the switch-off."""
         ...
 
     def close(self) -> None:
         ...
+
+
+SwitchedOff = Callable[[float], None]
 
 
 def wall() -> float:

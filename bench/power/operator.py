@@ -11,7 +11,7 @@ import sys
 from collections.abc import Callable
 from typing import TextIO
 
-from bench.power.base import PowerCycle, PowerError, wall
+from bench.power.base import PowerCycle, PowerError, SwitchedOff, wall
 from bench.units.config import PowerConfig
 
 OFF_TEXT = "Switch the unit OFF now, then confirm."
@@ -31,10 +31,12 @@ class OperatorPower:
         self.ask = ask
         self.switch = switch or (lambda on: None)
 
-    def cycle(self) -> PowerCycle:
-        """Off, at least ``off_s`` off (asked again if the operator was quicker), on; the off time recorded."""
+    def cycle(self, switched_off: SwitchedOff = lambda earliest_on: None) -> PowerCycle:
+        """Off, at least ``off_s`` off (asked again if the operator was quicker), on; the off time recorded.
+        The operator may switch on any time after confirming off: that is the earliest power-on told."""
         self._confirm(OFF_TEXT, False)
         off_at = wall()
+        switched_off(off_at)
         while True:
             self._confirm(ON_TEXT.format(off_s=self.config.off_s), True)
             on_at = wall()
@@ -43,6 +45,7 @@ class OperatorPower:
             self._confirm(f"The unit was off for {on_at - off_at:.1f} s only, less than {self.config.off_s:g} s: "
                           f"switch it OFF again, then confirm.", False)
             off_at = wall()
+            switched_off(off_at)
 
     def _confirm(self, text: str, on: bool) -> None:
         if not self.ask(text):

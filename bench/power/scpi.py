@@ -12,7 +12,7 @@ import time
 
 import pyvisa
 
-from bench.power.base import PowerCycle, PowerError, wall
+from bench.power.base import PowerCycle, PowerError, SwitchedOff, wall
 from bench.units.config import PowerConfig
 
 
@@ -58,9 +58,10 @@ class ScpiSupply:
         except (pyvisa.Error, OSError) as exc:
             raise PowerError(f"the power supply failed on 'OUTP?': {exc}") from None
 
-    def cycle(self) -> PowerCycle:
+    def cycle(self, switched_off: SwitchedOff = lambda earliest_on: None) -> PowerCycle:
         self._switch(self.config.off_command)
         off_at = wall()
+        switched_off(off_at + self.config.off_s)
         time.sleep(self.config.off_s)
         self._switch(self.config.on_command)
         return PowerCycle(self.name, off_at, wall())

@@ -15,7 +15,10 @@ campaign code needs no change: each output cycle becomes one :class:`Attitude` m
   the reception time less ``latency_ms``, the line's stated latency, on the cycle grid.
 * Checksums are required; a sentence with a wrong or missing one is counted in ``stats`` and never
   used, as is one whose fields do not decode. Every byte received is recorded (``record_to``).
-* ``restart()`` power-cycles through the configured power source and waits for the output to return.
+* ``restart()`` power-cycles through the configured power source and waits for the output to return: the
+  first cycle received after the earliest power-on the source names, and after a silence
+  (``POWER_ON_GAP``), is the power-on's first (stale cycles still in the line's buffers come in one
+  burst); its data time is ``powered_on_s``.
 """
 
 from __future__ import annotations
@@ -44,6 +47,11 @@ from bench.units.nmea_sentences import (
 from bench.power import PowerCycle, PowerSource
 
 PROTOCOL = "nmea"
+
+POWER_ON_GAP = 0.5
+"""The first cycle after a power-on follows a silence of at least this part of ``off_s``: the stale cycles a
+line's buffers still hold at the switch-off come in one burst (an operator's switch-off is confirmed only
+after it happened, so the burst may come after the confirmation)."""
 
 
 def nmea_capabilities(config: NmeaConfig, powered: bool) -> frozenset[str]:
@@ -114,7 +122,12 @@ class NmeaUnitDriver:
         self._cycle_wall: float | None = None
         self._power_on_cycle: int | None = None
         """Cycle count at the first cycle after this session's last power-on; None: powered on before the
-        session (taken as aligned, as far as ``alignment_s`` goes); -1: the next cycle is that one."""
+        session (taken as aligned, as far as ``alignment_s`` goes)."""
+        self._power_on_after: float | None = None
+        """While a power cycle is under way: the wall time (time.time()) before which no cycle received can
+        be from after its power-on (inf until the source says the unit is off)."""
+        self.powered_on_s: float | None = None
+        """Data time of the first cycle after the last power-on by this session (None: none yet)."""
         self._powered_off = False
         self._last_sentence = time.monotonic()
 
@@ -204,12 +217,17 @@ class NmeaUnitDriver:
         if self.power is None:
             raise MissingCapability("restart", {Capability.POWER_CYCLE}, PROTOCOL)
         self._powered_off = True  # no silence alarm until the output is back (or return_s has passed)
-        self._power_on_cycle = -1  # the next cycle is the first after power-on
+        # Output from before the switch-off may still be in the line's buffers (a pty holds ~200 cycles):
+        # the source says when power may be back at the earliest, and no cycle received sooner is new.
+        self._power_on_after = math.inf
         try:
-            cycle = self.power.cycle()
-            seen = self.stats.cycles
+            try:
+                cycle = self.power.cycle(self._switched_off)
+            except BaseException:
+                self._power_on_after = None  # not cycled (or not known to be)
+                raise
             deadline = time.monotonic() + self.power.config.return_s
-            while self.stats.cycles == seen:
+            while self._power_on_after is not None:
                 self.check()
                 if time.monotonic() > deadline:
                     raise UnitTimeout(f"the unit's output did not return within {self.power.config.return_s:g} s "
@@ -219,6 +237,9 @@ class NmeaUnitDriver:
             self._last_sentence = time.monotonic()
             self._powered_off = False
         self.power_cycles.append(cycle)
+
+    def _switched_off(self, earliest_on: float) -> None:
+        self._power_on_after = earliest_on
 
     def read_calibration(self):  # noqa: ANN201
         raise MissingCapability("reading the unit's coefficients", {Capability.CALIBRATION}, PROTOCOL)
@@ -317,14 +338,17 @@ class NmeaUnitDriver:
     def _cycle(self, heading: Heading | None, pitch_roll: PitchRoll | None) -> None:
         c = self.config
         now = time.monotonic() - c.latency_ms * 1e-3
+        power_on = self._power_on_after is not None and time.time() >= self._power_on_after and (
+            self._cycle_wall is None or now - self._cycle_wall >= POWER_ON_GAP * self.power.config.off_s)
         step = 1
-        if c.data_time == "reception" and self._cycle_wall is not None:
-            step = max(1, round((now - self._cycle_wall) * c.rate_hz))
+        if c.data_time == "reception" and self._cycle_wall is not None and not power_on:
+            step = max(1, round((now - self._cycle_wall) * c.rate_hz))  # the time off is no missed cycles
             self.stats.missed_cycles += step - 1
         self._cycle_wall = now
         self.stats.cycles += step
-        if self._power_on_cycle == -1:
-            self._power_on_cycle = self.stats.cycles
+        if power_on:
+            self._power_on_cycle, self._power_on_after = self.stats.cycles, None
+            self.powered_on_s = self._time_us() * 1e-6
         if heading is not None and heading.heading_deg is not None:
             heading_deg, valid = heading.heading_deg, heading.valid
         elif pitch_roll is not None and pitch_roll.heading_deg is not None and c.heading_sentence == "HDT":

@@ -64,14 +64,38 @@ def test_rate_of_turn_and_undecodable_fields():
 
 
 def test_an_hdt_unit_is_not_aligned_before_alignment_s_after_a_power_on():
+    """The stale cycles still in the line's buffers when the power goes off are not the power-on's: the first
+    cycle after power-on is, and an HDT unit's heading counts ``alignment_s`` after it."""
+    import threading
+    import time
+
+    from bench.power.base import PowerCycle
+    from bench.units.config import PowerConfig
+
     driver = NmeaUnitDriver("loop://", 4800, config(heading_sentence="HDT", attitude_sentence="none",
                                                      rate_of_turn=False, rate_hz=1.0, alignment_s=3.0))
     got = []
     driver.add_listener(got.append)
-    driver._power_on_cycle = -1      # as restart() leaves it once the power is back
-    for _ in range(5):
-        driver.feed(sentence("HEHDT,90.000,T"))
-    assert [m.stage for m in got if isinstance(m, Attitude)] == [1, 1, 1, 3, 3]
+
+    class Supply:
+        name = "fake"
+        config = PowerConfig(source="scpi", off_s=0.2, return_s=5.0)
+
+        def cycle(self, switched_off) -> PowerCycle:  # noqa: ANN001
+            off_at = time.time()
+            switched_off(off_at + self.config.off_s)
+            for _ in range(3):            # drained from the line's buffers after the switch-off
+                driver.feed(sentence("HEHDT,10.000,T"))
+            time.sleep(0.25)
+            threading.Timer(0.05, lambda: [driver.feed(sentence("HEHDT,90.000,T")) for _ in range(5)]).start()
+            return PowerCycle(self.name, off_at, time.time())
+
+    driver.power = Supply()
+    driver.restart()
+    time.sleep(0.2)
+    stages = [(m.heading_deg, m.stage) for m in got if isinstance(m, Attitude)]
+    assert stages == [(10.0, 3)] * 3 + [(90.0, 1)] * 3 + [(90.0, 3)] * 2
+    assert driver.powered_on_s == 4.0 and driver.power_cycles[0].source == "fake"
 
 
 @pytest.mark.parametrize("line,expected", [("$PRDID,-1.2,0.8,242.4", (242.4, -1.2, 0.8)),

@@ -55,8 +55,6 @@ def aligned(driver, seconds: float) -> tuple[float, float]:  # noqa: ANN001
     return float(np.mean(headings)), first.time_s
 
 
-@pytest.mark.xfail(strict=False, reason="after the session-3 merge the NMEA unit reports its alignment 20.6 s of data "
-                   "time early (579.4 s, expected 590-600 s); open in issue 14, see the session note")
 def test_the_nmea_unit_streams_aligns_and_restarts_by_scpi_power_only(tmp_path):
     unit = served("scpi")
     try:
@@ -66,15 +64,18 @@ def test_the_nmea_unit_streams_aligns_and_restarts_by_scpi_power_only(tmp_path):
             assert driver.identity().serial_number == "SIM-NMEA-0001"   # from the station file
             first, aligned_at = aligned(driver, 20.0)
             assert abs(first - HEADING) < 0.5
-            # data time is the cycle count at 10 Hz from the first cycle received (the pty held a few from before)
-            assert alignment_seconds(UNIT) - 10.0 < aligned_at <= alignment_seconds(UNIT) + 0.1
+            # powered on before the bench opened: data time counts from the first cycle received, and what the
+            # pty held before the open (~19 KB, ~200 cycles) is gone, so the alignment is seen early, never late
+            assert aligned_at <= alignment_seconds(UNIT) + 0.1 and driver.powered_on_s is None
             assert driver.clock.now() == pytest.approx(driver.stats.cycles / 10.0, abs=0.5)
             driver.restart()                       # OUTP OFF, off_s, OUTP ON through pyvisa-py
             assert [c.source for c in driver.power_cycles] == ["scpi"] and driver.power_cycles[0].off_s >= 0.2
             assert unit.server.power_ons == 1
             assert unit.supply.log.count("OUTP OFF") == 1 and unit.supply.log.count("OUTP ON") == 1
-            second = aligned_heading(driver)       # a new alignment, a new turn-on bias
+            second, realigned_at = aligned(driver, 20.0)   # a new alignment, a new turn-on bias
             assert abs(second - HEADING) < 0.5 and second != first
+            # the bench's own power-on is known to the cycle: the unit's alignment time in its data time
+            assert realigned_at - driver.powered_on_s == pytest.approx(alignment_seconds(UNIT), abs=0.15)
             assert driver.stats.checksum_errors == 0 and driver.stats.sentences > 3 * driver.stats.cycles - 10
         finally:
             driver.shutdown()
@@ -123,7 +124,8 @@ def test_operator_confirmed_power_cycle_through_the_cli_prompt():
             assert "Switch the unit OFF" in text and "switch the unit ON" in text and "off for 0.1 s only" in text
             assert driver.power_cycles[0].source == "operator" and driver.power_cycles[0].off_s >= STATION_OFF_S
             assert unit.server.power_ons in (1, 2)   # the quick first cycle may be too short to restart the unit
-            aligned_heading(driver, 5.0)
+            _, realigned_at = aligned(driver, 5.0)   # counted from the last power-on, not from the burst before it
+            assert realigned_at - driver.powered_on_s == pytest.approx(alignment_seconds(UNIT), abs=0.15)
         finally:
             driver.shutdown()
     finally:
@@ -199,9 +201,10 @@ def test_a_unit_slow_to_talk_after_power_on_is_not_called_silent():
         name = "slow"
         config = PowerConfig(source="scpi", return_s=10.0)
 
-        def cycle(self) -> PowerCycle:
+        def cycle(self, switched_off) -> PowerCycle:  # noqa: ANN001
             unit.set_power(False)
             off_at = time.time()
+            switched_off(off_at)
             time.sleep(0.3)
             threading.Timer(5.5, unit.set_power, (True,)).start()   # booting: silent though powered
             return PowerCycle(self.name, off_at, time.time())

@@ -9,7 +9,10 @@ import threading  # noqa: E402
 from PyQt6.QtWidgets import QApplication, QMessageBox  # noqa: E402
 
 from bench.gui.power_dialog import TITLE, GuiAsk  # noqa: E402
-from tests.units.test_nmea_unit import aligned_heading, served  # noqa: E402
+import pytest  # noqa: E402
+
+from bench.sim.unit.static_run import alignment_seconds  # noqa: E402
+from tests.units.test_nmea_unit import UNIT, aligned, aligned_heading, served  # noqa: E402
 
 
 def answer_dialogs(qtbot, answers: list[bool], seen: list[str]):  # noqa: ANN001, ANN201
@@ -47,7 +50,8 @@ def test_power_cycle_confirmed_in_the_gui_dialog(qtbot):
             assert "Switch the unit OFF" in seen[0] and "switch the unit ON" in seen[1]
             assert driver.power_cycles[0].source == "operator" and driver.power_cycles[0].off_s >= 0.2
             assert unit.server.power_ons == 1
-            aligned_heading(driver, 5.0)
+            _, realigned_at = aligned(driver, 5.0)
+            assert realigned_at - driver.powered_on_s == pytest.approx(alignment_seconds(UNIT), abs=0.15)
         finally:
             driver.shutdown()
     finally:
