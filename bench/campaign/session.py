@@ -128,6 +128,10 @@ class Session:
         self.guard()
         with self.unit.subscribe([Attitude]) as subscription:
             self.unit.restart()
+            cycles = getattr(self.unit, "power_cycles", None)  # a unit restarted by its power source
+            if cycles:
+                self.ctx.log(f"power cycle ({cycles[-1].source}): the unit was off {cycles[-1].off_s:.2f} s of wall "
+                             f"time from {cycles[-1].off_at:.3f} (Unix time)")
             end = self.now() + limit_s
             restarted = False
             while True:

@@ -1,10 +1,15 @@
-"""``bench unit info|stream|calibration``: talk to the SG unit named by a station file or a port URL."""
+"""``bench unit info|stream|calibration``: talk to the SG unit named by a station file or a port URL.
+
+A station whose ``[unit] protocol`` is ``"nmea"`` is read through its own driver (bench/units): ``info``
+gives the identity from the station file and what the line carries, ``stream`` its heading, attitude and
+rate-of-turn rows; ``calibration`` and output rates are refused naming the capability the unit lacks."""
 
 from __future__ import annotations
 
 import argparse
 import csv
 import json
+import dataclasses
 import math
 from contextlib import ExitStack
 from dataclasses import asdict
@@ -18,10 +23,13 @@ from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitRefused
 from bench.sgunit.messages import Attitude, NmeaSentence, RawData, Stage
 from bench.station.open import unit_port
+from bench.units.config import PowerConfig
+from bench.units.nmea_driver import NmeaUnitDriver, RateOfTurnMessage
+from bench.units.registry import capabilities, open_unit
 
 CSV_COLUMNS = ("kind", "time_s", "heading_deg", "pitch_deg", "roll_deg", "q0", "q1", "q2", "q3", "stage", "flags",
                "latitude_deg", "period_us", "dtheta_x_rad", "dtheta_y_rad", "dtheta_z_rad", "dv_x_mps", "dv_y_mps",
-               "dv_z_mps", "temperature_c", "text")
+               "dv_z_mps", "temperature_c", "text", "rate_of_turn_deg_min")
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -55,28 +63,67 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """A port that cannot be opened or a unit that fails is a UnitError: ``bench: error:``, exit 2 (main)."""
     with ExitStack() as stack:
-        port, baudrate = link(args, stack)
+        port, baudrate, station = link(args, stack)
+        if station is not None and station.unit.protocol == "nmea":
+            return _nmea(args, station, port, baudrate)
         with UnitDriver(port, baudrate, record_to=args.record) as driver:
             return {"info": _info, "stream": _stream, "calibration": _calibration}[args.action](driver, args)
 
 
-def link(args: argparse.Namespace, stack: ExitStack) -> tuple[str, int]:
-    """Port and baud rate from the options, else from the station file; a simulated station with no
-    port is started here, its unit remembering its coefficients in reports/sim-nvm/."""
-    port, baudrate = args.port, args.baudrate
+def _nmea(args: argparse.Namespace, station: Any, port: str, baudrate: int) -> int:
+    """A talk-only unit: its driver opened without its power source (nothing here switches power)."""
+    if args.action == "calibration":
+        from bench.units.capabilities import Capability, require
+
+        require(capabilities(station.unit), {Capability.CALIBRATION}, "bench unit calibration", "nmea")
+    config = dataclasses.replace(station.unit, baudrate=baudrate, power=PowerConfig())
+    driver = open_unit(config, url=port, record_to=args.record, source=args.station)
+    try:
+        return {"info": _nmea_info, "stream": _stream}[args.action](driver, args)
+    finally:
+        driver.shutdown()
+
+
+def link(args: argparse.Namespace, stack: ExitStack) -> tuple[str, int, Any]:
+    """Port and baud rate from the options, else from the station file (and the station, if one is named);
+    a simulated station with no port is started here, its unit remembering its coefficients in
+    reports/sim-nvm/."""
+    port, baudrate, station = args.port, args.baudrate, None
     if args.station is not None:
         from bench.station.loader import load_station
 
         station = load_station(args.station)
-        if getattr(station.unit, "protocol", "sg-binary") != "sg-binary":  # docs/units.md
-            raise ConfigError(args.station, "unit.protocol", "'sg-binary': bench unit speaks the binary protocol "
-                              "(an NMEA unit is read by bench run through its own driver)", station.unit.protocol)
         baudrate = baudrate or station.unit.baudrate
         port = port or station.unit.port
         port = port or unit_port(station, stack, sim_unit=args.sim_unit)
     if port is None:
         raise ConfigError("command line", "--port", "a unit port (--port URL or --station FILE)")
-    return port, baudrate or 921_600
+    return port, baudrate or 921_600, station
+
+
+LISTEN_S = 1.0
+"""Unit seconds ``bench unit info`` listens to an NMEA unit to say what its line carries."""
+
+
+def _nmea_info(driver: NmeaUnitDriver, args: argparse.Namespace) -> int:
+    identity, c = driver.identity(), driver.config
+    driver.clock.sleep(LISTEN_S)
+    line = asdict(driver.stats)
+    if args.json:
+        print(json.dumps({"port": driver.url, "protocol": driver.protocol, "identity": asdict(identity),
+                          "identity_from": "station file", "capabilities": sorted(driver.capabilities),
+                          "nmea": asdict(c), "line": line, "calibration": None}, indent=2))
+    else:
+        print(f"unit       {identity.model}  serial {identity.serial_number}  firmware {identity.firmware or '-'}"
+              f"  (from the station file: an NMEA unit cannot say)")
+        print(f"port       {driver.url} at {driver.baudrate} Bd, protocol nmea (IEC 61162-1), {c.rate_hz:g} Hz: "
+              f"{c.heading_sentence}{'' if c.attitude_sentence == 'none' else ' + ' + c.attitude_sentence}"
+              f"{' + ROT' if c.rate_of_turn else ''}")
+        print(f"line       {line['sentences']} sentences in {LISTEN_S:g} s ({line['cycles']} cycles), "
+              f"{line['checksum_errors']} checksum errors, {line['undecodable']} undecodable, "
+              f"{line['not_valid']} not valid")
+        print(f"can        {', '.join(sorted(driver.capabilities)) or 'heading only'}; no calibration (no raw data)")
+    return 0
 
 
 def _info(driver: UnitDriver, args: argparse.Namespace) -> int:
@@ -119,8 +166,10 @@ def _calibration(driver: UnitDriver, args: argparse.Namespace) -> int:
 
 def _stream(driver: UnitDriver, args: argparse.Namespace) -> int:
     with ExitStack() as stack:
-        sub = stack.enter_context(driver.subscribe([Attitude, RawData, NmeaSentence]))
-        if not _set_rates(driver, sub, args):
+        sub = stack.enter_context(driver.subscribe([Attitude, RawData, NmeaSentence, RateOfTurnMessage]))
+        if isinstance(driver, NmeaUnitDriver):
+            _check_nmea_rates(driver, args)
+        elif not _set_rates(driver, sub, args):
             driver.ensure_streaming()  # a unit silent by default is asked for its default output
         writer = None
         if args.csv is not None:
@@ -149,6 +198,12 @@ def _stream(driver: UnitDriver, args: argparse.Namespace) -> int:
             if t > end:
                 break
             last_time = t
+            if isinstance(message, RateOfTurnMessage):
+                counts["rot"] = counts.get("rot", 0) + 1
+                if writer:
+                    writer.writerow({"kind": "rot", "time_s": f"{t:.6f}",
+                                     "rate_of_turn_deg_min": f"{message.rate_deg_min:.3f}"})
+                continue
             if isinstance(message, Attitude):
                 counts["attitude"] += 1
                 if writer:
@@ -169,12 +224,29 @@ def _stream(driver: UnitDriver, args: argparse.Namespace) -> int:
                "dropped_by_subscriber": sub.dropped}
     if args.json:
         print(json.dumps(summary, indent=2))
+    elif isinstance(driver, NmeaUnitDriver):
+        s = driver.stats
+        print(f"{sum(counts.values())} messages ({counts['attitude']} attitude, {counts.get('rot', 0)} rate of turn, "
+              f"{counts['nmea']} NMEA) in {args.seconds:g} unit s; sentences {s.sentences}, checksum errors "
+              f"{s.checksum_errors}, undecodable {s.undecodable}, not valid {s.not_valid}")
     else:
         s = driver.stats
         print(f"{sum(counts.values())} messages ({counts['attitude']} attitude, {counts['raw']} raw, "
               f"{counts['nmea']} NMEA) in {args.seconds:g} unit s; frames {s.frames}, CRC errors {s.crc_errors}, "
               f"resyncs {s.resyncs}, sequence gaps {s.sequence_gaps} ({s.frames_lost} frames lost)")
     return 0
+
+
+def _check_nmea_rates(driver: NmeaUnitDriver, args: argparse.Namespace) -> None:
+    """A talk-only unit's output is set in the unit itself: a rate option is refused unless it is the rate
+    the station says the unit sends."""
+    rate = driver.config.rate_hz
+    accepted = {"--raw-rate": 0, "--nmea-rate": rate, "--attitude-rate": rate}
+    for option, value in (("--raw-rate", args.raw_rate), ("--nmea-rate", args.nmea_rate),
+                          ("--attitude-rate", args.attitude_rate)):
+        if value is not None and value != accepted[option]:
+            raise ConfigError("command line", option, f"{accepted[option]:g} or none: an NMEA unit takes no commands "
+                              f"(it sends {rate:g} Hz, station key unit.rate_hz, and no raw data)", value)
 
 
 def _set_rates(driver: UnitDriver, sub: Any, args: argparse.Namespace) -> bool:

@@ -31,6 +31,8 @@ class PowerCycle:
 class PowerSource(Protocol):
     config: PowerConfig
     name: str
+    description: str
+    """One line for a record: the source and, for a supply, its identity and resource."""
 
     def cycle(self, switched_off: SwitchedOff = lambda earliest_on: None) -> PowerCycle:
         """Switch the unit off, keep it off, switch it on; blocks until power is back. ``switched_off``

@@ -31,6 +31,10 @@ class OperatorPower:
         self.ask = ask
         self.switch = switch or (lambda on: None)
 
+    @property
+    def description(self) -> str:
+        return f"the operator, prompted (at least {self.config.off_s:g} s off)"
+
     def cycle(self, switched_off: SwitchedOff = lambda earliest_on: None) -> PowerCycle:
         """Off, at least ``off_s`` off (asked again if the operator was quicker), on; the off time recorded.
         The operator may switch on any time after confirming off: that is the earliest power-on told."""

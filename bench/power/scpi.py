@@ -29,6 +29,11 @@ class ScpiSupply:
         except (pyvisa.Error, OSError, ValueError) as exc:
             raise PowerError(f"the power supply {config.resource!r} did not answer *IDN?: {exc}") from None
 
+    @property
+    def description(self) -> str:
+        """What a report names: the instrument, where it is and which output feeds the unit."""
+        return f"SCPI supply {self.identity} at {self.config.resource}, channel {self.config.channel}"
+
     def send(self, command: str) -> None:
         """One command, confirmed by *OPC? and an empty error queue."""
         try:

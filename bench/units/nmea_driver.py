@@ -89,6 +89,10 @@ class RateOfTurnMessage:
     rate_deg_min: float
     valid: bool
 
+    @property
+    def time_s(self) -> float:
+        return self.time_us * 1e-6
+
 
 class NmeaUnitDriver:
     """One NMEA-only unit on one port."""

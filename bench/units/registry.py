@@ -71,8 +71,10 @@ def describe(unit: Any) -> dict[str, Any]:
 
     power = getattr(unit, "power", None)
     can_calibrate = Capability.CALIBRATION in unit.capabilities
+    restart = "restart command" if Capability.RESTART_COMMAND in unit.capabilities else "none"
     return {"protocol": getattr(unit, "protocol", "sg-binary"),
-            "power_source": power.name if power is not None else (
-                "restart command" if Capability.RESTART_COMMAND in unit.capabilities else "none"),
+            "power_source": power.name if power is not None else restart,
+            "power_description": power.description if power is not None else (
+                "the unit's RESTART command (docs/sg-protocol.md)" if restart != "none" else "no power cycles"),
             "capabilities": sorted(unit.capabilities),
             "unit_calibration": calfile.to_dict(unit.read_calibration()) if can_calibrate else None}

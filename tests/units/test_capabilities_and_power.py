@@ -88,8 +88,10 @@ def test_describe_names_protocol_power_source_and_coefficients_only_when_the_uni
     try:
         driver = unit.open_unit()
         try:
-            assert describe(driver) == {"protocol": "nmea", "power_source": "scpi",
-                                        "capabilities": ["attitude", "power_cycle"], "unit_calibration": None}
+            described = describe(driver)
+            assert described.pop("power_description").startswith("SCPI supply BENCH-SIM")
+            assert described == {"protocol": "nmea", "power_source": "scpi",
+                                 "capabilities": ["attitude", "power_cycle"], "unit_calibration": None}
         finally:
             driver.shutdown()
     finally:

@@ -71,9 +71,10 @@ def test_a_hardware_scpi_supply_needs_its_resource_and_sane_commands(tmp_path):
         load_station(station(tmp_path, base + unit + '[power]\nsorce = "scpi"\n'))
 
 
-def test_bench_unit_refuses_an_nmea_station_with_a_clear_message(capsys):
+def test_bench_unit_calibration_on_an_nmea_station_is_one_clear_error(capsys, tmp_path, monkeypatch):
     from bench.cli.main import main
 
-    assert main(["unit", "info", "--station", "fixtures/stations/sim-nmea.toml"]) == 2
+    monkeypatch.setenv("BENCH_SIM_NVM", str(tmp_path))
+    assert main(["unit", "calibration", "--station", "fixtures/stations/sim-nmea.toml"]) == 2
     err = capsys.readouterr().err
-    assert "unit.protocol" in err and "Traceback" not in err
+    assert err.startswith("bench: error:") and "calibration" in err and "Traceback" not in err
