@@ -11,17 +11,20 @@ from __future__ import annotations
 
 import multiprocessing
 import threading
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from PyQt6.QtCore import QObject, pyqtSignal
+from PyQt6.QtWidgets import QWidget
 
 from bench.campaign.runner import Outcome
 from bench.config import ConfigError
 from bench.engine.events import LogLine, State, StateChanged
 from bench.gui import campaign_process
-from bench.gui.campaign_process import Batch, CampaignRequest, Failed, Finished, Opened
+from bench.gui.campaign_process import Batch, CampaignRequest, Failed, Finished, Opened, PowerAnswer, PowerQuestion
 from bench.gui.live_feed import LiveFeed
+from bench.gui.power_dialog import ask_operator
 from bench.gui.station_view import StationView
 
 EXIT_WAIT_S = 10.0
@@ -42,10 +45,15 @@ class CampaignController(QObject):
     report_ready = pyqtSignal(str)
     log = pyqtSignal(str, str)
     """(level, text) from the controller itself."""
+    power_asked = pyqtSignal(str)
+    """The campaign asks the operator to switch the unit's power (answered by :attr:`ask`)."""
 
-    def __init__(self, feed: LiveFeed, parent: QObject | None = None) -> None:
+    def __init__(self, feed: LiveFeed, parent: QObject | None = None, ask: Callable[[str], bool] | None = None) -> None:
         super().__init__(parent)
         self.feed = feed
+        self.ask = ask or (lambda text: ask_operator(parent if isinstance(parent, QWidget) else None, text))
+        """The operator's power prompt (GUI thread): the dialog of bench.gui.power_dialog by default."""
+        self.power_asked.connect(self._answer_power)
         self.state: State | None = None
         """The engine's state as its last StateChanged said (None before the engine starts)."""
         self.view: StationView | None = None
@@ -106,6 +114,15 @@ class CampaignController(QObject):
         """Quick stop now (the child calls engine.abort at once), then clean-up."""
         self._send("abort")
 
+    def _answer_power(self, text: str) -> None:
+        """The child's power question, on the GUI thread: the dialog, its answer back to the child."""
+        done = self.ask(text)
+        if self.running:
+            try:
+                self._conn.send(PowerAnswer(done))
+            except OSError:
+                pass
+
     def _send(self, command: str) -> None:
         if not self.running:
             return
@@ -125,6 +142,8 @@ class CampaignController(QObject):
                     last_error = self._take(message) or last_error
                 elif isinstance(message, Opened):
                     self.opened.emit(message.identity)
+                elif isinstance(message, PowerQuestion):
+                    self.power_asked.emit(message.text)
                 else:
                     end = message
         except (EOFError, OSError):

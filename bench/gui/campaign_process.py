@@ -8,6 +8,10 @@ started with the "spawn" method (Qt and fork do not mix) and this module imports
 Child to GUI: :class:`Opened`, then :class:`Batch` every ``BATCH_S`` (engine events in order, the
 attitude and raw rows a :class:`LiveFeed` drained, a :class:`StationView` every ``VIEW_S``), and
 last :class:`Finished` or :class:`Failed`. GUI to child: one of ``COMMANDS`` at a time.
+
+The operator's power prompt (a unit whose power the operator switches) is relayed: the child sends a
+:class:`PowerQuestion` and its campaign thread waits; the window shows the dialog and sends the
+:class:`PowerAnswer` back. The window gone, or an abort meanwhile, is a "no".
 """
 
 from __future__ import annotations
@@ -62,6 +66,18 @@ class CampaignRequest:
     """An unfinished record to go on with (run_campaign(resume=...): its procedure and parameters)."""
     confirmation: str = ""
     """What the operator confirmed before the start (unit mounted, table clear): recorded as an event."""
+
+
+@dataclass(frozen=True)
+class PowerQuestion:
+    """Child to GUI: ask the operator this (bench.power.operator), answer with a :class:`PowerAnswer`."""
+    text: str
+
+
+@dataclass(frozen=True)
+class PowerAnswer:
+    """GUI to child: the operator did what the question said (True) or declined (False)."""
+    done: bool
 
 
 @dataclass(frozen=True)
@@ -122,7 +138,10 @@ class _Child:
         self.request = request
         self.conn = conn
         self.feed = LiveFeed()
-        self.events: queue.SimpleQueue[Event | Opened] = queue.SimpleQueue()
+        self.events: queue.SimpleQueue[Event | Opened | PowerQuestion] = queue.SimpleQueue()
+        self.answers: queue.SimpleQueue[bool] = queue.SimpleQueue()
+        self.asking = threading.Event()
+        """Set while the campaign thread waits for the operator's power answer."""
         self.table: Any = None
         self.unit: UnitDriver | None = None
         self.engine: Engine | None = None
@@ -150,7 +169,7 @@ class _Child:
         try:
             outcome = run_campaign(r.procedure, r.station, sim_unit=r.sim_unit, assignments=r.assignments, out=r.out,
                                    resume=r.resume, history=r.history, subscribers=[self._event],
-                                   on_open=self._opened, on_engine=self._engine)
+                                   on_open=self._opened, on_engine=self._engine, ask=self._ask)
         except Cancelled:
             self._remove_orphan()
             return Failed("cancelled before the campaign started")
@@ -190,6 +209,15 @@ class _Child:
         if self.request.confirmation:  # into the record's event log (events.jsonl), before the first step
             engine.bus.publish(LogLine("info", f"operator confirmed: {self.request.confirmation}"))
 
+    def _ask(self, text: str) -> bool:
+        """The operator's power prompt, from the campaign thread: asked in the window, answered over the pipe."""
+        self.asking.set()
+        try:
+            self.events.put(PowerQuestion(text))
+            return self.answers.get()
+        finally:
+            self.asking.clear()
+
     def _remove_orphan(self) -> None:
         """A campaign refused before its record began (a wrong serial, a cancel, a bus that did not open) leaves
         no record behind: the new directory then holds only this attempt's serial and CAN logs, no snapshot.
@@ -217,10 +245,15 @@ class _Child:
                 command = self.conn.recv()
             except (EOFError, OSError):
                 command, gone = "abort", True  # nobody watches the table any more
+            if isinstance(command, PowerAnswer):
+                self.answers.put(command.done)
+                continue
             if command not in COMMANDS:
                 continue
             if command in ("stop", "abort"):
                 self.cancelled = True
+            if command == "abort" and self.asking.is_set():
+                self.answers.put(False)  # the open power question is declined (a safe stop lets the step finish)
             self.started.wait()
             getattr(self.engine, command)()  # an abort quick-stops the table here, at once
 
@@ -229,8 +262,8 @@ class _Child:
         while True:
             last = self.done.wait(BATCH_S)
             items = _take(self.events)
-            messages: list[object] = [item for item in items if isinstance(item, Opened)]  # before any event
-            events = [item for item in items if not isinstance(item, Opened)]
+            messages: list[object] = [item for item in items if isinstance(item, (Opened, PowerQuestion))]
+            events = [item for item in items if not isinstance(item, (Opened, PowerQuestion))]
             attitude, raw = self.feed.drain()
             view = None
             if self.table is not None and (last or time.monotonic() >= next_view):
