@@ -11,16 +11,13 @@ hardware, many times that on an unthrottled simulated unit), with a floor agains
 
 from __future__ import annotations
 
-import queue
 import threading
 import time
-from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import serial
 
 from bench.config import ConfigError
-from bench.sgunit.clock import DataClock
 from bench.sgunit.codec import FrameEncoder, message_type
 from bench.sgunit.errors import UnitDisconnected, UnitError, UnitRefused, UnitSilent, UnitTimeout
 from bench.sgunit.messages import (
@@ -28,12 +25,10 @@ from bench.sgunit.messages import (
     ReadCalibration, Restart, SetOutput, StartAlignment, StoreCalibration, WriteCalibration,
 )
 from bench.sgunit.parser import FrameParser, ParserStats
-from bench.sgunit.recorder import TO_UNIT, Recorder
+from bench.sgunit.link import READ_CHUNK, READ_TIMEOUT_S, SerialLink, Subscription
+from bench.sgunit.recorder import TO_UNIT
 from bench.units.capabilities import Capability
 
-READ_TIMEOUT_S = 0.02
-"""Longest the reader blocks in one read: bounds command latency and shutdown time."""
-READ_CHUNK = 4096
 MIN_SILENCE_WALL_S = 5.0
 """Floor of the wall-clock silence limit on a unit running faster than real time (a simulated one):
 below it scheduling jitter, or a simulated station held back on a loaded machine (a CI runner, a
@@ -54,49 +49,10 @@ DEFAULT_ATTITUDE_RATE_HZ = 10
 _STREAMING = (Attitude, RawData, NmeaSentence)
 
 
-class Subscription:
-    """A queue of the driver's messages (optionally of some types only).
-
-    The reader never blocks on a slow subscriber: when the queue is full the message
-    is dropped and counted in ``dropped``.
-    """
-
-    def __init__(self, driver: UnitDriver, types: tuple[type, ...] | None, maxsize: int) -> None:
-        self._driver = driver
-        self.types = types
-        self.queue: queue.Queue[Message] = queue.Queue(maxsize)
-        self.dropped = 0
-
-    def offer(self, message: Message) -> None:
-        if self.types is None or isinstance(message, self.types):
-            try:
-                self.queue.put_nowait(message)
-            except queue.Full:
-                self.dropped += 1
-
-    def get(self, timeout: float | None = None) -> Message:
-        """Next message; raises the link's error once the queue is drained after a failure."""
-        deadline = None if timeout is None else time.monotonic() + timeout
-        while True:
-            try:
-                return self.queue.get(timeout=0.05)
-            except queue.Empty:
-                if self._driver.failure is not None:
-                    raise self._driver.failure from None
-                if deadline is not None and time.monotonic() > deadline:
-                    raise UnitTimeout(f"no message from the unit within {timeout:.1f} s") from None
-
-    def close(self) -> None:
-        self._driver.unsubscribe(self)
-
-    def __enter__(self) -> Subscription:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+__all__ = ["READ_CHUNK", "READ_TIMEOUT_S", "Subscription", "UnitDriver"]
 
 
-class UnitDriver:
+class UnitDriver(SerialLink):
     """One SG unit on one port. Use as a context manager, or ``open()``/``close()``."""
 
     protocol = "sg-binary"
@@ -109,25 +65,15 @@ class UnitDriver:
             raise ConfigError("unit", "baudrate", "a positive baud rate", baudrate)
         if silence_s <= 0 or command_timeout_s <= 0:
             raise ConfigError("unit", "timeouts", "positive durations", (silence_s, command_timeout_s))
-        self.url = url
-        self.baudrate = baudrate
+        super().__init__(url, baudrate, record_to=record_to, clock_watchdog_s=clock_watchdog_s,
+                         write_timeout_s=command_timeout_s)
         self.silence_s = silence_s
         self.command_timeout_s = command_timeout_s
-        self.clock = DataClock(clock_watchdog_s)
         self.parser = FrameParser()
-        self.recorder = Recorder(record_to) if record_to is not None else None
-        self.failure: UnitError | None = None
         self._encoder = FrameEncoder()
-        self._serial: serial.SerialBase | None = None
-        self._reader: threading.Thread | None = None
-        self._stop = threading.Event()
         self._write_lock = threading.Lock()
-        self._cond = threading.Condition()
         self._replies: dict[int, Ack | Nak] = {}
         self._data_replies: dict[type, Message] = {}
-        self._subscriptions: list[Subscription] = []
-        self._listeners: list[Callable[[Message], None]] = []
-        self._fault_listeners: list[Callable[[UnitError], None]] = []
         self._armed = False
         self._awaiting = 0
         """Commands waiting for their reply (the reader may then give up a truncated frame)."""
@@ -137,42 +83,12 @@ class UnitDriver:
         self._speed_ref: tuple[float, int] | None = None
 
     # -- lifecycle -----------------------------------------------------------------
-    def open(self) -> UnitDriver:
-        try:
-            port = serial.serial_for_url(self.url, baudrate=self.baudrate, timeout=READ_TIMEOUT_S,
-                                         write_timeout=self.command_timeout_s)
-        except (serial.SerialException, OSError, ValueError) as exc:
-            raise UnitDisconnected(f"cannot open the unit's port {self.url!r} at {self.baudrate} Bd: {exc}") from None
-        port.reset_input_buffer()  # stale bytes from before we opened are not this session's
-        self._serial = port
-        self.failure = None
-        self.clock.clear_failure()
+    reader_name = "sgunit-reader"
+
+    def _opened(self) -> None:
         self.parser.reset_sequence()
         self._last_frame = time.monotonic()
         self._speed, self._speed_ref = 1.0, None
-        self._stop.clear()
-        self._reader = threading.Thread(target=self._read_loop, args=(port,), name=f"sgunit-reader {self.url}",
-                                        daemon=True)
-        self._reader.start()
-        return self
-
-    def close(self) -> None:
-        self._stop.set()
-        if self._reader is not None and self._reader is not threading.current_thread():
-            self._reader.join(timeout=2.0)
-        self._reader = None
-        if self._serial is not None:
-            try:
-                self._serial.close()
-            except (serial.SerialException, OSError):
-                pass
-            self._serial = None
-
-    def shutdown(self) -> None:
-        """Close the port and the recording."""
-        self.close()
-        if self.recorder is not None:
-            self.recorder.close()
 
     def reconnect(self, timeout_s: float = 5.0) -> None:
         """Close and reopen the port, retrying until ``timeout_s`` (a unit may take time to come back)."""
@@ -187,36 +103,9 @@ class UnitDriver:
                     raise
                 time.sleep(0.1)
 
-    def __enter__(self) -> UnitDriver:
-        return self.open()
-
-    def __exit__(self, *exc: object) -> None:
-        self.shutdown()
-
     @property
     def stats(self) -> ParserStats:
         return self.parser.stats
-
-    def check(self) -> None:
-        """Raise the link's error, if it has one."""
-        if self.failure is not None:
-            raise self.failure
-
-    # -- subscribers ---------------------------------------------------------------
-    def subscribe(self, types: Iterable[type] | None = None, maxsize: int = 100_000) -> Subscription:
-        sub = Subscription(self, tuple(types) if types is not None else None, maxsize)
-        with self._cond:
-            self._subscriptions = [*self._subscriptions, sub]
-        return sub
-
-    def unsubscribe(self, sub: Subscription) -> None:
-        with self._cond:
-            self._subscriptions = [s for s in self._subscriptions if s is not sub]
-
-    def add_listener(self, callback: Callable[[Message], None]) -> None:
-        """``callback(message)`` runs on the reader thread: keep it short, never block."""
-        with self._cond:
-            self._listeners = [*self._listeners, callback]
 
     # -- commands ------------------------------------------------------------------
     def command(self, message: Message, timeout_s: float | None = None) -> None:
@@ -359,20 +248,6 @@ class UnitDriver:
             self._speed = max(1.0, (time_us - ref[1]) * 1e-6 / (now - ref[0]))
             self._speed_ref = (now, time_us)
 
-    def add_fault_listener(self, callback: Callable[[UnitError], None]) -> None:
-        """``callback(error)`` runs on the reader thread when the link fails (silence, a lost port):
-        keep it short, never block (a station supervisor's hook)."""
-        with self._cond:
-            self._fault_listeners = [*self._fault_listeners, callback]
-
-    def _fail(self, error: UnitError) -> None:
-        with self._cond:
-            self.failure = error
-            self._cond.notify_all()
-        self.clock.fail(error)
-        for listener in self._fault_listeners:
-            listener(error)
-
     def _dispatch(self, message: Message) -> None:
         now = self._last_frame = time.monotonic()
         if isinstance(message, _STREAMING):
@@ -387,7 +262,4 @@ class UnitDriver:
         elif isinstance(message, (Identity, Calibration)):
             with self._cond:
                 self._data_replies[type(message)] = message
-        for sub in self._subscriptions:
-            sub.offer(message)
-        for listener in self._listeners:
-            listener(message)
+        self._publish(message)

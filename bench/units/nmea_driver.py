@@ -24,9 +24,7 @@ campaign code needs no change: each output cycle becomes one :class:`Attitude` m
 from __future__ import annotations
 
 import math
-import threading
 import time
-from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,11 +32,10 @@ import pynmea2
 import serial
 
 from bench.physics import attitude as att
-from bench.sgunit.clock import DataClock
-from bench.sgunit.driver import MIN_SILENCE_WALL_S, READ_CHUNK, READ_TIMEOUT_S, Subscription
-from bench.sgunit.errors import UnitDisconnected, UnitError, UnitSilent, UnitTimeout
-from bench.sgunit.messages import Attitude, Identity, Message, NmeaSentence, Stage, StatusFlags
-from bench.sgunit.recorder import Recorder
+from bench.sgunit.driver import MIN_SILENCE_WALL_S
+from bench.sgunit.errors import UnitDisconnected, UnitSilent, UnitTimeout
+from bench.sgunit.link import READ_CHUNK, SerialLink
+from bench.sgunit.messages import Attitude, Identity, NmeaSentence, Stage, StatusFlags
 from bench.units.capabilities import Capability, MissingCapability
 from bench.units.config import NmeaConfig
 from bench.units.nmea_sentences import (
@@ -94,32 +91,21 @@ class RateOfTurnMessage:
         return self.time_us * 1e-6
 
 
-class NmeaUnitDriver:
+class NmeaUnitDriver(SerialLink):
     """One NMEA-only unit on one port."""
 
     protocol = PROTOCOL
 
     def __init__(self, url: str, baudrate: int, config: NmeaConfig, *, power: PowerSource | None = None,
                  record_to: str | Path | None = None, silence_s: float = 5.0, clock_watchdog_s: float = 5.0) -> None:
-        self.url = url
-        self.baudrate = baudrate
+        super().__init__(url, baudrate, record_to=record_to, clock_watchdog_s=clock_watchdog_s)
         self.config = config
         self.power = power
         self.silence_s = silence_s
-        self.clock = DataClock(clock_watchdog_s)
         self.stats = NmeaStats()
-        self.recorder = Recorder(record_to) if record_to is not None else None
-        self.failure: UnitError | None = None
         self.power_cycles: list[PowerCycle] = []
         """Every power cycle of this session, with the time the unit was off."""
         self.capabilities = nmea_capabilities(config, power is not None)
-        self._serial: serial.SerialBase | None = None
-        self._reader: threading.Thread | None = None
-        self._stop = threading.Event()
-        self._lock = threading.Lock()
-        self._subscriptions: list[Subscription] = []
-        self._listeners: list[Callable[[Message], None]] = []
-        self._fault_listeners: list[Callable[[UnitError], None]] = []
         self._line = bytearray()
         self._heading: Heading | None = None
         self._pitch_roll: PitchRoll | None = None
@@ -136,74 +122,21 @@ class NmeaUnitDriver:
         self._last_sentence = time.monotonic()
 
     # -- lifecycle -----------------------------------------------------------------
-    def open(self) -> NmeaUnitDriver:
-        try:
-            port = serial.serial_for_url(self.url, baudrate=self.baudrate, timeout=READ_TIMEOUT_S)
-        except (serial.SerialException, OSError, ValueError) as exc:
-            raise UnitDisconnected(f"cannot open the unit's port {self.url!r} at {self.baudrate} Bd: {exc}") from None
-        port.reset_input_buffer()
-        self._serial = port
-        self.failure = None
-        self.clock.clear_failure()
-        self._last_sentence = time.monotonic()
-        self._stop.clear()
-        self._reader = threading.Thread(target=self._read_loop, args=(port,), name=f"nmea-reader {self.url}",
-                                        daemon=True)
-        self._reader.start()
-        return self
+    reader_name = "nmea-reader"
 
-    def close(self) -> None:
-        self._stop.set()
-        if self._reader is not None and self._reader is not threading.current_thread():
-            self._reader.join(timeout=2.0)
-        self._reader = None
-        if self._serial is not None:
-            try:
-                self._serial.close()
-            except (serial.SerialException, OSError):
-                pass
-            self._serial = None
+    def _opened(self) -> None:
+        self._last_sentence = time.monotonic()
 
     def shutdown(self) -> None:
-        self.close()
-        if self.recorder is not None:
-            self.recorder.close()
+        super().shutdown()
         if self.power is not None:
             self.power.close()
-
-    def __enter__(self) -> NmeaUnitDriver:
-        return self.open()
-
-    def __exit__(self, *exc: object) -> None:
-        self.shutdown()
-
-    def check(self) -> None:
-        if self.failure is not None:
-            raise self.failure
 
     # -- the campaign's unit interface ----------------------------------------------------
     def identity(self) -> Identity:
         """From the station file: an NMEA unit cannot say who it is."""
         c = self.config
         return Identity(c.serial_number, c.model, c.firmware, 0, c.rate_hz, protocol_version=0)
-
-    def subscribe(self, types: Iterable[type] | None = None, maxsize: int = 100_000) -> Subscription:
-        sub = Subscription(self, tuple(types) if types is not None else None, maxsize)  # type: ignore[arg-type]
-        with self._lock:
-            self._subscriptions = [*self._subscriptions, sub]
-        return sub
-
-    def unsubscribe(self, sub: Subscription) -> None:
-        with self._lock:
-            self._subscriptions = [s for s in self._subscriptions if s is not sub]
-
-    def add_listener(self, callback: Callable[[Message], None]) -> None:
-        with self._lock:
-            self._listeners = [*self._listeners, callback]
-
-    def add_fault_listener(self, callback: Callable[[UnitError], None]) -> None:
-        with self._lock:
-            self._fault_listeners = [*self._fault_listeners, callback]
 
     def ensure_streaming(self, wait_s: float = 1.0) -> None:
         """Nothing to ask: a talk-only unit sends what it is configured to send."""
@@ -276,12 +209,6 @@ class NmeaUnitDriver:
         except (serial.SerialException, OSError) as exc:
             if not self._stop.is_set():
                 self._fail(UnitDisconnected(f"the unit's port {self.url} went away: {exc}"))
-
-    def _fail(self, error: UnitError) -> None:
-        self.failure = error
-        self.clock.fail(error)
-        for listener in self._fault_listeners:
-            listener(error)
 
     def feed(self, data: bytes) -> None:
         """Bytes from the line, in any chunking (also used to replay a recording)."""
@@ -378,9 +305,3 @@ class NmeaUnitDriver:
                            int(Stage.OPERATIONAL if aligned else Stage.COARSE_ALIGNMENT), flags, math.nan)
         self.clock.update(time_us)
         self._publish(message)
-
-    def _publish(self, message: object) -> None:
-        for sub in self._subscriptions:
-            sub.offer(message)  # type: ignore[arg-type]
-        for listener in self._listeners:
-            listener(message)  # type: ignore[arg-type]
