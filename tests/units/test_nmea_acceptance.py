@@ -63,3 +63,15 @@ def test_acceptance_on_the_nmea_unit_with_the_scpi_supply_matches_the_binary_uni
     passed = (static["max_abs_heading_error_deg"] <= 0.34 and runs["sigma_heading_deg"] <= 0.054
               and runs["spread_heading_deg"] <= 0.3)
     assert got["verdict"] == ("PASS" if passed else "FAIL")
+
+
+def test_calibration_on_the_nmea_unit_is_refused_before_the_station_opens(tmp_path, capsys):
+    from bench.cli.main import main
+
+    out = tmp_path / "record"
+    code = main(["run", "calibration", "--station", str(ROOT / "fixtures" / "stations" / "sim-nmea.toml"),
+                 "--out", str(out), "--history", str(tmp_path / "history.sqlite")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("bench: error:") and "Traceback" not in err
+    assert "procedure calibration" in err and "raw_data" in err and "would do instead" in err
+    assert not out.exists() and not list(tmp_path.rglob("can*.asc"))   # no record, the table never opened
