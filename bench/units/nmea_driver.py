@@ -45,10 +45,11 @@ from bench.power import PowerCycle, PowerSource
 
 PROTOCOL = "nmea"
 
-POWER_ON_GAP = 0.5
+POWER_ON_GAP = 0.8
 """The first cycle after a power-on follows a silence of at least this part of ``off_s``: the stale cycles a
 line's buffers still hold at the switch-off come in one burst (an operator's switch-off is confirmed only
-after it happened, so the burst may come after the confirmation)."""
+after it happened, so the burst may come after the confirmation). Once the source says power is back, the
+next cycle counts whatever the silence (an operator whose hand was quicker than the confirmations)."""
 
 
 def nmea_capabilities(config: NmeaConfig, powered: bool) -> frozenset[str]:
@@ -116,6 +117,8 @@ class NmeaUnitDriver(SerialLink):
         self._power_on_after: float | None = None
         """While a power cycle is under way: the wall time (time.time()) before which no cycle received can
         be from after its power-on (inf until the source says the unit is off)."""
+        self._power_on_gap_s = 0.0
+        """The silence before a cycle that makes it the power-on's first (see POWER_ON_GAP)."""
         self.powered_on_s: float | None = None
         """Data time of the first cycle after the last power-on by this session (None: none yet)."""
         self._powered_off = False
@@ -156,13 +159,15 @@ class NmeaUnitDriver(SerialLink):
         self._powered_off = True  # no silence alarm until the output is back (or return_s has passed)
         # Output from before the switch-off may still be in the line's buffers (a pty holds ~200 cycles):
         # the source says when power may be back at the earliest, and no cycle received sooner is new.
-        self._power_on_after = math.inf
+        self._power_on_after, self._power_on_gap_s = math.inf, POWER_ON_GAP * self.power.config.off_s
         try:
             try:
                 cycle = self.power.cycle(self._switched_off)
             except BaseException:
                 self._power_on_after = None  # not cycled (or not known to be)
                 raise
+            if self._power_on_after is not None:  # not seen yet: the next cycle, now that power is back
+                self._power_on_after, self._power_on_gap_s = min(self._power_on_after, cycle.on_at), 0.0
             deadline = time.monotonic() + self.power.config.return_s
             while self._power_on_after is not None:
                 self.check()
@@ -173,6 +178,7 @@ class NmeaUnitDriver(SerialLink):
         finally:
             self._last_sentence = time.monotonic()
             self._powered_off = False
+            self._power_on_after = None  # a unit that did not come back: no later cycle is taken for its power-on
         self.power_cycles.append(cycle)
 
     def _switched_off(self, earliest_on: float) -> None:
@@ -270,7 +276,7 @@ class NmeaUnitDriver(SerialLink):
         c = self.config
         now = time.monotonic() - c.latency_ms * 1e-3
         power_on = self._power_on_after is not None and time.time() >= self._power_on_after and (
-            self._cycle_wall is None or now - self._cycle_wall >= POWER_ON_GAP * self.power.config.off_s)
+            self._cycle_wall is None or now - self._cycle_wall >= self._power_on_gap_s)
         step = 1
         if c.data_time == "reception" and self._cycle_wall is not None and not power_on:
             step = max(1, round((now - self._cycle_wall) * c.rate_hz))  # the time off is no missed cycles
