@@ -12,7 +12,7 @@ import time
 
 import pyvisa
 
-from bench.power.base import PowerCycle, PowerError, wall
+from bench.power.base import PowerCycle, PowerError, SwitchedOff, wall
 from bench.units.config import PowerConfig
 
 
@@ -28,6 +28,11 @@ class ScpiSupply:
             self.identity = self._inst.query("*IDN?").strip()
         except (pyvisa.Error, OSError, ValueError) as exc:
             raise PowerError(f"the power supply {config.resource!r} did not answer *IDN?: {exc}") from None
+
+    @property
+    def description(self) -> str:
+        """What a report names: the instrument, where it is and which output feeds the unit."""
+        return f"SCPI supply {self.identity} at {self.config.resource}, channel {self.config.channel}"
 
     def send(self, command: str) -> None:
         """One command, confirmed by *OPC? and an empty error queue."""
@@ -58,9 +63,10 @@ class ScpiSupply:
         except (pyvisa.Error, OSError) as exc:
             raise PowerError(f"the power supply failed on 'OUTP?': {exc}") from None
 
-    def cycle(self) -> PowerCycle:
+    def cycle(self, switched_off: SwitchedOff = lambda earliest_on: None) -> PowerCycle:
         self._switch(self.config.off_command)
         off_at = wall()
+        switched_off(off_at + self.config.off_s)
         time.sleep(self.config.off_s)
         self._switch(self.config.on_command)
         return PowerCycle(self.name, off_at, wall())

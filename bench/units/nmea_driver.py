@@ -15,15 +15,16 @@ campaign code needs no change: each output cycle becomes one :class:`Attitude` m
   the reception time less ``latency_ms``, the line's stated latency, on the cycle grid.
 * Checksums are required; a sentence with a wrong or missing one is counted in ``stats`` and never
   used, as is one whose fields do not decode. Every byte received is recorded (``record_to``).
-* ``restart()`` power-cycles through the configured power source and waits for the output to return.
+* ``restart()`` power-cycles through the configured power source and waits for the output to return: the
+  first cycle received after the earliest power-on the source names, and after a silence
+  (``POWER_ON_GAP``), is the power-on's first (stale cycles still in the line's buffers come in one
+  burst); its data time is ``powered_on_s``.
 """
 
 from __future__ import annotations
 
 import math
-import threading
 import time
-from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,11 +32,10 @@ import pynmea2
 import serial
 
 from bench.physics import attitude as att
-from bench.sgunit.clock import DataClock
-from bench.sgunit.driver import MIN_SILENCE_WALL_S, READ_CHUNK, READ_TIMEOUT_S, Subscription
-from bench.sgunit.errors import UnitDisconnected, UnitError, UnitSilent, UnitTimeout
-from bench.sgunit.messages import Attitude, Identity, Message, NmeaSentence, Stage, StatusFlags
-from bench.sgunit.recorder import Recorder
+from bench.sgunit.driver import MIN_SILENCE_WALL_S
+from bench.sgunit.errors import UnitDisconnected, UnitSilent, UnitTimeout
+from bench.sgunit.link import READ_CHUNK, SerialLink
+from bench.sgunit.messages import Attitude, Identity, NmeaSentence, Stage, StatusFlags
 from bench.units.capabilities import Capability, MissingCapability
 from bench.units.config import NmeaConfig
 from bench.units.nmea_sentences import (
@@ -44,6 +44,12 @@ from bench.units.nmea_sentences import (
 from bench.power import PowerCycle, PowerSource
 
 PROTOCOL = "nmea"
+
+POWER_ON_GAP = 0.8
+"""The first cycle after a power-on follows a silence of at least this part of ``off_s``: the stale cycles a
+line's buffers still hold at the switch-off come in one burst (an operator's switch-off is confirmed only
+after it happened, so the burst may come after the confirmation). Once the source says power is back, the
+next cycle counts whatever the silence (an operator whose hand was quicker than the confirmations)."""
 
 
 def nmea_capabilities(config: NmeaConfig, powered: bool) -> frozenset[str]:
@@ -81,112 +87,59 @@ class RateOfTurnMessage:
     rate_deg_min: float
     valid: bool
 
+    @property
+    def time_s(self) -> float:
+        return self.time_us * 1e-6
 
-class NmeaUnitDriver:
+
+class NmeaUnitDriver(SerialLink):
     """One NMEA-only unit on one port."""
 
     protocol = PROTOCOL
 
     def __init__(self, url: str, baudrate: int, config: NmeaConfig, *, power: PowerSource | None = None,
                  record_to: str | Path | None = None, silence_s: float = 5.0, clock_watchdog_s: float = 5.0) -> None:
-        self.url = url
-        self.baudrate = baudrate
+        super().__init__(url, baudrate, record_to=record_to, clock_watchdog_s=clock_watchdog_s)
         self.config = config
         self.power = power
         self.silence_s = silence_s
-        self.clock = DataClock(clock_watchdog_s)
         self.stats = NmeaStats()
-        self.recorder = Recorder(record_to) if record_to is not None else None
-        self.failure: UnitError | None = None
         self.power_cycles: list[PowerCycle] = []
         """Every power cycle of this session, with the time the unit was off."""
         self.capabilities = nmea_capabilities(config, power is not None)
-        self._serial: serial.SerialBase | None = None
-        self._reader: threading.Thread | None = None
-        self._stop = threading.Event()
-        self._lock = threading.Lock()
-        self._subscriptions: list[Subscription] = []
-        self._listeners: list[Callable[[Message], None]] = []
-        self._fault_listeners: list[Callable[[UnitError], None]] = []
         self._line = bytearray()
         self._heading: Heading | None = None
         self._pitch_roll: PitchRoll | None = None
         self._cycle_wall: float | None = None
         self._power_on_cycle: int | None = None
         """Cycle count at the first cycle after this session's last power-on; None: powered on before the
-        session (taken as aligned, as far as ``alignment_s`` goes); -1: the next cycle is that one."""
+        session (taken as aligned, as far as ``alignment_s`` goes)."""
+        self._power_on_after: float | None = None
+        """While a power cycle is under way: the wall time (time.time()) before which no cycle received can
+        be from after its power-on (inf until the source says the unit is off)."""
+        self._power_on_gap_s = 0.0
+        """The silence before a cycle that makes it the power-on's first (see POWER_ON_GAP)."""
+        self.powered_on_s: float | None = None
+        """Data time of the first cycle after the last power-on by this session (None: none yet)."""
         self._powered_off = False
         self._last_sentence = time.monotonic()
 
     # -- lifecycle -----------------------------------------------------------------
-    def open(self) -> NmeaUnitDriver:
-        try:
-            port = serial.serial_for_url(self.url, baudrate=self.baudrate, timeout=READ_TIMEOUT_S)
-        except (serial.SerialException, OSError, ValueError) as exc:
-            raise UnitDisconnected(f"cannot open the unit's port {self.url!r} at {self.baudrate} Bd: {exc}") from None
-        port.reset_input_buffer()
-        self._serial = port
-        self.failure = None
-        self.clock.clear_failure()
-        self._last_sentence = time.monotonic()
-        self._stop.clear()
-        self._reader = threading.Thread(target=self._read_loop, args=(port,), name=f"nmea-reader {self.url}",
-                                        daemon=True)
-        self._reader.start()
-        return self
+    reader_name = "nmea-reader"
 
-    def close(self) -> None:
-        self._stop.set()
-        if self._reader is not None and self._reader is not threading.current_thread():
-            self._reader.join(timeout=2.0)
-        self._reader = None
-        if self._serial is not None:
-            try:
-                self._serial.close()
-            except (serial.SerialException, OSError):
-                pass
-            self._serial = None
+    def _opened(self) -> None:
+        self._last_sentence = time.monotonic()
 
     def shutdown(self) -> None:
-        self.close()
-        if self.recorder is not None:
-            self.recorder.close()
+        super().shutdown()
         if self.power is not None:
             self.power.close()
-
-    def __enter__(self) -> NmeaUnitDriver:
-        return self.open()
-
-    def __exit__(self, *exc: object) -> None:
-        self.shutdown()
-
-    def check(self) -> None:
-        if self.failure is not None:
-            raise self.failure
 
     # -- the campaign's unit interface ----------------------------------------------------
     def identity(self) -> Identity:
         """From the station file: an NMEA unit cannot say who it is."""
         c = self.config
         return Identity(c.serial_number, c.model, c.firmware, 0, c.rate_hz, protocol_version=0)
-
-    def subscribe(self, types: Iterable[type] | None = None, maxsize: int = 100_000) -> Subscription:
-        sub = Subscription(self, tuple(types) if types is not None else None, maxsize)  # type: ignore[arg-type]
-        with self._lock:
-            self._subscriptions = [*self._subscriptions, sub]
-        return sub
-
-    def unsubscribe(self, sub: Subscription) -> None:
-        with self._lock:
-            self._subscriptions = [s for s in self._subscriptions if s is not sub]
-
-    def add_listener(self, callback: Callable[[Message], None]) -> None:
-        with self._lock:
-            self._listeners = [*self._listeners, callback]
-
-    def add_fault_listener(self, callback: Callable[[UnitError], None]) -> None:
-        with self._lock:
-            self._fault_listeners = [*self._fault_listeners, callback]
 
     def ensure_streaming(self, wait_s: float = 1.0) -> None:
         """Nothing to ask: a talk-only unit sends what it is configured to send."""
@@ -209,12 +162,19 @@ class NmeaUnitDriver:
         if self.power is None:
             raise MissingCapability("restart", {Capability.POWER_CYCLE}, PROTOCOL)
         self._powered_off = True  # no silence alarm until the output is back (or return_s has passed)
-        self._power_on_cycle = -1  # the next cycle is the first after power-on
+        # Output from before the switch-off may still be in the line's buffers (a pty holds ~200 cycles):
+        # the source says when power may be back at the earliest, and no cycle received sooner is new.
+        self._power_on_after, self._power_on_gap_s = math.inf, POWER_ON_GAP * self.power.config.off_s
         try:
-            cycle = self.power.cycle()
-            seen = self.stats.cycles
+            try:
+                cycle = self.power.cycle(self._switched_off)
+            except BaseException:
+                self._power_on_after = None  # not cycled (or not known to be)
+                raise
+            if self._power_on_after is not None:  # not seen yet: the next cycle, now that power is back
+                self._power_on_after, self._power_on_gap_s = min(self._power_on_after, cycle.on_at), 0.0
             deadline = time.monotonic() + self.power.config.return_s
-            while self.stats.cycles == seen:
+            while self._power_on_after is not None:
                 self.check()
                 if time.monotonic() > deadline:
                     raise UnitTimeout(f"the unit's output did not return within {self.power.config.return_s:g} s "
@@ -223,7 +183,11 @@ class NmeaUnitDriver:
         finally:
             self._last_sentence = time.monotonic()
             self._powered_off = False
+            self._power_on_after = None  # a unit that did not come back: no later cycle is taken for its power-on
         self.power_cycles.append(cycle)
+
+    def _switched_off(self, earliest_on: float) -> None:
+        self._power_on_after = earliest_on
 
     def read_calibration(self):  # noqa: ANN201
         raise MissingCapability("reading the unit's coefficients", {Capability.CALIBRATION}, PROTOCOL)
@@ -256,12 +220,6 @@ class NmeaUnitDriver:
         except (serial.SerialException, OSError) as exc:
             if not self._stop.is_set():
                 self._fail(UnitDisconnected(f"the unit's port {self.url} went away: {exc}"))
-
-    def _fail(self, error: UnitError) -> None:
-        self.failure = error
-        self.clock.fail(error)
-        for listener in self._fault_listeners:
-            listener(error)
 
     def feed(self, data: bytes) -> None:
         """Bytes from the line, in any chunking (also used to replay a recording)."""
@@ -322,14 +280,17 @@ class NmeaUnitDriver:
     def _cycle(self, heading: Heading | None, pitch_roll: PitchRoll | None) -> None:
         c = self.config
         now = time.monotonic() - c.latency_ms * 1e-3
+        power_on = self._power_on_after is not None and time.time() >= self._power_on_after and (
+            self._cycle_wall is None or now - self._cycle_wall >= self._power_on_gap_s)
         step = 1
-        if c.data_time == "reception" and self._cycle_wall is not None:
-            step = max(1, round((now - self._cycle_wall) * c.rate_hz))
+        if c.data_time == "reception" and self._cycle_wall is not None and not power_on:
+            step = max(1, round((now - self._cycle_wall) * c.rate_hz))  # the time off is no missed cycles
             self.stats.missed_cycles += step - 1
         self._cycle_wall = now
         self.stats.cycles += step
-        if self._power_on_cycle == -1:
-            self._power_on_cycle = self.stats.cycles
+        if power_on:
+            self._power_on_cycle, self._power_on_after = self.stats.cycles, None
+            self.powered_on_s = self._time_us() * 1e-6
         if heading is not None and heading.heading_deg is not None:
             heading_deg, valid = heading.heading_deg, heading.valid
         elif pitch_roll is not None and pitch_roll.heading_deg is not None and c.heading_sentence == "HDT":
@@ -355,9 +316,3 @@ class NmeaUnitDriver:
                            int(Stage.OPERATIONAL if aligned else Stage.COARSE_ALIGNMENT), flags, math.nan)
         self.clock.update(time_us)
         self._publish(message)
-
-    def _publish(self, message: object) -> None:
-        for sub in self._subscriptions:
-            sub.offer(message)  # type: ignore[arg-type]
-        for listener in self._listeners:
-            listener(message)  # type: ignore[arg-type]
