@@ -9,6 +9,7 @@ directory it names, with the parameters it was started with, and measures nothin
 from __future__ import annotations
 
 import contextlib
+import datetime as dt
 import math
 import re
 import shutil
@@ -26,6 +27,7 @@ from bench.engine.engine import Engine
 from bench.engine.events import Event, LogLine, State
 from bench.engine.parameters import parse_assignments
 from bench.engine.procedure import load_procedure
+from bench.lab import Lab, certificate_warning, lab_of
 from bench.records.history import History, entry_from_record
 from bench.records.lock import RecordLock
 from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, SUMMARY, Record, campaign_id, software_identity
@@ -61,9 +63,10 @@ class Outcome:
 
 def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: Path | None = None,
                  assignments: list[str] = (), out: Path | None = None, resume: Path | None = None,
-                 subscribers: list[Callable[[Event], None]] = (), history: Path = HISTORY,
+                 subscribers: list[Callable[[Event], None]] = (), history: str | Path | None = None,
                  on_open: Callable[[Any, UnitDriver], None] | None = None,
-                 on_engine: Callable[[Engine], None] | None = None, ask: Ask | None = None) -> Outcome:
+                 on_engine: Callable[[Engine], None] | None = None, ask: Ask | None = None,
+                 operator: str = "") -> Outcome:
     """The campaign, start to end (blocks). ``on_open(table, unit)`` runs once the station is open and
     before the record is created (it may raise ConfigError to refuse the unit); ``on_engine(engine)``
     runs just before the engine starts (a front end's handle for pause, stop and abort); ``ask`` is
@@ -72,12 +75,23 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
     ``station_path`` None is the default station, or on ``--resume`` the station the campaign started
     with (its text from the snapshot). A resume re-reads the unit's identity and refuses another unit,
     and refuses a station other than the snapshot's. The record is locked before the station opens.
+
+    A new campaign reads the lab file the station names (its identity goes into the snapshot, its decision
+    rule is the default of the procedure's rule parameters); ``history`` None is the station's database,
+    else the lab's, else reports/history.sqlite. ``operator``: who runs the campaign, recorded in the
+    snapshot ("" is recorded as absent, and the report says it cannot be signed as it stands).
     """
     module = load_procedure(procedure)
     record, params = _record_and_parameters(module, procedure, assignments, resume)
     if record is None and out is not None and (out / RESULTS).exists():
         raise ConfigError(out, "", "a new record directory (this one holds a campaign: use --resume)")
     station = _station(record, station_path)
+    lab = lab_of(station.source, station.lab) if record is None else None
+    if lab is not None and lab.decision_rule:
+        params = _with_lab_rule(module, assignments, lab.decision_rule)
+    history = history_target(history, station, lab.history if lab else lookup_lab_history(record))
+    warnings = [certificate_warning(lab.certificate, dt.datetime.now(dt.UTC).date())] if lab else []
+    warnings = [w for w in warnings if w]
     require(capabilities(station.unit), getattr(module, "REQUIRES", ()), procedure,  # before anything moves
             station.unit.protocol)
     if record is not None and sim_unit is None and "simulated_unit" in record.snapshot:
@@ -94,7 +108,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
 
         table, unit, directory = _open(station, sim_unit, record, lock_directory, out is not None, stack, ask, accept)
         if record is None:
-            snapshot = _snapshot(station, module, procedure, params, unit)
+            snapshot = _snapshot(station, module, procedure, params, unit, lab, operator)
             if station.simulation is not None:
                 unit_file = Path(sim_unit or station.simulation.unit)
                 snapshot["simulated_unit"] = {"file": str(unit_file), "text": unit_file.read_text()}
@@ -129,7 +143,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
         engine.bus.subscribe(supervisor.on_event)
         for subscriber in subscribers:
             engine.bus.subscribe(subscriber)
-        for problem in record.problems:  # what resuming found in the results log, and skipped
+        for problem in [*warnings, *record.problems]:  # the certificate; what resuming skipped in the results log
             engine.bus.publish(LogLine("warning", problem))
         started = unit.clock.now() or 0.0
         queued = _remember(history, record, procedure, None, starting=True)
@@ -154,8 +168,8 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
             warning = _remember(history, record, procedure, summary)
             outcome = Outcome(EXIT_PASS if summary["verdict"] == "PASS" else EXIT_FAIL, record.directory, summary,
                               "", spent, warning)
-    if closing.problems:
-        outcome = replace(outcome, warning="; ".join(filter(None, [outcome.warning, *closing.problems])))
+    if closing.problems or warnings:
+        outcome = replace(outcome, warning="; ".join(filter(None, [*warnings, outcome.warning, *closing.problems])))
     return outcome
 
 
@@ -315,9 +329,30 @@ def _free(directory: Path) -> Path:
     return candidate
 
 
+def history_target(given: str | Path | None, station: Station, lab_history: str) -> str | Path:
+    """Where the campaign's history row goes: ``--history`` > the station's ``[station] history`` > the lab's
+    ``[history] url`` > reports/history.sqlite (issue 18)."""
+    return given if given is not None else station.history or lab_history or HISTORY
+
+
+def lookup_lab_history(record: Record | None) -> str:
+    """A resumed campaign's lab database, as its snapshot recorded the lab."""
+    lab = (record.snapshot.get("lab") or {}) if record is not None else {}
+    return str(lab.get("history") or "")
+
+
+def _with_lab_rule(module: ModuleType, assignments: list[str], rule: dict[str, Any]) -> Any:
+    """The parameters with the lab's decision rule as the default of the rule parameters the procedure declares
+    (``--param`` still wins)."""
+    given = parse_assignments(list(assignments))
+    declared = module.PARAMETERS.declared
+    return module.PARAMETERS.resolve({**{k: v for k, v in rule.items() if k in declared}, **given})
+
+
 def _snapshot(station: Station, module: ModuleType, procedure: str, params: dict[str, Any],
-              unit: UnitDriver) -> dict[str, Any]:
+              unit: UnitDriver, lab: Lab | None, operator: str) -> dict[str, Any]:
     return {"procedure": procedure, "procedure_doc": (module.__doc__ or "").strip(), "parameters": dict(params),
+            "operator": operator.strip(), "lab": lab.to_dict() if lab else None,
             "station_file": str(station.source), "station_text": Path(station.source).read_text(),
             "unit": asdict(unit.identity()), **describe(unit),
             "software": software_identity(REPO_ROOT), "started": campaign_id()}

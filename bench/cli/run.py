@@ -30,8 +30,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="a procedure parameter")
     parser.add_argument("--out", type=Path, help="record directory (default reports/<serial>/<campaign id>)")
     parser.add_argument("--resume", type=Path, metavar="DIR", help="continue the interrupted campaign in DIR")
-    parser.add_argument("--history", default=HISTORY, metavar="PATH|URL",
-                        help="campaign history: an SQLite file or a database URL (sqlite:///…, postgresql+psycopg://…)")
+    parser.add_argument("--history", default=None, metavar="PATH|URL",
+                        help="campaign history: an SQLite file or a database URL (sqlite:///…, postgresql+psycopg://…); "
+                             "default the station's [station] history, else its lab's [history] url, else "
+                             f"{HISTORY.relative_to(REPO_ROOT)}")
+    parser.add_argument("--operator", default="", metavar="NAME",
+                        help="who runs the campaign, recorded in the record and shown in the report (without it the "
+                             "report states the operator as not recorded and cannot be signed as it stands)")
     parser.set_defaults(run=run)
 
 
@@ -39,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         outcome = run_campaign(args.procedure, args.station, sim_unit=args.sim_unit, assignments=args.param,
                                out=args.out, resume=args.resume, subscribers=[ProgressPrinter(sys.stderr)],
-                               history=args.history)
+                               history=args.history, operator=args.operator)
     except can.CanError as exc:
         print(f"\nbench run: could not start: {can_open_failure(_station_for(args), exc)}", file=sys.stderr)
         return EXIT_UNFINISHED
@@ -110,8 +115,8 @@ class ProgressPrinter:
                 line = line.ljust(self._width)  # a shorter line wipes the longer one before it
                 self._width = len(line)
             self.stream.write(("\r" + line) if self.tty else line + "\n")
-        elif isinstance(event, LogLine) and event.level == "error":
-            self.stream.write(f"\n{event.text}\n")
+        elif isinstance(event, LogLine) and event.level in ("error", "warning"):
+            self.stream.write(f"\n{'warning: ' if event.level == 'warning' else ''}{event.text}\n")
         elif isinstance(event, StateChanged) and self.tty:
             self.stream.write(f"\n{event.state.value}{': ' + event.detail if event.detail else ''}\n")
         self.stream.flush()

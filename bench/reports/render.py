@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import re
-from datetime import UTC, datetime
+from datetime import UTC, date, datetime
 from pathlib import Path
 from typing import Any
 
@@ -17,10 +17,12 @@ import weasyprint
 
 import bench
 from bench.config import ConfigError
+from bench.engine.parameters import Parameter
 from bench.engine.procedure import PROCEDURES, load_procedure
 from bench.records.record import APPROVALS, SNAPSHOT, SUMMARY, report_revision
 from bench.metrology import paper
 from bench.reports import figures, metrology, offline
+from bench.reports.identity import identity
 from bench.reports.sections import SECTIONS, Section
 from bench.reports.record import (
     NOT_RECORDED, digests, event_log, load_results, load_snapshot, lookup, reference_uncertainty_deg, utc_text,
@@ -77,6 +79,7 @@ def context(record_dir: Path, results: dict[str, Any], snapshot: dict[str, Any],
     u_ref = reference_uncertainty_deg(results, snapshot)
     campaign = str(lookup(snapshot, "started", record_dir.name))  # the campaign id is its start, UTC
     ended, logged_deviations = event_log(record_dir)
+    who = identity(snapshot, campaign_day(results["started"] or campaign))
     static, runs = results.get("static_characteristic"), results.get("run_to_run")
     method_deviations = [d for part in (static, runs) if part for d in part["method_deviations"]]
     judged = metrology.conformity(results, u_ref)
@@ -97,7 +100,8 @@ def context(record_dir: Path, results: dict[str, Any], snapshot: dict[str, Any],
         "finished": utc_text(results["finished"] or ended or NOT_RECORDED),
         "deviations": results["deviations"] + [d for d in logged_deviations if d not in results["deviations"]],
         "issued": utc_text(datetime.now(UTC)),
-        "parameters": parameters(snapshot),
+        "parameters": parameters(snapshot, declared_parameters(str(snapshot.get("procedure", "")))),
+        "who": who,
         "u_ref": u_ref,
         "static_figure": figures.static_figure(static) if static else None,
         "run_figure": figures.run_to_run_figure(runs) if runs else None,
@@ -111,12 +115,36 @@ def context(record_dir: Path, results: dict[str, Any], snapshot: dict[str, Any],
     }
 
 
-def parameters(snapshot: dict[str, Any]) -> list[tuple[str, str]]:
-    """(name, value) rows from the snapshot's ``{name: value}``."""
+def parameters(snapshot: dict[str, Any], declared: dict[str, Parameter] | None = None) -> list[dict[str, str]]:
+    """Rows {name, value, unit, description} from the snapshot's ``{name: value}``, with the unit and description
+    the procedure declares (a parameter it no longer declares: "not declared")."""
     given = snapshot.get("parameters") or {}
     if not isinstance(given, dict):
         raise ConfigError(SNAPSHOT, "parameters", "an object of name: value", given)
-    return [(str(name), str(value)) for name, value in sorted(given.items())]
+    declared = declared or {}
+    rows = []
+    for name, value in sorted(given.items()):
+        spec = declared.get(str(name))
+        rows.append({"name": str(name), "value": str(value), "unit": spec.unit if spec else "",
+                     "description": (spec.doc or "no description") if spec else "not declared by the procedure now"})
+    return rows
+
+
+def declared_parameters(procedure: str) -> dict[str, Parameter]:
+    """The parameters ``procedure`` declares today (none when its script is no longer in procedures/)."""
+    if not procedure or not (PROCEDURES / f"{procedure}.py").is_file():
+        return {}
+    return dict(load_procedure(procedure).PARAMETERS.declared)
+
+
+def campaign_day(started: str) -> date | None:
+    """The campaign's UTC day from its id (YYYYMMDDTHHMMSSZ) or ISO text; None when it cannot be read."""
+    for parse in (lambda t: datetime.strptime(t, "%Y%m%dT%H%M%SZ"), datetime.fromisoformat):
+        try:
+            return parse(started).date()
+        except (ValueError, TypeError):
+            continue
+    return None
 
 
 def report_id(serial: str, campaign: str, prefix: str = ACCEPTANCE[0]) -> str:

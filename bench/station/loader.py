@@ -1,7 +1,8 @@
 """Reading a station file into a :class:`Station`, refusing anything unclear.
 
 Relative paths inside a station file (``[simulation] unit``) are resolved against the
-repository root, so every shipped station can name ``fixtures/...`` the same way.
+repository root, so every shipped station can name ``fixtures/...`` the same way; the one
+exception is ``[station] lab``, relative to the station file (a lab's stations sit beside its lab file).
 """
 
 from __future__ import annotations
@@ -38,6 +39,9 @@ def load_station(path: str | Path) -> Station:
     header = root.table("station")
     name = header.str("name", Path(path).stem)
     header.str("description", "")
+    lab = Path(header.str("lab")) if header.has("lab") else None  # read by bench.lab.lab_of, which checks it
+    lab = lab if lab is None or lab.is_absolute() else Path(path).parent / lab
+    history = header.str("history", "")
     simulated = root.has("simulation")
     can = _can(root.table("can", required=True), simulated)
     turntable = _turntable(root.table("turntable", required=True))
@@ -49,7 +53,7 @@ def load_station(path: str | Path) -> Station:
     unit = unit_link(root.table("unit"), root.table("power"), simulated)
     simulation = _simulation(root.table("simulation")) if simulated else None
     root.close()
-    return Station(name, Path(path), can, turntable, site, installation, mount, unit, simulation)
+    return Station(name, Path(path), can, turntable, site, installation, mount, unit, simulation, lab, history)
 
 
 def _can(table: Table, simulated: bool) -> CanConfig:

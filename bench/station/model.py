@@ -173,6 +173,10 @@ class Station:
     mount: Mount
     unit: UnitLink
     simulation: Simulation | None
+    lab: Path | None = None
+    """The lab file ``[station] lab`` names (resolved, not yet read: :func:`bench.lab.lab_of`)."""
+    history: str = ""
+    """``[station] history``: the history database URL of this station ("" the lab's, else the default)."""
 
     @property
     def axes(self) -> list[AxisConfig]:
