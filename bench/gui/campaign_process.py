@@ -60,6 +60,8 @@ class CampaignRequest:
     render_report: bool = True
     resume: Path | None = None
     """An unfinished record to go on with (run_campaign(resume=...): its procedure and parameters)."""
+    operator: str = ""
+    """Who runs the campaign (the procedure panel's operator field), recorded in the snapshot."""
     confirmation: str = ""
     """What the operator confirmed before the start (unit mounted, table clear): recorded as an event."""
 
@@ -149,7 +151,7 @@ class _Child:
         r = self.request
         try:
             outcome = run_campaign(r.procedure, r.station, sim_unit=r.sim_unit, assignments=r.assignments, out=r.out,
-                                   resume=r.resume, history=r.history, subscribers=[self._event],
+                                   resume=r.resume, history=r.history, operator=r.operator, subscribers=[self._event],
                                    on_open=self._opened, on_engine=self._engine)
         except Cancelled:
             self._remove_orphan()

@@ -27,8 +27,15 @@ from bench.station import REPO_ROOT
 
 LIVE = (State.RUNNING, State.PAUSING, State.PAUSED, State.STOPPING, State.ABORTING)
 LAMP = {"PASS": "#2e9d2e", "FAIL": "#c62828", "UNFINISHED": "#c79100", "INFO": "#607d8b"}
-DECISION_RULE = ("the campaign passes only when every section passes, and a section passes only when each of "
-                 "its measurements is within its limits")
+COMBINATION = "The campaign passes only when every judged measurement passes."
+
+
+def decision_text(measured: list[Measurement]) -> str:
+    """Each judged measurement with the decision rule it was decided under (its own, from its event)."""
+    judged = [m for m in measured if m.verdict in ("PASS", "FAIL")]
+    lines = [f"{m.name} {m.value:.4g} {m.unit} {limit_text(m)}: {m.verdict}. Decision rule: {m.rule or 'not stated'}."
+             for m in judged]
+    return " ".join([COMBINATION, *lines] if lines else [COMBINATION, "No judged measurement."])
 
 
 def procedure_names(folder: Path = REPO_ROOT / "procedures") -> list[str]:
@@ -71,6 +78,9 @@ class ProcedurePanel(QWidget):
         self.serial = QLineEdit()
         self.serial.setObjectName("unit-serial")
         self.serial.setPlaceholderText("required: the serial number on the unit's label")
+        self.operator = QLineEdit()
+        self.operator.setObjectName("operator")
+        self.operator.setPlaceholderText("who runs the campaign (recorded; without it the report cannot be signed)")
         self.message = QLabel("")
         self.message.setObjectName("procedure-message")
         self.message.setWordWrap(True)
@@ -138,6 +148,7 @@ class ProcedurePanel(QWidget):
         layout.addWidget(self.form_area, 2)
         serial_row = QFormLayout()
         serial_row.addRow("unit serial number", self.serial)
+        serial_row.addRow("operator", self.operator)
         layout.addLayout(serial_row)
         layout.addWidget(self.message)
         layout.addLayout(buttons)
@@ -300,10 +311,9 @@ class ProcedurePanel(QWidget):
                               "resume it from the History tab (Resume selected) or with `bench run --resume`.")
         else:
             verdict = outcome.results["verdict"]
-            rules = "; ".join(f"{m.name} {m.value:.4g} {m.unit} {limit_text(m)}: {m.verdict}" for m in self._measured)
             self.banner.setText(f"{verdict} — {outcome.results['procedure']}")
-            self.rule.setText(f"{outcome.results['procedure']} on unit {outcome.results['unit_serial']}. "
-                              f"Decision rule: {DECISION_RULE}. {rules}.")
+            self.rule.setText(f"{outcome.results['procedure']} on unit {outcome.results['unit_serial']}: "
+                              f"{decision_text(self._measured)}")
         self.record_path.setText(f"record: {outcome.directory}")
         self.set_report(next((outcome.directory / n for n in ("report.pdf", "report.html")
                               if (outcome.directory / n).exists()), None))

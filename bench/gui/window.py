@@ -160,7 +160,7 @@ class MainWindow(QMainWindow):
             out = self.settings.records / f"{serial}-{campaign_id()}-{uuid.uuid4().hex[:6]}"
         request = CampaignRequest(procedure, self.settings.station, serial, list(assignments), self.settings.sim_unit,
                                   out, self.settings.history, self.settings.render_reports, resume=resume,
-                                  confirmation=f"{question} — yes")
+                                  confirmation=f"{question} — yes", operator=self.procedure.operator.text().strip())
         self._limit_from_form()
         self.station.set_campaign_running(True)
         self.procedure.set_starting()
