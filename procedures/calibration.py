@@ -92,7 +92,8 @@ def run(session: Session, p: Values) -> dict:
                "coefficients_computed": calfile.to_dict(new), "written": p.write, "limits": {
                    "gyro_bias_dph": p.limit_gyro_bias_dph, "accel_bias_ug": p.limit_accel_bias_ug,
                    "scale_factor_ppm": p.limit_scale_factor_ppm, "misalignment_mrad": p.limit_misalignment_mrad},
-               "windows": len(statics_and_rates)}
+               "windows": len(statics_and_rates),
+               "residuals": {"windows": statics_and_rates, "normalized": estimate.residuals.tolist()}}
     _measure(session, section, verified=False, judged=not p.write)
     if p.write:
         section["coefficients_after"] = session.step(WRITE, lambda: _write(session, new))["coefficients"]
@@ -107,7 +108,9 @@ def run(session: Session, p: Values) -> dict:
         checked = {key: value for key, value in {**results.triad_errors(residual, "gyro"),
                                                  **results.triad_errors(residual, "accel")}.items()
                    if not key.startswith(("gyro_scale", "gyro_misalignment"))}
-        section["verification"] = {**checked, "windows": len(keys), "estimated": list(VERIFY_GROUPS)}
+        section["verification"] = {**checked, "windows": len(keys), "estimated": list(VERIFY_GROUPS),
+                                   "residuals": {"windows": [f"verify: {name}" for name, *_ in plan_.static_positions(2)],
+                                                 "normalized": residual.residuals.tolist()}}
         _measure(session, checked, verified=True, judged=True)
     table_section = results.table_section(estimate, geometry)
     session.measure(AZIMUTH, table_section["azimuth_offset_deg"], uncertainty=table_section["azimuth_offset_u_deg"])

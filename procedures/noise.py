@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from bench.analysis.noise_resolution import resolution_warnings
 from bench.analysis.sensor_noise import analyze
 from bench.campaign.raw import RawWindow
 from bench.campaign.session import Session
@@ -91,6 +92,8 @@ def summarize(session: Session, files: list[str], p: Values) -> dict:
         with np.load(session.record.directory / name) as arrays:
             windows.append(RawWindow.from_arrays(arrays))
     section = analyze(windows, p.moving_average_s)
+    for warning in resolution_warnings(section):  # the report states them too
+        session.ctx.log(warning, "warning")
     for axis, raw, filtered in zip("xyz", section["gyro_sigma_raw_1s_dph"], section["gyro_sigma_filtered_dph"]):
         session.measure(RAW, raw, axis=axis)
         session.measure(FILTERED, filtered, axis=axis, seconds=p.moving_average_s)

@@ -152,6 +152,19 @@ def report_id(serial: str, campaign: str, prefix: str = ACCEPTANCE[0]) -> str:
     return re.sub(r"[^A-Za-z0-9._-]+", "_", f"{prefix}-{serial}-{campaign}")
 
 
+def measured(value: float, u: float, unit: str = "") -> str:
+    """"value ± u unit" with u to two significant digits and the value to the same decimal place (GUM 7.2.6),
+    never a negative zero: -0.0004′ ± 0.0001′ reads "-0.00040′ ± 0.00010′", not "-0.00′ ± 0.00′"."""
+    if not math.isfinite(u) or u <= 0.0:
+        decimals = 4
+    else:
+        decimals = max(0, 1 - math.floor(math.log10(u)))
+    text_value = f"{value:.{decimals}f}"
+    if float(text_value) == 0.0:
+        text_value = text_value.lstrip("-")
+    return f"{text_value}{unit} ± {u:.{decimals}f}{unit}"
+
+
 def _environment(sections: list[Section] = SECTIONS) -> jinja2.Environment:
     """The report's templates, and those of the plug-in sections a procedure brings (``Section.html``)."""
     plugins = {s.template: s.html for s in sections if s.html is not None}
@@ -160,4 +173,5 @@ def _environment(sections: list[Section] = SECTIONS) -> jinja2.Environment:
         autoescape=True, undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
     )
     environment.filters["degrees"] = math.degrees
+    environment.filters["measured"] = measured
     return environment

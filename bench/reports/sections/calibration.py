@@ -5,8 +5,11 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from bench.config import ConfigError, Table
 from bench.reports.sections import Section, register
+from bench.reports.sections.calibration_figures import figures
 
 TRIAD_KEYS = {
     "gyro": (("bias", "gyro_bias_dph", "gyro_bias_u_dph", "°/h"),
@@ -15,6 +18,13 @@ TRIAD_KEYS = {
               ("scale factor", "accel_scale_factor_ppm", "accel_scale_factor_u_ppm", "ppm")),
 }
 AXES = "xyz"
+VERIFIABLE = (("gyro_bias_dph", "gyro bias"), ("accel_bias_ug", "accel bias"),
+              ("gyro_scale_factor_ppm", "gyro scale factor"), ("accel_scale_factor_ppm", "accel scale factor"),
+              ("gyro_misalignment_mrad", "gyro misalignment"), ("accel_misalignment_mrad", "accel misalignment"))
+"""The errors a verification may re-estimate (its keys) and their names in the report."""
+LIMIT_KEYS = {"gyro_bias_dph": "gyro_bias_dph", "accel_bias_ug": "accel_bias_ug",
+              "gyro_scale_factor_ppm": "scale_factor_ppm", "accel_scale_factor_ppm": "scale_factor_ppm",
+              "gyro_misalignment_mrad": "misalignment_mrad", "accel_misalignment_mrad": "misalignment_mrad"}
 
 
 def _rows(table: Table, residual: Table | None) -> list[dict[str, Any]]:
@@ -59,6 +69,29 @@ def _ratios(table: Table) -> dict[str, float]:
     return {name: ratios.float(name, minimum=1.0) for name in ratios.data}
 
 
+def _residuals(table: Table | None) -> dict[str, Any] | None:
+    """A fit's normalized residuals per window (None: a record from before they were kept)."""
+    if table is None or not table.has("residuals"):
+        return None
+    given = table.table("residuals")
+    names = given.data.get("windows")
+    if not isinstance(names, list) or not names or not all(isinstance(n, str) for n in names):
+        raise given.error("windows", "a non-empty list of window names", names)
+    values = given.data.get("normalized")
+    if not isinstance(values, list) or len(values) != len(names):
+        raise given.error("normalized", f"{len(names)} rows of 6 numbers (gyro x y z, accel x y z)", values)
+    rows = [Table({"row": row}, given.source, given.key_path(f"normalized[{i}]")).vector("row", 6)
+            for i, row in enumerate(values)]
+    return {"windows": names, "normalized": np.array(rows)}
+
+
+def verified_quantities(residual: Table | None) -> list[str]:
+    """What the verification re-estimated (its keys), by the names of ERRORS' rows, in their order."""
+    if residual is None:
+        return []
+    return [label for key, label in VERIFIABLE if residual.has(key)]
+
+
 def load_calibration(table: Table) -> dict[str, Any]:
     written = table.bool("written")
     residual = table.table("verification") if table.has("verification") else None
@@ -66,6 +99,9 @@ def load_calibration(table: Table) -> dict[str, Any]:
         raise table.error("verification", "the verification of the written coefficients (written is true)")
     limits = table.table("limits")
     return {
+        "verified": verified_quantities(residual),
+        "residuals": _residuals(table), "verification_residuals": _residuals(residual),
+        "before_after": _before_after(table, residual),
         "rows": _rows(table, residual), "written": written, "verdict": table.str("verdict", choices=("PASS", "FAIL")),
         "failures": [str(f) for f in table.data.get("failures", [])],
         "chi2": table.float("chi2", minimum=0.0), "dof": table.int("dof", minimum=1),
@@ -80,13 +116,27 @@ def load_calibration(table: Table) -> dict[str, Any]:
 
 
 def calibration_conformity(section: dict[str, Any]) -> list[dict[str, Any]]:
-    rule = "residual errors after the write" if section["written"] else "errors of the unit's output"
-    result = "; ".join(section["failures"]) or "all within limits"
+    """One row: after a write, only what the verification re-estimated (each against its limit); else the errors
+    of the unit's output as estimated."""
     limits = section["limits"]
-    return [{"specification": f"Calibration: {rule}", "result": result,
-             "limit": f"{limits['gyro_bias_dph']:g} °/h, {limits['accel_bias_ug']:g} µg, "
-                      f"{limits['scale_factor_ppm']:g} ppm, {limits['misalignment_mrad']:g} mrad",
-             "verdict": section["verdict"]}]
+    limit_of = {"gyro bias": f"{limits['gyro_bias_dph']:g} °/h", "accel bias": f"{limits['accel_bias_ug']:g} µg",
+                "gyro scale factor": f"{limits['scale_factor_ppm']:g} ppm",
+                "accel scale factor": f"{limits['scale_factor_ppm']:g} ppm",
+                "gyro misalignment": f"{limits['misalignment_mrad']:g} mrad",
+                "accel misalignment": f"{limits['misalignment_mrad']:g} mrad"}
+    if section["written"]:
+        checked = section["verified"]
+        others = [label for label in limit_of if label not in checked]
+        specification = ("Calibration: residual errors after the write, as re-estimated by the verification "
+                         f"({', '.join(checked)})")
+        if others:
+            specification += f"; {', '.join(others)} and the gyro g-sensitivity not re-estimated, not judged"
+    else:
+        checked = list(limit_of)
+        specification = "Calibration: errors of the unit's output"
+    result = "; ".join(section["failures"]) or "all within limits"
+    return [{"specification": specification, "result": result,
+             "limit": ", ".join(f"{label} {limit_of[label]}" for label in checked), "verdict": section["verdict"]}]
 
 
 def load_table(table: Table) -> dict[str, Any]:
@@ -101,6 +151,24 @@ def load_table(table: Table) -> dict[str, Any]:
     }
 
 
-register(Section("calibration", "Calibration of the instrument errors", load_calibration,
+def _before_after(table: Table, residual: Table | None) -> list[dict[str, Any]]:
+    """For each error the verification re-estimated: the worst |error| before the write (the estimate) and after
+    it (the verification), each as a fraction of its limit."""
+    if residual is None:
+        return []
+    limits = table.table("limits")
+    rows = []
+    for key, label in VERIFIABLE:
+        if not residual.has(key):
+            continue
+        before, after = (np.abs(np.array(t.data[key], dtype=float)) for t in (table, residual))
+        if before.ndim == 2:  # misalignments: the off-diagonal terms
+            before, after = (m[~np.eye(3, dtype=bool)] for m in (before, after))
+        limit = limits.float(LIMIT_KEYS[key], minimum=0.0)
+        rows.append({"name": label, "before": float(before.max()), "after": float(after.max()), "limit": limit})
+    return rows
+
+
+register(Section("calibration", "Calibration of the instrument errors", load_calibration, figures=figures,
                  conformity=calibration_conformity))
 register(Section("table", "Table installation measured by the calibration", load_table))

@@ -9,7 +9,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from bench.analysis.noise_model import FLICKER_FLOOR, basis
+from bench.analysis.noise_resolution import model_adev, resolution_warnings
 from bench.analysis.sensor_noise import READ_OFFS
 from bench.config import Table
 from bench.reports.figures import STYLE, svg
@@ -56,19 +56,8 @@ def load(table: Table) -> dict[str, Any]:
         raise allan.error("tau_s", "a list of at least 2 averaging times", tau)
     section["allan"] = {"tau_s": allan.vector("tau_s", len(tau), minimum=0.0).tolist(),
                         **{key: _rows(allan, key, len(tau)) for key in CURVES}}
+    section["resolution_warnings"] = resolution_warnings(section)
     return section
-
-
-def _model(section: dict[str, Any], sensor: str, axis: int, tau: np.ndarray) -> np.ndarray:
-    """The fitted noise model's ADEV at ``tau``, rebuilt from the read-offs (in the curve's unit)."""
-    names = {key.split("_", 1)[1]: key for key, _, s, _, _ in READ_OFFS if s == sensor}
-    if sensor == "gyro":
-        q, n = section[names["quantization_arcsec"]][axis], section[names["arw_deg_rth"]][axis] * 60.0
-        b, k = section[names["bias_instability_dph"]][axis], section[names["rrw_dph_rth"]][axis] / 60.0
-    else:
-        q, n = 0.0, section[names["vrw_ug_rthz"]][axis]
-        b, k = section[names["bias_instability_ug"]][axis], section[names["random_walk_ug_rth"]][axis] / 60.0
-    return np.sqrt(basis(tau) @ np.array([3.0 * q**2, n**2, (FLICKER_FLOOR * b) ** 2, k**2 / 3.0]))
 
 
 def figures(section: dict[str, Any]) -> dict[str, str]:
@@ -85,7 +74,7 @@ def figures(section: dict[str, Any]) -> dict[str, str]:
                 ax.fill_between(tau, allan[f"{sensor}_ci_low_{unit}"][axis], allan[f"{sensor}_ci_high_{unit}"][axis],
                                 color=colour, alpha=0.2, linewidth=0)
                 ax.loglog(tau, allan[f"{sensor}_adev_{unit}"][axis], "o", color=colour, markersize=3, label=name)
-                ax.loglog(smooth, _model(section, sensor, axis, smooth), "--", color=colour, linewidth=0.8)
+                ax.loglog(smooth, model_adev(section, sensor, axis, smooth), "--", color=colour, linewidth=0.8)
             ax.set_xlabel("τ, s")
             ax.set_ylabel(f"Allan deviation, {title.split(', ')[1]}")
             ax.set_title(title.split(",")[0], fontsize=9)
