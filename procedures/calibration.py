@@ -43,10 +43,12 @@ PARAMETERS = Parameters(
     Parameter("settle_s", float, 5.0, unit="s", minimum=0.0, doc="unit time after the table settled"),
     Parameter("write", bool, False, doc="write the corrected coefficients into the unit, store and verify them"),
     Parameter("verify_s", float, 60.0, unit="s", minimum=1.0, maximum=7200.0, doc="raw data per verification position"),
-    Parameter("limit_gyro_bias_dph", float, 0.05, unit="deg/h", minimum=0.0),
-    Parameter("limit_accel_bias_ug", float, 100.0, unit="ug", minimum=0.0),
-    Parameter("limit_scale_factor_ppm", float, 100.0, unit="ppm", minimum=0.0),
-    Parameter("limit_misalignment_mrad", float, 0.2, unit="mrad", minimum=0.0),
+    Parameter("limit_gyro_bias_dph", float, 0.05, unit="deg/h", minimum=0.0, doc="limit on each gyro bias"),
+    Parameter("limit_accel_bias_ug", float, 100.0, unit="ug", minimum=0.0, doc="limit on each accelerometer bias"),
+    Parameter("limit_scale_factor_ppm", float, 100.0, unit="ppm", minimum=0.0,
+              doc="limit on each scale-factor error (gyros and accelerometers)"),
+    Parameter("limit_misalignment_mrad", float, 0.2, unit="mrad", minimum=0.0,
+              doc="limit on each misalignment (gyros and accelerometers)"),
     check=lambda p: _rate_window_s(p),
 )
 

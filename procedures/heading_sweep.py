@@ -21,8 +21,9 @@ PARAMETERS = Parameters(
     Parameter("headings", int, 8, minimum=2, maximum=72, doc="equally spaced headings over the full turn"),
     Parameter("settle_s", float, 5.0, unit="s", minimum=0.0, doc="unit time after the table settled"),
     Parameter("dwell_s", float, 300.0, unit="s", minimum=0.0, doc="unit time for the output to settle"),
-    Parameter("average_s", float, 60.0, unit="s", minimum=1.0, maximum=3600.0),
-    Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0),
+    Parameter("average_s", float, 60.0, unit="s", minimum=1.0, maximum=3600.0,
+              doc="averaging window of the output after the dwell"),
+    Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0, doc="longest the unit may take to align"),
     Parameter("limit_deg", float, 0.34, unit="deg", minimum=0.0, doc="limit on each |heading error|"),
 )
 

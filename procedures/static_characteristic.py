@@ -25,18 +25,23 @@ from bench.station import Station
 REQUIRES = {"power_cycle"}  # each alignment starts from a power cycle (bench/units); refused before the table moves
 
 PARAMETERS = Parameters(
-    Parameter("passes", int, 3, minimum=1, maximum=20),
-    Parameter("mode", str, "tracking", choices=("tracking", "realign")),
-    Parameter("outer_step_deg", float, 45.0, unit="deg", minimum=1.0, maximum=360.0),
-    Parameter("middle_max_deg", float, 60.0, unit="deg", minimum=0.0, maximum=85.0),
-    Parameter("middle_step_deg", float, 30.0, unit="deg", minimum=1.0, maximum=90.0),
-    Parameter("inner_step_deg", float, 45.0, unit="deg", minimum=1.0, maximum=360.0),
+    Parameter("passes", int, 3, minimum=1, maximum=20, doc="passes over all positions (the paper: 3)"),
+    Parameter("mode", str, "tracking", choices=("tracking", "realign"),
+              doc="tracking: the unit runs on while the table turns (the paper); realign: restarted at each position"),
+    Parameter("outer_step_deg", float, 45.0, unit="deg", minimum=1.0, maximum=360.0,
+              doc="step of the outer (heading) angle"),
+    Parameter("middle_max_deg", float, 60.0, unit="deg", minimum=0.0, maximum=85.0,
+              doc="largest |middle (pitch) angle|"),
+    Parameter("middle_step_deg", float, 30.0, unit="deg", minimum=1.0, maximum=90.0,
+              doc="step of the middle (pitch) angle"),
+    Parameter("inner_step_deg", float, 45.0, unit="deg", minimum=1.0, maximum=360.0,
+              doc="step of the inner (roll) angle"),
     Parameter("settle_s", float, 5.0, unit="s", minimum=0.0,
               doc="unit time after the table settled before the unit is restarted or watched: a few arcseconds of "
                   "creep inside an alignment's averaging would read as Earth rate"),
     Parameter("dwell_s", float, 600.0, unit="s", minimum=0.0, doc="unit time for the output to settle"),
-    Parameter("average_s", float, 60.0, unit="s", minimum=1.0),
-    Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0),
+    Parameter("average_s", float, 60.0, unit="s", minimum=1.0, doc="averaging window of the output after the dwell"),
+    Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0, doc="longest the unit may take to align"),
     Parameter("limit_deg", float, 0.34, unit="deg", minimum=0.0, doc="limit on the max |heading error|"),
     *decision.RULE_PARAMETERS,
 )

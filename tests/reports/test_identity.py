@@ -41,8 +41,8 @@ def test_parameters_are_listed_with_unit_and_description(tmp_path: Path) -> None
     snapshot = {**SNAPSHOT, "parameters": {"static.dwell_s": 60.0, "run_to_run.runs": 26, "gone": 1}}
     html = render_report(_record(tmp_path, _results(), snapshot))[0].read_text(encoding="utf-8")
     assert "<th>Unit</th><th>Description</th>" in html
-    assert '<td class="mono">static.dwell_s</td><td class="num">60.0</td><td>s</td>' in html
-    assert '<td class="mono">gone</td><td class="num">1</td><td></td><td>not declared by the procedure now</td>' in html
+    assert '<td class="mono">static.dwell_s</td><td class="num">60.0</td><td class="q">s</td>' in html
+    assert '<td class="mono">gone</td><td class="num">1</td><td class="q"></td><td>not declared by the procedure now</td>' in html
 
 
 def test_the_last_page_holds_more_than_the_closing_line(tmp_path: Path) -> None:
@@ -53,3 +53,11 @@ def test_the_last_page_holds_more_than_the_closing_line(tmp_path: Path) -> None:
         last = subprocess.run(["pdftotext", "-f", str(pages), "-l", str(pages), str(pdf), "-"], capture_output=True,
                               text=True, check=True).stdout
         assert "End of report" in last and "Authorisation" in last, last
+
+
+def test_every_procedure_parameter_has_a_description_for_the_report() -> None:
+    from bench.engine.procedure import PROCEDURES, load_procedure
+
+    missing = [f"{path.stem}: {name}" for path in sorted(PROCEDURES.glob("*.py")) if not path.name.startswith("_")
+               for name, p in load_procedure(path.stem).PARAMETERS.declared.items() if not p.doc.strip()]
+    assert missing == []

@@ -127,16 +127,15 @@ def calibration_conformity(section: dict[str, Any]) -> list[dict[str, Any]]:
     if section["written"]:
         checked = section["verified"]
         others = [label for label in limit_of if label not in checked]
-        specification = ("Calibration: residual errors after the write, as re-estimated by the verification "
-                         f"({', '.join(checked)})")
-        if others:
-            specification += f"; {', '.join(others)} and the gyro g-sensitivity not re-estimated, not judged"
+        specification = f"Calibration: residual {', '.join(checked)} after the write (re-estimated by the verification"
+        specification += f"; not re-estimated, not judged: {', '.join(others)}, g-sensitivity)" if others else ")"
+        limit = "each residual's row above (the smaller of its limit and 3 u + 10 % of it)"
     else:
         checked = list(limit_of)
         specification = "Calibration: errors of the unit's output"
+        limit = ", ".join(f"{label} {limit_of[label]}" for label in checked)
     result = "; ".join(section["failures"]) or "all within limits"
-    return [{"specification": specification, "result": result,
-             "limit": ", ".join(f"{label} {limit_of[label]}" for label in checked), "verdict": section["verdict"]}]
+    return [{"specification": specification, "result": result, "limit": limit, "verdict": section["verdict"]}]
 
 
 def load_table(table: Table) -> dict[str, Any]:

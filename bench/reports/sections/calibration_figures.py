@@ -45,8 +45,10 @@ def residuals_figure(fit: dict[str, Any], verification: dict[str, Any] | None) -
             if verification is not None:
                 ax.axvline(len(fit["normalized"]) + 0.5, color="black", linestyle="--", linewidth=0.8)
             ax.set_ylabel(f"{sensor} residual / σ")
+            span = max(3.5, 1.15 * float(np.max(np.abs(values[:, 3 * row:3 * row + 3]))))
+            ax.set_ylim(-span, span)  # the ±3 lines always inside
             ax.grid(alpha=0.3)
-            ax.legend(loc="upper left", fontsize=6.5, ncol=4)
+            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=6.5, frameon=False)
         axes[-1].set_xlabel("window (fit" + (", then verification after the dashed line)" if verification is not None
                                              else ")"))
         return svg(fig)
@@ -68,7 +70,8 @@ def before_after_figure(rows: list[dict[str, Any]]) -> str:
         ax.set_yticks(position, names)
         ax.invert_yaxis()
         ax.set_xscale("symlog", linthresh=0.01)
+        ax.set_xlim(0.0, 1.6 * max(1.0, *before, *after))  # every bar and the limit line inside
         ax.set_xlabel("worst |error| / limit")
         ax.grid(alpha=0.3, axis="x")
-        ax.legend(loc="lower right", fontsize=6.5)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=6.5, frameon=False)
         return svg(fig)
