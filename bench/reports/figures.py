@@ -19,6 +19,8 @@ from bench.metrology.circular import heading_statistics
 
 STYLE = {"font.family": "DejaVu Sans", "font.size": 9, "svg.fonttype": "path"}
 """matplotlib settings of every report figure (the section figures too)."""
+ABOVE = {"loc": "lower left", "bbox_to_anchor": (0.0, 1.0), "ncol": 4, "fontsize": 7, "frameon": False}
+"""A legend in one row above the axes: it never hides a point or a limit line."""
 
 
 def static_figure(static: dict[str, Any]) -> str:
@@ -47,7 +49,7 @@ def static_figure(static: dict[str, Any]) -> str:
                    max(abs(e) for e in errors)) * 1.25
         ax.set_ylim(-span, span)
         ax.grid(alpha=0.3)
-        ax.legend(loc="best", fontsize=7, ncol=2)
+        ax.legend(**ABOVE)
         return svg(fig)
 
 
@@ -64,7 +66,7 @@ def run_to_run_figure(runs: dict[str, Any]) -> str:
         ax.set_xlabel("run")
         ax.set_ylabel("heading − circular mean, °")
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
+        ax.legend(**ABOVE)
         return svg(fig)
 
 
