@@ -3,7 +3,7 @@
 An approval is one appended line of the record's ``approvals.jsonl``; the signed revision
 (``report-r2.html`` / ``.pdf``, then r3 …) is rendered from the record like the first and names the
 revision it replaces with that revision's digests. No revision is ever written over: an approval
-of the latest revision makes the next one.
+of the latest revision makes the next one. A record without its operator is not approved.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.config import ConfigError
-from bench.records.record import APPROVALS, report_revision
+from bench.records.record import APPROVALS, SNAPSHOT, read_json, report_revision
 from bench.reports.record import utc_text
 
 
@@ -49,6 +49,10 @@ def approve(record_dir: Path, by: str, role: str, at: dt.datetime | None = None)
     for name, value in (("--by", by), ("--role", role)):
         if not value.strip():
             raise ConfigError("command line", name, "a name", value)
+    operator = str(read_json(record_dir / SNAPSHOT).get("operator") or "").strip()
+    if not operator:
+        raise ConfigError(record_dir / SNAPSHOT, "operator", "the operator recorded at the start (bench run --operator "
+                          "NAME, or the GUI's operator field): a report that does not say who measured is not signed")
     latest = revisions(record_dir)
     if latest == 0:
         raise ConfigError(record_dir, "report.pdf", "a rendered report to approve (bench report DIR first)")

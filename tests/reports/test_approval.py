@@ -13,7 +13,9 @@ import pytest
 from bench.config import ConfigError
 from bench.reports import render_report
 from bench.reports.approval import approve, revisions
-from test_report import _record, _results
+from test_report import SNAPSHOT, _record, _results
+
+SIGNABLE = {**SNAPSHOT, "operator": "O. Perator"}
 
 
 def _sha(path: Path) -> str:
@@ -26,7 +28,7 @@ def _bench(*args: str) -> subprocess.CompletedProcess[str]:
 
 
 def test_approve_renders_revision_2_naming_the_approver_and_revision_1_stays_byte_for_byte(tmp_path: Path) -> None:
-    record = _record(tmp_path, _results(static=False))
+    record = _record(tmp_path, _results(static=False), SIGNABLE)
     html1, pdf1 = render_report(record)
     before = {p.name: p.read_bytes() for p in (html1, pdf1)}
     done = _bench("approve", str(record), "--by", "A. Quality", "--role", "quality manager")
@@ -58,9 +60,17 @@ def test_approve_renders_revision_2_naming_the_approver_and_revision_1_stays_byt
 
 
 def test_approve_needs_a_report_and_a_name(tmp_path: Path) -> None:
-    record = _record(tmp_path, _results(static=False))
+    record = _record(tmp_path, _results(static=False), SIGNABLE)
     done = _bench("approve", str(record), "--by", "A. Quality", "--role", "quality manager")
     assert done.returncode == 2 and "bench report DIR first" in done.stderr
     with pytest.raises(ConfigError, match="--by"):
         approve(record, " ", "quality manager")
     assert not (record / "approvals.jsonl").exists()
+
+
+def test_a_report_without_its_operator_is_not_approved(tmp_path: Path) -> None:
+    record = _record(tmp_path, _results(static=False))
+    render_report(record)
+    done = _bench("approve", str(record), "--by", "A. Quality", "--role", "quality manager")
+    assert done.returncode == 2 and "snapshot.json: operator: expected the operator recorded at the start" in done.stderr
+    assert not (record / "approvals.jsonl").exists() and not (record / "report-r2.pdf").exists()
