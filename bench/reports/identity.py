@@ -26,13 +26,13 @@ def identity(snapshot: dict[str, Any], campaign_day: dt.date | None) -> dict[str
     operator = str(snapshot.get("operator") or "").strip()
     station = snapshot.get("station")
     accreditation = _accreditation(lab)
-    certificate = _certificate(lab)
+    certificate, undated = _certificate(lab), ""
     if certificate is None and station is not None and station.installation.certificate:
         due = _date(station.installation.certificate_due)
-        certificate = TableCertificate(station.installation.certificate, due) if due else None
-        station_only = station.installation.certificate if certificate is None else ""
-    else:
-        station_only = ""
+        if due is None:
+            undated = station.installation.certificate  # shown with its due date as the station states it
+        else:
+            certificate = TableCertificate(station.installation.certificate, due)
     flags = []
     if lab is None:
         flags.append("no lab file was named by the station: the laboratory's identity and accreditation are not "
@@ -45,7 +45,7 @@ def identity(snapshot: dict[str, Any], campaign_day: dt.date | None) -> dict[str
         flags.append(warning)
     return {"lab": lab, "name": lab["name"] if lab else NOT_RECORDED,
             "address": lab["address"] if lab else NOT_RECORDED,
-            "accreditation": accreditation, "certificate": certificate, "certificate_undated": station_only,
+            "accreditation": accreditation, "certificate": certificate, "certificate_undated": undated,
             "certificate_warning": warning, "operator": operator or NOT_RECORDED, "flags": flags}
 
 
