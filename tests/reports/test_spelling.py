@@ -14,7 +14,8 @@ from bench.metrology import decision
 from bench.reports import render_report
 from bench.reports.sections.calibration import calibration_conformity
 from test_noise_resolution import _section
-from test_report import _record, _results
+from test_calibration_report import CALIBRATION, RESULTS as CALIBRATION_RESULTS
+from test_report import SNAPSHOT, _record, _results
 
 WORDS = Path("/usr/share/dict/american-english")
 TEMPLATES = Path(__file__).resolve().parents[2] / "bench" / "reports" / "templates"
@@ -57,14 +58,17 @@ def _misspelt(text: str, known: set[str]) -> set[str]:
 
 
 def _run_together(text: str) -> list[str]:
-    return re.findall(r"\b[a-z]{2,}[.)][A-Z]?[a-z]{3,}\b", text)
+    """A sentence's end joined to the next ("test.Gyro"; a file name like station.toml is not one), or ")where"."""
+    return re.findall(r"\b[a-z]{2,}\.[A-Z][a-z]{2,}\b|\b[a-z]{2,}\)[a-z]{3,}\b", text)
 
 
-def test_a_rendered_acceptance_report_has_no_misspelt_or_run_together_words(tmp_path: Path) -> None:
+def test_rendered_acceptance_and_calibration_reports_have_no_misspelt_or_run_together_words(tmp_path: Path) -> None:
     known = _known()
-    text = _text(render_report(_record(tmp_path, _results()))[0].read_text(encoding="utf-8"))
-    assert _misspelt(text, known) == set()
-    assert _run_together(text) == []
+    for name, results, snapshot in (("acceptance", _results(), SNAPSHOT),
+                                    ("calibration", CALIBRATION_RESULTS, CALIBRATION)):
+        text = _text(render_report(_record(tmp_path / name, results, snapshot))[0].read_text(encoding="utf-8"))
+        assert _misspelt(text, known) == set(), name
+        assert _run_together(text) == [], name
 
 
 def test_every_template_and_the_texts_the_code_puts_in_reports_are_spelt_right() -> None:
