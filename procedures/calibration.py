@@ -111,7 +111,7 @@ def run(session: Session, p: Values) -> dict:
                                                  **results.triad_errors(residual, "accel")}.items()
                    if not key.startswith(("gyro_scale", "gyro_misalignment"))}
         section["verification"] = {**checked, "windows": len(keys), "estimated": list(VERIFY_GROUPS),
-                                   "residuals": {"windows": [f"verify: {name}" for name, *_ in plan_.static_positions(2)],
+                                   "residuals": {"windows": plan(p)[-len(keys) - 1:-1],
                                                  "normalized": residual.residuals.tolist()}}
         _measure(session, checked, verified=True, judged=True)
     table_section = results.table_section(estimate, geometry)

@@ -31,7 +31,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--out", type=Path, help="record directory (default reports/<serial>/<campaign id>)")
     parser.add_argument("--resume", type=Path, metavar="DIR", help="continue the interrupted campaign in DIR")
     parser.add_argument("--history", default=None, metavar="PATH|URL",
-                        help="campaign history: an SQLite file or a database URL (sqlite:///…, postgresql+psycopg://…); "
+                        help="campaign history: an SQLite file or a database URL (sqlite:///…, "
+                             "postgresql+psycopg://…); "
                              "default the station's [station] history, else its lab's [history] url, else "
                              f"{HISTORY.relative_to(REPO_ROOT)}")
     parser.add_argument("--operator", default="", metavar="NAME",

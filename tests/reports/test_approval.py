@@ -72,5 +72,6 @@ def test_a_report_without_its_operator_is_not_approved(tmp_path: Path) -> None:
     record = _record(tmp_path, _results(static=False))
     render_report(record)
     done = _bench("approve", str(record), "--by", "A. Quality", "--role", "quality manager")
-    assert done.returncode == 2 and "snapshot.json: operator: expected the operator recorded at the start" in done.stderr
+    assert done.returncode == 2
+    assert "snapshot.json: operator: expected the operator recorded at the start" in done.stderr
     assert not (record / "approvals.jsonl").exists() and not (record / "report-r2.pdf").exists()

@@ -25,9 +25,9 @@ def _html(tmp_path: Path, results: dict) -> str:
 def test_after_a_write_the_verification_claims_only_what_it_re_estimated(tmp_path: Path) -> None:
     html = _html(tmp_path, RESULTS)
     statement = html[html.index("<h2>Conformity statement</h2>"):]
-    assert ("Calibration: residual gyro bias, accel bias, accel scale factor, accel misalignment after the write "
-            "(re-estimated by the verification; not re-estimated, not judged: gyro scale factor, gyro misalignment, "
-            "g-sensitivity)") in statement
+    assert ("Calibration: residual errors after the write, re-estimated by the verification: gyro bias, accel bias, "
+            "accel scale factor, accel misalignment (not re-estimated, not judged: gyro scale factor, gyro "
+            "misalignment, g-sensitivity)") in statement
     assert "100 ppm" not in statement and "0.2 mrad" not in statement  # no limit claimed for what was not checked
     assert "re-estimated gyro bias, accel bias, accel scale factor, accel misalignment only" in html
     assert "0 (at the start of this campaign, before any write); written by this campaign: version 1" in html

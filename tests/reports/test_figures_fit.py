@@ -44,7 +44,8 @@ def _in_view(ax, label: Text) -> bool:
 
 
 def _inside(box, width: float, height: float, tolerance: float = 0.5) -> bool:
-    return box.x0 >= -tolerance and box.y0 >= -tolerance and box.x1 <= width + tolerance and box.y1 <= height + tolerance
+    return (box.x0 >= -tolerance and box.y0 >= -tolerance
+            and box.x1 <= width + tolerance and box.y1 <= height + tolerance)
 
 
 def test_static_and_run_to_run_figures_keep_their_labels_inside(outside):

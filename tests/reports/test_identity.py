@@ -42,7 +42,8 @@ def test_parameters_are_listed_with_unit_and_description(tmp_path: Path) -> None
     html = render_report(_record(tmp_path, _results(), snapshot))[0].read_text(encoding="utf-8")
     assert "<th>Unit</th><th>Description</th>" in html
     assert '<td class="mono">static.dwell_s</td><td class="num">60.0</td><td class="q">s</td>' in html
-    assert '<td class="mono">gone</td><td class="num">1</td><td class="q"></td><td>not declared by the procedure now</td>' in html
+    assert ('<td class="mono">gone</td><td class="num">1</td><td class="q"></td>'
+            "<td>not declared by the procedure now</td>") in html
 
 
 def test_the_last_page_holds_more_than_the_closing_line(tmp_path: Path) -> None:

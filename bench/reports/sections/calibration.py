@@ -127,8 +127,9 @@ def calibration_conformity(section: dict[str, Any]) -> list[dict[str, Any]]:
     if section["written"]:
         checked = section["verified"]
         others = [label for label in limit_of if label not in checked]
-        specification = f"Calibration: residual {', '.join(checked)} after the write (re-estimated by the verification"
-        specification += f"; not re-estimated, not judged: {', '.join(others)}, g-sensitivity)" if others else ")"
+        specification = ("Calibration: residual errors after the write, re-estimated by the verification: "
+                         + ", ".join(checked))
+        specification += f" (not re-estimated, not judged: {', '.join(others)}, g-sensitivity)" if others else ""
         limit = "each residual's row above (the smaller of its limit and 3 u + 10 % of it)"
     else:
         checked = list(limit_of)
