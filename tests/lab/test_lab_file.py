@@ -96,3 +96,16 @@ def test_the_lab_s_decision_rule_is_the_default_and_a_param_still_wins():
     assert _with_lab_rule(acceptance, ["decision_rule=simple"], rule)["decision_rule"] == "simple"
     noise = load_procedure("noise")  # declares no rule parameters: the lab's rule is not forced on it
     assert "decision_rule" not in _with_lab_rule(noise, [], rule)
+
+
+def test_a_served_station_s_client_file_names_the_same_lab(tmp_path):
+    """``bench sim serve`` writes the client station elsewhere (reports/): its lab path is made absolute."""
+    from bench.sim.serve import ServedStation
+
+    served = ServedStation(load_station(ROOT / "fixtures" / "stations" / "sim-kpa5.toml"))
+    try:
+        served.write_client_station(tmp_path / "client.toml")
+    finally:
+        served.close()
+    client = load_station(tmp_path / "client.toml")
+    assert client.lab == SIM_LAB.resolve() and lab_of(client.source, client.lab).name == "Bench Simulation Laboratory"
