@@ -43,10 +43,12 @@ PARAMETERS = Parameters(
     Parameter("settle_s", float, 5.0, unit="s", minimum=0.0, doc="unit time after the table settled"),
     Parameter("write", bool, False, doc="write the corrected coefficients into the unit, store and verify them"),
     Parameter("verify_s", float, 60.0, unit="s", minimum=1.0, maximum=7200.0, doc="raw data per verification position"),
-    Parameter("limit_gyro_bias_dph", float, 0.05, unit="deg/h", minimum=0.0),
-    Parameter("limit_accel_bias_ug", float, 100.0, unit="ug", minimum=0.0),
-    Parameter("limit_scale_factor_ppm", float, 100.0, unit="ppm", minimum=0.0),
-    Parameter("limit_misalignment_mrad", float, 0.2, unit="mrad", minimum=0.0),
+    Parameter("limit_gyro_bias_dph", float, 0.05, unit="deg/h", minimum=0.0, doc="limit on each gyro bias"),
+    Parameter("limit_accel_bias_ug", float, 100.0, unit="ug", minimum=0.0, doc="limit on each accelerometer bias"),
+    Parameter("limit_scale_factor_ppm", float, 100.0, unit="ppm", minimum=0.0,
+              doc="limit on each scale-factor error (gyros and accelerometers)"),
+    Parameter("limit_misalignment_mrad", float, 0.2, unit="mrad", minimum=0.0,
+              doc="limit on each misalignment (gyros and accelerometers)"),
     check=lambda p: _rate_window_s(p),
 )
 
@@ -92,7 +94,8 @@ def run(session: Session, p: Values) -> dict:
                "coefficients_computed": calfile.to_dict(new), "written": p.write, "limits": {
                    "gyro_bias_dph": p.limit_gyro_bias_dph, "accel_bias_ug": p.limit_accel_bias_ug,
                    "scale_factor_ppm": p.limit_scale_factor_ppm, "misalignment_mrad": p.limit_misalignment_mrad},
-               "windows": len(statics_and_rates)}
+               "windows": len(statics_and_rates),
+               "residuals": {"windows": statics_and_rates, "normalized": estimate.residuals.tolist()}}
     _measure(session, section, verified=False, judged=not p.write)
     if p.write:
         section["coefficients_after"] = session.step(WRITE, lambda: _write(session, new))["coefficients"]
@@ -107,7 +110,9 @@ def run(session: Session, p: Values) -> dict:
         checked = {key: value for key, value in {**results.triad_errors(residual, "gyro"),
                                                  **results.triad_errors(residual, "accel")}.items()
                    if not key.startswith(("gyro_scale", "gyro_misalignment"))}
-        section["verification"] = {**checked, "windows": len(keys), "estimated": list(VERIFY_GROUPS)}
+        section["verification"] = {**checked, "windows": len(keys), "estimated": list(VERIFY_GROUPS),
+                                   "residuals": {"windows": plan(p)[-len(keys) - 1:-1],
+                                                 "normalized": residual.residuals.tolist()}}
         _measure(session, checked, verified=True, judged=True)
     table_section = results.table_section(estimate, geometry)
     session.measure(AZIMUTH, table_section["azimuth_offset_deg"], uncertainty=table_section["azimuth_offset_u_deg"])

@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from bench.analysis.noise_resolution import resolution_warnings
 from bench.analysis.sensor_noise import analyze
 from bench.campaign.raw import RawWindow
 from bench.campaign.session import Session
@@ -39,8 +40,8 @@ PARAMETERS = Parameters(
               doc="length of the unit's moving-average filter for the filtered sigma"),
     Parameter("settle_s", float, 60.0, unit="s", minimum=0.0, doc="unit time after the table settled"),
     Parameter("outer_deg", float, 0.0, unit="deg", minimum=-360.0, maximum=360.0, doc="table position"),
-    Parameter("middle_deg", float, 0.0, unit="deg", minimum=-90.0, maximum=90.0),
-    Parameter("inner_deg", float, 0.0, unit="deg", minimum=-360.0, maximum=360.0),
+    Parameter("middle_deg", float, 0.0, unit="deg", minimum=-90.0, maximum=90.0, doc="table position"),
+    Parameter("inner_deg", float, 0.0, unit="deg", minimum=-360.0, maximum=360.0, doc="table position"),
     Parameter("limit_sigma_raw_dph", float, PAPER_SIGMA_RAW_DPH[1], unit="deg/h", minimum=0.0,
               doc="limit on each gyro's sigma at 1 s"),
     Parameter("limit_sigma_filtered_dph", float, PAPER_SIGMA_FILTERED_DPH[1], unit="deg/h", minimum=0.0,
@@ -91,6 +92,8 @@ def summarize(session: Session, files: list[str], p: Values) -> dict:
         with np.load(session.record.directory / name) as arrays:
             windows.append(RawWindow.from_arrays(arrays))
     section = analyze(windows, p.moving_average_s)
+    for warning in resolution_warnings(section):  # the report states them too
+        session.ctx.log(warning, "warning")
     for axis, raw, filtered in zip("xyz", section["gyro_sigma_raw_1s_dph"], section["gyro_sigma_filtered_dph"]):
         session.measure(RAW, raw, axis=axis)
         session.measure(FILTERED, filtered, axis=axis, seconds=p.moving_average_s)
