@@ -2,8 +2,8 @@
 
 A chunk of samples costs one call instead of some twenty numpy calls (whose fixed cost, not
 their arithmetic, bounded the simulated unit at the station's 10-sample steps). The random
-numbers are still drawn by numpy, from the same generators in the same order as the reference
-(:mod:`bench.sensors.reference`); the flicker bank is filtered by its recursion
+numbers are drawn in the loop (:mod:`bench.sensors.normals`), numpy's own draws from the same
+generators in the same order as the reference (:mod:`bench.sensors.reference`); the flicker bank is filtered by its recursion
 x_k = a x_(k-1) + w_k, which the reference evaluates in closed form.
 """
 
@@ -14,41 +14,53 @@ import math
 import numpy as np
 from numba import njit
 
+from bench.sensors import normals
+
 
 @njit(cache=True)
 def measure(true: np.ndarray, force: np.ndarray, gain_t: np.ndarray, g_sensitivity_t: np.ndarray,
             use_force: bool, constant_bias: np.ndarray, dt: float,
-            flicker_decay: np.ndarray, flicker_drive: np.ndarray, flicker_state: np.ndarray,
-            flicker_normals: np.ndarray, walk_step: np.ndarray, walk_value: np.ndarray, walk_normals: np.ndarray,
-            white_step: np.ndarray, white_normals: np.ndarray, quantum: float, residual: np.ndarray) -> np.ndarray:
+            flicker: bool, flicker_decay: np.ndarray, flicker_drive: np.ndarray, flicker_state: np.ndarray,
+            flicker_rng: np.ndarray, walk: bool, walk_step: np.ndarray, walk_value: np.ndarray, walk_rng: np.ndarray,
+            white: bool, white_step: np.ndarray, white_rng: np.ndarray, quantum: float, residual: np.ndarray) -> np.ndarray:
     """Sensor output increments (n, 3); flicker, walk and quantization state updated in place.
 
-    ``flicker_normals`` (n, K, 3), ``walk_normals`` and ``white_normals`` (n, 3) may have no rows
-    when the process is off.
+    ``flicker_rng``, ``walk_rng`` and ``white_rng`` are the :func:`normals.pointers` of each
+    process's generator; a process that is off (``flicker``, ``walk``, ``white`` false) draws
+    nothing. The draws are taken in the order numpy fills (n, K, 3) and (n, 3) arrays.
     """
     n = true.shape[0]
     processes = flicker_decay.shape[0]
+    flicker_bits = normals.bit_generator(flicker_rng)
+    walk_bits = normals.bit_generator(walk_rng)
+    white_bits = normals.bit_generator(white_rng)
     out = np.empty((n, 3))
+    bias = np.empty(3)
+    total = np.empty(3)
     for i in range(n):
         for j in range(3):
-            bias = constant_bias[j]
-            if flicker_normals.shape[0]:
-                total = 0.0
-                for p in range(processes):
-                    x = flicker_decay[p] * flicker_state[p, j] + flicker_drive[p, j] * flicker_normals[i, p, j]
+            bias[j] = constant_bias[j]
+        if flicker:
+            total[:] = 0.0
+            for p in range(processes):
+                for j in range(3):
+                    x = flicker_decay[p] * flicker_state[p, j] + flicker_drive[p, j] * normals.standard_normal(flicker_bits)
                     flicker_state[p, j] = x
-                    total += x
-                bias += total
-            if walk_normals.shape[0]:
-                walk_value[j] += walk_step[j] * walk_normals[i, j]
-                bias += walk_value[j]
+                    total[j] += x
+            for j in range(3):
+                bias[j] += total[j]
+        if walk:
+            for j in range(3):
+                walk_value[j] += walk_step[j] * normals.standard_normal(walk_bits)
+                bias[j] += walk_value[j]
+        for j in range(3):
             value = (true[i, 0] * gain_t[0, j] + true[i, 1] * gain_t[1, j]) + true[i, 2] * gain_t[2, j]
-            value += bias * dt
+            value += bias[j] * dt
             if use_force:
                 value += (force[i, 0] * g_sensitivity_t[0, j] + force[i, 1] * g_sensitivity_t[1, j]) \
                     + force[i, 2] * g_sensitivity_t[2, j]
-            if white_normals.shape[0]:
-                value += white_step[j] * white_normals[i, j]
+            if white:
+                value += white_step[j] * normals.standard_normal(white_bits)
             out[i, j] = value
     if quantum > 0.0:
         quantize(out, quantum, residual)

@@ -3,8 +3,8 @@
 Inputs and outputs are increments per sample period (rad for gyros, m/s for accelerometers),
 as a FOG's pulse output and a quartz accelerometer's V/F converter deliver them. Quantization
 keeps its remainder from sample to sample, so it adds noise but never drift. The arithmetic is
-compiled (:mod:`bench.sensors.kernel`); the random numbers are drawn ahead in batches, one
-generator per process, so the streams are the same however the samples are chunked.
+compiled (:mod:`bench.sensors.kernel`), the random numbers drawn in its loop, one generator per
+noise process, so the streams are the same however the samples are chunked.
 """
 
 from __future__ import annotations
@@ -13,35 +13,9 @@ import math
 
 import numpy as np
 
-from bench.sensors import kernel
+from bench.sensors import kernel, normals
 from bench.sensors.error_model import TriadErrors
 from bench.sensors.noise import FLICKER_FLOOR, flicker_bank
-
-NORMALS_AHEAD = 1000
-"""Samples of normal draws fetched at once per process: numpy's cost is per call, not per number."""
-
-
-class NormalStream:
-    """Standard normal draws of one generator, (n, *shape) at a time, fetched ahead in batches."""
-
-    def __init__(self, rng: np.random.Generator, shape: tuple[int, ...], active: bool) -> None:
-        self.rng = rng
-        self.shape = shape
-        self.active = active
-        self.buffer = np.zeros((0, *shape))
-        self.used = 0
-
-    def take(self, n: int) -> np.ndarray:
-        if not self.active:
-            return np.zeros((0, *self.shape))
-        if self.used + n > len(self.buffer):
-            rest = self.buffer[self.used:]
-            fresh = self.rng.standard_normal((max(NORMALS_AHEAD, n - len(rest)), *self.shape))
-            self.buffer = np.concatenate([rest, fresh]) if len(rest) else fresh
-            self.used = 0
-        taken = self.buffer[self.used:self.used + n]
-        self.used += n
-        return taken
 
 
 class SensorTriad:
@@ -60,16 +34,22 @@ class SensorTriad:
         sigma = np.sqrt(unit_variances)[:, None] * floor[None, :]
         self.flicker_drive = sigma * np.sqrt(1.0 - self.flicker_decay**2)[:, None]
         self.flicker_state = sigma * flicker_rng.standard_normal(sigma.shape)
-        self.flicker = NormalStream(flicker_rng, sigma.shape, bool(np.any(floor > 0.0)))
+        self.flicker = bool(np.any(floor > 0.0))
         self.walk_step = np.asarray(errors.rate_random_walk, dtype=float) * math.sqrt(dt)
         self.walk_value = np.zeros(3)
-        self.walk = NormalStream(walk_rng, (3,), bool(np.any(self.walk_step > 0.0)))
-        self.white_step = errors.white_noise * math.sqrt(dt)
-        self.white = NormalStream(white_rng, (3,), bool(np.any(self.white_step)))
+        self.walk = bool(np.any(self.walk_step > 0.0))
+        self.white_step = np.asarray(errors.white_noise, dtype=float) * math.sqrt(dt)
+        self.white = bool(np.any(self.white_step))
+        self.generators = (flicker_rng, walk_rng, white_rng)
+        """Kept alive while the kernel draws from them through their pointers."""
+        self.flicker_rng, self.walk_rng, self.white_rng = (normals.pointers(g) for g in self.generators)
         self.gain_t = np.ascontiguousarray(errors.gain.T)
         self.g_sensitivity_t = np.ascontiguousarray(errors.g_sensitivity.T, dtype=float)
         self.has_g_sensitivity = bool(np.any(errors.g_sensitivity))
         self.residual = np.zeros(3)
+        self.constant_bias = np.asarray(self.total_constant_bias, dtype=float)
+        """The same, as the kernel takes it (computed once: neither part changes within a power-on)."""
+        self.quantum = float(errors.quantization)
 
     @property
     def total_constant_bias(self) -> np.ndarray:
@@ -81,13 +61,10 @@ class SensorTriad:
 
         ``force_increments`` (velocity increments, m/s) feed the g-sensitivity of gyros.
         """
-        n = len(true_increments)
         use_force = self.has_g_sensitivity and force_increments is not None
         true = np.ascontiguousarray(true_increments, dtype=float)
         force = np.ascontiguousarray(force_increments, dtype=float) if use_force else true
-        return kernel.measure(true, force, self.gain_t, self.g_sensitivity_t, use_force,
-                              np.asarray(self.total_constant_bias, dtype=float), self.dt,
-                              self.flicker_decay, self.flicker_drive, self.flicker_state, self.flicker.take(n),
-                              self.walk_step, self.walk_value, self.walk.take(n),
-                              np.asarray(self.white_step, dtype=float), self.white.take(n),
-                              float(self.errors.quantization), self.residual)
+        return kernel.measure(true, force, self.gain_t, self.g_sensitivity_t, use_force, self.constant_bias, self.dt,
+                              self.flicker, self.flicker_decay, self.flicker_drive, self.flicker_state, self.flicker_rng,
+                              self.walk, self.walk_step, self.walk_value, self.walk_rng,
+                              self.white, self.white_step, self.white_rng, self.quantum, self.residual)
