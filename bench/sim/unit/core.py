@@ -153,18 +153,18 @@ class SimulatedUnitCore:
         power_on_offset = self.unit.motion_samples - self.unit.samples
         outputs = {round(o.time * self.sample_rate_hz): o for o in step.outputs}
         messages: list[Attitude | RawData] = []
-        fs = self.sample_rate_hz
+        attitude_every, raw_every, nmea_every = self.output.decimations(self.sample_rate_hz)  # once a block
         latest_k: int | None = None
         for k in range(self.block_samples):
             index = first + k
-            if self.output.raw_rate_hz:
+            if raw_every:
                 self._raw_sum += step.dtheta[k], step.dv[k]
-                if self.output.raw_due(index, fs):
+                if index % raw_every == 0:
                     messages.append(self._raw(index))
             output = outputs.get(index - power_on_offset)
             if output is not None:
                 self._latest, latest_k = output, k
-            if self.output.attitude_due(index, fs) or self.output.nmea_due(index, fs):
+            if (attitude_every and index % attitude_every == 0) or (nmea_every and index % nmea_every == 0):
                 if output is not None:
                     messages.append(self._attitude(output, index))
                 elif self._latest is not None:

@@ -63,6 +63,11 @@ class OutputConfig:
     def fits(self, baudrate: int) -> bool:
         return self.bytes_per_second() <= LINE_LOAD_LIMIT * baudrate / 10.0
 
+    def decimations(self, sample_rate_hz: float) -> tuple[int | None, int | None, int | None]:
+        """Samples per attitude, raw and NMEA output (None: off): for loops that test every sample."""
+        return (_decimation(self.attitude_rate_hz, sample_rate_hz), _decimation(self.raw_rate_hz, sample_rate_hz),
+                _decimation(self.nmea_rate_hz, sample_rate_hz))
+
     def attitude_due(self, sample_index: int, sample_rate_hz: float) -> bool:
         return _due(self.attitude_rate_hz, sample_index, sample_rate_hz)
 

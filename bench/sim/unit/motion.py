@@ -63,6 +63,11 @@ class Tumbling:
     axis: np.ndarray
     rate: float
     start: float
+    _constants: tuple = field(init=False, repr=False, compare=False)
+    """The start attitude's quaternion and the unit axis: computed once, not every step."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_constants", (self.attitude.as_quat(), self.axis / np.linalg.norm(self.axis)))
 
     def body_to_ned(self, times: np.ndarray) -> Rotation:
         angle = np.clip(np.asarray(times) - self.start, 0.0, None) * self.rate
@@ -71,8 +76,8 @@ class Tumbling:
 
     def increments(self, site: Site, t0: float, n: int, dt: float) -> tuple[np.ndarray, np.ndarray]:
         times = t0 + dt * np.arange(n + 1)
-        unit_axis = self.axis / np.linalg.norm(self.axis)
-        quaternions = _tumble_quaternions(self.attitude.as_quat(), unit_axis, self.rate, self.start, times)
+        start, unit_axis = self._constants
+        quaternions = _tumble_quaternions(start, unit_axis, self.rate, self.start, times)
         return increments_from_quaternions(quaternions, site, dt)
 
 
@@ -94,13 +99,13 @@ def _earth_turn(latitude: float, dt: float) -> np.ndarray:
 
 @njit(cache=True)
 def _compose(p, q):
-    """scipy's quaternion product p * q, scalar last."""
-    px, py, pz, pw = p[0], p[1], p[2], p[3]
-    qx, qy, qz, qw = q[0], q[1], q[2], q[3]
-    return np.array([pw * qx + qw * px + (py * qz - pz * qy),
-                     pw * qy + qw * py + (pz * qx - px * qz),
-                     pw * qz + qw * pz + (px * qy - py * qx),
-                     pw * qw - (px * qx + py * qy + pz * qz)])
+    """scipy's quaternion product p * q, scalar last (tuples: no allocation per sample)."""
+    px, py, pz, pw = p
+    qx, qy, qz, qw = q
+    return (pw * qx + qw * px + (py * qz - pz * qy),
+            pw * qy + qw * py + (pz * qx - px * qz),
+            pw * qz + qw * pz + (px * qy - py * qx),
+            pw * qw - (px * qx + py * qy + pz * qz))
 
 
 @njit(cache=True)
@@ -108,6 +113,7 @@ def _increments(q_nb, earth, force_ned, dt):
     n = q_nb.shape[0] - 1
     dtheta = np.empty((n, 3))
     force = np.empty((n + 1, 3))
+    earth_q = (earth[0], earth[1], earth[2], earth[3])
     for i in range(n + 1):
         x, y, z, w = -q_nb[i, 0], -q_nb[i, 1], -q_nb[i, 2], q_nb[i, 3]  # c_bn
         vx, vy, vz = force_ned[0], force_ned[1], force_ned[2]
@@ -116,17 +122,17 @@ def _increments(q_nb, earth, force_ned, dt):
         force[i, 1] = vy + w * ty + (z * tx - x * tz)
         force[i, 2] = vz + w * tz + (x * ty - y * tx)
         if i < n:
-            c_bn = np.array([x, y, z, w])
-            r = _compose(_compose(c_bn, earth), q_nb[i + 1])
-            if r[3] < 0.0:
-                r = -r
-            angle = 2.0 * np.arctan2(np.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]), r[3])
+            rx, ry, rz, rw = _compose(_compose((x, y, z, w), earth_q),
+                                      (q_nb[i + 1, 0], q_nb[i + 1, 1], q_nb[i + 1, 2], q_nb[i + 1, 3]))
+            if rw < 0.0:
+                rx, ry, rz, rw = -rx, -ry, -rz, -rw
+            angle = 2.0 * np.arctan2(np.sqrt(rx * rx + ry * ry + rz * rz), rw)
             if angle <= 1e-3:
                 angle2 = angle * angle
                 scale = 2.0 + angle2 / 12.0 + 7.0 * angle2 * angle2 / 2880.0
             else:
                 scale = angle / np.sin(angle / 2.0)
-            dtheta[i, 0], dtheta[i, 1], dtheta[i, 2] = scale * r[0], scale * r[1], scale * r[2]
+            dtheta[i, 0], dtheta[i, 1], dtheta[i, 2] = scale * rx, scale * ry, scale * rz
     dv = np.empty((n, 3))
     for i in range(n):
         for j in range(3):
@@ -138,6 +144,7 @@ def _increments(q_nb, earth, force_ned, dt):
 def _tumble_quaternions(start, unit_axis, rate, begin, times):
     """attitude * R(rate (t - begin)+ about the axis), scalar last, with scipy's rotation-vector formula."""
     out = np.empty((len(times), 4))
+    s = (start[0], start[1], start[2], start[3])
     for i in range(len(times)):
         angle = max(times[i] - begin, 0.0) * rate
         rv = angle * unit_axis
@@ -147,6 +154,5 @@ def _tumble_quaternions(start, unit_axis, rate, begin, times):
             scale = 0.5 - norm2 / 48.0 + norm2 * norm2 / 3840.0
         else:
             scale = np.sin(norm / 2.0) / norm
-        q = np.array([scale * rv[0], scale * rv[1], scale * rv[2], np.cos(norm / 2.0)])
-        out[i] = _compose(start, q)
+        out[i] = _compose(s, (scale * rv[0], scale * rv[1], scale * rv[2], np.cos(norm / 2.0)))
     return out

@@ -257,12 +257,13 @@ class SerialServer:
         out = bytearray()
         fs = self.core.sample_rate_hz
         cfg = self._output
+        attitude_every, _, nmea_every = cfg.decimations(fs)  # once a block, not per message
         for message in messages:
             if isinstance(message, Attitude):
                 index = round(message.time_us * fs / 1e6)
-                if cfg.attitude_due(index, fs):
+                if attitude_every and index % attitude_every == 0:
                     out += self._encoder.encode(message)[1]
-                if cfg.nmea_due(index, fs):
+                if nmea_every and index % nmea_every == 0:
                     out += nmea.encode_attitude(message)
             elif cfg.raw_rate_hz:
                 out += self._encoder.encode(message)[1]
