@@ -26,6 +26,7 @@ from bench.engine.engine import Engine
 from bench.engine.events import Event, LogLine, State
 from bench.engine.parameters import parse_assignments
 from bench.engine.procedure import load_procedure
+from bench.history.control_chart import record_charts
 from bench.records.history import History, entry_from_record
 from bench.records.lock import RecordLock
 from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, SUMMARY, Record, campaign_id, software_identity
@@ -152,6 +153,10 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
                                    math.degrees(station.site.latitude), results, engine.context.measurements)
             record.write_json(SUMMARY, summary)
             warning = _remember(history, record, procedure, summary)
+            charts = record_charts(history, record.directory, summary)  # with this campaign's row in
+            if charts is not None:
+                summary["control_chart"] = charts
+                record.write_json(SUMMARY, summary)
             outcome = Outcome(EXIT_PASS if summary["verdict"] == "PASS" else EXIT_FAIL, record.directory, summary,
                               "", spent, warning)
     if closing.problems:

@@ -1,17 +1,21 @@
-"""The campaign history from the SQLite database, with verdicts; open or regenerate a record's report."""
+"""The campaign history, with verdicts; open or regenerate a record's report; the control chart of the selected
+campaign's unit on its station, and every chart out of control at its latest campaign named above the table."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from PyQt6.QtCore import QUrl, pyqtSignal
+from PyQt6.QtCore import Qt, QUrl, pyqtSignal
 from PyQt6.QtGui import QColor, QDesktopServices
 from PyQt6.QtWidgets import (
-    QAbstractItemView, QHBoxLayout, QPushButton, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget,
+    QAbstractItemView, QHBoxLayout, QLabel, QPushButton, QSplitter, QTableWidget, QTableWidgetItem, QVBoxLayout,
+    QWidget,
 )
 
+from bench.history.control_chart import unit_charts
 from bench.history.display import figures_text, local_time
 from bench.gui.campaign import render_in_thread
+from bench.gui.control_chart_view import ALARM_STYLE, ControlChartView
 from bench.records.history import Entry, History
 from bench.records.record import REPORT_HTML, REPORT_PDF, SUMMARY
 
@@ -53,8 +57,18 @@ class HistoryPanel(QWidget):
         for b in (self.refresh_button, self.open_button, self.regenerate_button, self.resume_button):
             buttons.addWidget(b)
         buttons.addStretch(1)
+        self.alarms = QLabel("")
+        self.alarms.setObjectName("history-alarms")
+        self.alarms.setWordWrap(True)
+        self.alarms.setStyleSheet(ALARM_STYLE)
+        self.chart_view = ControlChartView()
+        self.chart_view.log.connect(self.log)
+        split = QSplitter(Qt.Orientation.Vertical)
+        split.addWidget(self.table)
+        split.addWidget(self.chart_view)
         layout = QVBoxLayout(self)
-        layout.addWidget(self.table)
+        layout.addWidget(self.alarms)
+        layout.addWidget(split)
         layout.addLayout(buttons)
         self._renders: list[object] = []
         self.table.itemSelectionChanged.connect(self._selection_changed)
@@ -62,10 +76,15 @@ class HistoryPanel(QWidget):
 
     def refresh(self) -> None:
         try:
-            self.entries = list(reversed(History(self.history).entries()))  # newest first
+            store = History(self.history)
+            self.entries = list(reversed(store.entries()))  # newest first
+            alarms = [c.summary() for station, unit in sorted({(e.station, e.unit_serial) for e in self.entries})
+                      for c in unit_charts(store, station=station, unit=unit) if c.points[-1].out]
         except Exception as exc:  # a locked or broken database is reported, not raised
             self.log.emit("error", f"history: {exc}")
             return
+        self.alarms.setText("\n".join(alarms))
+        self.alarms.setVisible(bool(alarms))
         self.table.setRowCount(len(self.entries))
         for row, e in enumerate(self.entries):
             figures = figures_text(e.key_figures)
@@ -81,6 +100,8 @@ class HistoryPanel(QWidget):
     def _selection_changed(self) -> None:
         entry = self.selected()
         self.resume_button.setEnabled(entry is not None and entry.verdict == "UNFINISHED")
+        if entry is not None:
+            self.chart_view.show_unit(History(self.history), entry.station, entry.unit_serial)
 
     def request_resume(self) -> None:
         entry = self.selected()

@@ -1,4 +1,4 @@
-"""A control chart as a PNG or SVG file (matplotlib, no display needed)."""
+"""A control chart drawn with matplotlib: as a PNG or SVG file (no display needed), or on the report's axes."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
 
 from bench.config import ConfigError  # noqa: E402
 from bench.history.control_chart import SHEWHART, Chart  # noqa: E402
@@ -15,12 +16,9 @@ from bench.history.control_chart import SHEWHART, Chart  # noqa: E402
 FORMATS = (".png", ".svg")
 
 
-def plot(chart: Chart, path: Path) -> Path:
-    """The chart's values (and EWMA), its limits and its out-of-control campaigns in red, into ``path``."""
-    if path.suffix.lower() not in FORMATS:
-        raise ConfigError(path, "", "a .png or .svg file name")
+def draw(axes: Axes, chart: Chart) -> None:
+    """The chart's values (and EWMA), its limits and its out-of-control campaigns in red, on ``axes``."""
     index = list(range(1, len(chart.points) + 1))
-    figure, axes = plt.subplots(figsize=(8.0, 3.6), layout="constrained")
     axes.plot(index, [p.value for p in chart.points], "o-" if chart.method == SHEWHART else "o", color="0.35",
               markersize=4, linewidth=1, label=chart.figure)
     if chart.method != SHEWHART:
@@ -37,6 +35,14 @@ def plot(chart: Chart, path: Path) -> Path:
     axes.set_ylabel(chart.figure)
     axes.set_title(f"{chart.unit} on {chart.station or 'any station'}: {chart.method}", fontsize=10)
     axes.legend(fontsize=7, loc="best")
+
+
+def plot(chart: Chart, path: Path) -> Path:
+    """The chart into ``path`` (.png or .svg)."""
+    if path.suffix.lower() not in FORMATS:
+        raise ConfigError(path, "", "a .png or .svg file name")
+    figure, axes = plt.subplots(figsize=(8.0, 3.6), layout="constrained")
+    draw(axes, chart)
     figure.savefig(path)
     plt.close(figure)
     return path

@@ -14,7 +14,11 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from bench.history.entry import Entry
+from pathlib import Path
+from typing import Any
+
+from bench.history.entry import Entry, entry_from_record
+from bench.history.errors import HistoryError
 from bench.history.store import History
 
 D2, D4 = 1.128, 3.267
@@ -113,6 +117,53 @@ def station_alarms(history: History, *, station: str, check_standards: Sequence[
             if drawn.points and drawn.points[-1].out:
                 out.append(drawn)
     return out
+
+
+def unit_charts(history: History, *, station: str, unit: str, method: str = EWMA, baseline: int = 10) -> list[Chart]:
+    """The chart of every key figure ``unit`` has in at least two finished campaigns on ``station``."""
+    entries = history.entries(unit=unit, station=station)
+    charts = [chart(series(entries, figure), method=method, baseline=baseline, station=station, unit=unit,
+                    figure=figure) for figure in sorted({k for e in entries for k in e.key_figures})]
+    return [c for c in charts if len(c.points) >= 2]
+
+
+def record_charts(history: str | Path, record_dir: Path, results: dict[str, Any], *, method: str = EWMA,
+                  baseline: int = 10) -> dict[str, Any] | None:
+    """The ``control_chart`` section of a finished campaign's results: the charts of its unit on its station as
+    the history has them once the campaign's own row is in (the report's section draws them). None when there
+    is nothing to chart yet or the history cannot be read (the campaign's row may be queued): a report is never
+    held up by its database."""
+    entry = entry_from_record(record_dir, results)
+    try:
+        charts = unit_charts(History(history), station=entry.station, unit=entry.unit_serial, method=method,
+                             baseline=baseline)
+    except HistoryError:
+        return None
+    if not charts:
+        return None
+    return {"station": entry.station, "unit": entry.unit_serial, "method": method, "baseline": baseline,
+            "alarm": any(c.points[-1].out for c in charts), "charts": [to_json(c) for c in charts]}
+
+
+def to_json(drawn: Chart) -> dict[str, Any]:
+    """A chart as results.json keeps it (no limits yet: null, not NaN)."""
+    def number(x: float) -> float | None:
+        return None if math.isnan(x) else x
+    return {"figure": drawn.figure, "method": drawn.method, "baseline": drawn.baseline,
+            "center": number(drawn.center), "sigma": number(drawn.sigma), "summary": drawn.summary(),
+            "points": [{"started": p.started, "record": p.record_path, "value": p.value, "statistic": p.statistic,
+                        "lower": number(p.lower), "upper": number(p.upper), "out": p.out, "reason": p.reason}
+                       for p in drawn.points]}
+
+
+def from_json(data: dict[str, Any], *, station: str, unit: str) -> Chart:
+    """A chart back from :func:`to_json` (the report's section and its plot)."""
+    def number(x: float | None) -> float:
+        return math.nan if x is None else float(x)
+    points = [Point(p["started"], p["record"], float(p["value"]), float(p["statistic"]), number(p["lower"]),
+                    number(p["upper"]), bool(p["out"]), p["reason"]) for p in data["points"]]
+    return Chart(station, unit, data["figure"], data["method"], int(data["baseline"]), number(data["center"]),
+                 number(data["sigma"]), points)
 
 
 def series(entries: Sequence[Entry], figure: str) -> list[tuple[str, str, float]]:

@@ -24,3 +24,4 @@ def register(section: Section) -> Section:
 from bench.reports.sections import error_inversion  # noqa: E402,F401
 from bench.reports.sections import calibration  # noqa: E402,F401
 from bench.reports.sections import noise  # noqa: E402,F401
+from bench.reports.sections import control_chart  # noqa: E402,F401
