@@ -18,6 +18,7 @@ import dataclasses
 import json
 import math
 import os
+from functools import lru_cache
 from pathlib import Path
 from urllib.parse import quote
 
@@ -235,9 +236,7 @@ class SimulatedUnitCore:
         return round(index * 1e6 / self.sample_rate_hz)
 
     def _attitude(self, output: Output, index: int) -> Attitude:
-        flags = StatusFlags(int(output.status))
-        if self.from_nvm:
-            flags |= StatusFlags.CALIBRATION_FROM_NVM
+        flags = _flags(int(output.status), self.from_nvm)
         return Attitude(self._stamp(index), math.degrees(output.heading), math.degrees(output.pitch),
                         math.degrees(output.roll), output.attitude, int(output.stage), flags,
                         math.degrees(output.latitude))
@@ -248,6 +247,13 @@ class SimulatedUnitCore:
         return RawData(self._stamp(index), round(samples * 1e6 / self.sample_rate_hz),
                        tuple(float(v) for v in dtheta), tuple(float(v) for v in dv),
                        self.definition.temperature_c)
+
+
+@lru_cache(maxsize=64)
+def _flags(status: int, from_nvm: bool) -> StatusFlags:
+    """The message's status flags (an enum built once per combination, not at every sample)."""
+    flags = StatusFlags(status)
+    return flags | StatusFlags.CALIBRATION_FROM_NVM if from_nvm else flags
 
 
 class IncrementSum:
