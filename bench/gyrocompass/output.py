@@ -26,9 +26,13 @@ class Status(enum.IntFlag):
     """The base moved during stage 1, which then restarted."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Output:
-    """One update of the unit (angles in rad)."""
+    """One update of the unit (angles in rad).
+
+    Frozen, with an ``__init__`` that fills the instance's dict in one call: the generated one's nine
+    ``object.__setattr__`` calls were a tenth of the simulated unit's time (ten outputs a unit second).
+    """
 
     time: float
     """Unit time at the end of the update, s since power-on."""
@@ -42,3 +46,8 @@ class Output:
     status: Status
     frame_azimuth: float
     """Psi_K: azimuth of the modelled horizon frame from north, clockwise, rad."""
+
+    def __init__(self, time: float, heading: float, pitch: float, roll: float, attitude: Quaternion,
+                 latitude: float, stage: Stage, status: Status, frame_azimuth: float) -> None:
+        self.__dict__.update(time=time, heading=heading, pitch=pitch, roll=roll, attitude=attitude,
+                             latitude=latitude, stage=stage, status=status, frame_azimuth=frame_azimuth)

@@ -75,10 +75,8 @@ class Tumbling:
         return self.attitude * Rotation.from_rotvec(angle[:, None] * unit_axis[None, :])
 
     def increments(self, site: Site, t0: float, n: int, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        times = t0 + dt * np.arange(n + 1)
         start, unit_axis = self._constants
-        quaternions = _tumble_quaternions(start, unit_axis, self.rate, self.start, times)
-        return increments_from_quaternions(quaternions, site, dt)
+        return _tumble_increments(start, unit_axis, self.rate, self.start, t0, n, dt, *_site_constants(site, dt))
 
 
 def increments_from_attitudes(c_nb: Rotation, site: Site, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -88,13 +86,16 @@ def increments_from_attitudes(c_nb: Rotation, site: Site, dt: float) -> tuple[np
 
 def increments_from_quaternions(q_nb: np.ndarray, site: Site, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """As :func:`increments_from_attitudes`, from body-to-NED quaternions (n + 1, 4), scalar last as scipy's."""
-    return _increments(np.ascontiguousarray(q_nb, dtype=float), _earth_turn(site.latitude, dt),
-                       specific_force_ned(site.gravity), dt)
+    return _increments(np.ascontiguousarray(q_nb, dtype=float), *_site_constants(site, dt), dt)
 
 
 @lru_cache(maxsize=64)
-def _earth_turn(latitude: float, dt: float) -> np.ndarray:
-    return Rotation.from_rotvec(earth_rate_ned(latitude) * dt).as_quat()
+def _site_constants(site: Site, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The Earth's turn over one sample (a quaternion) and the specific force at rest in NED (read-only)."""
+    constants = Rotation.from_rotvec(earth_rate_ned(site.latitude) * dt).as_quat(), specific_force_ned(site.gravity)
+    for array in constants:
+        array.flags.writeable = False
+    return constants
 
 
 @njit(cache=True)
@@ -156,3 +157,10 @@ def _tumble_quaternions(start, unit_axis, rate, begin, times):
             scale = np.sin(norm / 2.0) / norm
         out[i] = _compose(s, (scale * rv[0], scale * rv[1], scale * rv[2], np.cos(norm / 2.0)))
     return out
+
+
+@njit(cache=True)
+def _tumble_increments(start, unit_axis, rate, begin, t0, n, dt, earth, force_ned):
+    """A tumble's increments of the ``n`` samples after ``t0`` in one call (the two kernels above, in turn)."""
+    times = t0 + dt * np.arange(n + 1)
+    return _increments(_tumble_quaternions(start, unit_axis, rate, begin, times), earth, force_ned, dt)
