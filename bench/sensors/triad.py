@@ -51,6 +51,14 @@ class SensorTriad:
         """The same, as the kernel takes it (computed once: neither part changes within a power-on)."""
         self.quantum = float(errors.quantization)
 
+    def __getstate__(self) -> dict:
+        """A copy or a pickle keeps the generators, never the addresses of this one's (they are re-read)."""
+        return {k: v for k, v in self.__dict__.items() if k not in ("flicker_rng", "walk_rng", "white_rng")}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self.flicker_rng, self.walk_rng, self.white_rng = (normals.pointers(g) for g in self.generators)
+
     @property
     def total_constant_bias(self) -> np.ndarray:
         """Fixed plus this power-on's turn-on bias, signal units."""
