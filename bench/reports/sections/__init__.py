@@ -25,3 +25,4 @@ from bench.reports.sections import error_inversion  # noqa: E402,F401
 from bench.reports.sections import calibration  # noqa: E402,F401
 from bench.reports.sections import noise  # noqa: E402,F401
 from bench.reports.sections import dynamic  # noqa: E402,F401
+from bench.reports.sections import control_chart  # noqa: E402,F401

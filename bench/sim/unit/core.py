@@ -18,6 +18,7 @@ import dataclasses
 import json
 import math
 import os
+from functools import lru_cache
 from pathlib import Path
 from urllib.parse import quote
 
@@ -153,18 +154,18 @@ class SimulatedUnitCore:
         power_on_offset = self.unit.motion_samples - self.unit.samples
         outputs = {round(o.time * self.sample_rate_hz): o for o in step.outputs}
         messages: list[Attitude | RawData] = []
-        fs = self.sample_rate_hz
+        attitude_every, raw_every, nmea_every = self.output.decimations(self.sample_rate_hz)  # once a block
         latest_k: int | None = None
         for k in range(self.block_samples):
             index = first + k
-            if self.output.raw_rate_hz:
+            if raw_every:
                 self._raw_sum += step.dtheta[k], step.dv[k]
-                if self.output.raw_due(index, fs):
+                if index % raw_every == 0:
                     messages.append(self._raw(index))
             output = outputs.get(index - power_on_offset)
             if output is not None:
                 self._latest, latest_k = output, k
-            if self.output.attitude_due(index, fs) or self.output.nmea_due(index, fs):
+            if (attitude_every and index % attitude_every == 0) or (nmea_every and index % nmea_every == 0):
                 if output is not None:
                     messages.append(self._attitude(output, index))
                 elif self._latest is not None:
@@ -235,9 +236,7 @@ class SimulatedUnitCore:
         return round(index * 1e6 / self.sample_rate_hz)
 
     def _attitude(self, output: Output, index: int) -> Attitude:
-        flags = StatusFlags(int(output.status))
-        if self.from_nvm:
-            flags |= StatusFlags.CALIBRATION_FROM_NVM
+        flags = _flags(int(output.status), self.from_nvm)
         return Attitude(self._stamp(index), math.degrees(output.heading), math.degrees(output.pitch),
                         math.degrees(output.roll), output.attitude, int(output.stage), flags,
                         math.degrees(output.latitude))
@@ -248,6 +247,13 @@ class SimulatedUnitCore:
         return RawData(self._stamp(index), round(samples * 1e6 / self.sample_rate_hz),
                        tuple(float(v) for v in dtheta), tuple(float(v) for v in dv),
                        self.definition.temperature_c)
+
+
+@lru_cache(maxsize=64)
+def _flags(status: int, from_nvm: bool) -> StatusFlags:
+    """The message's status flags (an enum built once per combination, not at every sample)."""
+    flags = StatusFlags(status)
+    return flags | StatusFlags.CALIBRATION_FROM_NVM if from_nvm else flags
 
 
 class IncrementSum:
