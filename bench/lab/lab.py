@@ -84,7 +84,7 @@ def lab_of(station_source: Path, lab_file: Path | None) -> Lab | None:
     if lab_file is None:
         return None
     if not lab_file.is_file():
-        raise ConfigError(station_source, "station.lab", "a lab file (TOML) relative to the station file",
+        raise ConfigError(station_source, "station.lab", "a lab file (TOML), absolute or relative to the repository root",
                           str(lab_file))
     return load_lab(lab_file)
 

@@ -53,8 +53,6 @@ class ServedStation:
         header = data.setdefault("station", {})
         header["name"] = f"{header.get('name', 'sim')}-served"
         header["description"] = f"served by `bench sim serve` from {self.station.source}"
-        if self.station.lab is not None:  # relative to the station file, which the client file is not beside
-            header["lab"] = str(self.station.lab.resolve())
         return data
 
     def write_client_station(self, path: Path) -> None:

@@ -1,8 +1,8 @@
 """Reading a station file into a :class:`Station`, refusing anything unclear.
 
-Relative paths inside a station file (``[simulation] unit``) are resolved against the
-repository root, so every shipped station can name ``fixtures/...`` the same way; the one
-exception is ``[station] lab``, relative to the station file (a lab's stations sit beside its lab file).
+Relative paths inside a station file (``[station] lab``, ``[simulation] unit``, a drive's ``eds``) are
+resolved against the repository root, so every shipped station can name ``fixtures/...`` the same way and a
+copy of a station file (a study's seed, a served station's client file) names the same files.
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ def load_station(path: str | Path) -> Station:
     name = header.str("name", Path(path).stem)
     header.str("description", "")
     lab = Path(header.str("lab")) if header.has("lab") else None  # read by bench.lab.lab_of, which checks it
-    lab = lab if lab is None or lab.is_absolute() else Path(path).parent / lab
+    lab = lab if lab is None or lab.is_absolute() else REPO_ROOT / lab
     history = header.str("history", "")
     simulated = root.has("simulation")
     can = _can(root.table("can", required=True), simulated)

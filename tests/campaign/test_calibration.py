@@ -41,8 +41,6 @@ def station_with_table_errors(tmp_path: Path) -> Path:
     lines = []
     for line in (ROOT / "fixtures" / "stations" / "sim-kpa5.toml").read_text().splitlines():
         key = line.split("=")[0].strip()
-        if key == "lab":  # the copy sits elsewhere: the lab file by its absolute path
-            line = f'lab = "{ROOT / "fixtures" / "labs" / "sim-lab.toml"}"'
         if line.startswith(("mount_misalignment_arcsec", "position_noise_arcsec")):
             line = f"{key} = {'[0.0, 0.0, 0.0]' if key.startswith('mount') else 0.0}"
         lines.append(line)

@@ -19,7 +19,7 @@ def test_bench_run_records_the_operator_and_the_lab_and_warns_of_the_certificate
                    .replace('rule = "simple"', 'rule = "guarded-acceptance"'))
     station = tmp_path / "station.toml"
     station.write_text((ROOT / "fixtures" / "stations" / "sim-kpa5.toml").read_text().replace(
-        'lab = "../labs/sim-lab.toml"', 'lab = "lab.toml"'))
+        'lab = "fixtures/labs/sim-lab.toml"', f'lab = "{lab}"'))
     done = subprocess.run([sys.executable, "-m", "bench.cli.main", "run", "run_to_run", "--station", str(station),
                            *SHORT, "--operator", "O. Perator", "--out", str(tmp_path / "record"),
                            "--history", str(tmp_path / "history.sqlite")],

@@ -24,7 +24,7 @@ def test_the_shipped_lab_file_reads_and_sim_kpa5_names_it():
     assert lab.certificate == TableCertificate("SIM-TT-0001", dt.date(2027, 12, 31), 30)
     assert lab.decision_rule == {"decision_rule": "simple"} and lab.history == ""
     station = load_station(ROOT / "fixtures" / "stations" / "sim-kpa5.toml")
-    assert station.lab.resolve() == SIM_LAB.resolve()  # relative to the station file, not to the repository
+    assert station.lab.resolve() == SIM_LAB.resolve()  # relative to the repository, as every path of a station
     assert lab_of(station.source, station.lab).name == lab.name
     assert load_station(ROOT / "fixtures" / "stations" / "sim.toml").lab is None
 
@@ -59,7 +59,7 @@ def test_a_station_naming_a_missing_lab_file_names_the_station_and_its_key(tmp_p
     station.write_text((ROOT / "fixtures" / "stations" / "sim.toml").read_text().replace(
         'name = "sim"', 'name = "sim"\nlab = "labs/nowhere.toml"'))
     loaded = load_station(station)
-    assert loaded.lab == tmp_path / "labs" / "nowhere.toml"
+    assert loaded.lab == ROOT / "labs" / "nowhere.toml"  # relative to the repository root
     with pytest.raises(ConfigError, match="station.lab: expected a lab file") as caught:
         lab_of(loaded.source, loaded.lab)
     assert caught.value.source == str(station)
