@@ -340,6 +340,12 @@ def history_target(given: str | Path | None, station: Station, lab_history: str)
     return given if given is not None else station.history or lab_history or HISTORY
 
 
+def station_history(station: Station) -> str | Path:
+    """The history a station's campaigns go to when none is given (for the GUI and ``bench history``)."""
+    lab = lab_of(station.source, station.lab)
+    return history_target(None, station, lab.history if lab else "")
+
+
 def lookup_lab_history(record: Record | None) -> str:
     """A resumed campaign's lab database, as its snapshot recorded the lab."""
     lab = (record.snapshot.get("lab") or {}) if record is not None else {}

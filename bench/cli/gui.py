@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from bench.campaign.runner import HISTORY
+from bench.campaign.runner import station_history
 from bench.cli.arguments import number
 from bench.station import DEFAULT_STATION, load_station
 
@@ -17,8 +17,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                                                "`bench sim serve` or hardware is reached through its file.")
     parser.add_argument("--station", type=Path, default=DEFAULT_STATION, help="station file")
     parser.add_argument("--sim-unit", type=Path, help="simulated unit definition (overrides a simulated station's)")
-    parser.add_argument("--history", default=HISTORY, metavar="PATH|URL",
-                        help="campaign history: an SQLite file or a database URL (sqlite:///…, postgresql+psycopg://…)")
+    parser.add_argument("--history", default=None, metavar="PATH|URL",
+                        help="campaign history: an SQLite file or a database URL (sqlite:///…, postgresql+psycopg://…); "
+                             "default: the station file's [station] history, else its lab's, else reports/history.sqlite")
     parser.add_argument("--procedure", default="run_to_run", help="procedure shown first")
     parser.add_argument("--no-connect", action="store_true", help="do not open the station at start-up")
     parser.add_argument("--sim-speed", type=number(above=0.0, maximum=1000.0), default=1.0, metavar="X",
@@ -27,9 +28,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    load_station(args.station)  # a bad station file is a ConfigError (exit 2) before any window opens
+    station = load_station(args.station)  # a bad station file is a ConfigError (exit 2) before any window opens
+    history = args.history if args.history is not None else station_history(station)
     from bench.gui.app import run_gui  # Qt is loaded only for this command
     from bench.gui.window import GuiSettings
 
-    return run_gui(GuiSettings(station=args.station, sim_unit=args.sim_unit, history=args.history,
+    return run_gui(GuiSettings(station=args.station, sim_unit=args.sim_unit, history=history,
                                connect=not args.no_connect, idle_speed=args.sim_speed, procedure=args.procedure))

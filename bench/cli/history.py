@@ -7,6 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from bench.campaign.runner import station_history
 from bench.history import History
 from bench.history.chart_plot import plot
 from bench.history.control_chart import METHODS, SHEWHART, station_chart
@@ -15,6 +16,7 @@ from bench.history.entry import VERDICTS
 from bench.history.export import to_csv, to_json
 from bench.history.location import require_existing
 from bench.history.store import DEFAULT_HISTORY
+from bench.station import load_station
 
 EXIT_OK, EXIT_ALARM = 0, 1
 
@@ -27,6 +29,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                     "(exit 1 when its latest campaign is out of control).")
     parser.add_argument("--history", default=None, metavar="PATH|URL",
                         help="an SQLite file or a database URL (sqlite:///…, postgresql+psycopg://…)")
+    parser.add_argument("--station-file", type=Path, metavar="FILE",
+                        help="the history this station file's campaigns go to ([station] history, else its lab's)")
     parser.add_argument("--unit", help="a unit's serial number")
     parser.add_argument("--station", help="a station's name ([station] name of its file)")
     parser.add_argument("--procedure", help="a procedure name")
@@ -48,6 +52,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.history is None and args.station_file is not None:
+        args.history = station_history(load_station(args.station_file))
     target = args.history if args.history is not None else DEFAULT_HISTORY
     history = History(target)
     if args.rebuild:
@@ -59,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
     if args.flush:
         print(f"{history.flush()} queued row(s) written to {history.name}")
         return EXIT_OK
-    if args.history is None and not Path(DEFAULT_HISTORY).exists():
+    if str(target) == str(DEFAULT_HISTORY) and not Path(DEFAULT_HISTORY).exists():
         print(f"no campaigns yet ({DEFAULT_HISTORY} does not exist)")
         return EXIT_OK
     require_existing(history.url)

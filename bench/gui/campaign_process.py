@@ -60,7 +60,7 @@ class CampaignRequest:
     assignments: list[str] = field(default_factory=list)
     sim_unit: Path | None = None
     out: Path | None = None
-    history: Path = HISTORY
+    history: str | Path = HISTORY
     render_report: bool = True
     resume: Path | None = None
     """An unfinished record to go on with (run_campaign(resume=...): its procedure and parameters)."""

@@ -29,7 +29,7 @@ class HistoryPanel(QWidget):
     resume_requested = pyqtSignal(str)
     """The record directory of an unfinished campaign the operator wants to go on with."""
 
-    def __init__(self, history: Path, parent: QWidget | None = None) -> None:
+    def __init__(self, history: str | Path, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.history = history
         self.entries: list[Entry] = []

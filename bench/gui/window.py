@@ -34,7 +34,8 @@ from bench.station import DEFAULT_STATION
 class GuiSettings:
     station: Path = DEFAULT_STATION
     sim_unit: Path | None = None
-    history: Path = HISTORY
+    history: str | Path = HISTORY
+    """An SQLite file or a database URL (``bench gui`` resolves the station's or its lab's)."""
     records: Path | None = None
     """Folder for new records (each campaign a subfolder); None: reports/<serial>/<campaign id>."""
     connect: bool = True
@@ -92,7 +93,8 @@ class MainWindow(QMainWindow):
         self.history.log.connect(self.log.add)
         self.history.report_ready.connect(self._report_regenerated)
         self.history.resume_requested.connect(lambda path: self.resume_campaign(Path(path)))
-        self.journal = OperatorJournal(settings.history.parent / JOURNAL)
+        beside = HISTORY.parent if "://" in str(settings.history) else Path(settings.history).parent
+        self.journal = OperatorJournal(beside / JOURNAL)  # beside an SQLite history, else under reports/
         self.station.confirmed.connect(self.journal.add)
         self.connection.error.connect(self._station_error)
         self.connection.done.connect(lambda text: self.log.add("info", text))
