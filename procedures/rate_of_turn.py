@@ -48,9 +48,9 @@ PARAMETERS = Parameters(
               doc="averaging window just before the turn and just after it (from window_s/2 after the end)"),
     Parameter("settle_s", float, 5.0, unit="s", minimum=0.0, doc="unit time after the table settled"),
     Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0),
-    Parameter("limit_during_deg", float, 2.0, unit="deg", minimum=0.0,
-              doc="|heading error| during a turn, x sec(latitude): IMO A.424 dynamic error after a rapid "
-                  "alteration of course (2 deg), applied during the turn"),
+    Parameter("limit_during_deg", float, 3.0, unit="deg", minimum=0.0,
+              doc="|heading error| during a turn (not scaled by latitude): IMO A.821(19) 4.2.3, error due to a "
+                  "rapid alteration of course of 180 deg at up to 20 deg/s, ±3 deg"),
     Parameter("limit_after_deg", float, 0.75, unit="deg", minimum=0.0,
               doc="|heading error| just after a turn, x sec(latitude): ISO 22090-1 settle point error "
                   "(±0.75 deg sec φ)"),
@@ -91,7 +91,7 @@ def run(session: Session, p: Values) -> dict:
     turns = [session.step(key, lambda: _turn(session, rate, p)) for key, rate in zip(keys, rates(p))]
     return session.step(last, lambda: {"rate_of_turn": {
         "turns": turns, "latitude_deg": math.degrees(session.station.site.latitude),
-        "limit_during_deg": p.limit_during_deg * sec_latitude(session),
+        "limit_during_deg": p.limit_during_deg,
         "limit_after_deg": p.limit_after_deg * sec_latitude(session)}},
         repeat=True)
 
@@ -113,9 +113,9 @@ def _turn(session: Session, rate_deg_s: float, p: Values) -> dict:
     trajectory = _trajectory(session, rate_deg_s, p)
     data = capture(session, trajectory, 1.0, p.after_s)
     result = analyse_turn(session.station, data, rate, p.window_s)
-    u_ref, sec = result.u_reference_max_deg, sec_latitude(session)  # the limits x sec(latitude), as stated
+    u_ref, sec = result.u_reference_max_deg, sec_latitude(session)  # the limits as the standards state them
     session.measure(DURING, abs(result.error_during_max_deg), rate=rate_deg_s, uncertainty=u_ref,
-                    high=p.limit_during_deg * sec)
+                    high=p.limit_during_deg)
     session.measure(AFTER, result.error_after_deg, rate=rate_deg_s, uncertainty=u_ref,
                     low=-p.limit_after_deg * sec, high=p.limit_after_deg * sec)
     session.measure(CHANGE, result.change_deg, rate=rate_deg_s)

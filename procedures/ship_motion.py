@@ -40,8 +40,8 @@ PARAMETERS = Parameters(
     Parameter("limit_mean_deg", float, 0.75, unit="deg", minimum=0.0,
               doc="|mean heading error| in motion, x sec(latitude): ISO 22090-1 settle point error (±0.75 deg sec φ)"),
     Parameter("limit_peak_deg", float, 1.0, unit="deg", minimum=0.0,
-              doc="|peak heading error| in motion, x sec(latitude): IMO A.424 error due to rolling, pitching and "
-                  "yawing (1 deg sec φ)"),
+              doc="|peak heading error| in motion, x sec(latitude): ISO 22090-1 5.3 dynamic error at rates of turn "
+                  "below 5 deg/s (±1.0 deg sec φ, class A)"),
 )
 
 MEAN = Spec("mean heading error in motion {where}", "deg", low=lambda p: -p.limit_mean_deg, high="limit_mean_deg",

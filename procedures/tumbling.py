@@ -31,8 +31,8 @@ PARAMETERS = Parameters(
     Parameter("rest_s", float, 15.0, unit="s", minimum=5.0, doc="rest recorded before the tumble"),
     Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0),
     Parameter("limit_heading_deg", float, 1.0, unit="deg", minimum=0.0,
-              doc="max |heading error| while tumbling, x sec(latitude): IMO A.424 error due to rolling, pitching "
-                  "and yawing (1 deg sec φ), applied to every attitude"),
+              doc="max |heading error| while tumbling, x sec(latitude): ISO 22090-1 5.3 dynamic error "
+                  "(±1.0 deg sec φ, class A), applied to every attitude"),
 )
 
 HEADING = Spec("max |heading error| while tumbling", "deg", high="limit_heading_deg", section="tumbling",
