@@ -75,8 +75,15 @@ class Session:
             self.supervisor.check()
 
     def step(self, key: str, take: Callable[[], Any], *, repeat: bool = False) -> Any:
-        """A keyed step (:meth:`StepContext.step`): skipped and its recorded result returned when recorded."""
-        return self.ctx.step(key, take, repeat=repeat)
+        """A keyed step (:meth:`StepContext.step`): skipped and its recorded result returned when recorded.
+
+        A step's first wait or window counts from when the step starts (the newest unit time seen), the
+        following ones from the end of the step's previous event: the timeline of a measurement is its step's
+        (a step may also start after a resume, at any time)."""
+        def fresh() -> Any:
+            self.stream.anchor = None
+            return take()
+        return self.ctx.step(key, fresh, repeat=repeat)
 
     def measure(self, spec: Spec, value: float, **options: Any) -> Measurement:
         """Take the declared measurement ``spec`` (its limits read from this session's parameters)."""

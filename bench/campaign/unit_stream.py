@@ -7,7 +7,7 @@ alignment would average a heading that is still settling from a load-dependent p
 the same power-ons would differ by tenths of a degree. Here a window starts where the procedure's previous
 event ended on the stream itself (an alignment's first operational message, a wait's end), or, after a table
 command, at the unit time the session caught up to (:meth:`UnitDriver.catch_up`): the same data time on any
-machine.
+machine. The anchor lives within a step (:meth:`Session.step` clears it): a step starts when it starts.
 """
 
 from __future__ import annotations
