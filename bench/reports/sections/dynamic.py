@@ -43,13 +43,19 @@ def load(table: Table) -> dict[str, Any]:
         row["rot_error_deg_s"] = None if rot is None else turn.float("rot_error_deg_s")
         row["series"] = _series(turn.table("series", required=True))
         loaded.append(row)
-    failures = table.data.get("failures", [])
-    if not isinstance(failures, list) or not all(isinstance(f, str) for f in failures):
-        raise table.error("failures", "a list of texts", failures)
+    failures = _failures(table)
     return {"turns": loaded, "latitude_deg": table.float("latitude_deg", minimum=-90.0, maximum=90.0),
             "limit_during_deg": table.float("limit_during_deg", minimum=0.0),
             "limit_after_deg": table.float("limit_after_deg", minimum=0.0),
             "verdict": table.str("verdict", choices=("PASS", "FAIL")), "failures": failures}
+
+
+def _failures(table: Table) -> list[str]:
+    """The section's ``failures``: what failed and why, in words."""
+    failures = table.data.get("failures", [])
+    if not isinstance(failures, list) or not all(isinstance(f, str) for f in failures):
+        raise table.error("failures", "a list of texts", failures)
+    return failures
 
 
 def time_series(panels: list[tuple[str, dict[str, list[float]]]], limits: list[tuple[float, str]], salt: str) -> str:
@@ -111,9 +117,7 @@ def load_motion(table: Table) -> dict[str, Any]:
         motion = Table(raw, table.source, table.key_path(f"motions[{i}]"))
         loaded.append({"where": motion.str("where"), **{key: motion.float(key) for key in MOTION_FIGURES},
                        "series": _series(motion.table("series", required=True))})
-    failures = table.data.get("failures", [])
-    if not isinstance(failures, list) or not all(isinstance(f, str) for f in failures):
-        raise table.error("failures", "a list of texts", failures)
+    failures = _failures(table)
     return {"motions": loaded, "latitude_deg": table.float("latitude_deg", minimum=-90.0, maximum=90.0),
             "limit_mean_deg": table.float("limit_mean_deg", minimum=0.0),
             "limit_peak_deg": table.float("limit_peak_deg", minimum=0.0),
@@ -159,9 +163,7 @@ def load_tumbling(table: Table) -> dict[str, Any]:
         raise table.error("pitch_edges_deg", "lists of bin edges (pitch_edges_deg, roll_edges_deg)", pitch)
     maps = table.table("maps", required=True)
     maxima = table.table("maxima", required=True)
-    failures = table.data.get("failures", [])
-    if not isinstance(failures, list) or not all(isinstance(f, str) for f in failures):
-        raise table.error("failures", "a list of texts", failures)
+    failures = _failures(table)
     return {"pitch_edges_deg": table.vector("pitch_edges_deg", len(pitch)).tolist(),
             "roll_edges_deg": table.vector("roll_edges_deg", len(roll)).tolist(),
             "maps": {name: _grid(maps, name, len(pitch) - 1, len(roll) - 1) for name in MAP_NAMES},
