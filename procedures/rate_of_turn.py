@@ -47,7 +47,7 @@ PARAMETERS = Parameters(
     Parameter("window_s", float, 10.0, unit="s", minimum=1.0,
               doc="averaging window just before the turn and just after it (from window_s/2 after the end)"),
     Parameter("settle_s", float, 5.0, unit="s", minimum=0.0, doc="unit time after the table settled"),
-    Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0),
+    Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0, doc="longest the unit may take to align"),
     Parameter("limit_during_deg", float, 3.0, unit="deg", minimum=0.0,
               doc="|heading error| during a turn (not scaled by latitude): IMO A.821(19) 4.2.3, error due to a "
                   "rapid alteration of course of 180 deg at up to 20 deg/s, ±3 deg"),

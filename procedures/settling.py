@@ -34,7 +34,7 @@ PARAMETERS = Parameters(
     Parameter("settle_readings", int, 10, minimum=2, maximum=100, doc="readings of the settle point (ISO 22090-1: 10)"),
     Parameter("settle_interval_s", float, 20.0, unit="s", minimum=1.0,
               doc="between settle-point readings (ISO 22090-1: 20 min, scaled)"),
-    Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0),
+    Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0, doc="longest the unit may take to align"),
     Parameter("settling_limit_s", float, 3600.0, unit="s", minimum=60.0,
               doc="settling time limit (ISO 22090-1: 6 h for a marine compass; scaled to the bench's unit)"),
     Parameter("limit_error_deg", float, 0.75, unit="deg", minimum=0.0,

@@ -27,9 +27,9 @@ PARAMETERS = Parameters(
     Parameter("middle_deg", float, 92.0, unit="deg", minimum=1.0, maximum=95.0,
               doc="middle sweep amplitude (beyond 90: the pitch passes ±90 deg)"),
     Parameter("sweeps", int, 2, minimum=1, maximum=50, doc="middle sweeps (periods)"),
-    Parameter("accel_deg_s2", float, 20.0, unit="deg/s^2", minimum=0.1),
+    Parameter("accel_deg_s2", float, 20.0, unit="deg/s^2", minimum=0.1, doc="the outer and inner axes' acceleration to and from their rates"),
     Parameter("rest_s", float, 15.0, unit="s", minimum=5.0, doc="rest recorded before the tumble"),
-    Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0),
+    Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0, doc="longest the unit may take to align"),
     Parameter("limit_heading_deg", float, 1.0, unit="deg", minimum=0.0,
               doc="max |heading error| while tumbling, x sec(latitude): ISO 22090-1 5.3 dynamic error "
                   "(±1.0 deg sec φ, class A), applied to every attitude"),

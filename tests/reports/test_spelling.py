@@ -26,9 +26,9 @@ TERMS = {
     "tur", "vrw", "welch", "satterthwaite", "greenhall", "weasyprint", "toml", "json", "jsonl", "git", "html", "pdf",
     "svg", "utc", "sgraw", "asc", "rth", "rthz", "kpa", "sim", "vcan", "jitter", "ned", "frd", "zyx", "eds", "dcf",
     "nvm", "monte", "carlo", "re", "gyro", "gyros", "repeatability", "accelerometer", "observability",
-    "quantization", "priori", "meas", "pred", "resid",
+    "quantization", "priori", "meas", "pred", "resid", "scorsby", "intercardinal", "shewhart",
     # British spelling, as the project writes
-    "authorisation", "authorised", "characterisation", "colour", "organisation", "recognised",
+    "authorisation", "authorised", "characterisation", "colour", "organisation", "recognised", "centre",
 }
 
 
