@@ -36,7 +36,8 @@ TABLE_FAULTS = {  # kind -> what the named cause must say
     "emcy": "EMCY 0x4310", "drive_fault": "drive in FAULT", "heartbeat_loss": "heartbeat lost",
     "following_error": "ollowing error", "limit_switch": ("EMCY 0x8612", "FAULT"), "reboot": "rebooted",
     "sdo_timeout": "SDO time-out"}
-SILENT = ("sent no valid frame", "no unit time stamps")  # the reader's silence, or the data clock's watchdog
+SILENT = ("sent no valid frame", "no unit time stamps",  # the reader's silence, or the data clock's watchdog,
+          "did not answer")  # or a command unanswered (the session catches up with the unit after a table command)
 UNIT_FAULTS = {"unit_silence": SILENT, "unit_disconnect": ("went away",), "unit_thread_dies": SILENT}
 
 
