@@ -43,7 +43,7 @@ UNIT_FAULTS = {"unit_silence": SILENT, "unit_disconnect": ("went away",), "unit_
 
 class Injector:
     """Injects ``kind`` once the campaign is well inside ``phase`` (the table turning in a move or a rate,
-    two unit seconds into a wait, an alignment or a window)."""
+    the simulated unit two seconds of its own time into a wait, an alignment or a window)."""
 
     def __init__(self, kind: str, phase: str) -> None:
         self.kind, self.phase = kind, phase
@@ -64,8 +64,9 @@ class Injector:
         while time.monotonic() < deadline:
             if self.phase in ("move", "rate"):
                 inside = abs(self.table.axes["outer" if self.phase == "move" else "inner"].rate()) > math.radians(5)
-            else:
-                inside = (self.unit.clock.now() or 0.0) > start + 2.0
+            else:  # on the unit's own time line: it may run seconds of unit time ahead of what the bench has read
+                core = self.stations[-1].core
+                inside = core.unit.motion_samples / core.sample_rate_hz > start + 2.0
             if inside:
                 break
             time.sleep(0.001)
