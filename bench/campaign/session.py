@@ -212,6 +212,7 @@ class Session:
                         if subscription.dropped:
                             raise ProcedureError(f"{subscription.dropped} raw periods were lost (subscriber too slow)")
                         self._verify_table()
+                        self.stream.drain()
                         yield RawWindow.from_messages(window)
                         if cut >= start + seconds - 1e-6:
                             return

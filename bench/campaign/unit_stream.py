@@ -13,6 +13,7 @@ machine. The anchor lives within a step (:meth:`Session.step` clears it): a step
 from __future__ import annotations
 
 import itertools
+import queue
 from collections.abc import Callable
 
 from bench.errors import ProcedureError
@@ -86,7 +87,13 @@ class UnitStream:
         self.anchor = start + seconds
         return taken
 
-    def close(self) -> None:
-        if self._feed is not None:
-            self._feed.close()
-            self._feed = None
+    def drain(self) -> None:
+        """Forget the attitude queued so far: a raw record does not read it, and hours of it would pile up."""
+        if self._feed is None:
+            return
+        self._held = None
+        while True:
+            try:
+                self._feed.queue.get_nowait()
+            except queue.Empty:
+                return
