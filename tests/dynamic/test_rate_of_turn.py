@@ -1,26 +1,15 @@
 """``procedures/rate_of_turn.py`` through the whole bench on the simulated station: sim-paper passes its
 default limits, sim-degraded fails, and the report says which measurement failed and why."""
 
-import json
-import subprocess
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).parents[2]
+from dynamic_campaign import dynamic_campaign
+
 SHORT = ["--param", "rates_deg_s=20", "--param", "before_s=10", "--param", "after_s=20"]
 
 
-def bench(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "bench.cli.main", *args], cwd=ROOT, capture_output=True,
-                          text=True, timeout=300)
-
-
 def campaign(tmp_path: Path, unit: str) -> tuple[int, dict, str]:
-    record = tmp_path / unit
-    done = bench("run", "rate_of_turn", "--sim-unit", f"fixtures/units/{unit}.toml", *SHORT, "--out", str(record),
-                 "--history", str(tmp_path / "history.sqlite"))
-    assert done.returncode in (0, 1), done.stderr  # a finished campaign, whatever its verdict
-    return done.returncode, json.loads((record / "results.json").read_text()), (record / "report.html").read_text()
+    return dynamic_campaign(tmp_path, "rate_of_turn", unit, SHORT)
 
 
 def test_sim_paper_passes_the_default_limits_in_both_directions(tmp_path):

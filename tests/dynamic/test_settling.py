@@ -1,22 +1,15 @@
 """``procedures/settling.py`` on the simulated station: sim-paper passes ISO 22090-1's limits (scaled by sec φ),
 sim-degraded fails its settle point error, and the report says which and why."""
 
-import json
-import subprocess
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).parents[2]
+from dynamic_campaign import dynamic_campaign
+
 SHORT = ["--param", "settle_readings=3", "--param", "interval_s=10", "--param", "settle_interval_s=10"]
 
 
 def campaign(tmp_path: Path, unit: str) -> tuple[int, dict, str]:
-    record = tmp_path / unit
-    done = subprocess.run([sys.executable, "-m", "bench.cli.main", "run", "settling", "--sim-unit",
-                           f"fixtures/units/{unit}.toml", *SHORT, "--out", str(record), "--history",
-                           str(tmp_path / "history.sqlite")], cwd=ROOT, capture_output=True, text=True, timeout=300)
-    assert done.returncode in (0, 1), done.stderr
-    return done.returncode, json.loads((record / "results.json").read_text()), (record / "report.html").read_text()
+    return dynamic_campaign(tmp_path, "settling", unit, SHORT)
 
 
 def test_sim_paper_settles_within_the_limits_at_four_headings(tmp_path):

@@ -1,22 +1,15 @@
 """``procedures/ship_motion.py`` on the simulated station: sim-paper passes its defaults, sim-degraded fails,
 and the report says which and why."""
 
-import json
-import subprocess
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).parents[2]
+from dynamic_campaign import dynamic_campaign
+
 SHORT = ["--param", "motion_s=60", "--param", "settle_s=20"]
 
 
 def campaign(tmp_path: Path, unit: str) -> tuple[int, dict, str]:
-    record = tmp_path / unit
-    done = subprocess.run([sys.executable, "-m", "bench.cli.main", "run", "ship_motion", "--sim-unit",
-                           f"fixtures/units/{unit}.toml", *SHORT, "--out", str(record), "--history",
-                           str(tmp_path / "history.sqlite")], cwd=ROOT, capture_output=True, text=True, timeout=300)
-    assert done.returncode in (0, 1), done.stderr
-    return done.returncode, json.loads((record / "results.json").read_text()), (record / "report.html").read_text()
+    return dynamic_campaign(tmp_path, "ship_motion", unit, SHORT)
 
 
 def test_sim_paper_passes_at_north_and_intercardinal(tmp_path):

@@ -1,21 +1,13 @@
 """``procedures/tumbling.py`` on the simulated station: the unit through pitch ±90 deg at 10 deg/s with no fault,
 the error map in the report; sim-paper passes its default limit, sim-degraded fails and the report says why."""
 
-import json
-import subprocess
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).parents[2]
+from dynamic_campaign import dynamic_campaign
 
 
 def campaign(tmp_path: Path, unit: str) -> tuple[int, dict, str]:
-    record = tmp_path / unit
-    done = subprocess.run([sys.executable, "-m", "bench.cli.main", "run", "tumbling", "--sim-unit",
-                           f"fixtures/units/{unit}.toml", "--param", "sweeps=1", "--out", str(record), "--history",
-                           str(tmp_path / "history.sqlite")], cwd=ROOT, capture_output=True, text=True, timeout=300)
-    assert done.returncode in (0, 1), done.stderr  # finished: no fault through pitch ±90 deg
-    return done.returncode, json.loads((record / "results.json").read_text()), (record / "report.html").read_text()
+    return dynamic_campaign(tmp_path, "tumbling", unit, ["--param", "sweeps=1"])
 
 
 def test_sim_paper_tumbles_through_pitch_90_and_passes(tmp_path):
