@@ -28,8 +28,8 @@ from bench.engine.events import Event, LogLine, State
 from bench.engine.parameters import parse_assignments
 from bench.engine.procedure import load_procedure
 from bench.lab import Lab, certificate_warning, lab_of
-from bench.history.control_chart import record_charts
-from bench.records.history import History, entry_from_record
+from bench.history.control_chart import record_charts, station_alarms
+from bench.records.history import History, HistoryError, entry_from_record
 from bench.records.lock import RecordLock
 from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, SUMMARY, Record, campaign_id, software_identity
 from bench.records.summary import results_view
@@ -92,7 +92,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
         params = _with_lab_rule(module, assignments, lab.decision_rule)
     history = history_target(history, station, lab.history if lab else lookup_lab_history(record))
     warnings = [certificate_warning(lab.certificate, dt.datetime.now(dt.UTC).date())] if lab else []
-    warnings = [w for w in warnings if w]
+    warnings = [w for w in [*warnings, *check_standard_warnings(history, station)] if w]
     require(capabilities(station.unit), getattr(module, "REQUIRES", ()), procedure,  # before anything moves
             station.unit.protocol)
     if record is not None and sim_unit is None and "simulated_unit" in record.snapshot:
@@ -167,7 +167,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
                                    math.degrees(station.site.latitude), results, engine.context.measurements)
             record.write_json(SUMMARY, summary)
             warning = _remember(history, record, procedure, summary)
-            charts = record_charts(history, record.directory, summary)  # with this campaign's row in
+            charts = record_charts(history, record.directory, summary, station.control_chart)  # its row in
             if charts is not None:
                 summary["control_chart"] = charts
                 record.write_json(SUMMARY, summary)
@@ -338,6 +338,20 @@ def history_target(given: str | Path | None, station: Station, lab_history: str)
     """Where the campaign's history row goes: ``--history`` > the station's ``[station] history`` > the lab's
     ``[history] url`` > reports/history.sqlite (issue 18)."""
     return given if given is not None else station.history or lab_history or HISTORY
+
+
+def check_standard_warnings(history: str | Path, station: Station) -> list[str]:
+    """One warning per chart of the station's check standards out of control at its latest campaign, before a
+    campaign starts on it (and again at its end, in the CLI). An unreadable history warns, never stops it."""
+    config = station.control_chart
+    if not config.check_standards:
+        return []
+    try:
+        charts = station_alarms(History(history), station=station.name, check_standards=config.check_standards,
+                                method=config.method, baseline=config.baseline)
+    except HistoryError as exc:
+        return [f"the station's check standards could not be read from the history: {exc}"]
+    return [f"check standard {chart.summary()}" for chart in charts]
 
 
 def station_history(station: Station) -> str | Path:

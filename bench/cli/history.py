@@ -10,7 +10,7 @@ from pathlib import Path
 from bench.campaign.runner import station_history
 from bench.history import History
 from bench.history.chart_plot import plot
-from bench.history.control_chart import METHODS, SHEWHART, station_chart
+from bench.history.control_chart import METHODS, SHEWHART, station_chart, unit_charts
 from bench.history.display import figures_text, local_time
 from bench.history.entry import VERDICTS
 from bench.history.export import to_csv, to_json
@@ -25,8 +25,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "history", help="query the campaign history; --rebuild it from records; --chart a check standard",
         description="List the campaigns of the history (default reports/history.sqlite), filtered; export them; "
-                    "rebuild rows from record directories; draw the control chart of a check-standard unit "
-                    "(exit 1 when its latest campaign is out of control).")
+                    "rebuild rows from record directories; draw the control chart of a check-standard unit, or "
+                    "list the state of a station's check standards (exit 1 when the latest campaign is out of "
+                    "control).")
     parser.add_argument("--history", default=None, metavar="PATH|URL",
                         help="an SQLite file or a database URL (sqlite:///…, postgresql+psycopg://…)")
     parser.add_argument("--station-file", type=Path, metavar="FILE",
@@ -45,6 +46,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help="write the rows of every record under DIR… from the records alone")
     action.add_argument("--flush", action="store_true", help="write the rows queued while the database was down")
     action.add_argument("--chart", metavar="FIGURE", help="control chart of a key figure of --unit on --station")
+    action.add_argument("--alarms", action="store_true",
+                        help="the state of the --station-file's check standards ([control_chart]); exit 1 if any "
+                             "is out of control at its latest campaign")
     parser.add_argument("--method", choices=METHODS, default=SHEWHART, help="chart: Shewhart individuals or EWMA")
     parser.add_argument("--baseline", type=int, default=10, help="chart: campaigns that set the limits (10)")
     parser.add_argument("--plot", type=Path, metavar="FILE", help="chart: write it as FILE (.png or .svg)")
@@ -71,6 +75,8 @@ def run(args: argparse.Namespace) -> int:
     require_existing(history.url)
     if args.chart:
         return _chart(history, args)
+    if args.alarms:
+        return _alarms(history, args)
     entries = history.entries(unit=args.unit, station=args.station, procedure=args.procedure, verdict=args.verdict,
                               since=args.since, until=args.until)
     if args.json:
@@ -102,6 +108,29 @@ def _chart(history: History, args: argparse.Namespace) -> int:
         print(f"chart {plot(drawn, args.plot)}")
     print(drawn.summary())
     return EXIT_ALARM if drawn.points and drawn.points[-1].out else EXIT_OK
+
+
+def _alarms(history: History, args: argparse.Namespace) -> int:
+    if args.station_file is None:
+        print("bench history --alarms: give the --station-file whose [control_chart] names its check standards",
+              file=sys.stderr)
+        return 2
+    station = load_station(args.station_file)
+    config = station.control_chart
+    if not config.check_standards:
+        print(f"bench history --alarms: {args.station_file} names no check standards ([control_chart] "
+              "check_standards)", file=sys.stderr)
+        return 2
+    alarm = False
+    for serial in config.check_standards:
+        charts = unit_charts(history, station=station.name, unit=serial, method=config.method,
+                             baseline=config.baseline)
+        if not charts:
+            print(f"{serial} on {station.name}: fewer than two finished campaigns, nothing to chart yet")
+        for drawn in charts:
+            alarm |= drawn.points[-1].out
+            print(drawn.summary())
+    return EXIT_ALARM if alarm else EXIT_OK
 
 
 def _filtered(args: argparse.Namespace) -> bool:

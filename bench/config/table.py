@@ -89,6 +89,12 @@ class Table:
             raise self.error(key, "true or false", value)
         return value
 
+    def strings(self, key: str, default: Any = _MISSING) -> list[str]:
+        value = self._get(key, default)
+        if not isinstance(value, list) or not all(isinstance(item, str) for item in value):
+            raise self.error(key, "a list of strings", value)
+        return list(value)
+
     def vector(self, key: str, n: int = 3, default: Any = _MISSING, *,
                minimum: float | None = None) -> np.ndarray:
         value = self._get(key, default)

@@ -1,5 +1,6 @@
 """The campaign history, with verdicts; open or regenerate a record's report; the control chart of the selected
-campaign's unit on its station, and every chart out of control at its latest campaign named above the table."""
+campaign's unit on its station, and every chart out of control at its latest campaign named above the table (the
+check standards of the window's station first)."""
 
 from __future__ import annotations
 
@@ -12,12 +13,13 @@ from PyQt6.QtWidgets import (
     QWidget,
 )
 
-from bench.history.control_chart import unit_charts
+from bench.history.control_chart import station_alarms, unit_charts
 from bench.history.display import figures_text, local_time
 from bench.gui.campaign import render_in_thread
 from bench.gui.control_chart_view import ALARM_STYLE, ControlChartView
 from bench.records.history import Entry, History
 from bench.records.record import REPORT_HTML, REPORT_PDF, SUMMARY
+from bench.station import Station
 
 VERDICT_COLOURS = {"PASS": "#c8f0c8", "FAIL": "#f5c0c0", "UNFINISHED": "#f0e0a0"}
 COLUMNS = ("started (local time)", "unit", "procedure", "verdict", "key figures", "record")
@@ -29,9 +31,11 @@ class HistoryPanel(QWidget):
     resume_requested = pyqtSignal(str)
     """The record directory of an unfinished campaign the operator wants to go on with."""
 
-    def __init__(self, history: str | Path, parent: QWidget | None = None) -> None:
+    def __init__(self, history: str | Path, watched: Station | None = None, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.history = history
+        self.watched = watched
+        """The station whose check standards ([control_chart]) head the alarms."""
         self.entries: list[Entry] = []
         self.table = QTableWidget(0, len(COLUMNS))
         self.table.setHorizontalHeaderLabels(COLUMNS)
@@ -78,8 +82,7 @@ class HistoryPanel(QWidget):
         try:
             store = History(self.history)
             self.entries = list(reversed(store.entries()))  # newest first
-            alarms = [c.summary() for station, unit in sorted({(e.station, e.unit_serial) for e in self.entries})
-                      for c in unit_charts(store, station=station, unit=unit) if c.points[-1].out]
+            alarms = self._alarms(store)
         except Exception as exc:  # a locked or broken database is reported, not raised
             self.log.emit("error", f"history: {exc}")
             return
@@ -96,6 +99,19 @@ class HistoryPanel(QWidget):
                     item.setBackground(QColor(VERDICT_COLOURS.get(e.verdict, "#ffffff")))
                 self.table.setItem(row, column, item)
         self.table.resizeColumnsToContents()
+
+    def _alarms(self, store: History) -> list[str]:
+        """The watched station's check standards out of control first, then every other unit's chart that is."""
+        lines, charted = [], set()
+        if self.watched is not None:
+            config, name = self.watched.control_chart, self.watched.name
+            lines = [f"CHECK STANDARD of station {name}: {c.summary()}" for c in station_alarms(
+                store, station=name, check_standards=config.check_standards, method=config.method,
+                baseline=config.baseline)]
+            charted = {(name, serial) for serial in config.check_standards}
+        pairs = sorted({(e.station, e.unit_serial) for e in self.entries} - charted)
+        return lines + [c.summary() for station, unit in pairs for c in unit_charts(store, station=station, unit=unit)
+                        if c.points[-1].out]
 
     def _selection_changed(self) -> None:
         entry = self.selected()

@@ -27,7 +27,7 @@ from bench.config import ConfigError
 from bench.gui.journal import JOURNAL, OperatorJournal
 from bench.station.diagnose import CAN_FAILURE
 from bench.records.record import Record, campaign_id
-from bench.station import DEFAULT_STATION
+from bench.station import DEFAULT_STATION, load_station
 
 
 @dataclass
@@ -62,7 +62,7 @@ class MainWindow(QMainWindow):
         self.live = LivePanel(self.feed, self.current_station)
         self.station = StationPanel(self.connection, self.feed, self.current_station)
         self.station.station_file.setText(str(settings.station))
-        self.history = HistoryPanel(settings.history)
+        self.history = HistoryPanel(settings.history, load_station(settings.station))  # `bench gui` checked it
         self.tabs = QTabWidget()
         self.tabs.addTab(self.live, "Live")
         self.tabs.addTab(self.station, "Station")

@@ -20,6 +20,7 @@ from typing import Any
 from bench.history.entry import Entry, entry_from_record
 from bench.history.errors import HistoryError
 from bench.history.store import History
+from bench.station.model import ControlChartConfig
 
 D2, D4 = 1.128, 3.267
 SHEWHART, EWMA = "shewhart", "ewma"
@@ -107,16 +108,10 @@ def station_chart(history: History, *, station: str, unit: str, figure: str, pro
 def station_alarms(history: History, *, station: str, check_standards: Sequence[str], method: str = EWMA,
                    baseline: int = 10) -> list[Chart]:
     """Every chart of the station's check standards (every key figure they have) out of control at its latest
-    campaign: what the GUI's history and the next campaign's report on that station show."""
-    out = []
-    for unit in check_standards:
-        entries = history.entries(unit=unit, station=station)
-        for figure in sorted({k for e in entries for k in e.key_figures}):
-            drawn = chart(series(entries, figure), method=method, baseline=baseline, station=station, unit=unit,
-                          figure=figure)
-            if drawn.points and drawn.points[-1].out:
-                out.append(drawn)
-    return out
+    campaign: what ``bench run`` warns of before a campaign on that station and ``bench history --alarms`` lists."""
+    return [drawn for unit in check_standards
+            for drawn in unit_charts(history, station=station, unit=unit, method=method, baseline=baseline)
+            if drawn.points[-1].out]
 
 
 def unit_charts(history: History, *, station: str, unit: str, method: str = EWMA, baseline: int = 10) -> list[Chart]:
@@ -127,22 +122,29 @@ def unit_charts(history: History, *, station: str, unit: str, method: str = EWMA
     return [c for c in charts if len(c.points) >= 2]
 
 
-def record_charts(history: str | Path, record_dir: Path, results: dict[str, Any], *, method: str = EWMA,
-                  baseline: int = 10) -> dict[str, Any] | None:
-    """The ``control_chart`` section of a finished campaign's results: the charts of its unit on its station as
-    the history has them once the campaign's own row is in (the report's section draws them). None when there
-    is nothing to chart yet or the history cannot be read (the campaign's row may be queued): a report is never
-    held up by its database."""
+def record_charts(history: str | Path, record_dir: Path, results: dict[str, Any],
+                  config: ControlChartConfig = ControlChartConfig()) -> dict[str, Any] | None:
+    """The ``control_chart`` section of a finished campaign's results, from the history once the campaign's own
+    row is in (the report's section draws them): the charts of its unit on its station, and the state of each of
+    the station's check standards (``config``), so that the report of any campaign on a station whose check
+    standard is out of control says so. None when there is nothing to chart or report yet, or the history cannot
+    be read (the campaign's row may be queued): a report is never held up by its database."""
     entry = entry_from_record(record_dir, results)
+    options = {"station": entry.station, "method": config.method, "baseline": config.baseline}
     try:
-        charts = unit_charts(History(history), station=entry.station, unit=entry.unit_serial, method=method,
-                             baseline=baseline)
+        store = History(history)
+        charts = unit_charts(store, unit=entry.unit_serial, **options)
+        standards = [(serial, unit_charts(store, unit=serial, **options))
+                     for serial in config.check_standards if serial != entry.unit_serial]
     except HistoryError:
         return None
-    if not charts:
+    if not charts and not standards:
         return None
-    return {"station": entry.station, "unit": entry.unit_serial, "method": method, "baseline": baseline,
-            "alarm": any(c.points[-1].out for c in charts), "charts": [to_json(c) for c in charts]}
+    return {"station": entry.station, "unit": entry.unit_serial, "method": config.method,
+            "baseline": config.baseline, "check_standard": entry.unit_serial in config.check_standards,
+            "alarm": any(c.points[-1].out for c in charts) or any(c.points[-1].out for _, cs in standards for c in cs),
+            "charts": [to_json(c) for c in charts],
+            "check_standards": [{"unit": serial, "charts": [to_json(c) for c in cs]} for serial, cs in standards]}
 
 
 def to_json(drawn: Chart) -> dict[str, Any]:

@@ -40,13 +40,6 @@ def load_budget(section: Table, key: str = "budget") -> dict[str, Any] | None:
             "monte_carlo": table.data.get("monte_carlo")}
 
 
-def strings(table: Table, key: str) -> list[str]:
-    value = table.data.get(key, [])
-    if not isinstance(value, list) or not all(isinstance(item, str) for item in value):
-        raise table.error(key, "a list of strings", value)
-    return value
-
-
 def conformity(results: dict[str, Any], u_reference: float | None) -> list[dict[str, Any]]:
     """One row per judged measurement: result, U, limit, acceptance limit applied, TUR, specific risk, rule,
     verdict, and the seed paper's figure where the paper has one. A static result recorded without its own

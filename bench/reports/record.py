@@ -48,7 +48,7 @@ def load_results(path: Path, sections: list | None = None) -> dict[str, Any]:
         "measurements": _measurements(root),
         "reference_uncertainty_deg": root.float("reference_uncertainty_deg", minimum=0.0)
         if root.data.get("reference_uncertainty_deg") is not None else None,
-        "deviations": _strings(root, "deviations"),
+        "deviations": root.strings("deviations", []),
         "started": root.str("started", ""),
         "finished": root.str("finished", ""),
     }
@@ -101,7 +101,7 @@ def _static(table: Table) -> dict[str, Any]:
         "verdict": table.str("verdict", choices=VERDICTS),
         "positions": rows,
         "budget": metrology.load_budget(table),
-        "method_deviations": metrology.strings(table, "method_deviations"),
+        "method_deviations": table.strings("method_deviations", []),
     }
 
 
@@ -119,15 +119,8 @@ def _run_to_run(table: Table) -> dict[str, Any]:
         "verdict": table.str("verdict", choices=VERDICTS),
         "headings_deg": [float(x) for x in table.vector("headings_deg", len(headings))],
         "budget": metrology.load_budget(table),
-        "method_deviations": metrology.strings(table, "method_deviations"),
+        "method_deviations": table.strings("method_deviations", []),
     }
-
-
-def _strings(table: Table, key: str) -> list[str]:
-    value = table.data.get(key, [])
-    if not isinstance(value, list) or not all(isinstance(item, str) for item in value):
-        raise table.error(key, "a list of strings", value)
-    return value
 
 
 def load_snapshot(path: Path) -> dict[str, Any]:

@@ -15,8 +15,8 @@ import numpy as np
 from bench.config import Table, load_toml
 from bench.physics.earth import STANDARD_GRAVITY
 from bench.station.model import (
-    ABORT_OPTIONS, AXIS_NAMES, FAULT_KINDS, AxisConfig, CanConfig, Installation, Mount, ScheduledFault, Simulation,
-    Site, Station, TurntableConfig,
+    ABORT_OPTIONS, AXIS_NAMES, FAULT_KINDS, AxisConfig, CanConfig, ControlChartConfig, Installation, Mount,
+    ScheduledFault, Simulation, Site, Station, TurntableConfig,
 )
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -52,8 +52,10 @@ def load_station(path: str | Path) -> Station:
 
     unit = unit_link(root.table("unit"), root.table("power"), simulated)
     simulation = _simulation(root.table("simulation")) if simulated else None
+    control_chart = _control_chart(root.table("control_chart"))
     root.close()
-    return Station(name, Path(path), can, turntable, site, installation, mount, unit, simulation, lab, history)
+    return Station(name, Path(path), can, turntable, site, installation, mount, unit, simulation, lab, history,
+                   control_chart)
 
 
 def _can(table: Table, simulated: bool) -> CanConfig:
@@ -192,6 +194,16 @@ def _mount(table: Table) -> Mount:
     misalignment = table.vector("misalignment_arcsec", 3, [0.0, 0.0, 0.0]) * ARCSEC
     u_mis = table.float("misalignment_uncertainty_arcsec", 0.0, minimum=0.0) * ARCSEC
     return Mount(nominal, misalignment, u_mis)
+
+
+def _control_chart(table: Table) -> ControlChartConfig:
+    from bench.history.control_chart import EWMA, METHODS  # the charts belong to the history (which reads stations)
+
+    serials = table.strings("check_standards", [])
+    if any(not serial.strip() for serial in serials) or len(set(serials)) != len(serials):
+        raise table.error("check_standards", "distinct, non-empty unit serial numbers", serials)
+    return ControlChartConfig(tuple(serials), table.str("method", EWMA, choices=METHODS),
+                              table.int("baseline", 10, minimum=2))
 
 
 def _simulation(table: Table) -> Simulation:

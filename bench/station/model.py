@@ -166,6 +166,19 @@ class Simulation:
 
 
 @dataclass(frozen=True)
+class ControlChartConfig:
+    """``[control_chart]``: the check-standard units that watch this station (ISO/IEC 17025 7.7.1 intermediate
+    checks) and how their charts are drawn. Every campaign on the station reports their state."""
+
+    check_standards: tuple[str, ...] = ()
+    """Serial numbers of the station's check-standard units."""
+    method: str = "ewma"
+    """How their charts are drawn: "ewma" or "shewhart" (:data:`bench.history.control_chart.METHODS`)."""
+    baseline: int = 10
+    """Campaigns of a check standard that set its limits (phase I)."""
+
+
+@dataclass(frozen=True)
 class Station:
     name: str
     source: Path
@@ -180,6 +193,7 @@ class Station:
     """The lab file ``[station] lab`` names (resolved, not yet read: :func:`bench.lab.lab_of`)."""
     history: str = ""
     """``[station] history``: the history database URL of this station ("" the lab's, else the default)."""
+    control_chart: ControlChartConfig = field(default_factory=ControlChartConfig)
 
     @property
     def axes(self) -> list[AxisConfig]:

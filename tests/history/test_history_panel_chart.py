@@ -67,3 +67,22 @@ def test_the_method_can_be_switched_and_the_chart_exported(panel, tmp_path):
         assert written == tmp_path / name and magic in written.read_bytes()[:2000]
     view.save_path = lambda: ""  # the operator cancels the dialog
     assert view.export() is None
+
+
+def test_the_windows_station_check_standards_head_the_alarms(qtbot, tmp_path):
+    import dataclasses
+
+    from bench.gui.history_panel import HistoryPanel
+    from bench.station import DEFAULT_STATION, load_station
+    from bench.station.model import ControlChartConfig
+
+    database = tmp_path / "history.sqlite"
+    history = History(database, queue_dir=tmp_path / "q")
+    _fill(history, "CHECK-1", "sim", BASELINE + [0.055, 0.075])
+    _fill(history, "OTHER-2", "sim", BASELINE + [0.090])
+    station = dataclasses.replace(load_station(DEFAULT_STATION), control_chart=ControlChartConfig(("CHECK-1",)))
+    widget = HistoryPanel(database, station)
+    qtbot.addWidget(widget)
+    lines = widget.alarms.text().splitlines()
+    assert lines[0].startswith("CHECK STANDARD of station sim: OUT OF CONTROL: CHECK-1 on sim")
+    assert len(lines) == 2 and lines[1].startswith("OUT OF CONTROL: OTHER-2 on sim")  # not CHECK-1 twice

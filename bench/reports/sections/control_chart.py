@@ -1,5 +1,6 @@
-"""The report's control-chart section: the unit's key figures on this station over its campaigns, from the
-history as it stood when this campaign ended (the runner writes them into results.json: the report is redrawn
+"""The report's control-chart section: the unit's key figures on this station over its campaigns, and the state
+of the station's check standards ([control_chart] of the station file), from the history as it stood when this
+campaign ended (the runner writes them into results.json: the report is redrawn
 from the record alone), with limits from their baseline and the out-of-control alarm (docs/history.md)."""
 
 from __future__ import annotations
@@ -62,26 +63,46 @@ def _chart(table: Table, key: str, data: object) -> dict[str, Any]:
             "points": [_point(table, f"{key}.points[{j}]", p) for j, p in enumerate(data["points"])]}
 
 
+def _charts(table: Table, key: str, charts: object, *, at_least: int) -> list[dict[str, Any]]:
+    if not isinstance(charts, list) or len(charts) < at_least:
+        raise table.error(key, f"a list of at least {at_least} chart(s)", charts)
+    return [_chart(table, f"{key}[{i}]", c) for i, c in enumerate(charts)]
+
+
+def _standard(table: Table, key: str, data: object) -> dict[str, Any]:
+    if not isinstance(data, dict) or set(data) != {"unit", "charts"}:
+        raise table.error(key, "a check standard with the keys unit, charts", data)
+    charts = _charts(table, f"{key}.charts", data["charts"], at_least=0)
+    return {"unit": _text(table, f"{key}.unit", data["unit"]), "charts": charts,
+            "alarm": any(c["points"][-1]["out"] for c in charts)}
+
+
 def load(table: Table) -> dict[str, Any]:
-    charts = table.data.get("charts")
-    if not isinstance(charts, list) or not charts:
-        raise table.error("charts", "a list of at least one chart", charts)
+    standards = table.data.get("check_standards", [])  # absent in the records of before [control_chart]
+    if not isinstance(standards, list):
+        raise table.error("check_standards", "a list of the station's check standards", standards)
     return {"station": table.str("station"), "unit": table.str("unit"),
             "method": table.str("method", choices=METHODS), "baseline": table.int("baseline", minimum=2),
-            "alarm": table.bool("alarm"), "charts": [_chart(table, f"charts[{i}]", c) for i, c in enumerate(charts)]}
+            "alarm": table.bool("alarm"), "check_standard": table.bool("check_standard", False),
+            "charts": _charts(table, "charts", table.data.get("charts"), at_least=0 if standards else 1),
+            "check_standards": [_standard(table, f"check_standards[{i}]", s) for i, s in enumerate(standards)]}
 
 
 def figures(section: dict[str, Any]) -> dict[str, str]:
-    """One chart per key figure, drawn as ``bench history --chart --plot`` draws it."""
+    """One chart per key figure of the unit, and each check standard's charts that are out of control at their
+    latest campaign, drawn as ``bench history --chart --plot`` draws them."""
     drawn = {}
-    for i, data in enumerate(section["charts"]):
-        chart = from_json(data, station=section["station"], unit=section["unit"])
-        with matplotlib.rc_context({**STYLE, "svg.hashsalt": f"control-chart-{i}"}):
+    wanted = [(f"chart{i}", data, section["unit"]) for i, data in enumerate(section["charts"])]
+    wanted += [(f"standard{k}-{i}", data, standard["unit"]) for k, standard in enumerate(section["check_standards"])
+               for i, data in enumerate(standard["charts"]) if data["points"][-1]["out"]]
+    for name, data, unit in wanted:
+        chart = from_json(data, station=section["station"], unit=unit)
+        with matplotlib.rc_context({**STYLE, "svg.hashsalt": f"control-chart-{name}"}):
             fig = Figure(figsize=(6.6, 2.6))
             FigureCanvasAgg(fig)
             draw(fig.add_subplot(1, 1, 1), chart)
-            drawn[f"chart{i}"] = svg(fig)
+            drawn[name] = svg(fig)
     return drawn
 
 
-SECTION = register(Section("control_chart", "Control charts of this unit on this station", load, figures))
+SECTION = register(Section("control_chart", "Control charts: this unit and the station's check standards", load, figures))
