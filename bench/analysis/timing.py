@@ -12,11 +12,15 @@ the unit from its gyros. The relation is found in two steps:
    Jacobian scaled by the residual scatter.
 
 The same estimator with the drift fixed gives a unit's latency: its attitude output against the
-reference attitude mapped through the known clock relation.
+reference attitude mapped through the known clock relation, and a record's offset where one record is too
+short to separate a drift (20 ppm over a minute is 1.2 ms): that offset is the relation's at the fit's
+information-weighted mean instant, whatever the drift, so :func:`campaign_relation` fits offset and drift
+over a campaign's records from them.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,6 +37,8 @@ class TimeRelation:
     u_offset_s: float
     u_drift: float
     epoch_s: float
+    """Reference time the offset holds at; for a fit with the drift fixed, the fit's information-weighted mean
+    instant (where the offset it found is the relation's, whatever the drift)."""
     rms_residual: float
 
     def to_measured(self, t_reference: np.ndarray) -> np.ndarray:
@@ -69,8 +75,39 @@ def estimate_time_relation(t_reference: np.ndarray, reference: np.ndarray, t_mea
     scatter = float(np.sqrt(np.sum(fit.fun ** 2) / dof))
     covariance = np.linalg.pinv(fit.jac.T @ fit.jac) * scatter ** 2
     u = np.sqrt(np.diag(covariance))
+    if not fit_drift:  # the offset describes the instants the signal's slope weighs most
+        weight = fit.jac[:, 0] ** 2
+        epoch = float(np.sum(weight * (t_fit - fit.x[0])) / np.sum(weight)) if weight.sum() > 0 else epoch
     return TimeRelation(float(fit.x[0]), float(fit.x[1]) * 1e-6 if fit_drift else 0.0, float(u[0]),
                         float(u[1]) * 1e-6 if fit_drift else 0.0, epoch, scatter)
+
+
+def campaign_relation(records: Sequence[TimeRelation]) -> TimeRelation:
+    """Offset and drift over a campaign's records, from each record's drift-free offset at its epoch.
+
+    A weighted straight line through (epoch, offset) with weights 1/u²; the epoch of the result is the
+    weighted mean of the records' epochs, where offset and drift are uncorrelated (so u(t) of
+    :func:`bench.analysis.reference_motion.moving_reference` is exact). With three records or more a
+    scatter beyond the records' uncertainties (reduced chi² above 1) widens both uncertainties;
+    ``rms_residual`` is the root of the reduced chi² (0 with two records: none is left to judge it).
+    """
+    if len(records) < 2 or any(r.drift != 0.0 for r in records):
+        raise ValueError("a campaign's clock drift needs the drift-free offsets of two records or more")
+    times = np.array([r.epoch_s for r in records])
+    offsets = np.array([r.offset_s for r in records])
+    u = np.array([r.u_offset_s for r in records])
+    if not np.all(u > 0.0) or np.ptp(times) == 0.0:
+        raise ValueError("a campaign's clock drift needs records at distinct instants with uncertain offsets")
+    weight = 1.0 / u ** 2
+    epoch = float(np.sum(weight * times) / weight.sum())
+    dt = times - epoch
+    drift = float(np.sum(weight * dt * offsets) / np.sum(weight * dt ** 2))
+    offset = float(np.sum(weight * offsets) / weight.sum())
+    dof = len(records) - 2
+    chi2 = float(np.sum(weight * (offsets - offset - drift * dt) ** 2))
+    birge = max(1.0, np.sqrt(chi2 / dof)) if dof else 1.0
+    return TimeRelation(offset, drift, float(birge / np.sqrt(weight.sum())),
+                        float(birge / np.sqrt(np.sum(weight * dt ** 2))), epoch, float(np.sqrt(chi2 / dof)) if dof else 0.0)
 
 
 def _coarse_offset(t_reference: np.ndarray, reference: np.ndarray, t_measured: np.ndarray, measured: np.ndarray,

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from bench.analysis.timing import estimate_time_relation
+from bench.analysis.timing import TimeRelation, campaign_relation, estimate_time_relation
 from bench.physics.earth import Site
 from bench.sensors.error_model import TriadErrors
 from bench.sim.unit.definition import UnitDefinition
@@ -95,3 +95,34 @@ def test_a_units_output_latency_is_recovered_within_a_millisecond(delay_s):
     t_table = np.arange(MOTION_START_S - 5.0, seconds, DT)
     relation = estimate_time_relation(t_table, yaw(t_table, MOTION_START_S), stamps, headings, fit_drift=False)
     assert relation.offset_s == pytest.approx(delay_s, abs=1e-3)
+
+
+def test_a_campaigns_records_give_the_clock_drift_their_own_fits_cannot():
+    """Four records of two minutes, ten minutes apart: each fit with the drift fixed gives the offset at its
+    epoch; the campaign's line through them recovers offset and drift, its uncertainty covering the truth."""
+    offset, drift, seconds = 0.037, 20e-6, 1920.0
+    dtheta, _ = unit_run(offset, drift, seconds)
+    t_unit, gyro = DT * (np.arange(len(dtheta)) + 0.5), dtheta[:, 2] / DT
+    t_table, rate_table = table_rates(seconds)
+    records = []
+    for start in (0.0, 600.0, 1200.0, 1800.0):
+        table = (t_table >= start) & (t_table < start + 120.0)
+        unit = (t_unit >= start) & (t_unit < start + 120.0)
+        records.append(estimate_time_relation(t_table[table], rate_table[table], t_unit[unit], gyro[unit],
+                                              fit_drift=False))
+    # one record alone: the drift within it (20 ppm x 60 s = 1.2 ms) is absorbed into its offset at its epoch
+    assert all(abs(r.offset_s - (offset + drift * r.epoch_s)) < 1e-4 for r in records)
+    relation = campaign_relation(records)
+    assert relation.drift == pytest.approx(drift, abs=2.0 * relation.u_drift)
+    assert relation.u_drift < 2e-6
+    assert relation.to_measured(np.array([0.0]))[0] == pytest.approx(offset, abs=1e-3)
+    worst = np.abs(relation.to_measured(t_table) - (t_table + offset + drift * t_table)).max()
+    assert worst < 1e-3
+
+
+def test_a_campaign_drift_needs_two_drift_free_records():
+    one = TimeRelation(0.01, 0.0, 1e-4, 0.0, 100.0, 0.0)
+    with pytest.raises(ValueError, match="two records or more"):
+        campaign_relation([one])
+    with pytest.raises(ValueError, match="distinct instants"):
+        campaign_relation([one, one])
