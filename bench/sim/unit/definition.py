@@ -26,6 +26,9 @@ class UnitDefinition:
     firmware: str = "sim-1.0"
     sample_rate_hz: float = 100.0
     temperature_c: float = 25.0
+    clock_drift: float = 0.0
+    """The unit's clock rate against true (station) time, minus one: its stamps count samples at the nominal
+    rate while the samples are ``1 + clock_drift`` times as frequent in true time."""
     gyro: TriadErrors = field(default_factory=TriadErrors)
     accel: TriadErrors = field(default_factory=TriadErrors)
     algorithm: AlgorithmConfig = field(default_factory=AlgorithmConfig)
@@ -42,6 +45,7 @@ def load_unit(path: str | Path) -> UnitDefinition:
         firmware=_identity_text(unit, "firmware", "sim-1.0"),
         sample_rate_hz=unit.float("sample_rate_hz", 100.0, minimum=1.0, maximum=10000.0),
         temperature_c=unit.float("temperature_c", 25.0),
+        clock_drift=unit.float("clock_drift_ppm", 0.0, minimum=-1000.0, maximum=1000.0) * 1e-6,
         gyro=_gyro(root.table("gyro")),
         accel=_accel(root.table("accel")),
         algorithm=_algorithm(root.table("algorithm")),

@@ -88,7 +88,8 @@ class SimulatedUnit:
     def step(self, n: int) -> Step:
         """Run ``n`` samples."""
         start = self.time
-        true_dtheta, true_dv = self.motion.increments(self.site, self.motion_samples * self.dt, n, self.dt)
+        true_dt = self.dt / (1.0 + self.definition.clock_drift)  # a fast clock samples more often in true time
+        true_dtheta, true_dv = self.motion.increments(self.site, self.motion_samples * true_dt, n, true_dt)
         raw_dtheta = self.gyro.measure(true_dtheta, true_dv)
         raw_dv = self.accel.measure(true_dv)
         self.samples += n
