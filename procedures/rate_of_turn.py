@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 
 from bench.analysis.dynamic_capture import capture, precheck
+from bench.analysis.dynamic_clock import clock_specs, measure_campaign_clock
 from bench.analysis.dynamic_turn import analyse_turn
 from bench.campaign.session import Session
 from bench.config import ConfigError
@@ -77,6 +78,7 @@ LATENCY = Spec("latency at {rate:+g} deg/s", "s", section="rate_of_turn",
                doc="the unit's heading against the reference through the clock relation")
 FOLLOW_UP = Spec("follow-up error at {rate:+g} deg/s", "deg", section="rate_of_turn",
                  doc="table rate x latency at its largest")
+CLOCK = clock_specs("rate_of_turn")
 
 
 def plan(p: Values) -> list[str]:
@@ -90,7 +92,8 @@ def run(session: Session, p: Values) -> dict:
                                  session.wait(p.settle_s), session.restart_and_align(p.alignment_limit_s)), repeat=True)
     turns = [session.step(key, lambda: _turn(session, rate, p)) for key, rate in zip(keys, rates(p))]
     return session.step(last, lambda: {"rate_of_turn": {
-        "turns": turns, "latitude_deg": math.degrees(session.station.site.latitude),
+        "turns": turns, "clock": measure_campaign_clock(session, CLOCK, turns),
+        "latitude_deg": math.degrees(session.station.site.latitude),
         "limit_during_deg": p.limit_during_deg,
         "limit_after_deg": p.limit_after_deg * sec_latitude(session)}},
         repeat=True)

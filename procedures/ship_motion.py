@@ -3,8 +3,12 @@
 The unit aligns on the level table at heading 0; the table then rolls (inner), pitches (middle) and
 yaws (outer) in simple harmonic motion at once (a trajectory in interpolated position mode, its soft
 limits checked before it starts), first at heading 0, then at heading 45° (intercardinal motion: the
-roll and pitch axes at 45° to the meridian). For each the heading error against the moving reference
-is judged after the unit has settled in motion: its mean and its peak. Periods and amplitudes are
+roll and pitch axes at 45° to the meridian). For each, the unit's settling in motion is detected (ISO
+22090-1's three readings within a band, a reading the mean heading error over an interval of motion) and
+its settling time judged; the heading error against the moving reference is judged after it: its mean and
+its peak. A unit that does not settle within the motion fails its settling time, and has no dynamic error
+to judge. The unit's clock against the table's: offset and drift fitted over both motions in the
+summary. Periods and amplitudes are
 parameters; the defaults lie in ISO 22090-1's ranges (simple harmonic motion of any period 6–15 s,
 amplitude up to 5°); the limits are scaled by sec φ as the standard states them (docs/dynamic-tests.md).
 """
@@ -14,8 +18,10 @@ from __future__ import annotations
 import math
 
 from bench.analysis.dynamic_capture import capture, precheck
-from bench.analysis.dynamic_motion import analyse_motion
+from bench.analysis.dynamic_clock import clock_specs, measure_campaign_clock
+from bench.analysis.dynamic_motion import SETTLED_READINGS, analyse_motion
 from bench.campaign.session import Session
+from bench.config import ConfigError
 from bench.engine.measurements import Spec
 from bench.engine.parameters import Parameter, Parameters, Values
 from bench.turntable.trajectory import scorsby
@@ -33,8 +39,15 @@ PARAMETERS = Parameters(
     Parameter("yaw_deg", float, 2.0, unit="deg", minimum=0.0, maximum=45.0, doc="yaw amplitude (bench default)"),
     Parameter("yaw_period_s", float, 15.0, unit="s", minimum=1.0, maximum=60.0, doc="period of the yaw oscillation"),
     Parameter("motion_s", float, 180.0, unit="s", minimum=20.0, maximum=7200.0, doc="length of each motion"),
-    Parameter("settle_s", float, 60.0, unit="s", minimum=0.0,
-              doc="from the motion's start, before the error is judged (the unit settling in motion)"),
+    Parameter("interval_s", float, 15.0, unit="s", minimum=1.0,
+              doc="one settling reading: the mean heading error over this much motion (ISO 22090-1: readings "
+                  "30 min apart, scaled to the bench's unit; the default, the longest default period, averages "
+                  "whole oscillations)"),
+    Parameter("band_deg", float, 0.7, unit="deg", minimum=0.0,
+              doc="settled in motion once three readings in a row lie within it (ISO 22090-1: 0.7 deg)"),
+    Parameter("settling_limit_s", float, 120.0, unit="s", minimum=3.0,
+              doc="longest settling time in motion, from the motion's start (bench default: ISO 22090-1's 6 h "
+                  "is a marine compass's; 180 s of motion then leave 60 s settled to judge)"),
     Parameter("rest_s", float, 15.0, unit="s", minimum=5.0, doc="rest recorded before each motion"),
     Parameter("alignment_limit_s", float, 1800.0, unit="s", minimum=60.0, doc="longest the unit may take to align"),
     Parameter("limit_mean_deg", float, 0.75, unit="deg", minimum=0.0,
@@ -42,13 +55,26 @@ PARAMETERS = Parameters(
     Parameter("limit_peak_deg", float, 1.0, unit="deg", minimum=0.0,
               doc="|peak heading error| in motion, x sec(latitude): ISO 22090-1 5.3 dynamic error at rates of turn "
                   "below 5 deg/s (±1.0 deg sec φ, class A)"),
+    check=lambda p: _check(p),
 )
 
+
+def _check(p: Values) -> None:
+    """The settling limit must leave at least one reading of settled motion to judge, and allow three readings."""
+    if not SETTLED_READINGS * p.interval_s <= p.settling_limit_s <= p.motion_s - p.interval_s:
+        raise ConfigError("--param", "settling_limit_s", f"between {SETTLED_READINGS} x interval_s "
+                          f"({SETTLED_READINGS * p.interval_s:g} s) and motion_s - interval_s "
+                          f"({p.motion_s - p.interval_s:g} s)", p.settling_limit_s)
+
+SETTLING = Spec("settling time in motion {where}", "s", high="settling_limit_s", section="ship_motion",
+                doc="from the motion's start to the end of the third of three readings in a row within band_deg; "
+                    "a unit that did not settle: the motion's length, a lower bound")
 MEAN = Spec("mean heading error in motion {where}", "deg", low=lambda p: -p.limit_mean_deg, high="limit_mean_deg",
-            section="ship_motion", doc="after settle_s of motion, against the moving reference")
+            section="ship_motion", doc="from the settling in motion to the motion's end, against the moving reference")
 PEAK = Spec("peak |heading error| in motion {where}", "deg", high="limit_peak_deg", section="ship_motion",
-            figure="worst_peak_error_deg", doc="largest |error| after settle_s of motion")
+            figure="worst_peak_error_deg", doc="largest |error| from the settling in motion to the motion's end")
 RMS = Spec("RMS heading error in motion {where}", "deg", section="ship_motion")
+CLOCK = clock_specs("ship_motion")
 
 
 def plan(p: Values) -> list[str]:
@@ -63,7 +89,9 @@ def run(session: Session, p: Values) -> dict:
                for key, (where, heading) in zip(keys, HEADINGS)]
     sec = 1.0 / math.cos(session.station.site.latitude)
     return session.step(last, lambda: {"ship_motion": {
-        "motions": motions, "latitude_deg": math.degrees(session.station.site.latitude),
+        "motions": motions, "clock": measure_campaign_clock(session, CLOCK, motions),
+        "latitude_deg": math.degrees(session.station.site.latitude), "band_deg": p.band_deg,
+        "interval_s": p.interval_s, "settling_limit_s": p.settling_limit_s,
         "limit_mean_deg": p.limit_mean_deg * sec, "limit_peak_deg": p.limit_peak_deg * sec}}, repeat=True)
 
 
@@ -75,7 +103,11 @@ def _trajectory(p: Values):
 def _motion(session: Session, where: str, heading: float, p: Values) -> dict:
     session.move_to(heading, 0.0, 0.0)
     data = capture(session, _trajectory(p), 1.0, 5.0)
-    result = analyse_motion(session.station, data, p.rest_s, p.settle_s)
+    result = analyse_motion(session.station, data, p.rest_s, p.interval_s, p.band_deg)
+    settled = result.settled.settling_s
+    session.measure(SETTLING, result.motion_s if settled is None else settled, where=where)
+    if result.mean_deg is None:  # not settled within the motion: no dynamic error to judge
+        return {"where": where, "heading_deg": heading, **result.to_dict()}
     sec, u = 1.0 / math.cos(session.station.site.latitude), result.u_reference_max_deg
     session.measure(MEAN, result.mean_deg, where=where, uncertainty=u, low=-p.limit_mean_deg * sec,
                     high=p.limit_mean_deg * sec)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bench.analysis.dynamic_capture import Capture
-from bench.analysis.dynamic_clock import clock_relation, on_table_clock
+from bench.analysis.dynamic_clock import clock_relation, clock_summary, on_table_clock
 from bench.analysis.reference_motion import moving_reference
 from bench.analysis.timing import TimeRelation, estimate_time_relation
 from bench.station import Station
@@ -45,12 +45,12 @@ class TurnResult:
     """Largest |table rate x latency| during the turn: the heading error the latency alone makes."""
     u_reference_max_deg: float
     """Largest standard uncertainty of the moving reference heading (static and timing terms)."""
+    clock: dict
+    """:func:`bench.analysis.dynamic_clock.clock_summary`: the record's part in the campaign's clock fit."""
     series: dict
 
     def to_dict(self) -> dict:
-        return {"rate_deg_s": self.rate_deg_s, "clock_offset_s": self.relation.offset_s,
-                "u_clock_offset_s": self.relation.u_offset_s, "clock_drift_ppm": self.relation.drift * 1e6,
-                "latency_s": self.latency_s, "u_latency_s": self.u_latency_s,
+        return {"rate_deg_s": self.rate_deg_s, **self.clock, "latency_s": self.latency_s, "u_latency_s": self.u_latency_s,
                 "error_before_deg": self.error_before_deg, "error_during_max_deg": self.error_during_max_deg,
                 "error_after_deg": self.error_after_deg, "change_deg": self.change_deg,
                 "rot_error_deg_s": self.rot_error_deg_s, "follow_up_deg": self.follow_up_deg,
@@ -99,4 +99,4 @@ def analyse_turn(station: Station, data: Capture, rate: float, window_s: float) 
               "u_reference_deg": np.degrees(reference.u[::stride, 0]).round(5).tolist()}
     return TurnResult(math.degrees(rate), relation, latency, u_latency, e_before, during, e_after,
                       e_after - e_before, rot_error, float(np.degrees(np.max(np.abs(table_rate)) * abs(latency))),
-                      float(np.degrees(reference.u[:, 0].max())), series)
+                      float(np.degrees(reference.u[:, 0].max())), clock_summary(relation, reference), series)

@@ -21,6 +21,8 @@ def test_sim_paper_passes_the_default_limits_in_both_directions(tmp_path):
     # the table's and the unit's clocks differ by one constant offset: both turns find the same one
     spread = abs(first["clock_offset_s"] - second["clock_offset_s"])
     assert spread < 3.0 * (first["u_clock_offset_s"] ** 2 + second["u_clock_offset_s"] ** 2) ** 0.5 + 1e-3
+    clock = section["clock"]  # and the campaign's fit over both finds no drift (sim-paper's clock keeps time)
+    assert abs(clock["drift_ppm"]) < 3.0 * clock["u_drift_ppm"] + 1.0 and len(clock["records"]) == 2
     for turn in section["turns"]:
         assert abs(turn["latency_s"]) < 3.0 * turn["u_latency_s"] + 0.005  # the model outputs without delay
         assert max(map(abs, turn["series"]["reference_rate_deg_s"])) > 19.9  # the turn is in the record
@@ -28,7 +30,7 @@ def test_sim_paper_passes_the_default_limits_in_both_directions(tmp_path):
     assert len(judged) == 4 and all(m["verdict"] == "PASS" for m in judged.values())
     limit = judged["heading error after the turn at +20 deg/s"]["high"]
     assert abs(limit - 0.75 / 0.6225) < 0.01  # ISO 22090-1's 0.75 deg x sec(51.53 deg)
-    assert "Rate of turn (heading in motion)" in html and "<svg" in html
+    assert "Rate of turn (heading in motion)" in html and "<svg" in html and "fitted over the campaign" in html
 
 
 def test_sim_degraded_fails_and_the_report_names_the_failing_measurement_and_its_cause(tmp_path):

@@ -15,7 +15,7 @@ from bench.config import Table
 from bench.reports.figures import STYLE, svg
 from bench.reports.sections import Section, register
 
-TURN_FIGURES = ("rate_deg_s", "clock_offset_s", "u_clock_offset_s", "clock_drift_ppm", "latency_s", "u_latency_s",
+TURN_FIGURES = ("rate_deg_s", "clock_offset_s", "u_clock_offset_s", "latency_s", "u_latency_s",
                 "error_before_deg", "error_during_max_deg", "error_after_deg", "change_deg", "follow_up_deg",
                 "u_reference_max_deg")
 SERIES = ("time_s", "heading_error_deg", "reference_rate_deg_s", "u_reference_deg")
@@ -39,15 +39,34 @@ def load(table: Table) -> dict[str, Any]:
         if turn is None:
             raise table.error(f"turns[{i}]", "a table of the turn's figures", raw)
         row = {key: turn.float(key) for key in TURN_FIGURES}
-        rot = turn.data.get("rot_error_deg_s")
-        row["rot_error_deg_s"] = None if rot is None else turn.float("rot_error_deg_s")
+        row["rot_error_deg_s"] = _optional(turn, "rot_error_deg_s")
         row["series"] = _series(turn.table("series", required=True))
         loaded.append(row)
     failures = _failures(table)
-    return {"turns": loaded, "latitude_deg": table.float("latitude_deg", minimum=-90.0, maximum=90.0),
+    return {"turns": loaded, "clock": _clock(table, len(loaded)), "latitude_deg": table.float("latitude_deg", minimum=-90.0, maximum=90.0),
             "limit_during_deg": table.float("limit_during_deg", minimum=0.0),
             "limit_after_deg": table.float("limit_after_deg", minimum=0.0),
             "verdict": table.str("verdict", choices=("PASS", "FAIL")), "failures": failures}
+
+
+def _optional(table: Table, key: str) -> float | None:
+    """A figure that may be null (not measured: a turn too short to hold its rate, a unit that never settled)."""
+    return None if table.data.get(key) is None else table.float(key)
+
+
+CLOCK_FIGURES = ("offset_s", "u_offset_s", "drift_ppm", "u_drift_ppm", "epoch_s", "chi")
+CLOCK_RECORD_FIGURES = ("u_time_s", "own_relation_off_s", "u_timing_deg")
+
+
+def _clock(table: Table, records: int) -> dict[str, Any]:
+    """The campaign's clock relation (``clock``): offset, drift, and per record its timing figures."""
+    clock = table.table("clock", required=True)
+    rows = clock.data.get("records")
+    if not isinstance(rows, list) or len(rows) != records or not all(isinstance(r, dict) for r in rows):
+        raise clock.error("records", f"a list of {records} tables, one per record", rows)
+    return {**{key: clock.float(key) for key in CLOCK_FIGURES},
+            "records": [{key: Table(r, table.source, clock.key_path(f"records[{i}]")).float(key, minimum=0.0)
+                         for key in CLOCK_RECORD_FIGURES} for i, r in enumerate(rows)]}
 
 
 def _failures(table: Table) -> list[str]:
@@ -102,8 +121,10 @@ def conformity(section: dict[str, Any]) -> list[dict[str, Any]]:
 SECTION = register(Section("rate_of_turn", "Rate of turn (heading in motion)", load, figures, conformity))
 
 
-MOTION_FIGURES = ("heading_deg", "clock_offset_s", "u_clock_offset_s", "error_before_deg", "mean_deg", "peak_deg",
-                  "rms_deg", "pitch_peak_deg", "roll_peak_deg", "u_reference_max_deg")
+MOTION_FIGURES = ("heading_deg", "clock_offset_s", "u_clock_offset_s", "error_before_deg", "u_reference_max_deg",
+                  "motion_s")
+SETTLED_FIGURES = ("settling_s", "mean_deg", "peak_deg", "rms_deg", "pitch_peak_deg", "roll_peak_deg")
+"""Null for a unit that did not settle within the motion."""
 
 
 def load_motion(table: Table) -> dict[str, Any]:
@@ -115,10 +136,16 @@ def load_motion(table: Table) -> dict[str, Any]:
         if not isinstance(raw, dict):
             raise table.error(f"motions[{i}]", "a table of the motion's figures", raw)
         motion = Table(raw, table.source, table.key_path(f"motions[{i}]"))
+        readings = motion.data.get("readings_deg")
         loaded.append({"where": motion.str("where"), **{key: motion.float(key) for key in MOTION_FIGURES},
+                       **{key: _optional(motion, key) for key in SETTLED_FIGURES},
+                       "readings_deg": motion.vector("readings_deg", len(readings) if isinstance(readings, list) else 0),
                        "series": _series(motion.table("series", required=True))})
     failures = _failures(table)
-    return {"motions": loaded, "latitude_deg": table.float("latitude_deg", minimum=-90.0, maximum=90.0),
+    return {"motions": loaded, "clock": _clock(table, len(loaded)),
+            "latitude_deg": table.float("latitude_deg", minimum=-90.0, maximum=90.0),
+            "band_deg": table.float("band_deg", minimum=0.0), "interval_s": table.float("interval_s", minimum=0.0),
+            "settling_limit_s": table.float("settling_limit_s", minimum=0.0),
             "limit_mean_deg": table.float("limit_mean_deg", minimum=0.0),
             "limit_peak_deg": table.float("limit_peak_deg", minimum=0.0),
             "verdict": table.str("verdict", choices=("PASS", "FAIL")), "failures": failures}
@@ -131,11 +158,15 @@ def motion_figures(section: dict[str, Any]) -> dict[str, str]:
 
 
 def motion_conformity(section: dict[str, Any]) -> list[dict[str, Any]]:
-    mean = max((m["mean_deg"] for m in section["motions"]), key=abs)
-    peak = max(abs(m["peak_deg"]) for m in section["motions"])
-    return [{"specification": "Ship motion: mean and peak heading error after settling in motion (limits × sec φ)",
-             "result": f"{mean:+.3f}°; {peak:.3f}°",
-             "limit": f"±{section['limit_mean_deg']:.3f}°; ≤ {section['limit_peak_deg']:.3f}°",
+    settled = [m for m in section["motions"] if m["mean_deg"] is not None]
+    unsettled = len(section["motions"]) - len(settled)
+    result = "; ".join([*([f"{max((m['mean_deg'] for m in settled), key=abs):+.3f}°",
+                           f"{max(abs(m['peak_deg']) for m in settled):.3f}°"] if settled else []),
+                        *([f"{unsettled} motion(s) not settled"] if unsettled else [])])
+    return [{"specification": "Ship motion: settled in motion, then mean and peak heading error (limits × sec φ)",
+             "result": result,
+             "limit": f"settled ≤ {section['settling_limit_s']:g} s; ±{section['limit_mean_deg']:.3f}°; "
+                      f"≤ {section['limit_peak_deg']:.3f}°",
              "verdict": section["verdict"]}]
 
 
