@@ -19,6 +19,7 @@ import numpy as np
 
 from bench.analysis.dynamic_capture import Capture
 from bench.analysis.dynamic_clock import clock_relation, clock_summary
+from bench.analysis.dynamic_lever_arm import peak_horizontal_acceleration
 from bench.analysis.reference_motion import moving_reference
 from bench.analysis.timing import TimeRelation
 from bench.station import Station
@@ -54,12 +55,15 @@ class MotionResult:
     u_reference_max_deg: float
     motion_s: float
     """Unit seconds of motion the record holds (the span settling was looked for in)."""
+    horizontal_accel_m_s2: float
+    """Peak horizontal acceleration the motion imposed on the unit through the mount's lever arm."""
     clock: dict
     series: dict
 
     def to_dict(self) -> dict:
         return {**self.clock, "settling_s": self.settled.settling_s, "readings_deg": self.settled.readings_deg,
-                "motion_s": self.motion_s, "error_before_deg": self.error_before_deg, "mean_deg": self.mean_deg,
+                "motion_s": self.motion_s, "horizontal_accel_m_s2": self.horizontal_accel_m_s2,
+                "error_before_deg": self.error_before_deg, "mean_deg": self.mean_deg,
                 "peak_deg": self.peak_deg, "rms_deg": self.rms_deg, "pitch_peak_deg": self.pitch_peak_deg,
                 "roll_peak_deg": self.roll_peak_deg, "u_reference_max_deg": self.u_reference_max_deg,
                 "series": self.series}
@@ -104,13 +108,15 @@ def analyse_motion(station: Station, data: Capture, rest_s: float, interval_s: f
               "reference_rate_deg_s": np.degrees(reference.rates[::stride, 0]).round(4).tolist(),
               "u_reference_deg": np.degrees(reference.u[::stride, 0]).round(5).tolist()}
     clock = clock_summary(relation, reference)
+    imposed = peak_horizontal_acceleration(station, run.times, run.positions)
     judged = (times >= start + (settled.settling_s or 0.0)) & (times <= end)
     if settled.settling_s is None or judged.sum() < 2:  # nothing settled left to judge
         return MotionResult(relation, settled, float(error[before, 0].mean()), None, None, None, None, None,
-                            float(np.degrees(reference.u[:, 0].max())), float(end - start), clock, series)
+                            float(np.degrees(reference.u[:, 0].max())), float(end - start), imposed, clock,
+                            series)
     heading = error[judged, 0]
     return MotionResult(relation, settled, float(error[before, 0].mean()),
                         float(heading.mean()), float(heading[np.argmax(np.abs(heading))]),
                         float(np.sqrt(np.mean(heading ** 2))), float(np.abs(error[judged, 1]).max()),
                         float(np.abs(error[judged, 2]).max()), float(np.degrees(reference.u[judged, 0].max())),
-                        float(end - start), clock, series)
+                        float(end - start), imposed, clock, series)

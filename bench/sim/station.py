@@ -28,6 +28,7 @@ from bench.sgunit.driver import UnitDriver
 from bench.sim.table import SimulatedTable
 from bench.sim.unit.core import SimulatedUnitCore, memory_file
 from bench.sim.unit.definition import UnitDefinition, load_unit
+from bench.sim.unit.lever_arm import with_lever_arm
 from bench.sim.unit.motion import Static, increments_from_attitudes
 from bench.sim.unit.serving import ServedUnit
 from bench.station import REPO_ROOT, Station
@@ -57,7 +58,7 @@ class TableMotion:
         angles, rates = self.table.axis_motion(times)
         if not np.any(rates) and not np.any(np.ptp(angles, axis=0)):  # at rest: one attitude for the block
             return self._at_rest(tuple(angles[0])).increments(site, t0, n, dt)
-        return increments_from_attitudes(self.table.body_to_ned(times), site, dt)
+        return with_lever_arm(self.table, increments_from_attitudes(self.table.body_to_ned(times), site, dt), t0, dt)
 
     def _at_rest(self, angles: tuple[float, float, float]) -> Static:
         if self._rest is None or self._rest[0] != angles:

@@ -187,11 +187,20 @@ def _installation_angles(table: Table) -> tuple[float, float, float]:
             table.float("level_roll_arcmin", 0.0, minimum=-600.0, maximum=600.0) * ARCMIN)
 
 
+MAX_LEVER_ARM_M = 5.0
+"""Largest lever arm component a station file may give, m: a unit on a turntable's platform, or on an arm
+long enough for ISO 22090-1's 0.22 m/s² at its 6-15 s periods (more is a typing error, centimetres for metres)."""
+
+
 def _mount(table: Table) -> Mount:
     nominal = np.radians(table.vector("nominal_deg", 3, [0.0, 0.0, 0.0]))
     misalignment = table.vector("misalignment_arcsec", 3, [0.0, 0.0, 0.0]) * ARCSEC
     u_mis = table.float("misalignment_uncertainty_arcsec", 0.0, minimum=0.0) * ARCSEC
-    return Mount(nominal, misalignment, u_mis)
+    lever_arm = table.vector("lever_arm_m", 3, [0.0, 0.0, 0.0])
+    if np.any(np.abs(lever_arm) > MAX_LEVER_ARM_M):
+        raise table.error("lever_arm_m", f"[x, y, z] in metres, each within ±{MAX_LEVER_ARM_M:g} m (inner platform "
+                                         f"axes, from the table's centre of rotation)", lever_arm.tolist())
+    return Mount(nominal, misalignment, u_mis, lever_arm)
 
 
 def _simulation(table: Table) -> Simulation:

@@ -126,6 +126,9 @@ class Mount:
     misalignment: np.ndarray
     """Small rotation vector (rad, platform axes) applied after the nominal mount."""
     u_misalignment: float
+    lever_arm: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    """The unit's accelerometers' reference point from the table's centre of rotation (where the three axes
+    cross), m, inner platform axes: off the centre the table's motion gives the unit accelerations."""
 
     def body_to_platform(self) -> Rotation:
         return Rotation.from_rotvec(self.misalignment) * Rotation.from_euler("ZYX", self.nominal)

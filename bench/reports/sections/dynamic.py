@@ -122,7 +122,7 @@ SECTION = register(Section("rate_of_turn", "Rate of turn (heading in motion)", l
 
 
 MOTION_FIGURES = ("heading_deg", "clock_offset_s", "u_clock_offset_s", "error_before_deg", "u_reference_max_deg",
-                  "motion_s")
+                  "motion_s", "horizontal_accel_m_s2")
 SETTLED_FIGURES = ("settling_s", "mean_deg", "peak_deg", "rms_deg", "pitch_peak_deg", "roll_peak_deg")
 """Null for a unit that did not settle within the motion."""
 
