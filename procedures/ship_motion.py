@@ -30,6 +30,15 @@ REQUIRES = {"power_cycle"}  # the unit aligns from a power cycle (bench/units); 
 
 HEADINGS = (("at north", 0.0), ("intercardinal", 45.0))
 
+
+def _check(p: Values) -> None:
+    """The settling limit must leave at least one reading of settled motion to judge, and allow three readings."""
+    if not SETTLED_READINGS * p.interval_s <= p.settling_limit_s <= p.motion_s - p.interval_s:
+        raise ConfigError("--param", "settling_limit_s", f"between {SETTLED_READINGS} x interval_s "
+                          f"({SETTLED_READINGS * p.interval_s:g} s) and motion_s - interval_s "
+                          f"({p.motion_s - p.interval_s:g} s)", p.settling_limit_s)
+
+
 PARAMETERS = Parameters(
     Parameter("roll_deg", float, 5.0, unit="deg", minimum=0.0, maximum=45.0,
               doc="roll amplitude (ISO 22090-1: up to 5 deg)"),
@@ -55,16 +64,9 @@ PARAMETERS = Parameters(
     Parameter("limit_peak_deg", float, 1.0, unit="deg", minimum=0.0,
               doc="|peak heading error| in motion, x sec(latitude): ISO 22090-1 5.3 dynamic error at rates of turn "
                   "below 5 deg/s (±1.0 deg sec φ, class A)"),
-    check=lambda p: _check(p),
+    check=_check,
 )
 
-
-def _check(p: Values) -> None:
-    """The settling limit must leave at least one reading of settled motion to judge, and allow three readings."""
-    if not SETTLED_READINGS * p.interval_s <= p.settling_limit_s <= p.motion_s - p.interval_s:
-        raise ConfigError("--param", "settling_limit_s", f"between {SETTLED_READINGS} x interval_s "
-                          f"({SETTLED_READINGS * p.interval_s:g} s) and motion_s - interval_s "
-                          f"({p.motion_s - p.interval_s:g} s)", p.settling_limit_s)
 
 SETTLING = Spec("settling time in motion {where}", "s", high="settling_limit_s", section="ship_motion",
                 doc="from the motion's start to the end of the third of three readings in a row within band_deg; "
