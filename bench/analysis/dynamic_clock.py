@@ -31,7 +31,7 @@ MAX_LAG_S = 1.0
 def on_table_clock(station: Station, data: Capture) -> MovingReference:
     """The reference at the table's own sample times (no clock relation needed)."""
     run = data.run
-    return moving_reference(station, run.times, run.positions, run.times,
+    return moving_reference(station, *run.track, run.track[0],
                             TimeRelation(0.0, 0.0, 0.0, 0.0, float(run.times[0]), 0.0))
 
 

@@ -93,7 +93,7 @@ def analyse_motion(station: Station, data: Capture, rest_s: float, interval_s: f
     back = relation.to_reference(data.attitude_times)
     inside = (back >= run.times[0]) & (back <= run.times[-1])
     times = data.attitude_times[inside]
-    reference = moving_reference(station, run.times, run.positions, times, relation)
+    reference = moving_reference(station, *run.track, times, relation)
     euler, _ = reference.errors(data.quaternions[inside])
     error = np.degrees(euler)
     start = relation.to_measured(np.array([run.start_time + rest_s]))[0]
@@ -108,7 +108,7 @@ def analyse_motion(station: Station, data: Capture, rest_s: float, interval_s: f
               "reference_rate_deg_s": np.degrees(reference.rates[::stride, 0]).round(4).tolist(),
               "u_reference_deg": np.degrees(reference.u[::stride, 0]).round(5).tolist()}
     clock = clock_summary(relation, reference)
-    imposed = peak_horizontal_acceleration(station, run.times, run.positions)
+    imposed = peak_horizontal_acceleration(station, *run.track)
     judged = (times >= start + (settled.settling_s or 0.0)) & (times <= end)
     if settled.settling_s is None or judged.sum() < 2:  # nothing settled left to judge
         return MotionResult(relation, settled, float(error[before, 0].mean()), None, None, None, None, None,

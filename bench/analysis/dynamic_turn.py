@@ -64,7 +64,7 @@ def analyse_turn(station: Station, data: Capture, rate: float, window_s: float) 
     inside = (relation.to_reference(data.attitude_times) >= run.times[0]) & \
              (relation.to_reference(data.attitude_times) <= run.times[-1])
     times, headings, quaternions = data.attitude_times[inside], data.headings[inside], data.quaternions[inside]
-    reference = moving_reference(station, run.times, run.positions, times, relation)
+    reference = moving_reference(station, *run.track, times, relation)
     euler, _ = reference.errors(quaternions)
     error = np.degrees(euler[:, 0])
     table_rate = reference.rates[:, 0]
@@ -83,9 +83,9 @@ def analyse_turn(station: Station, data: Capture, rate: float, window_s: float) 
     on_table = on_table_clock(station, data)
     reference_heading = np.unwrap(on_table.attitude[:, 0])
     unit_heading = headings - math.radians(e_before)
-    unit_heading += 2.0 * math.pi * np.round((np.interp(relation.to_reference(times[0]), run.times,
+    unit_heading += 2.0 * math.pi * np.round((np.interp(relation.to_reference(times[0]), run.track[0],
                                                         reference_heading) - unit_heading[0]) / (2.0 * math.pi))
-    delay = estimate_time_relation(run.times, reference_heading, relation.to_reference(times), unit_heading,
+    delay = estimate_time_relation(run.track[0], reference_heading, relation.to_reference(times), unit_heading,
                                    fit_drift=False, max_lag_s=1.0)
     latency, u_latency = delay.offset_s, math.hypot(delay.u_offset_s, relation.u_offset_s)
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import threading
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -51,7 +52,20 @@ class TrajectoryRun:
 
     def commanded(self, times: np.ndarray) -> np.ndarray:
         """(N, 3) the commanded positions at station ``times``, rad (the analytic path the points sample)."""
-        return self.starts + self.trajectory.offsets(np.asarray(times, dtype=float) - self.start_time)
+        return self.starts + self.trajectory.offsets(np.maximum(np.asarray(times, dtype=float) - self.start_time, 0.0))
+
+    @cached_property
+    def track(self) -> tuple[np.ndarray, np.ndarray]:
+        """(M,) station times every interpolation period over the samples' span and (M, 3) the table's positions
+        there, rad: the commanded path plus the following error (samples minus command) interpolated between
+        the samples. What the reference in motion is built on. Why not the samples alone: they may be far
+        apart (a simulated station paced by its unit lets the master sample the table about every 0.2 s, not
+        every SYNC), and a straight line between them cuts the chords of an oscillation (0.01-0.02 deg at the
+        default Scorsby motion); the command is known at every instant and the following error is smooth."""
+        grid = np.append(np.arange(self.times[0], self.times[-1], self.period), self.times[-1])
+        following = self.positions - self.commanded(self.times)
+        return grid, self.commanded(grid) + np.column_stack([np.interp(grid, self.times, following[:, k])
+                                                             for k in range(following.shape[1])])
 
 
 def _period_objects(period: float) -> tuple[int, int]:

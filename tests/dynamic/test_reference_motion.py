@@ -50,3 +50,37 @@ def test_outputs_outside_the_tables_record_are_refused():
     relation = TimeRelation(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     with pytest.raises(ValueError, match="outside the table's record"):
         moving_reference(station, times, np.zeros((len(times), 3)), np.array([5.0, 12.0]), relation)
+
+
+def test_the_track_follows_the_table_where_its_samples_are_far_apart(tmp_path: Path):
+    """On a station its unit paces, the master samples the table only as often as the unit lets the clock on
+    (up to 0.2 s apart): the track (command plus the interpolated following error) stays within the encoders'
+    noise of the truth, where a straight line between the samples cuts the oscillation's chords."""
+    from scipy.optimize import minimize_scalar
+
+    from bench.sim.station import SimulatedStation
+
+    station = load_station(REPO_ROOT / "fixtures" / "stations" / "sim.toml")
+    with SimulatedStation(station) as sim:
+        unit = sim.open_unit()
+        table = sim.open_turntable(tmp_path / "can.asc")
+        try:
+            run = run_trajectory(table, scorsby(roll=(D(10), 8.0), pitch=(D(5), 6.0), yaw=(D(20), 10.0),
+                                                duration=20.0))
+            lead = sim.table.clock.now - table.master.time  # station time counts from the master's start
+            # the constant between the two clocks, from the samples alone (each is the table where it stood)
+            fit = minimize_scalar(lambda c: float(np.sum((sim.table.axis_motion(run.times + c)[0] - run.positions) ** 2)),
+                                  bounds=(lead - 1.0, lead + 0.5), method="bounded", options={"xatol": 1e-7})
+            instants = np.arange(run.times[-1] - 20.0, run.times[-1] - 0.5, 0.01)
+            truth, _ = sim.table.axis_motion(instants + fit.x)
+        finally:
+            table.close()
+            unit.close()
+    times, positions = run.track
+    assert np.allclose(np.diff(times)[:-1], run.period)
+    tracked = np.column_stack([np.interp(instants, times, positions[:, k]) for k in range(3)])
+    chords = np.column_stack([np.interp(instants, run.times, run.positions[:, k]) for k in range(3)])
+    track_error = np.degrees(np.abs(tracked - truth)).max() * 3600.0
+    chord_error = np.degrees(np.abs(chords - truth)).max() * 3600.0
+    assert track_error < 3.0, (track_error, chord_error, np.median(np.diff(run.times)))
+    assert track_error <= chord_error
