@@ -23,7 +23,7 @@ from scipy.spatial.transform import Rotation
 
 from bench.analysis.timing import TimeRelation
 from bench.station import Station
-from bench.turntable.reference import reference_attitude
+from bench.turntable.reference import reference_uncertainty
 
 
 @dataclass(frozen=True)
@@ -82,17 +82,17 @@ def moving_reference(station: Station, table_times: np.ndarray, table_angles: np
     unwrapped = np.column_stack([np.unwrap(heading), pitch, np.unwrap(roll)])
     rates = np.column_stack([np.gradient(unwrapped[:, k], back) for k in range(3)]) if len(back) > 1 \
         else np.zeros((len(back), 3))
-    u_static = np.array([reference_attitude(station, a).u for a in angles]) if len(angles) <= 200 else \
-        _static_on_stride(station, angles)
+    u_static = _static_on_stride(station, angles)
     u_t = np.sqrt(relation.u_offset_s ** 2 + ((back - relation.epoch_s) * relation.u_drift) ** 2)
     return MovingReference(unit_times, back, angles, rotation, attitude, rates, u_static,
                            np.abs(rates) * u_t[:, None])
 
 
 def _static_on_stride(station: Station, angles: np.ndarray, points: int = 200) -> np.ndarray:
-    """The static uncertainty computed at ``points`` outputs and held to the next (it varies slowly with the
-    attitude: the sensitivities of the installation and mount terms)."""
+    """The static uncertainty computed at ``points`` outputs (at every one of fewer) and held to the next (it
+    varies slowly with the attitude: the sensitivities of the installation and mount terms)."""
+    points = min(points, len(angles))
     index = np.linspace(0, len(angles) - 1, points).round().astype(int)
-    computed = np.array([reference_attitude(station, angles[k]).u for k in index])
+    computed = reference_uncertainty(station, angles[index])
     nearest = np.searchsorted(index, np.arange(len(angles)), side="right") - 1
     return computed[np.clip(nearest, 0, points - 1)]

@@ -50,33 +50,54 @@ def body_to_ned(install: np.ndarray, angles: np.ndarray, mount: Rotation) -> Rot
 
 
 def euler(rotation: Rotation) -> np.ndarray:
-    """(heading in [0, 2 pi), pitch, roll) of a body -> NED rotation."""
-    heading, pitch, roll = rotation.as_euler("ZYX")
-    return np.array([heading % (2.0 * math.pi), pitch, roll])
+    """(heading in [0, 2 pi), pitch, roll) of a body -> NED rotation ((N, 3) for a stack of N)."""
+    angles = rotation.as_euler("ZYX")
+    angles[..., 0] %= 2.0 * math.pi
+    return angles
 
 
 def reference_attitude(station: Station, angles: np.ndarray) -> ReferenceAttitude:
+    centre, budget = _budget(station, np.asarray(angles, float)[None, :])
+    return ReferenceAttitude(centre[0], np.sqrt(sum(line.contribution[0] ** 2 for line in budget)),
+                             [BudgetLine(line.name, line.u, line.contribution[0]) for line in budget])
+
+
+def reference_uncertainty(station: Station, angles: np.ndarray) -> np.ndarray:
+    """(N, 3) combined standard uncertainties at (N, 3) table ``angles``: :func:`reference_attitude`'s ``u``
+    at each, in one pass over the stack (a trajectory's record holds thousands)."""
+    _, budget = _budget(station, np.asarray(angles, float).reshape(-1, 3))
+    return np.sqrt(sum(line.contribution ** 2 for line in budget))
+
+
+def _budget(station: Station, angles: np.ndarray) -> tuple[np.ndarray, list[BudgetLine]]:
+    """The attitude and budget at each of (N, 3) ``angles``: (N, 3) and lines whose contributions are (N, 3)."""
     inst, mount = station.installation, station.mount
     nominal = Rotation.from_euler("ZYX", mount.nominal)
-    x0 = np.concatenate([inst.euler, np.asarray(angles, float),
-                         mount.misalignment])
+    x0 = np.column_stack([np.tile(inst.euler, (len(angles), 1)), angles, np.tile(mount.misalignment, (len(angles), 1))])
     resolution = [axis.rad_per_count / math.sqrt(12.0) for axis in station.axes]
     u_axes = [math.hypot(inst.u_axis, q) for q in resolution]
     inputs = [("azimuth offset", inst.u_azimuth), ("level pitch", inst.u_level), ("level roll", inst.u_level),
               ("outer angle", u_axes[0]), ("middle angle", u_axes[1]), ("inner angle", u_axes[2]),
               ("mount misalignment x", mount.u_misalignment), ("mount misalignment y", mount.u_misalignment),
               ("mount misalignment z", mount.u_misalignment)]
-
-    def attitude(x: np.ndarray) -> np.ndarray:
-        return euler(body_to_ned(x[0:3], x[3:6], Rotation.from_rotvec(x[6:9]) * nominal))
-
-    centre = attitude(x0)
+    # every input perturbed both ways, all in one stack: rows (centre, +dx_0, -dx_0, +dx_1, ...) x N
+    steps = np.zeros((1 + 2 * len(inputs), 9))
+    for k in range(len(inputs)):
+        steps[1 + 2 * k, k], steps[2 + 2 * k, k] = _STEP, -_STEP
+    x = (steps[:, None, :] + x0[None, :, :]).reshape(-1, 9)
+    attitudes = euler(body_to_ned(x[:, 0:3], x[:, 3:6], Rotation.from_rotvec(x[:, 6:9]) * nominal))
+    attitudes = attitudes.reshape(len(steps), len(angles), 3)
     budget = []
     for k, (name, u) in enumerate(inputs):
-        dx = np.zeros(9)
-        dx[k] = _STEP
-        diff = attitude(x0 + dx) - attitude(x0 - dx)
-        diff[0] = math.remainder(diff[0], 2.0 * math.pi)
+        diff = attitudes[1 + 2 * k] - attitudes[2 + 2 * k]
+        diff[:, 0] = _remainder(diff[:, 0])
         budget.append(BudgetLine(name, u, np.abs(diff / (2.0 * _STEP)) * u))
-    combined = np.sqrt(sum(line.contribution ** 2 for line in budget))
-    return ReferenceAttitude(centre, combined, budget)
+    return attitudes[0], budget
+
+
+def _remainder(heading_difference: np.ndarray) -> np.ndarray:
+    """``math.remainder(d, 2 pi)`` of heading differences (|d| < 2 pi): d itself within +-pi, else d -+ 2 pi,
+    which is exact there (Sterbenz), as the IEEE remainder is."""
+    full = 2.0 * math.pi
+    return np.where(np.abs(heading_difference) > math.pi, heading_difference - np.copysign(full, heading_difference),
+                    heading_difference)
