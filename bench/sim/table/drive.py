@@ -31,6 +31,7 @@ import numpy as np
 from canopen.nmt import NMT_STATES
 from canopen.sdo import SdoAbortedError
 
+from bench.sim.table.interpolation_block import compile_kernel, interpolate_block
 from bench.sim.table.servo import ServoAxis
 from bench.turntable import cia402 as c
 from bench.turntable.cia402 import PowerState, wrap_int32
@@ -48,6 +49,7 @@ class SimulatedDrive:
 
     def __init__(self, network: canopen.Network, node_id: int, counts_per_rev: int, bandwidth_hz: float,
                  noise_counts: float, rng: np.random.Generator) -> None:
+        compile_kernel()
         self.network = network
         self.counts_per_rev = counts_per_rev
         self._now = 0.0
@@ -385,9 +387,31 @@ class SimulatedDrive:
 
     def step(self, now: float, dt: float) -> None:
         """Advance the drive and its axis by ``dt`` ending at simulated time ``now``."""
+        self._begin_step(now)
+        self._move(now, dt)
+
+    def advance(self, times: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """The steps ending at ``times`` (``dt`` each, nothing arriving between them); the platform's x and xd
+        after each. A trajectory's steps (mode 7, nothing else going on) run as one compiled block."""
+        x, xd = np.empty(len(times)), np.empty(len(times))
+        self._begin_step(float(times[0]))
+        block = self.servo.block_state() if self._interpolating_alone() else None
+        done = 0 if block is None else self._interpolate_block(*block, times, dt, x, xd)
+        if done == 0:
+            self._move(float(times[0]), dt)
+            x[0], xd[0] = self.servo.x, self.servo.xd
+            done = 1
+        for k in range(done, len(times)):
+            self.step(float(times[k]), dt)
+            x[k], xd[k] = self.servo.x, self.servo.xd
+        return x, xd
+
+    def _begin_step(self, now: float) -> None:
         self._now = now
         self._written = False
         self._apply_controlword()
+
+    def _move(self, now: float, dt: float) -> None:
         servo, p = self.servo, self.params
         interpolating = self.mode_display == c.INTERPOLATED_POSITION
         servo.set_jerk_time(p[c.PROFILE_ACCELERATION] / self.jerk if self.jerk and not interpolating else 0.0, dt)
@@ -494,6 +518,35 @@ class SimulatedDrive:
             self.servo.v = 0.0
         self.target = position
 
+    def _interpolating_alone(self) -> bool:
+        """Interpolating, with nothing but the clock to change from one step to the next (a controlword
+        edge or a new point arrives between advances, never within one)."""
+        return (self.state == PowerState.OPERATION_ENABLED and not self._halted() and self.ip_active
+                and self.mode_display == c.INTERPOLATED_POSITION)
+
+    def _interpolate_block(self, state: np.ndarray, steady: int, times: np.ndarray, dt: float, x: np.ndarray,
+                           xd: np.ndarray) -> int:
+        """:meth:`step` over ``times`` in one compiled call from the servo's ``state`` (:meth:`ServoAxis.block_state`);
+        returns the steps done (fewer after a following-error fault: the per-step path goes on from there)."""
+        servo, p = self.servo, self.params
+        done, taken_now, self._ip_taken, self._ip_last, steady, in_window, fe_since, tripped = interpolate_block(
+            times, dt, state, np.array(self.ip_buffer, dtype=float), self._ip_start, self._ip_step, self._ip_taken,
+            self._ip_last, steady, servo.omega, float(p[c.POSITION_WINDOW]), float(p[c.FOLLOWING_ERROR_WINDOW]),
+            float(p[c.FOLLOWING_ERROR_TIMEOUT]), _nan_for_none(self.in_window_since), _nan_for_none(self.fe_since),
+            x, xd)
+        servo.load_block_state(state, steady)
+        for _ in range(taken_now):
+            self.ip_buffer.popleft()
+        self.demand_done = not self.ip_buffer
+        self.target = servo.p
+        self._now = float(times[done - 1])
+        self.in_window_since = None if math.isnan(in_window) else in_window
+        self.fe_since = None if math.isnan(fe_since) else fe_since
+        if tripped:
+            self.following_error = True
+            self.raise_fault(0x8611)
+        return done
+
     def _finish_homing(self) -> None:
         self.servo.shift(self.params[c.HOME_OFFSET] - self.servo.p)
         self.target = self.servo.p
@@ -547,3 +600,7 @@ class SimulatedDrive:
     def _refuse_sdo(self, can_id: int, data: bytearray, timestamp: float) -> None:
         index, subindex = struct.unpack_from("<HB", data, 1)
         self.network.send_message(self.node.sdo.tx_cobid, struct.pack("<BHBL", 0x80, index, subindex, _REFUSED))
+
+
+def _nan_for_none(value: float | None) -> float:
+    return math.nan if value is None else value

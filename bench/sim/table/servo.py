@@ -14,6 +14,8 @@ from __future__ import annotations
 import collections
 import math
 
+import numpy as np
+
 
 class ServoAxis:
     """Integrates demand (p, v) and true platform motion (x, xd) on a fixed step."""
@@ -110,6 +112,20 @@ class ServoAxis:
         self.v = self.cmd_v = self.a = self.xd = self.e = self.ed = 0.0
         self._window = collections.deque([self.x] * len(self._window))
         self._window_sum = self.x * len(self._window)
+
+    def block_state(self) -> tuple[np.ndarray, int] | None:
+        """The loop's state as :func:`interpolate_block` takes it (and the steady count), or None unless the
+        jerk filter is off (a one-sample window, as in interpolated position mode) and nothing pushes."""
+        if len(self._window) != 1 or self.disturbance:
+            return None
+        return np.array([self.p, self.v, self.cmd, self.cmd_v, self.a, self._window_sum, self._window[0],
+                         self.x, self.xd, self.e, self.ed]), self._steady
+
+    def load_block_state(self, state: np.ndarray, steady: int) -> None:
+        """Take back the state :func:`interpolate_block` left (the layout of :meth:`block_state`)."""
+        (self.p, self.v, self.cmd, self.cmd_v, self.a, self._window_sum, window, self.x, self.xd, self.e,
+         self.ed) = state.tolist()
+        self._window[0], self._steady = window, steady
 
     def _smooth(self, dt: float) -> None:
         """The jerk filter: command = mean of the profile over the window."""

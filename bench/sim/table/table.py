@@ -195,12 +195,17 @@ class SimulatedTable:
                 return
             steps = max(1, round((t - start) / INTERNAL_PERIOD))
             dt = (t - start) / steps  # equal steps: the servo's filters assume a steady step
-            for k in range(1, steps + 1):
-                now = t if k == steps else start + k * dt
-                self._apply_faults(now)
-                for drive in self.drives.values():
-                    drive.step(now, dt)
-                self._record(now)
+            if self._pending or (self._scheduled is not None and self._scheduled.at <= t):
+                for k in range(1, steps + 1):  # a fault lands within the block: every drive step by step
+                    now = t if k == steps else start + k * dt
+                    self._apply_faults(now)
+                    for drive in self.drives.values():
+                        drive.step(now, dt)
+                    self._record(now)
+            else:  # the drives are independent between two frames: each runs the whole block (mode 7 compiled)
+                times = start + dt * np.arange(1, steps + 1)
+                times[-1] = t
+                self._record_block(times, [self.drives[name].advance(times, dt) for name in AXIS_NAMES])
             self.clock.advance(t)
 
     def _steady_until(self, t: float) -> bool:
@@ -236,6 +241,18 @@ class SimulatedTable:
         self._history[self._filled] = (t, servos[0].x * scale[0], servos[1].x * scale[1], servos[2].x * scale[2],
                                        servos[0].xd * scale[0], servos[1].xd * scale[1], servos[2].xd * scale[2])
         self._filled += 1
+
+    def _record_block(self, times: np.ndarray, tracks: list[tuple[np.ndarray, np.ndarray]]) -> None:
+        """:meth:`_record` of every step of a block at once: ``tracks`` the (x, xd) of each axis, counts."""
+        rows = np.column_stack([times] + [x * scale for (x, _), scale in zip(tracks, self._scale)]
+                               + [xd * scale for (_, xd), scale in zip(tracks, self._scale)])
+        half = len(self._history) // 2
+        rows = rows[-half:]
+        if self._filled + len(rows) > len(self._history):
+            self._history[:half] = self._history[self._filled - half:self._filled]
+            self._filled = half
+        self._history[self._filled:self._filled + len(rows)] = rows
+        self._filled += len(rows)
 
     def axis_motion(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """True (outer, middle, inner) angles and rates, rad and rad/s, shape (N, 3) each.
