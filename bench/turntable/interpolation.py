@@ -141,15 +141,16 @@ class _Feeder:
         self.start: float | None = None
         self.samples: dict[str, list[tuple[float, float]]] = {axis.name: [] for axis in axes}
         self._by_name = {axis.name: axis for axis in axes}
+        self._rpdos = [(axis, axis.setup.interpolation_rpdo, axis.setup.interpolation_rpdo[c.IP_DATA_RECORD])
+                       for axis in axes]
         self._lock = threading.Lock()
 
     def send_until(self, upto: int) -> None:
         with self._lock:
             upto = min(upto, len(self.counts))
             while self.sent < upto:
-                for k, axis in enumerate(self.axes):
-                    pdo = axis.setup.interpolation_rpdo
-                    pdo[c.IP_DATA_RECORD].raw = axis.register_target(int(self.counts[self.sent, k]))
+                for (axis, pdo, setpoint), count in zip(self._rpdos, self.counts[self.sent].tolist()):
+                    setpoint.raw = axis.register_target(count)
                     pdo.transmit()
                 self.sent += 1
 

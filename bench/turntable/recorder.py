@@ -41,8 +41,14 @@ class CanRecorder(can.Listener):
         self.sent = 0
 
     def on_message_received(self, msg: can.Message) -> None:
+        """A received frame (the notifier's, shared with the other listeners: copied to carry the log's channel)."""
         msg = copy.copy(msg)
         msg.channel = LOG_CHANNEL
+        self.record(msg)
+
+    def record(self, msg: can.Message) -> None:
+        """A frame already on :data:`LOG_CHANNEL` and the recorder's own (a sent one: :class:`RecordingNetwork`
+        builds it so, sparing the copy of every frame the bench sends)."""
         with self._lock:
             if self._writer is None:
                 return
@@ -91,9 +97,9 @@ class RecordingNetwork(canopen.Network):
         if not self.bus:
             raise RuntimeError("Not connected to CAN bus")
         msg = can.Message(arbitration_id=can_id, data=bytes(data), is_extended_id=can_id > 0x7FF,
-                          is_remote_frame=remote, is_rx=False)
+                          is_remote_frame=remote, is_rx=False, channel=LOG_CHANNEL)
         with self.send_lock:
             msg.timestamp = time.time()
-            self.bus.send(msg)
-            self.recorder.on_message_received(msg)
+            self.bus.send(msg)  # the bus sends copies: msg stays the recorder's
+            self.recorder.record(msg)
         self.check()
