@@ -73,26 +73,45 @@ def _budget(station: Station, angles: np.ndarray) -> tuple[np.ndarray, list[Budg
     """The attitude and budget at each of (N, 3) ``angles``: (N, 3) and lines whose contributions are (N, 3)."""
     inst, mount = station.installation, station.mount
     nominal = Rotation.from_euler("ZYX", mount.nominal)
-    x0 = np.column_stack([np.tile(inst.euler, (len(angles), 1)), angles, np.tile(mount.misalignment, (len(angles), 1))])
     resolution = [axis.rad_per_count / math.sqrt(12.0) for axis in station.axes]
     u_axes = [math.hypot(inst.u_axis, q) for q in resolution]
     inputs = [("azimuth offset", inst.u_azimuth), ("level pitch", inst.u_level), ("level roll", inst.u_level),
               ("outer angle", u_axes[0]), ("middle angle", u_axes[1]), ("inner angle", u_axes[2]),
               ("mount misalignment x", mount.u_misalignment), ("mount misalignment y", mount.u_misalignment),
               ("mount misalignment z", mount.u_misalignment)]
-    # every input perturbed both ways, all in one stack: rows (centre, +dx_0, -dx_0, +dx_1, ...) x N
-    steps = np.zeros((1 + 2 * len(inputs), 9))
-    for k in range(len(inputs)):
-        steps[1 + 2 * k, k], steps[2 + 2 * k, k] = _STEP, -_STEP
-    x = (steps[:, None, :] + x0[None, :, :]).reshape(-1, 9)
-    attitudes = euler(body_to_ned(x[:, 0:3], x[:, 3:6], Rotation.from_rotvec(x[:, 6:9]) * nominal))
-    attitudes = attitudes.reshape(len(steps), len(angles), 3)
+    # each factor of body_to_ned at its centre and with each of its three inputs perturbed (_perturbed's order);
+    # installation and mount are one rotation each, the table angles a stack of N
+    installs = [Rotation.from_euler("ZYX", x) for x in _perturbed(np.asarray(inst.euler, float))]
+    tables = Rotation.from_euler("ZYX", np.concatenate(_perturbed(angles)))
+    tables = [tables[v * len(angles):(v + 1) * len(angles)] for v in range(7)]
+    mounts = [Rotation.from_rotvec(x) * nominal for x in _perturbed(np.asarray(mount.misalignment, float))]
+    centre = installs[0] * tables[0]
+
+    def attitude(factor: int, variant: int) -> np.ndarray:
+        if factor == 0:
+            return euler(installs[variant] * tables[0] * mounts[0])
+        if factor == 1:
+            return euler(installs[0] * tables[variant] * mounts[0])
+        return euler(centre * mounts[variant])
+
     budget = []
     for k, (name, u) in enumerate(inputs):
-        diff = attitudes[1 + 2 * k] - attitudes[2 + 2 * k]
+        factor, j = divmod(k, 3)
+        diff = attitude(factor, 1 + 2 * j) - attitude(factor, 2 + 2 * j)
         diff[:, 0] = _remainder(diff[:, 0])
         budget.append(BudgetLine(name, u, np.abs(diff / (2.0 * _STEP)) * u))
-    return attitudes[0], budget
+    return euler(centre * mounts[0]), budget
+
+
+def _perturbed(x: np.ndarray) -> list[np.ndarray]:
+    """``x`` (3 inputs, the last axis) as it is, then with each input +_STEP and -_STEP in turn: 7 arrays."""
+    variants = [x]
+    for j in range(3):
+        for step in (_STEP, -_STEP):
+            dx = np.zeros(3)
+            dx[j] = step
+            variants.append(x + dx)
+    return variants
 
 
 def _remainder(heading_difference: np.ndarray) -> np.ndarray:
