@@ -87,27 +87,30 @@ def run_trajectory(table, trajectory: Trajectory) -> TrajectoryRun:
                                      "(home the axis first)", float(extreme)) from None
     value, index = _period_objects(period)
     lead = min(max(2, math.ceil(LEAD / period)), IP_BUFFER_SIZE - 2)
+    # an axis the trajectory leaves where it stands holds there in its own mode: no set-point stream for it
+    moving = [k for k, start in enumerate(starts_counts) if np.any(counts[:, k] != start)]
     with master.attention():
-        for axis in axes:
+        for k, axis in enumerate(axes):
             table._ready(axis)
-            axis.set_mode(c.INTERPOLATED_POSITION)
-            axis.write(c.IP_TIME_PERIOD, value, 1)
-            axis.write(c.IP_TIME_PERIOD, index, 2)
-        feeder = _Feeder(master, axes, counts, period, lead)
+            if k in moving:
+                axis.set_mode(c.INTERPOLATED_POSITION)
+                axis.write(c.IP_TIME_PERIOD, value, 1)
+                axis.write(c.IP_TIME_PERIOD, index, 2)
+        feeder = _Feeder(master, axes, moving, counts, period, lead)
         remove = master.add_sample_listener(feeder.sampled)
         try:
             feeder.send_until(lead)
-            for axis in axes:
+            for axis in feeder.fed:
                 axis.goal = None
                 axis.send_controlword(c.CW_ENABLE_OPERATION | c.CW_NEW_SETPOINT)
             feeder.start = master.time
-            master.wait_until(lambda: feeder.step() and all(a.statusword & c.SW_SETPOINT_ACK for a in axes),
+            master.wait_until(lambda: feeder.step() and all(a.statusword & c.SW_SETPOINT_ACK for a in feeder.fed),
                               1.0, lambda: "interpolated position mode not active (bit 12)")
             master.wait_until(feeder.finished, trajectory.duration + END_TIMEOUT,
                               lambda: "trajectory not completed (bit 10)", feeder.lagging)
-            for k, axis in enumerate(axes):
-                axis.send_controlword(c.CW_ENABLE_OPERATION)  # bit 4 low: hold the last point
-                axis.goal = int(counts[-1, k])
+            for k in moving:
+                axes[k].send_controlword(c.CW_ENABLE_OPERATION)  # bit 4 low: hold the last point
+                axes[k].goal = int(counts[-1, k])
         finally:
             remove()
     times, positions = feeder.record()
@@ -131,18 +134,20 @@ def fitted_start(trajectory: Trajectory, starts: np.ndarray, times: np.ndarray, 
 
 
 class _Feeder:
-    """Keeps each drive's buffer ``lead`` points ahead and records the samples. It tops the buffers up at
-    every drive sample (the notifier thread, before the next SYNC) and in the waits' predicates; it only
-    transmits RPDOs, never waits."""
+    """Keeps the buffer of each drive in ``moving`` (indices into ``axes``, the columns of ``counts``) ``lead``
+    points ahead and records every axis's samples. It tops the buffers up at every drive sample (the notifier
+    thread, before the next SYNC) and in the waits' predicates; it only transmits RPDOs, never waits."""
 
-    def __init__(self, master, axes, counts: np.ndarray, period: float, lead: int) -> None:
-        self.master, self.axes, self.counts, self.period, self.lead = master, axes, counts, period, lead
+    def __init__(self, master, axes, moving: list[int], counts: np.ndarray, period: float, lead: int) -> None:
+        self.master, self.axes, self.period, self.lead = master, axes, period, lead
+        self.fed = [axes[k] for k in moving]
+        self.counts = counts[:, moving]
         self.sent = 0
         self.start: float | None = None
         self.samples: dict[str, list[tuple[float, float]]] = {axis.name: [] for axis in axes}
         self._by_name = {axis.name: axis for axis in axes}
         self._rpdos = [(axis, axis.setup.interpolation_rpdo, axis.setup.interpolation_rpdo[c.IP_DATA_RECORD])
-                       for axis in axes]
+                       for axis in self.fed]
         self._lock = threading.Lock()
 
     def send_until(self, upto: int) -> None:
@@ -174,8 +179,8 @@ class _Feeder:
         """Top the buffers up to station time + lead; a starved drive is a fault."""
         now = self.master.time
         due = math.floor((now - self.start) / self.period + 1e-9)
-        if self.sent < len(self.counts) and due >= self.sent:
-            self.master.trip(self.axes[0].name, f"interpolation buffer ran empty at point {due} of "
+        if self.fed and self.sent < len(self.counts) and due >= self.sent:
+            self.master.trip(self.fed[0].name, f"interpolation buffer ran empty at point {due} of "
                              f"{len(self.counts)} (the master fell behind the drives)")
             return False
         self.send_until(due + self.lead)
@@ -186,10 +191,10 @@ class _Feeder:
             return False
         if self.master.time - self.start < len(self.counts) * self.period:
             return False
-        return all(axis.statusword & c.SW_TARGET_REACHED for axis in self.axes)
+        return all(axis.statusword & c.SW_TARGET_REACHED for axis in self.fed)
 
     def lagging(self) -> str | None:
-        return next((a.name for a in self.axes if not a.statusword & c.SW_TARGET_REACHED), None)
+        return next((a.name for a in self.fed if not a.statusword & c.SW_TARGET_REACHED), None)
 
 
 def _distinct(samples: np.ndarray) -> np.ndarray:

@@ -105,3 +105,7 @@ def test_a_turn_ends_where_it_was_told_and_keeps_the_multi_turn_count(table):
     rates = np.diff(run.positions[:, 0]) / np.diff(run.times)
     assert math.degrees(rates.min()) == pytest.approx(-20.0, abs=0.05)
     assert math.degrees(table.read().axes["outer"].position) == pytest.approx(-450.0, abs=0.001)
+    # only the outer axis moves: the others hold in their own mode, sent no set-point, and are recorded still
+    streams = {m.arbitration_id for m in table.master.recorder.sent_frames() if m.arbitration_id & 0x780 == 0x400}
+    assert streams == {0x400 + table.axes["outer"].config.node_id}
+    assert np.degrees(np.ptp(run.positions[:, 1:], axis=0)) == pytest.approx([0, 0], abs=0.002)  # encoder noise

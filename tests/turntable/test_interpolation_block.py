@@ -56,7 +56,8 @@ def _interpolating(buses: list, fe_window: int) -> SimulatedDrive:
 
 def _state(drive: SimulatedDrive) -> tuple:
     servo = drive.servo
-    return (*(getattr(servo, name) for name in FIELDS), servo._steady, drive.demand_done, drive.target,
+    drained = min(servo._steady, len(servo._window))  # at rest a drive skips the steps: its count stops there
+    return (*(getattr(servo, name) for name in FIELDS), drained, drive.demand_done, drive.target,
             drive.in_window_since, drive.fe_since, drive.state, drive.following_error, len(drive.ip_buffer),
             drive.statusword())
 

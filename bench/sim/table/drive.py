@@ -392,8 +392,14 @@ class SimulatedDrive:
 
     def advance(self, times: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """The steps ending at ``times`` (``dt`` each, nothing arriving between them); the platform's x and xd
-        after each. A trajectory's steps (mode 7, nothing else going on) run as one compiled block."""
+        after each. A trajectory's steps (mode 7, nothing else going on) run as one compiled block; a drive at
+        rest (an axis a trajectory leaves standing) rests through the block, as the table's steady path does."""
         x, xd = np.empty(len(times)), np.empty(len(times))
+        if self.quiescent():
+            self.rest_until(float(times[-1]))
+            x.fill(self.servo.x)
+            xd.fill(self.servo.xd)
+            return x, xd
         self._begin_step(float(times[0]))
         block = self.servo.block_state() if self._interpolating_alone() else None
         done = 0 if block is None else self._interpolate_block(*block, times, dt, x, xd)
