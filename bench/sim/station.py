@@ -53,6 +53,9 @@ class TableMotion:
         if self.closed:  # the station is shutting down: the table no longer advances, the unit sees it at rest
             angles, _ = self.table.axis_motion(np.array([self.table.clock.now]))
             return self._at_rest(tuple(angles[0])).increments(site, t0, n, dt)
+        resting = self.table.rest_angles(t0)
+        if resting is not None:  # still since before the block: what axis_motion would say, without its cost
+            return self._at_rest(resting).increments(site, t0, n, dt)
         times = t0 + dt * np.arange(n + 1)
         angles, rates = self.table.axis_motion(times)
         if not np.any(rates) and not np.any(np.ptp(angles, axis=0)):  # at rest: one attitude for the block
@@ -74,6 +77,8 @@ class TableMotion:
     def _advance_table(self, t: float) -> None:
         """Bring the table to ``t``, in steps that keep it near an attentive master's samples."""
         while self.table.clock.now < t - 1e-9 and not self.closed:
+            if self.table.advance_unattended(t):  # the master does not attend: its steps under one hold of the lock
+                return
             sampled_at = self.table.last_sync
             attentive = self.table.master_attentive()
             lead = self.table.sample_lead

@@ -104,6 +104,8 @@ class SimulatedTable:
         size = int(2 * HISTORY_SECONDS / INTERNAL_PERIOD)
         self._history = np.zeros((size, 7))  # t, three angles, three rates
         self._filled = 0
+        self._still: tuple[float, tuple[float, float, float]] | None = None
+        """(time of the first step, angles) of the stand-still the table is in, None while it moves."""
         self._record(0.0)
         self._received = 0  # frames put on the simulator's receive queue, and dispatched from it
         self._dispatched = 0
@@ -163,11 +165,29 @@ class SimulatedTable:
     def advance_when_idle(self, t: float) -> bool:
         """Advance to at least ``t`` (whole SYNC periods) unless a frame to the drives is still in flight."""
         with self._lock:
-            with self._frames:
-                if self._received != self._dispatched:
-                    return False
+            if self._in_flight():
+                return False
             self.advance_at_least(t)
             return True
+
+    def advance_unattended(self, t: float) -> bool:
+        """Advance towards ``t`` in steps of at most ``sample_lead`` (whole SYNC periods) while no frame to the
+        drives is in flight and the master does not attend; False if a frame or the master's attention stopped it.
+
+        The steps are those the caller would take one call each, under one hold of the lock: nothing but an
+        arriving frame can change between them (a frame is dispatched, a SYNC answered, a fault injected under
+        this lock), and a frame stops the run at the next step, as it would stop the caller's."""
+        with self._lock:
+            while self.clock.now < t - 1e-9:
+                if self._in_flight() or self.master_attentive():
+                    return False
+                self.advance_at_least(min(t, self.clock.now + self.sample_lead))
+            return True
+
+    def _in_flight(self) -> bool:
+        """A frame to the drives is on the simulator's queue, not yet dispatched."""
+        with self._frames:
+            return self._received != self._dispatched
 
     def advance_at_least(self, t: float) -> None:
         """Advance in whole SYNC periods until the clock reaches ``t`` (for a table no master paces)."""
@@ -184,9 +204,10 @@ class SimulatedTable:
                 drive.supervise_master()
             if t - start < 1e-9:  # nothing to integrate (rounding of the callers' sums)
                 return
-            if self._steady_until(t):  # at rest or at a constant rate: one exact step
-                for drive in self.drives.values():
-                    if drive.quiescent():
+            resting = self._steady_until(t)
+            if resting is not None:  # at rest or at a constant rate: one exact step
+                for drive, rests in zip(self.drives.values(), resting):
+                    if rests:
                         drive.rest_until(t)
                     else:
                         drive.glide_until(t)
@@ -203,11 +224,18 @@ class SimulatedTable:
                 self._record(now)
             self.clock.advance(t)
 
-    def _steady_until(self, t: float) -> bool:
-        """Every drive at rest or gliding at a constant rate, no fault due before ``t``: one step will do."""
+    def _steady_until(self, t: float) -> list[bool] | None:
+        """Every drive at rest or gliding at a constant rate, no fault due before ``t`` (one step will do): which
+        drives rest (the others glide); None otherwise. Each drive is asked once a step: this runs every step."""
         if self._pending or (self._scheduled is not None and self._scheduled.at <= t):
-            return False
-        return all(drive.quiescent() or drive.gliding(INTERNAL_PERIOD) for drive in self.drives.values())
+            return None
+        resting = []
+        for drive in self.drives.values():
+            rests = drive.quiescent()
+            if not (rests or drive.gliding(INTERNAL_PERIOD)):
+                return None
+            resting.append(rests)
+        return resting
 
     def inject(self, axis: str, kind: str) -> None:
         """Inject ``kind`` into ``axis``'s drive at the next simulation step."""
@@ -233,9 +261,23 @@ class SimulatedTable:
             self._filled = half
         servos = self._servos
         scale = self._scale
-        self._history[self._filled] = (t, servos[0].x * scale[0], servos[1].x * scale[1], servos[2].x * scale[2],
-                                       servos[0].xd * scale[0], servos[1].xd * scale[1], servos[2].xd * scale[2])
+        angles = (servos[0].x * scale[0], servos[1].x * scale[1], servos[2].x * scale[2])
+        rates = (servos[0].xd * scale[0], servos[1].xd * scale[1], servos[2].xd * scale[2])
+        self._history[self._filled] = (t, *angles, *rates)
         self._filled += 1
+        if any(rates):
+            self._still = None
+        elif self._still is None or self._still[1] != angles:
+            self._still = (t, angles)
+
+    def rest_angles(self, t0: float) -> tuple[float, float, float] | None:
+        """The (outer, middle, inner) angles, rad, if the table has stood still at them from before ``t0`` up to
+        its clock (every recorded step since: zero rates, the same angles); else None.
+
+        :meth:`axis_motion` over any times in (``t0``, ``clock.now``] would give exactly these angles and zero
+        rates: this is that answer for a table at rest without the interpolation (the unit asks it every block)."""
+        still = self._still
+        return still[1] if still is not None and still[0] < t0 else None
 
     def axis_motion(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """True (outer, middle, inner) angles and rates, rad and rad/s, shape (N, 3) each.
