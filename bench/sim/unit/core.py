@@ -156,7 +156,7 @@ class SimulatedUnitCore:
         messages: list[Attitude | RawData] = []
         attitude_every, raw_every, nmea_every = self.output.decimations(self.sample_rate_hz)  # once a block
         latest_k: int | None = None
-        for k in range(self.block_samples):
+        for k in self._visits(first, power_on_offset, outputs, (attitude_every, raw_every, nmea_every)):
             index = first + k
             if raw_every:
                 self._raw_sum += step.dtheta[k], step.dv[k]
@@ -176,6 +176,18 @@ class SimulatedUnitCore:
             self._since_latest = (step.dtheta[latest_k + 1:] if latest_k is not None
                                   else np.vstack([self._since_latest, step.dtheta]))
         return messages
+
+    def _visits(self, first: int, power_on_offset: int, outputs: dict[int, Output],
+                decimations: tuple[int | None, int | None, int | None]) -> range | list[int]:
+        """The samples of the block :meth:`advance` has anything to do at: every one while raw output sums
+        them, else only those with a computer update or a message due (a tenth of them, or fewer, at 10 Hz)."""
+        attitude_every, raw_every, nmea_every = decimations
+        if raw_every:
+            return range(self.block_samples)
+        due = {k for every in (attitude_every, nmea_every) if every
+               for k in range(-first % every, self.block_samples, every)}
+        due.update(k for k in (key + power_on_offset - first for key in outputs) if 0 <= k < self.block_samples)
+        return sorted(due)
 
     def _propagated(self, update: Output, dtheta: np.ndarray) -> Output:
         """The attitude ``len(dtheta)`` samples after ``update``: body turned by the increments, the
