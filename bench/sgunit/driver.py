@@ -223,8 +223,9 @@ class UnitDriver(SerialLink):
                     last_byte = time.monotonic()
                     if self.recorder is not None:
                         self.recorder.write(data)
-                    for message in self.parser.feed(data):
-                        self._dispatch(message)
+                    with self._chunk():
+                        for message in self.parser.feed(data):
+                            self._dispatch(message)
                 elif self._awaiting and self.parser.pending and time.monotonic() - last_byte > IDLE_EXPIRY_S:
                     for message in self.parser.expire():
                         self._dispatch(message)

@@ -10,7 +10,8 @@ from __future__ import annotations
 import queue
 import threading
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +26,30 @@ READ_TIMEOUT_S = 0.02
 READ_CHUNK = 4096
 
 
+class _Feed(queue.Queue):
+    """A queue whose reader can put a whole chunk's messages before it wakes the subscriber once."""
+
+    def __init__(self, maxsize: int) -> None:
+        super().__init__(maxsize)
+        self.unwoken = 0
+        """Messages put quietly since the last :meth:`wake`."""
+
+    def put_quietly(self, item: Any) -> None:
+        """``put_nowait`` without waking a waiting reader (:meth:`wake` does); raises queue.Full."""
+        with self.mutex:
+            if 0 < self.maxsize <= self._qsize():
+                raise queue.Full
+            self._put(item)
+            self.unfinished_tasks += 1
+        self.unwoken += 1
+
+    def wake(self) -> None:
+        if self.unwoken:
+            with self.mutex:
+                self.not_empty.notify(self.unwoken)
+            self.unwoken = 0
+
+
 class Subscription:
     """A queue of the link's messages (optionally of some types only).
 
@@ -35,15 +60,23 @@ class Subscription:
     def __init__(self, link: SerialLink, types: tuple[type, ...] | None, maxsize: int) -> None:
         self._link = link
         self.types = types
-        self.queue: queue.Queue[Any] = queue.Queue(maxsize)
+        self.queue: _Feed = _Feed(maxsize)
         self.dropped = 0
 
-    def offer(self, message: Any) -> None:
+    def offer(self, message: Any, wake: bool = True) -> None:
+        """Queue ``message``; ``wake`` False leaves waking the subscriber to :meth:`wake`."""
         if self.types is None or isinstance(message, self.types):
             try:
-                self.queue.put_nowait(message)
+                if wake:
+                    self.queue.put_nowait(message)
+                else:
+                    self.queue.put_quietly(message)
             except queue.Full:
                 self.dropped += 1
+
+    def wake(self) -> None:
+        """Wake the subscriber for the messages queued quietly."""
+        self.queue.wake()
 
     def get(self, timeout: float | None = None) -> Any:
         """Next message; raises the link's error once the queue is drained after a failure."""
@@ -87,6 +120,7 @@ class SerialLink:
         self._subscriptions: list[Subscription] = []
         self._listeners: list[Callable[[Any], None]] = []
         self._fault_listeners: list[Callable[[UnitError], None]] = []
+        self._in_chunk = False
 
     # -- lifecycle -----------------------------------------------------------------
     def open(self) -> Any:
@@ -172,7 +206,21 @@ class SerialLink:
             listener(error)
 
     def _publish(self, message: Any) -> None:
+        wake = not self._in_chunk
         for sub in self._subscriptions:
-            sub.offer(message)
+            sub.offer(message, wake)
         for listener in self._listeners:
             listener(message)
+
+    @contextmanager
+    def _chunk(self) -> Iterator[None]:
+        """Publish a chunk's messages with one wake-up of each subscriber at its end, not one a message: a
+        fast unit sends tens of messages a read, and a subscriber woken for each costs the reader a thread switch
+        each time."""
+        self._in_chunk = True
+        try:
+            yield
+        finally:
+            self._in_chunk = False
+            for sub in self._subscriptions:
+                sub.wake()
