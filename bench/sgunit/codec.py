@@ -9,6 +9,7 @@ from __future__ import annotations
 import struct
 import zlib
 from collections.abc import Callable
+from functools import lru_cache
 from typing import Any, NamedTuple
 
 from bench.sgunit.messages import (
@@ -48,10 +49,14 @@ def _encode_attitude(m: Attitude) -> bytes:
                           *m.quaternion, int(m.flags), m.stage)
 
 
+_status_flags = lru_cache(maxsize=256)(StatusFlags)
+"""The flags of a status word, built once per word (an enum built at every message was a third of decoding one)."""
+
+
 def _decode_attitude(buf: bytes, offset: int) -> Attitude:
     t, h, p, r, lat, q0, q1, q2, q3, flags, stage = _ATTITUDE.unpack_from(buf, offset)
     return Attitude(t, h * ANGLE_LSB_DEG, p * ANGLE_LSB_DEG, r * ANGLE_LSB_DEG, (q0, q1, q2, q3), stage,
-                    StatusFlags(flags), lat * ANGLE_LSB_DEG)
+                    _status_flags(flags), lat * ANGLE_LSB_DEG)
 
 
 def _encode_raw(m: RawData) -> bytes:
