@@ -77,7 +77,7 @@ class TableMotion:
     def _advance_table(self, t: float) -> None:
         """Bring the table to ``t``, in steps that keep it near an attentive master's samples."""
         while self.table.clock.now < t - 1e-9 and not self.closed:
-            if self.table.advance_unattended(t):  # the master does not attend: its steps under one hold of the lock
+            if self.table.advance_unattended(t):  # the master does not attend: one hold of the lock
                 return
             sampled_at = self.table.last_sync
             attentive = self.table.master_attentive()

@@ -171,17 +171,19 @@ class SimulatedTable:
             return True
 
     def advance_unattended(self, t: float) -> bool:
-        """Advance towards ``t`` in steps of at most ``sample_lead`` (whole SYNC periods) while no frame to the
-        drives is in flight and the master does not attend; False if a frame or the master's attention stopped it.
+        """Advance towards ``t`` (whole SYNC periods) while no frame to the drives is in flight and the master does
+        not attend; False if a frame or the master's attention stopped it.
 
-        The steps are those the caller would take one call each, under one hold of the lock: nothing but an
-        arriving frame can change between them (a frame is dispatched, a SYNC answered, a fault injected under
-        this lock), and a frame stops the run at the next step, as it would stop the caller's."""
+        A table at rest or gliding, no fault due, goes to ``t`` in one exact step, which costs microseconds of wall
+        time: a frame arriving meanwhile waits no longer than for a small step. A table in motion integrates in
+        steps of at most ``sample_lead``, each of which a frame stops before the next (a frame is dispatched, a SYNC
+        answered, a fault injected under this lock, so nothing else changes between them)."""
         with self._lock:
             while self.clock.now < t - 1e-9:
                 if self._in_flight() or self.master_attentive():
                     return False
-                self.advance_at_least(min(t, self.clock.now + self.sample_lead))
+                steady = self._steady_until(t) is not None
+                self.advance_at_least(t if steady else min(t, self.clock.now + self.sample_lead))
             return True
 
     def _in_flight(self) -> bool:
