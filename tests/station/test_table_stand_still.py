@@ -42,3 +42,28 @@ def test_unattended_steps_stop_when_the_master_attends():
         assert not sim.advance_unattended(before + 1.0) and sim.clock.now == before
     finally:
         sim.close()
+
+
+def test_stand_still_after_a_trajectory_integrated_in_compiled_blocks(tmp_path):
+    """Interpolated position mode records its steps a block at a time: the marker must follow it there too (a
+    marker left at the angles before the trajectory fed the unit a table that never moved: 170 deg of heading
+    error). While the servos' residue is still above zero (1e-37 counts/s) there is no stand-still to claim."""
+    from bench.turntable.interpolation import run_trajectory
+    from bench.turntable.trajectory import scorsby
+
+    station = load_station(STATION)
+    sim = SimulatedTable(station, "stand-still-ip-sim")
+    try:
+        with open_simulated_turntable(station, tmp_path / "can.asc", simulation=sim,
+                                      channel="stand-still-ip-sim") as table:
+            start = sim.clock.now
+            run_trajectory(table, scorsby(roll=(math.radians(5), 4.0), pitch=(math.radians(3), 3.0),
+                                          yaw=(math.radians(8), 5.0), duration=12.0, ramp=2.0))
+            sim.advance_at_least(sim.clock.now + 1.0)
+            assert sim.rest_angles(start + 0.5) is None  # the table moved after that
+            t0 = sim.clock.now - 0.5
+            resting = sim.rest_angles(t0)
+            angles, rates = sim.axis_motion(np.linspace(t0, sim.clock.now, 51))
+        assert resting is None or (np.all(angles == np.array(resting)) and not np.any(rates))
+    finally:
+        sim.close()

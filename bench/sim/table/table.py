@@ -290,6 +290,7 @@ class SimulatedTable:
         """:meth:`_record` of every step of a block at once: ``tracks`` the (x, xd) of each axis, counts."""
         rows = np.column_stack([times] + [x * scale for (x, _), scale in zip(tracks, self._scale)]
                                + [xd * scale for (_, xd), scale in zip(tracks, self._scale)])
+        self._note_stand_still(rows)
         half = len(self._history) // 2
         rows = rows[-half:]
         if self._filled + len(rows) > len(self._history):
@@ -297,6 +298,19 @@ class SimulatedTable:
             self._filled = half
         self._history[self._filled:self._filled + len(rows)] = rows
         self._filled += len(rows)
+
+    def _note_stand_still(self, rows: np.ndarray) -> None:
+        """What :meth:`_record` keeps of each step, for a block of rows (t, angles, rates): the stand-still the
+        block ends in, from its first still step at the final angles (or from before, if it continues one)."""
+        last = rows[-1]
+        if np.any(last[4:7] != 0.0):
+            self._still = None
+            return
+        angles = (last[1], last[2], last[3])
+        same = np.all(rows[:, 4:7] == 0.0, axis=1) & np.all(rows[:, 1:4] == last[1:4], axis=1)
+        first = len(rows) - int(np.argmax(~same[::-1])) if not same.all() else 0
+        if first > 0 or self._still is None or self._still[1] != angles:
+            self._still = (float(rows[first, 0]), angles)
 
     def axis_motion(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """True (outer, middle, inner) angles and rates, rad and rad/s, shape (N, 3) each.
