@@ -27,7 +27,7 @@ from bench.config import ConfigError
 from bench.gui.journal import JOURNAL, OperatorJournal
 from bench.station.diagnose import CAN_FAILURE
 from bench.records.record import Record, campaign_id
-from bench.station import DEFAULT_STATION, load_station
+from bench.station import DEFAULT_STATION, Station, load_station
 
 
 @dataclass
@@ -47,6 +47,15 @@ class GuiSettings:
     procedure: str = "run_to_run"
 
 
+def _watched(station: Path) -> Station | None:
+    """The station whose check standards head the history's alarms; a bad file watches none here (opening the
+    station reports it in the log, with its key)."""
+    try:
+        return load_station(station)
+    except ConfigError:
+        return None
+
+
 class MainWindow(QMainWindow):
     def __init__(self, settings: GuiSettings | None = None) -> None:
         super().__init__()
@@ -62,7 +71,7 @@ class MainWindow(QMainWindow):
         self.live = LivePanel(self.feed, self.current_station)
         self.station = StationPanel(self.connection, self.feed, self.current_station)
         self.station.station_file.setText(str(settings.station))
-        self.history = HistoryPanel(settings.history, load_station(settings.station))  # `bench gui` checked it
+        self.history = HistoryPanel(settings.history, _watched(settings.station))
         self.tabs = QTabWidget()
         self.tabs.addTab(self.live, "Live")
         self.tabs.addTab(self.station, "Station")

@@ -67,10 +67,13 @@ def test_the_track_follows_the_table_where_its_samples_are_far_apart(tmp_path: P
         try:
             run = run_trajectory(table, scorsby(roll=(D(10), 8.0), pitch=(D(5), 6.0), yaw=(D(20), 10.0),
                                                 duration=20.0))
-            lead = sim.table.clock.now - table.master.time  # station time counts from the master's start
-            # the constant between the two clocks, from the samples alone (each is the table where it stood)
+            # station time counts the drives' 0x1013 stamps (simulated time) from where the master's own time stood
+            # at the first one: the constant between the two clocks, to within a stamp read between two updates
+            master = table.master
+            lead = master._last_stamps[master._clock_axis] * 1e-6 - master._drive_us * 1e-6
+            # refined from the samples alone (each is the table where it stood)
             fit = minimize_scalar(lambda c: float(np.sum((sim.table.axis_motion(run.times + c)[0] - run.positions) ** 2)),
-                                  bounds=(lead - 1.0, lead + 0.5), method="bounded", options={"xatol": 1e-7})
+                                  bounds=(lead - 0.05, lead + 0.05), method="bounded", options={"xatol": 1e-7})
             instants = np.arange(run.times[-1] - 20.0, run.times[-1] - 0.5, 0.01)
             truth, _ = sim.table.axis_motion(instants + fit.x)
         finally:
