@@ -262,20 +262,10 @@ class SimulatedTable:
 
     # --- truth ----------------------------------------------------------------------------------
     def _record(self, t: float) -> None:
-        if self._filled == len(self._history):
-            half = len(self._history) // 2
-            self._history[:half] = self._history[half:]
-            self._filled = half
-        servos = self._servos
-        scale = self._scale
-        angles = (servos[0].x * scale[0], servos[1].x * scale[1], servos[2].x * scale[2])
-        rates = (servos[0].xd * scale[0], servos[1].xd * scale[1], servos[2].xd * scale[2])
-        self._history[self._filled] = (t, *angles, *rates)
-        self._filled += 1
-        if any(rates):
-            self._still = None
-        elif self._still is None or self._still[1] != angles:
-            self._still = (t, angles)
+        """One step's row: the servos as they stand now."""
+        servos, scale = self._servos, self._scale
+        self._write_rows(np.array([[t, *(servo.x * k for servo, k in zip(servos, scale)),
+                                    *(servo.xd * k for servo, k in zip(servos, scale))]]))
 
     def rest_angles(self, t0: float) -> tuple[float, float, float] | None:
         """The (outer, middle, inner) angles, rad, if the table has stood still at them from before ``t0`` up to
@@ -288,8 +278,12 @@ class SimulatedTable:
 
     def _record_block(self, times: np.ndarray, tracks: list[tuple[np.ndarray, np.ndarray]]) -> None:
         """:meth:`_record` of every step of a block at once: ``tracks`` the (x, xd) of each axis, counts."""
-        rows = np.column_stack([times] + [x * scale for (x, _), scale in zip(tracks, self._scale)]
-                               + [xd * scale for (_, xd), scale in zip(tracks, self._scale)])
+        self._write_rows(np.column_stack([times] + [x * scale for (x, _), scale in zip(tracks, self._scale)]
+                                         + [xd * scale for (_, xd), scale in zip(tracks, self._scale)]))
+
+    def _write_rows(self, rows: np.ndarray) -> None:
+        """Rows (t, three angles, three rates) into the history, its older half dropped when it is full, and the
+        stand-still marker kept: the one way every step is recorded."""
         self._note_stand_still(rows)
         half = len(self._history) // 2
         rows = rows[-half:]
@@ -300,13 +294,13 @@ class SimulatedTable:
         self._filled += len(rows)
 
     def _note_stand_still(self, rows: np.ndarray) -> None:
-        """What :meth:`_record` keeps of each step, for a block of rows (t, angles, rates): the stand-still the
-        block ends in, from its first still step at the final angles (or from before, if it continues one)."""
+        """The stand-still the rows (t, angles, rates) end in, from their first still step at the final angles (or
+        from before, if they continue one); None if they end moving."""
         last = rows[-1]
         if np.any(last[4:7] != 0.0):
             self._still = None
             return
-        angles = (last[1], last[2], last[3])
+        angles = (float(last[1]), float(last[2]), float(last[3]))
         same = np.all(rows[:, 4:7] == 0.0, axis=1) & np.all(rows[:, 1:4] == last[1:4], axis=1)
         first = len(rows) - int(np.argmax(~same[::-1])) if not same.all() else 0
         if first > 0 or self._still is None or self._still[1] != angles:
