@@ -343,12 +343,10 @@ def history_target(given: str | Path | None, station: Station, lab_history: str)
 def check_standard_warnings(history: str | Path, station: Station) -> list[str]:
     """One warning per chart of the station's check standards out of control at its latest campaign, before a
     campaign starts on it (and again at its end, in the CLI). An unreadable history warns, never stops it."""
-    config = station.control_chart
-    if not config.check_standards:
+    if not station.control_chart.check_standards:
         return []
     try:
-        charts = station_alarms(History(history), station=station.name, check_standards=config.check_standards,
-                                method=config.method, baseline=config.baseline)
+        charts = station_alarms(History(history), station=station.name, config=station.control_chart)
     except HistoryError as exc:
         return [f"the station's check standards could not be read from the history: {exc}"]
     return [f"check standard {chart.summary()}" for chart in charts]

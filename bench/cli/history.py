@@ -10,7 +10,7 @@ from pathlib import Path
 from bench.campaign.runner import station_history
 from bench.history import History
 from bench.history.chart_plot import plot
-from bench.history.control_chart import METHODS, SHEWHART, station_chart, unit_charts
+from bench.history.control_chart import METHODS, SHEWHART, check_standard_charts, station_chart
 from bench.history.display import figures_text, local_time
 from bench.history.entry import VERDICTS
 from bench.history.export import to_csv, to_json
@@ -122,9 +122,7 @@ def _alarms(history: History, args: argparse.Namespace) -> int:
               "check_standards)", file=sys.stderr)
         return 2
     alarm = False
-    for serial in config.check_standards:
-        charts = unit_charts(history, station=station.name, unit=serial, method=config.method,
-                             baseline=config.baseline)
+    for serial, charts in check_standard_charts(history, station=station.name, config=config):
         if not charts:
             print(f"{serial} on {station.name}: fewer than two finished campaigns, nothing to chart yet")
         for drawn in charts:

@@ -104,10 +104,9 @@ class HistoryPanel(QWidget):
         """The watched station's check standards out of control first, then every other unit's chart that is."""
         lines, charted = [], set()
         if self.watched is not None:
-            config, name = self.watched.control_chart, self.watched.name
-            lines = [f"CHECK STANDARD of station {name}: {c.summary()}" for c in station_alarms(
-                store, station=name, check_standards=config.check_standards, method=config.method,
-                baseline=config.baseline)]
+            name, config = self.watched.name, self.watched.control_chart
+            lines = [f"CHECK STANDARD of station {name}: {c.summary()}"
+                     for c in station_alarms(store, station=name, config=config)]
             charted = {(name, serial) for serial in config.check_standards}
         pairs = sorted({(e.station, e.unit_serial) for e in self.entries} - charted)
         return lines + [c.summary() for station, unit in pairs for c in unit_charts(store, station=station, unit=unit)

@@ -105,13 +105,19 @@ def station_chart(history: History, *, station: str, unit: str, figure: str, pro
     return chart(series(entries, figure), station=station, unit=unit, figure=figure, **options)
 
 
-def station_alarms(history: History, *, station: str, check_standards: Sequence[str], method: str = EWMA,
-                   baseline: int = 10) -> list[Chart]:
-    """Every chart of the station's check standards (every key figure they have) out of control at its latest
-    campaign: what ``bench run`` warns of before a campaign on that station and ``bench history --alarms`` lists."""
-    return [drawn for unit in check_standards
-            for drawn in unit_charts(history, station=station, unit=unit, method=method, baseline=baseline)
-            if drawn.points[-1].out]
+def check_standard_charts(history: History, *, station: str,
+                          config: ControlChartConfig) -> list[tuple[str, list[Chart]]]:
+    """Each of the station's check standards (``config``) with the charts of its key figures there, drawn as the
+    station says (empty: fewer than two finished campaigns)."""
+    return [(serial, unit_charts(history, station=station, unit=serial, method=config.method,
+                                 baseline=config.baseline)) for serial in config.check_standards]
+
+
+def station_alarms(history: History, *, station: str, config: ControlChartConfig) -> list[Chart]:
+    """Every chart of the station's check standards out of control at its latest campaign: what ``bench run``
+    warns of before a campaign on that station and the GUI's history names first."""
+    return [drawn for _, charts in check_standard_charts(history, station=station, config=config)
+            for drawn in charts if drawn.points[-1].out]
 
 
 def unit_charts(history: History, *, station: str, unit: str, method: str = EWMA, baseline: int = 10) -> list[Chart]:
@@ -130,14 +136,14 @@ def record_charts(history: str | Path, record_dir: Path, results: dict[str, Any]
     standard is out of control says so. None when there is nothing to chart or report yet, or the history cannot
     be read (the campaign's row may be queued): a report is never held up by its database."""
     entry = entry_from_record(record_dir, results)
-    options = {"station": entry.station, "method": config.method, "baseline": config.baseline}
     try:
         store = History(history)
-        charts = unit_charts(store, unit=entry.unit_serial, **options)
-        standards = [(serial, unit_charts(store, unit=serial, **options))
-                     for serial in config.check_standards if serial != entry.unit_serial]
+        charts = unit_charts(store, station=entry.station, unit=entry.unit_serial, method=config.method,
+                             baseline=config.baseline)
+        standards = check_standard_charts(store, station=entry.station, config=config)
     except HistoryError:
         return None
+    standards = [(serial, cs) for serial, cs in standards if serial != entry.unit_serial]  # its own: in ``charts``
     if not charts and not standards:
         return None
     return {"station": entry.station, "unit": entry.unit_serial, "method": config.method,

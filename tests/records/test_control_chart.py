@@ -10,6 +10,7 @@ import pytest
 from bench.history import Entry, History
 from bench.history.chart_plot import plot
 from bench.history.control_chart import D2, EWMA, SHEWHART, chart, station_alarms, station_chart
+from bench.station.model import ControlChartConfig
 
 ROOT = Path(__file__).parents[2]
 # a check standard's sigma_heading over 10 baseline campaigns: mean 0.05, mean moving range 0.004
@@ -66,7 +67,7 @@ def test_charts_from_the_history_per_station_as_png_svg_and_on_the_cli(database,
                          {"sigma_heading_deg": 9.0}, "sim", "SG", "h"))
     drawn = station_chart(history, station="sim", unit="CHECK-1", figure="sigma_heading_deg")
     assert len(drawn.points) == 12 and math.isclose(drawn.center, 0.052) and drawn.points[-1].out
-    alarms = station_alarms(history, station="sim", check_standards=["CHECK-1"], method=SHEWHART)
+    alarms = station_alarms(history, station="sim", config=ControlChartConfig(("CHECK-1",), SHEWHART))
     assert [(c.unit, c.figure) for c in alarms] == [("CHECK-1", "sigma_heading_deg")]
     for name in ("chart.png", "chart.svg"):
         plot(drawn, tmp_path / name)
