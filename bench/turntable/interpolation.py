@@ -60,8 +60,9 @@ class TrajectoryRun:
         there, rad: the commanded path plus the following error (samples minus command) interpolated between
         the samples. What the reference in motion is built on. Why not the samples alone: they may be far
         apart (a simulated station paced by its unit lets the master sample the table about every 0.2 s, not
-        every SYNC), and a straight line between them cuts the chords of an oscillation (0.01-0.02 deg at the
-        default Scorsby motion); the command is known at every instant and the following error is smooth."""
+        every SYNC), and a straight line between them cuts the chords of an oscillation (up to 0.044 deg in the
+        Scorsby motion of tests/dynamic/test_reference_motion.py, 0.9 arcsec on the track); the command is known at
+        every instant and the following error is smooth."""
         grid = np.append(np.arange(self.times[0], self.times[-1], self.period), self.times[-1])
         following = self.positions - self.commanded(self.times)
         return grid, self.commanded(grid) + np.column_stack([np.interp(grid, self.times, following[:, k])
