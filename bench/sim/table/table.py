@@ -263,9 +263,9 @@ class SimulatedTable:
     # --- truth ----------------------------------------------------------------------------------
     def _record(self, t: float) -> None:
         """One step's row: the servos as they stand now."""
-        servos, scale = self._servos, self._scale
-        self._write_rows(np.array([[t, *(servo.x * k for servo, k in zip(servos, scale)),
-                                    *(servo.xd * k for servo, k in zip(servos, scale))]]))
+        (outer, middle, inner), (k0, k1, k2) = self._servos, self._scale  # spelt out: the unit asks it every block
+        self._write_rows(np.array([[t, outer.x * k0, middle.x * k1, inner.x * k2,
+                                    outer.xd * k0, middle.xd * k1, inner.xd * k2]]))
 
     def rest_angles(self, t0: float) -> tuple[float, float, float] | None:
         """The (outer, middle, inner) angles, rad, if the table has stood still at them from before ``t0`` up to
@@ -296,13 +296,15 @@ class SimulatedTable:
     def _note_stand_still(self, rows: np.ndarray) -> None:
         """The stand-still the rows (t, angles, rates) end in, from their first still step at the final angles (or
         from before, if they continue one); None if they end moving."""
-        last = rows[-1]
-        if np.any(last[4:7] != 0.0):
+        _, outer, middle, inner, *rates = rows[-1].tolist()  # floats: a step's row costs no numpy call
+        if any(rates):
             self._still = None
             return
-        angles = (float(last[1]), float(last[2]), float(last[3]))
-        same = np.all(rows[:, 4:7] == 0.0, axis=1) & np.all(rows[:, 1:4] == last[1:4], axis=1)
-        first = len(rows) - int(np.argmax(~same[::-1])) if not same.all() else 0
+        angles = (outer, middle, inner)
+        first = 0
+        if len(rows) > 1:  # a block: from its first step still at the final angles
+            same = np.all(rows[:, 4:7] == 0.0, axis=1) & np.all(rows[:, 1:4] == rows[-1, 1:4], axis=1)
+            first = len(rows) - int(np.argmax(~same[::-1])) if not same.all() else 0
         if first > 0 or self._still is None or self._still[1] != angles:
             self._still = (float(rows[first, 0]), angles)
 
