@@ -36,17 +36,16 @@ _ACK = struct.Struct("<BB")
 _NAK = struct.Struct("<BBB")
 _SET_OUTPUT = struct.Struct("<HHHH")
 _CRC = struct.Struct("<I")
-
-
-def _angle(value_deg: float) -> int:
-    return round(value_deg / ANGLE_LSB_DEG)
+_HEADER = struct.Struct("<HBB")
+"""Length, type and sequence: the header after the sync."""
 
 
 def _encode_attitude(m: Attitude) -> bytes:
     heading = round((m.heading_deg % 360.0) / ANGLE_LSB_DEG) % _HEADING_MODULUS
     roll = (m.roll_deg + 180.0) % 360.0 - 180.0
-    return _ATTITUDE.pack(m.time_us, heading, _angle(m.pitch_deg), _angle(roll), _angle(m.latitude_deg),
-                          *m.quaternion, int(m.flags), m.stage)
+    # every angle rounded inline and the flags packed as the int they are: ten attitudes a unit second
+    return _ATTITUDE.pack(m.time_us, heading, round(m.pitch_deg / ANGLE_LSB_DEG), round(roll / ANGLE_LSB_DEG),
+                          round(m.latitude_deg / ANGLE_LSB_DEG), *m.quaternion, m.flags, m.stage)
 
 
 _status_flags = lru_cache(maxsize=256)(StatusFlags)
@@ -164,8 +163,8 @@ def encode_frame(message: Message, sequence: int) -> bytes:
     """One complete frame; ``sequence`` is taken modulo 256."""
     msg_type = TYPE_OF[type(message)]
     payload = SPECS[msg_type].encode(message)
-    body = struct.pack("<HBB", len(payload), msg_type, sequence & 0xFF) + payload
-    return SYNC + body + _CRC.pack(zlib.crc32(body))
+    body = _HEADER.pack(len(payload), msg_type, sequence & 0xFF) + payload
+    return b"".join((SYNC, body, _CRC.pack(zlib.crc32(body))))
 
 
 class FrameEncoder:
