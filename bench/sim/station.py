@@ -84,7 +84,7 @@ class TableMotion:
             attentive = self.table.master_attentive()
             lead = self.table.sample_lead
             if attentive and self.table.clock.now >= sampled_at + lead - 1e-9:
-                time.sleep(0.0002)
+                self.table.wait_for_sample(sampled_at, SAMPLE_WAIT_S)  # then look again: closed, master gone, ...
                 continue
             # steps of at most the lead: a command waits for one step at most, then is seen in time
             step_to = min(t, (sampled_at if attentive else self.table.clock.now) + lead)
@@ -93,6 +93,9 @@ class TableMotion:
             elif attentive:
                 time.sleep(0)  # let the master's threads take their sample
 
+
+SAMPLE_WAIT_S = 0.01
+"""Longest wall wait for an attentive master's next sample before the unit looks again (closed, master gone)."""
 
 KEEPER_PERIOD_S = 0.01
 """Wall seconds between the table keeper's steps while the unit serves nothing."""

@@ -72,6 +72,8 @@ class SimulatedTable:
         self.mount = sim.true_mount(station.mount)
         self.rad_per_count = np.array([axis.rad_per_count for axis in station.axes])
         self._lock = threading.RLock()
+        self._sampled = threading.Condition(self._lock)
+        """Notified when a SYNC is answered: a unit held at the master's last sample waits on it."""
         self._pending: list[tuple[str, str]] = []
         self._scheduled = sim.fault
         self.injected: list[tuple[float, str, str]] = []
@@ -126,6 +128,7 @@ class SimulatedTable:
             self.last_sync = self.clock.now
             for drive in self.drives.values():
                 drive.transmit(self._sync_count)
+            self._sampled.notify_all()
 
     def _on_command(self, can_id: int, data: bytearray, timestamp: float) -> None:
         self.master_waiting = True  # until a SYNC says otherwise: the master waits on what it commanded
@@ -137,6 +140,13 @@ class SimulatedTable:
         ``MASTER_GONE_S`` ends the wait."""
         waiting = self.master_waiting or self.held_to_samples
         return waiting and time.monotonic() - self.last_heard < MASTER_GONE_S
+
+    def wait_for_sample(self, after: float, timeout: float) -> None:
+        """Wait until the master samples the table after station time ``after`` (a SYNC answered), at most
+        ``timeout`` wall seconds: a unit held at the last sample goes on the moment the next one is taken, instead of
+        waking every 0.2 ms to look (some 45 000 times in the default acceptance campaign)."""
+        with self._sampled:
+            self._sampled.wait_for(lambda: self.last_sync > after, timeout)
 
     def _count_frames(self) -> None:
         """Count frames into the virtual bus's queue and out of the network's dispatch, which is made
