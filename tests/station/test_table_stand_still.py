@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import math
+import threading
 import time
 
+import can
 import numpy as np
 
 from bench.sim.table import SimulatedTable
@@ -65,5 +67,23 @@ def test_stand_still_after_a_trajectory_integrated_in_compiled_blocks(tmp_path):
             resting = sim.rest_angles(t0)
             angles, rates = sim.axis_motion(np.linspace(t0, sim.clock.now, 51))
         assert resting is None or (np.all(angles == np.array(resting)) and not np.any(rates))
+    finally:
+        sim.close()
+
+
+def test_a_unit_held_at_the_last_sample_goes_on_when_the_next_is_taken():
+    """The unit waits on the SYNC answered, not on a poll or its time-out: the wait's time-out is longer than the
+    test waits for it."""
+    sim = SimulatedTable(load_station(STATION), "sample-wait-sim")
+    try:
+        sim.paced_externally = True
+        sim.advance_at_least(1.0)
+        after = sim.last_sync
+        waiter = threading.Thread(target=sim.wait_for_sample, args=(after, 120.0))
+        with can.Bus(interface="virtual", channel="sample-wait-sim") as master:
+            waiter.start()
+            master.send(can.Message(arbitration_id=0x80, data=b"", is_extended_id=False))
+            waiter.join(timeout=60.0)
+        assert not waiter.is_alive() and sim.last_sync == sim.clock.now > after
     finally:
         sim.close()
