@@ -79,4 +79,4 @@ def precheck(session, *trajectories: Trajectory) -> None:
     table = session.table
     starts = [axis.position * axis.config.rad_per_count for axis in table.axes.values()]
     for trajectory in trajectories:
-        check_trajectory(session.station.axes, starts, trajectory, table.master.sync_period)
+        check_trajectory(session.station.axes, starts, trajectory, session.station.turntable.interpolation_period)

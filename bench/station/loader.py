@@ -16,7 +16,7 @@ from bench.config import Table, load_toml
 from bench.physics.earth import STANDARD_GRAVITY
 from bench.station.model import (
     ABORT_OPTIONS, AXIS_NAMES, FAULT_KINDS, AxisConfig, CanConfig, ControlChartConfig, Installation, Mount,
-    ScheduledFault, Simulation, Site, Station, TurntableConfig,
+    ScheduledFault, Simulation, Site, Station, TurntableConfig, interpolation_time_objects,
 )
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -103,8 +103,21 @@ def _turntable(table: Table) -> TurntableConfig:
     abort = table.str("abort_connection", "quick_stop", choices=tuple(ABORT_OPTIONS))
     required = table.str("drive_supervision_mode", "required", choices=("required", "if_supported"))
     stamps = table.str("time_stamps", "drive", choices=("drive", "reception"))
+    interpolation = _interpolation_period(table, sync_period)
     return TurntableConfig(sync_period, heartbeat, silence, sdo_timeout, axes, master_id, master_heartbeat,
-                           supervision, ABORT_OPTIONS[abort], required == "required", stamps == "drive")
+                           supervision, ABORT_OPTIONS[abort], required == "required", stamps == "drive",
+                           interpolation)
+
+
+def _interpolation_period(table: Table, sync_period: float) -> float:
+    """``interpolation_period_ms`` (default: the SYNC period), s: one the drives' 0x60C2 can hold and no shorter
+    than a SYNC period (the master tops the buffers up once a sample)."""
+    period = table.float("interpolation_period_ms", sync_period * 1000.0, minimum=sync_period * 1000.0,
+                         maximum=255.0) / 1000.0
+    if interpolation_time_objects(period) is None:
+        raise table.error("interpolation_period_ms", "whole 0.1 ms up to 25.5 ms, or whole ms up to 255 ms "
+                          "(what 0x60C2 holds)", period * 1000.0)
+    return period
 
 
 def _axis(table: Table, name: str) -> AxisConfig:

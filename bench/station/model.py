@@ -69,6 +69,16 @@ class AxisConfig:
         return 2.0 * np.pi / self.counts_per_rev
 
 
+def interpolation_time_objects(period: float) -> tuple[int, int] | None:
+    """CiA 402 0x60C2 (value, index) for an interpolation period of ``period`` s: the value an UNSIGNED8 times
+    10^index s, in milliseconds where they hold it; None if no index does (a station file is refused for that)."""
+    for index in (-3, -4, -2):
+        value = period / 10.0 ** index
+        if abs(value - round(value)) < 1e-6 and 1 <= round(value) <= 255:
+            return round(value), index
+    return None
+
+
 @dataclass(frozen=True)
 class TurntableConfig:
     sync_period: float
@@ -92,6 +102,9 @@ class TurntableConfig:
     """Refuse a drive without 0x1016/0x6007 (else run it unsupervised and say so)."""
     drive_time_stamps: bool = True
     """Map a drive's 0x1013 time stamp where it has one and take station time from it (checked to run)."""
+    interpolation_period: float = 0.01
+    """Interpolated position mode's period (0x60C2), s: the spacing of a trajectory's set-points, which the
+    drives join by straight lines; at least one SYNC period."""
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ from functools import cached_property
 import numpy as np
 
 from bench.station import AXIS_NAMES
+from bench.station.model import interpolation_time_objects
 from bench.turntable import cia402 as c
 from bench.turntable.errors import SoftLimitError
 from bench.turntable.dictionary import IP_BUFFER_SIZE
@@ -39,7 +40,7 @@ class TrajectoryRun:
 
     trajectory: Trajectory
     period: float
-    """Interpolation period = SYNC period, s."""
+    """Interpolation period (0x60C2), s: the spacing of the set-points, which the drives join by straight lines."""
     start_time: float
     """Station time the drives began interpolating, fitted to the samples (:func:`fitted_start`): the
     command leaves within one SYNC of the drives' clock, and which SYNC is not known to the master."""
@@ -50,40 +51,43 @@ class TrajectoryRun:
     positions: np.ndarray
     """(N, 3) position actual, rad, multi-turn (unwrapped)."""
 
+    @cached_property
+    def knots(self) -> tuple[np.ndarray, np.ndarray]:
+        """(K,) station times of the set-points, the start first, and (K, 3) the positions there, rad: the
+        drives' demand is the straight line between them (linear interpolation, 0x60C0 = 0)."""
+        offsets = np.vstack([np.zeros(3), self.trajectory.samples(self.period)])
+        return self.start_time + self.period * np.arange(len(offsets)), self.starts + offsets
+
     def commanded(self, times: np.ndarray) -> np.ndarray:
-        """(N, 3) the commanded positions at station ``times``, rad (the analytic path the points sample)."""
-        return self.starts + self.trajectory.offsets(np.maximum(np.asarray(times, dtype=float) - self.start_time, 0.0))
+        """(N, 3) the drives' demand at station ``times``, rad: the set-points joined by straight lines (at rest
+        at the start before it, at the last point after it). Not the analytic path the points sample: at a 50 ms
+        interpolation period the drives' chords leave a 10 deg, 8 s oscillation by up to 9 arcsec."""
+        knot_times, knot_positions = self.knots
+        times = np.asarray(times, dtype=float)
+        return np.column_stack([np.interp(times, knot_times, knot_positions[:, k]) for k in range(3)])
 
     @cached_property
     def track(self) -> tuple[np.ndarray, np.ndarray]:
-        """(M,) station times every interpolation period over the samples' span and (M, 3) the table's positions
-        there, rad: the commanded path plus the following error (samples minus command) interpolated between
-        the samples. What the reference in motion is built on. Why not the samples alone: they may be far
-        apart (a simulated station paced by its unit lets the master sample the table about every 0.2 s, not
-        every SYNC), and a straight line between them cuts the chords of an oscillation (up to 0.044 deg in the
-        Scorsby motion of tests/dynamic/test_reference_motion.py, 0.9 arcsec on the track); the command is known at
-        every instant and the following error is smooth."""
-        grid = np.append(np.arange(self.times[0], self.times[-1], self.period), self.times[-1])
+        """(M,) station times (the set-points' within the samples' span, and its ends) and (M, 3) the table's
+        positions there, rad: the drives' demand plus the following error (samples minus demand) interpolated
+        between the samples. What the reference in motion is built on, linear between its nodes as the demand
+        is. Why not the samples alone: they may be far apart (a simulated station paced by its unit lets the
+        master sample the table about every 0.2 s, not every SYNC), and a straight line between them cuts the
+        chords of an oscillation (up to 0.044 deg in the Scorsby motion of tests/dynamic/test_reference_motion.py,
+        a few arcsec on the track); the demand is known at every instant and the following error is smooth."""
+        knot_times = self.knots[0]
+        inside = knot_times[(knot_times > self.times[0]) & (knot_times < self.times[-1])]
+        grid = np.concatenate([[self.times[0]], inside, [self.times[-1]]])
         following = self.positions - self.commanded(self.times)
         return grid, self.commanded(grid) + np.column_stack([np.interp(grid, self.times, following[:, k])
                                                              for k in range(following.shape[1])])
-
-
-def _period_objects(period: float) -> tuple[int, int]:
-    """0x60C2 (value, index) for ``period`` s: the smallest power of ten that holds it in UNSIGNED8."""
-    for index in (-3, -4, -2):
-        value = period / 10.0 ** index
-        if abs(value - round(value)) < 1e-6 and 1 <= round(value) <= 255:
-            return round(value), index
-    raise SoftLimitError("turntable", "sync_period_ms", "a SYNC period an interpolation period can express "
-                         "(whole 0.1 ms up to 25.5 ms, or whole ms up to 255 ms)", period * 1000.0)
 
 
 def run_trajectory(table, trajectory: Trajectory) -> TrajectoryRun:
     """Run ``trajectory`` on ``table`` (a :class:`bench.turntable.Turntable`), from where it stands, at rest
     at the end; returns the samples. Soft limits are checked for the whole trajectory before any frame."""
     master, axes = table.master, [table.axes[name] for name in AXIS_NAMES]
-    period = master.sync_period
+    period = master.station.turntable.interpolation_period
     missing = [axis.name for axis in axes if axis.setup.interpolation_rpdo is None]
     if missing:
         raise SoftLimitError(missing[0], "trajectory", "a drive with interpolated position mode "
@@ -100,7 +104,7 @@ def run_trajectory(table, trajectory: Trajectory) -> TrajectoryRun:
             except ValueError:
                 raise SoftLimitError(axis.name, "trajectory", "positions inside the drive's INT32 register "
                                      "(home the axis first)", float(extreme)) from None
-    value, index = _period_objects(period)
+    value, index = interpolation_time_objects(period)  # the station file was refused for one without
     lead = min(max(2, math.ceil(LEAD / period)), IP_BUFFER_SIZE - 2)
     # an axis the trajectory leaves where it stands holds there in its own mode: no set-point stream for it
     moving = [k for k, start in enumerate(starts_counts) if np.any(counts[:, k] != start)]

@@ -44,7 +44,10 @@ def test_the_station_file_gives_the_lever_arm_in_metres_and_refuses_a_bad_one(tm
 @pytest.fixture(scope="module")
 def scorsby_run(tmp_path_factory):
     station = load_station(SIM)
-    station = dataclasses.replace(station, mount=dataclasses.replace(station.mount, lever_arm=LEVER_ARM))
+    # set-points every 10 ms: the closed form differentiates the table's rate over 10 ms, across which the
+    # rate of a 50-ms set-point stream steps at every point (the analysis's 1.4-s filter does not see them)
+    station = dataclasses.replace(station, mount=dataclasses.replace(station.mount, lever_arm=LEVER_ARM),
+                                  turntable=dataclasses.replace(station.turntable, interpolation_period=0.01))
     with open_turntable(station, tmp_path_factory.mktemp("lever") / "can.asc") as table:
         run = run_trajectory(table, scorsby(roll=(D(5), 10.0), pitch=(D(5), 7.0), yaw=(D(10), 15.0), duration=30.0))
         simulation = table.simulation

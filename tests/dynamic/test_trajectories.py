@@ -82,7 +82,7 @@ def test_ship_motion_runs_in_interpolated_position_mode_and_the_table_follows(ta
     # synchronous with SYNC) to its end
     assert run.times[0] <= run.start_time + 2 * run.period
     assert run.times[-1] >= run.start_time + trajectory.duration - run.period
-    assert np.median(np.diff(run.times)) == pytest.approx(run.period)  # a sample a SYNC (a late TPDO under load
+    assert np.median(np.diff(run.times)) == pytest.approx(table.master.sync_period)  # a sample a SYNC (a late TPDO under load
     # is stamped at the next cycle and merged: the record never depends on the host's speed for its times)
     commanded = run.commanded(run.times)
     # the samples follow the commanded path within the servo's lag and the encoder noise
@@ -93,7 +93,10 @@ def test_ship_motion_runs_in_interpolated_position_mode_and_the_table_follows(ta
     mode_7 = [m for m in frames if m.arbitration_id == 0x600 + 1 and bytes(m.data[:4]) == bytes([0x2F, 0x60, 0x60, 0])
               and m.data[4] == c.INTERPOLATED_POSITION]
     setpoints = [m for m in frames if m.arbitration_id == 0x400 + 1]  # RPDO 3 of node 1: 0x60C1:1
-    assert mode_7 and len(setpoints) == pytest.approx(trajectory.duration / 0.01, abs=2)
+    period = table.master.station.turntable.interpolation_period  # the station's (sim.toml: 50 ms)
+    assert mode_7 and len(setpoints) == pytest.approx(trajectory.duration / period, abs=2)
+    written = {bytes(m.data[1:4]): m.data[4] for m in frames if m.arbitration_id == 0x600 + 1 and m.data[0] & 0xE0 == 0x20}
+    assert written[bytes([0xC2, 0x60, 1])] == round(period * 1000) and written[bytes([0xC2, 0x60, 2])] == 0xFD  # 10^-3 s
     # back to rest at the start, and an ordinary move works after it
     assert np.degrees(run.positions[-1] - run.starts) == pytest.approx([0, 0, 0], abs=0.001)
     assert math.degrees(table.move_to(outer=D(20)).angles[0]) == pytest.approx(20.0, abs=1 / 3600)

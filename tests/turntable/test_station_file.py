@@ -18,6 +18,8 @@ def test_shipped_stations_load(name):
     assert [axis.name for axis in station.axes] == ["outer", "middle", "inner"]
     assert len({axis.node_id for axis in station.axes}) == 3
     assert (station.simulation is None) == (name == "socketcan-lab.toml")
+    # a trajectory's set-points at the SYNC period unless the file says otherwise (sim.toml: 50 ms)
+    assert station.turntable.interpolation_period == (0.05 if name == "sim.toml" else station.turntable.sync_period)
 
 
 def test_kpa5_certificate_bounds_become_standard_uncertainties():
@@ -35,6 +37,12 @@ def test_kpa5_certificate_bounds_become_standard_uncertainties():
      "turntable.outer.travel_deg", "no travel limits"),
     ({"travel_deg = [-95.0, 95.0]": "travel_deg = [95.0, -95.0]"}, "", "turntable.middle.travel_deg", "min < max"),
     ({"node_id = 3": "node_id = 2"}, "", "node_id", "three different node ids"),
+    ({"interpolation_period_ms = 50": "interpolation_period_ms = 5"}, "", "turntable.interpolation_period_ms",
+     ">= 10"),
+    ({"interpolation_period_ms = 50": "interpolation_period_ms = 300"}, "", "turntable.interpolation_period_ms",
+     "<= 255"),
+    ({"interpolation_period_ms = 50": "interpolation_period_ms = 40.5"}, "", "turntable.interpolation_period_ms",
+     "what 0x60C2 holds"),
     ({"interface = \"virtual\"": "interface = \"udp_multicast\""}, "", "can.interface", "stays on this machine"),
     ({"interface = \"virtual\"": "interface = \"socketcan\""}, "", "can.interface", "'virtual' for a simulated"),
     ({}, "\n[simulation.fault]\naxis = \"middle\"\nkind = \"meteor\"\nat_s = 1.0\n", "simulation.fault.kind", "one of"),
