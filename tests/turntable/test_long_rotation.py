@@ -16,7 +16,8 @@ ARCSEC = math.radians(1.0 / 3600.0)
 def test_thirty_minutes_one_way_at_60_deg_s_then_back_the_right_way_round(tmp_path):
     # 100 ms SYNC keeps 1800 station seconds to 18 000 lockstep cycles; the motion is the same
     station = edited_station(tmp_path, replace={"sync_period_ms = 10": "sync_period_ms = 100",
-                                                "heartbeat_period_ms = 100": "heartbeat_period_ms = 500"})
+                                                "heartbeat_period_ms = 100": "heartbeat_period_ms = 500",
+                                                "interpolation_period_ms = 50": "interpolation_period_ms = 100"})
     with open_turntable(station, tmp_path / "can.asc") as table:
         outer = table.axes["outer"]
         truth = table.simulation
