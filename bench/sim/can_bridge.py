@@ -66,6 +66,8 @@ from types import TracebackType
 
 import can
 
+from bench.sim.virtual_bus import INTERFACE
+
 log = logging.getLogger(__name__)
 
 HOST = "127.0.0.1"
@@ -180,7 +182,7 @@ class SocketcandBridge:
         self._listener.settimeout(0.1)
         self._port: int = self._listener.getsockname()[1]
         try:
-            self._bus = can.Bus(interface="virtual", channel=virtual_channel, ignore_config=True)
+            self._bus = can.Bus(interface=INTERFACE, channel=virtual_channel, ignore_config=True)
         except Exception:
             self._listener.close()
             raise

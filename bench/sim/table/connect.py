@@ -7,6 +7,7 @@ from pathlib import Path
 
 from bench.sim.pacing import lockstep
 from bench.sim.table.table import SimulatedTable
+from bench.sim.virtual_bus import INTERFACE
 from bench.station import Station
 from bench.turntable.connect import connect_turntable
 from bench.turntable.pacing import Pacing
@@ -14,7 +15,7 @@ from bench.turntable.table import Turntable
 
 
 def virtual_bus(channel: str) -> dict[str, object]:
-    return {"interface": "virtual", "channel": channel, "ignore_config": True}
+    return {"interface": INTERFACE, "channel": channel, "ignore_config": True}
 
 
 def open_simulated_turntable(station: Station, log_path: Path | None = None, *, start: bool = True,

@@ -20,6 +20,7 @@ from scipy.spatial.transform import Rotation
 
 from bench.sim.clock import SimClock
 from bench.sim.table.drive import SimulatedDrive
+from bench.sim.virtual_bus import INTERFACE
 from bench.station import AXIS_NAMES, Station
 
 INTERNAL_PERIOD = 1e-3
@@ -77,7 +78,7 @@ class SimulatedTable:
         self.injected: list[tuple[float, str, str]] = []
         """(simulated time, axis, kind) of every fault injected so far."""
         rng = np.random.default_rng(sim.seed)
-        self.network = canopen.Network(can.Bus(interface="virtual", channel=channel, ignore_config=True))
+        self.network = canopen.Network(can.Bus(interface=INTERFACE, channel=channel, ignore_config=True))
         self.network.NOTIFIER_CYCLE = 0.05  # s; quick disconnect
         self.drives = {
             axis.name: SimulatedDrive(self.network, axis.node_id, axis.counts_per_rev, sim.servo_bandwidth,
