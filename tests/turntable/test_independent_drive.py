@@ -9,17 +9,21 @@ from __future__ import annotations
 
 import math
 import struct
+import time
 import uuid
 
 import can
 import canopen
+import numpy as np
 import pytest
 from canopen.objectdictionary import INTEGER8, INTEGER16, INTEGER32, UNSIGNED8, UNSIGNED16, UNSIGNED32, ODRecord, ODVariable
 
 from bench.station import load_station
 from bench.turntable import Turntable, TurntableFault
 from bench.turntable.master import Master
+from bench.turntable.interpolation import run_trajectory
 from bench.turntable.pacing import Pacing
+from bench.turntable.trajectory import turn
 
 from turntable_helpers import edited_station
 
@@ -64,12 +68,15 @@ class MinimalDrive:
 
     def __init__(self, network: canopen.Network, node_id: int) -> None:
         self.network, self.id = network, node_id
-        self.node = network.create_node(node_id, minimal_dictionary())
+        self.node = self.make_node(network, node_id)
         self.node.add_write_callback(self.on_write)
         self.targets: list[int] = []
         network.subscribe(0, self.on_nmt)
         network.subscribe(0x80, self.on_sync)
         self.rpdo: dict[int, list[tuple[int, int, int]]] = {}
+
+    def make_node(self, network: canopen.Network, node_id: int):
+        return network.create_node(node_id, minimal_dictionary())
 
     def value(self, index: int) -> int:
         return self.node.object_dictionary[index].decode_raw(self.node.get_data(index, 0))
@@ -107,15 +114,8 @@ class MinimalDrive:
             self.store(0x6061, od.decode_raw(data))
         if index != 0x6040:
             return
-        word, status = od.decode_raw(data), self.value(0x6041) & 0x6F
-        if word & 0x86 == 0x02 or word & 0x82 == 0:
-            status = 0x40  # quick stop / disable voltage -> switch on disabled
-        elif word & 0x87 == 0x06:
-            status = 0x21
-        elif word & 0x8F == 0x07 and status in (0x21, 0x27):
-            status = 0x23
-        elif word & 0x8F == 0x0F and status in (0x23, 0x27):
-            status = 0x27
+        word = od.decode_raw(data)
+        status = self.power_state(word)
         if status == 0x27 and word & 0x10:
             if not self.value(0x6041) & 0x1000:
                 self.targets.append(self.value(0x607A))
@@ -124,6 +124,19 @@ class MinimalDrive:
         elif status == 0x27:
             status |= 0x0400  # target reached (we are always there)
         self.store(0x6041, status | 0x0200)
+
+    def power_state(self, word: int) -> int:
+        """The CiA 402 state (statusword bits 0-6) the controlword ``word`` leads to from the present one."""
+        status = self.value(0x6041) & 0x6F
+        if word & 0x86 == 0x02 or word & 0x82 == 0:
+            return 0x40  # quick stop / disable voltage -> switch on disabled
+        if word & 0x87 == 0x06:
+            return 0x21
+        if word & 0x8F == 0x07 and status in (0x21, 0x27):
+            return 0x23
+        if word & 0x8F == 0x0F and status in (0x23, 0x27):
+            return 0x27
+        return status
 
     def on_sync(self, can_id, data, timestamp) -> None:
         if self.node.nmt.state != "OPERATIONAL":
@@ -136,8 +149,64 @@ class MinimalDrive:
                 self.network.send_message(cob & 0x7FF, payload)
 
 
+def interpolation_dictionary() -> canopen.ObjectDictionary:
+    """The minimal dictionary with interpolated position mode: 0x60C1 (set-point) and 0x60C2 (period)."""
+    od = minimal_dictionary()
+    for index, members in ((0x60C1, [INTEGER32]), (0x60C2, [UNSIGNED8, INTEGER8])):
+        record = ODRecord(f"0x{index:04X}", index)
+        record.add_member(_var("sub0", index, 0, UNSIGNED8, "ro", len(members)))
+        for sub, data_type in enumerate(members, 1):
+            record.add_member(_var(f"sub{sub}", index, sub, data_type, "rw", 1 if index == 0x60C2 and sub == 1 else 0))
+        od.add_object(record)
+    return od
+
+
+class InterpolatingDrive(MinimalDrive):
+    """Adds interpolated position mode (6060h = 7) as CiA 402 describes it: set-points into a FIFO (60C1h:1),
+    controlword bit 4 starts taking one per interpolation period (60C2h = value x 10^index s) on the drive's
+    own clock (the host's, as LocalNode's heartbeat), statusword bit 12 says it does, bit 10 that the FIFO ran
+    out; each point is reached at once, as in profile position."""
+
+    def __init__(self, network: canopen.Network, node_id: int) -> None:
+        self.fifo: list[int] = []
+        self.received: list[int] = []
+        self.started: float | None = None
+        self.taken = 0
+        super().__init__(network, node_id)
+
+    def make_node(self, network: canopen.Network, node_id: int):
+        return network.create_node(node_id, interpolation_dictionary())
+
+    def on_write(self, index, subindex, od, data) -> None:
+        if index == 0x60C1 and subindex == 1:
+            self.fifo.append(od.decode_raw(data))
+            self.received.append(self.fifo[-1])
+        elif index == 0x6040 and self.value(0x6061) == 7:
+            word = od.decode_raw(data)
+            status = self.power_state(word)
+            enable = status == 0x27 and bool(word & 0x10)
+            if enable and self.started is None:
+                self.started, self.taken = time.monotonic(), 0
+            elif not enable:
+                self.started = None
+            self.store(0x6041, status | 0x0200 | (0x1000 if enable else 0))
+        else:
+            super().on_write(index, subindex, od, data)
+
+    def on_sync(self, can_id, data, timestamp) -> None:
+        if self.started is not None:
+            value = self.node.object_dictionary[0x60C2][1].decode_raw(self.node.get_data(0x60C2, 1))
+            exponent = self.node.object_dictionary[0x60C2][2].decode_raw(self.node.get_data(0x60C2, 2))
+            due = int((time.monotonic() - self.started) / (value * 10.0 ** exponent))
+            while self.fifo and self.taken < due:
+                self.store(0x6064, self.fifo.pop(0))
+                self.taken += 1
+            self.store(0x6041, self.value(0x6041) & ~0x0400 | (0 if self.fifo else 0x0400))
+        super().on_sync(can_id, data, timestamp)
+
+
 @pytest.fixture
-def hardware_like(tmp_path):
+def hardware_like(tmp_path, request):
     # this drive has no consumer heartbeat (0x1016): the bench must be told to run it unsupervised
     station = edited_station(tmp_path, replace={"sdo_timeout_ms = 1000": 'sdo_timeout_ms = 1000\n'
                                                 'drive_supervision_mode = "if_supported"'})
@@ -146,7 +215,8 @@ def hardware_like(tmp_path):
     master = Master(station, Pacing.hardware(station.turntable.sync_period), tmp_path / "can.blf", bus_kwargs)
     network = canopen.Network(can.Bus(**bus_kwargs))
     network.NOTIFIER_CYCLE = 0.05
-    drives = {axis.name: MinimalDrive(network, axis.node_id) for axis in station.axes}
+    drive = getattr(request, "param", MinimalDrive)
+    drives = {axis.name: drive(network, axis.node_id) for axis in station.axes}
     network.connect()
     table = Turntable(station, master)
     try:
@@ -182,3 +252,24 @@ def test_heartbeat_loss_of_the_independent_drive_is_detected_within_three_period
     with pytest.raises(TurntableFault, match="axis outer: heartbeat lost") as caught:
         table.master.wait_cycles(100)
     assert caught.value.station_time - stopped <= 3 * table.station.turntable.heartbeat_period
+
+
+@pytest.mark.parametrize("hardware_like", [InterpolatingDrive], indirect=True)
+def test_a_trajectory_runs_in_the_independent_drives_interpolated_position_mode(hardware_like):
+    table, drives = hardware_like
+    trajectory = turn(math.radians(20.0), math.radians(30.0), math.radians(60.0), math.radians(600.0))
+    run = run_trajectory(table, trajectory)
+    period = table.station.turntable.interpolation_period  # sim.toml's 50 ms, written to 60C2h
+    outer = drives["outer"]
+    assert outer.value(0x6061) == 7
+    assert [outer.node.get_data(0x60C2, sub)[0] for sub in (1, 2)] == [round(period * 1000), 0xFD]  # 10^-3 s
+    # every set-point went over the bus, in order, one per interpolation period of the trajectory
+    counts = table.station.turntable.axes["outer"].rad_per_count
+    expected = np.round((run.starts[0] + trajectory.samples(period)[:, 0]) / counts).astype(int)
+    assert outer.received == expected.tolist()
+    assert not drives["middle"].received and not drives["inner"].received  # axes left standing get no stream
+    # the drive took them on its own clock: the samples follow the demand within a period's motion
+    lag = np.degrees(np.abs(run.positions[:, 0] - run.commanded(run.times)[:, 0]))
+    assert lag.max() <= 20.0 * period * 1.5
+    assert math.degrees(run.positions[-1, 0] - run.starts[0]) == pytest.approx(30.0, abs=1 / 3600)
+    assert table.move_to(outer=math.radians(10.0)).angles[0] == pytest.approx(math.radians(10.0), abs=counts)
