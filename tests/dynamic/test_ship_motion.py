@@ -2,10 +2,13 @@
 with its clock's drift recovered over the campaign; sim-degraded fails; a unit that does not settle fails its
 settling time, and the report says which and why."""
 
+import json
 from pathlib import Path
 
 import pytest
 from dynamic_campaign import dynamic_campaign, with_clock_drift
+
+from bench.reports.render import render_report
 
 SHORT = ["--param", "motion_s=60", "--param", "interval_s=10", "--param", "settling_limit_s=40"]
 
@@ -44,6 +47,13 @@ def test_sim_degraded_fails_and_the_report_says_why(tmp_path):
     failed = [m["name"] for m in results["measurements"] if m["verdict"] == "FAIL"]
     assert failed and failed[0] in html and "FAIL:</strong>" in html
     assert "already at rest before the motion" in html or "the motion took the error" in html
+    # a record made before the campaign's clock fit (no ``clock``) still renders, and says it has none
+    record = tmp_path / "sim-degraded"
+    del results["ship_motion"]["clock"]
+    (record / "results.json").write_text(json.dumps(results))
+    render_report(record)
+    again = (record / "report.html").read_text()
+    assert "No clock relation fitted over the campaign" in again and failed[0] in again
 
 
 def test_a_unit_that_never_settles_in_motion_fails_its_settling_time_with_the_reason(tmp_path):

@@ -58,8 +58,11 @@ CLOCK_FIGURES = ("offset_s", "u_offset_s", "drift_ppm", "u_drift_ppm", "epoch_s"
 CLOCK_RECORD_FIGURES = ("u_time_s", "own_relation_off_s", "u_timing_deg")
 
 
-def _clock(table: Table, records: int) -> dict[str, Any]:
-    """The campaign's clock relation (``clock``): offset, drift, and per record its timing figures."""
+def _clock(table: Table, records: int) -> dict[str, Any] | None:
+    """The campaign's clock relation (``clock``): offset, drift, and per record its timing figures; None for a
+    record made before the bench fitted one (its report still renders, and says so)."""
+    if "clock" not in table.data:
+        return None
     clock = table.table("clock", required=True)
     rows = clock.data.get("records")
     if not isinstance(rows, list) or len(rows) != records or not all(isinstance(r, dict) for r in rows):
