@@ -111,9 +111,11 @@ def _turntable(table: Table) -> TurntableConfig:
 
 def _interpolation_period(table: Table, sync_period: float) -> float:
     """``interpolation_period_ms`` (default: the SYNC period), s: one the drives' 0x60C2 can hold and no shorter
-    than a SYNC period (the master tops the buffers up once a sample)."""
-    period = table.float("interpolation_period_ms", sync_period * 1000.0, minimum=sync_period * 1000.0,
-                         maximum=255.0) / 1000.0
+    than a SYNC period (the master tops the buffers up once a sample). A SYNC period 0x60C2 cannot hold is no
+    error here (a station may never run a trajectory): a trajectory is refused then, naming the key."""
+    if not table.has("interpolation_period_ms"):
+        return sync_period
+    period = table.float("interpolation_period_ms", minimum=sync_period * 1000.0, maximum=255.0) / 1000.0
     if interpolation_time_objects(period) is None:
         raise table.error("interpolation_period_ms", "whole 0.1 ms up to 25.5 ms, or whole ms up to 255 ms "
                           "(what 0x60C2 holds)", period * 1000.0)

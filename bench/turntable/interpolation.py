@@ -104,7 +104,12 @@ def run_trajectory(table, trajectory: Trajectory) -> TrajectoryRun:
             except ValueError:
                 raise SoftLimitError(axis.name, "trajectory", "positions inside the drive's INT32 register "
                                      "(home the axis first)", float(extreme)) from None
-    value, index = interpolation_time_objects(period)  # the station file was refused for one without
+    objects = interpolation_time_objects(period)
+    if objects is None:
+        raise SoftLimitError("turntable", "interpolation_period_ms", "an interpolation period 0x60C2 holds (whole "
+                             "0.1 ms up to 25.5 ms, whole ms up to 255 ms; the SYNC period unless given)",
+                             period * 1000.0)
+    value, index = objects
     lead = min(max(2, math.ceil(LEAD / period)), IP_BUFFER_SIZE - 2)
     # an axis the trajectory leaves where it stands holds there in its own mode: no set-point stream for it
     moving = [k for k, start in enumerate(starts_counts) if np.any(counts[:, k] != start)]

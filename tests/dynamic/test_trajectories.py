@@ -67,6 +67,21 @@ def test_a_trajectory_beyond_a_soft_limit_is_refused_before_any_frame(table, tra
     assert table.read().axes["middle"].position == pytest.approx(0.0, abs=1e-5)
 
 
+def test_a_sync_period_no_interpolation_period_can_hold_loads_and_refuses_trajectories_only(tmp_path: Path):
+    path = tmp_path / "fine-sync.toml"
+    text = STATION.read_text().replace("sync_period_ms = 10\n", "sync_period_ms = 1.25\n")
+    path.write_text("\n".join(line for line in text.splitlines() if not line.startswith("interpolation_period_ms")))
+    station = load_station(path)  # a station that never runs a trajectory is not refused for it
+    assert station.turntable.interpolation_period == station.turntable.sync_period == 0.00125
+    with open_turntable(station, tmp_path / "can.asc") as table:
+        sent = len(table.master.recorder.sent_frames())
+        with pytest.raises(SoftLimitError, match=r"turntable: interpolation_period_ms: .*0x60C2 holds"):
+            run_trajectory(table, turn(D(10), D(5), D(60)))
+        later = table.master.recorder.sent_frames()[sent:]
+        assert not [m for m in later if m.arbitration_id & 0x780 in (0x400, 0x600)]  # no set-point, no SDO
+        assert math.degrees(table.move_to(outer=D(3)).angles[0]) == pytest.approx(3.0, abs=1 / 3600)
+
+
 def test_the_whole_trajectory_is_checked_not_only_its_start():
     station = load_station(STATION)
     late = Trajectory(outer=RateProfile(((D(30), 5.0), (D(61), 1.0)), D(60), D(600)))
