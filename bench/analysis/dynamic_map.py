@@ -56,9 +56,9 @@ def analyse_tumbling(station: Station, data: Capture, rest_s: float) -> MapResul
     at_rest = (back >= max(run.start_time + 1.0, run.times[0])) & (back < start)
     if inside.sum() < 10 or not at_rest.any():
         raise ValueError("the record holds too few outputs at rest before the tumble or during it")
-    rest = moving_reference(station, *run.track, data.attitude_times[at_rest], relation)
+    rest = moving_reference(station, *run.track, data.attitude_times[at_rest], relation, run.track_sag)
     before = float(np.degrees(rest.errors(data.quaternions[at_rest])[1][:, 2].mean()))
-    reference = moving_reference(station, *run.track, data.attitude_times[inside], relation)
+    reference = moving_reference(station, *run.track, data.attitude_times[inside], relation, run.track_sag)
     _, rotvec = reference.errors(data.quaternions[inside])
     body = reference.rotation.inv().apply(rotvec)
     errors = np.degrees(np.column_stack([rotvec[:, 2], body[:, 1], body[:, 0]]))

@@ -93,7 +93,7 @@ def analyse_motion(station: Station, data: Capture, rest_s: float, interval_s: f
     back = relation.to_reference(data.attitude_times)
     inside = (back >= run.times[0]) & (back <= run.times[-1])
     times = data.attitude_times[inside]
-    reference = moving_reference(station, *run.track, times, relation)
+    reference = moving_reference(station, *run.track, times, relation, run.track_sag)
     euler, _ = reference.errors(data.quaternions[inside])
     error = np.degrees(euler)
     start = relation.to_measured(np.array([run.start_time + rest_s]))[0]

@@ -64,7 +64,7 @@ def analyse_turn(station: Station, data: Capture, rate: float, window_s: float) 
     inside = (relation.to_reference(data.attitude_times) >= run.times[0]) & \
              (relation.to_reference(data.attitude_times) <= run.times[-1])
     times, headings, quaternions = data.attitude_times[inside], data.headings[inside], data.quaternions[inside]
-    reference = moving_reference(station, *run.track, times, relation)
+    reference = moving_reference(station, *run.track, times, relation, run.track_sag)
     euler, _ = reference.errors(quaternions)
     error = np.degrees(euler[:, 0])
     table_rate = reference.rates[:, 0]

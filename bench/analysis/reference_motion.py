@@ -46,10 +46,13 @@ class MovingReference:
     """(N, 3) standard uncertainty from the installation, mount and encoders."""
     u_timing: np.ndarray
     """(N, 3) |rate| x u(t_table)."""
+    u_track: np.ndarray
+    """(N, 3) the track's interpolation between set-points: the chords' sag as a bound (rectangular), on each of
+    heading, pitch and roll (the axes' sags combined: conservative away from pitch ±90 deg)."""
 
     @property
     def u(self) -> np.ndarray:
-        return np.hypot(self.u_static, self.u_timing)
+        return np.sqrt(self.u_static ** 2 + self.u_timing ** 2 + self.u_track ** 2)
 
     def errors(self, quaternions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The unit's attitude error at each output: (N, 3) Euler differences (heading wrapped to
@@ -64,10 +67,11 @@ class MovingReference:
 
 
 def moving_reference(station: Station, table_times: np.ndarray, table_angles: np.ndarray, unit_times: np.ndarray,
-                     relation: TimeRelation) -> MovingReference:
+                     relation: TimeRelation, sag: np.ndarray | None = None) -> MovingReference:
     """The reference at ``unit_times`` from the table's samples (``table_angles`` (M, 3) rad, multi-turn, at
-    ``table_times`` on the table's clock) through ``relation`` (unit clock = measured). Outputs outside the
-    table's record are refused (no extrapolation)."""
+    ``table_times`` on the table's clock) through ``relation`` (unit clock = measured); ``sag`` (M, 3) rad the
+    bound of the angles' interpolation error there (a trajectory's ``TrajectoryRun.track_sag``; none for
+    samples taken every integration step). Outputs outside the table's record are refused (no extrapolation)."""
     unit_times = np.asarray(unit_times, dtype=float)
     back = relation.to_reference(unit_times)
     if back.min() < table_times[0] - 1e-9 or back.max() > table_times[-1] + 1e-9:
@@ -84,8 +88,10 @@ def moving_reference(station: Station, table_times: np.ndarray, table_angles: np
         else np.zeros((len(back), 3))
     u_static = _static_on_stride(station, angles)
     u_t = np.sqrt(relation.u_offset_s ** 2 + ((back - relation.epoch_s) * relation.u_drift) ** 2)
+    bound = np.zeros(len(back)) if sag is None else \
+        np.linalg.norm(np.column_stack([np.interp(back, table_times, sag[:, k]) for k in range(3)]), axis=1)
     return MovingReference(unit_times, back, angles, rotation, attitude, rates, u_static,
-                           np.abs(rates) * u_t[:, None])
+                           np.abs(rates) * u_t[:, None], np.repeat(bound[:, None] / math.sqrt(3.0), 3, axis=1))
 
 
 def _static_on_stride(station: Station, angles: np.ndarray, points: int = 200) -> np.ndarray:

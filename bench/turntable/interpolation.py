@@ -82,6 +82,20 @@ class TrajectoryRun:
         return grid, self.commanded(grid) + np.column_stack([np.interp(grid, self.times, following[:, k])
                                                              for k in range(following.shape[1])])
 
+    @cached_property
+    def track_sag(self) -> np.ndarray:
+        """(M, 3) at the track's nodes, rad: the sag |alpha| h^2 / 8 of the drives' chords (alpha the demand's
+        acceleration, its second difference over the set-points, h the interpolation period). Between two
+        set-points the servos carry the table from the chord towards the smooth path it samples, so the track
+        (on the chords) errs by up to about this much: 9 arcsec for a 20 deg, 10 s oscillation at 50 ms (6 arcsec
+        measured, tests/dynamic/test_reference_motion.py), 0.4 at 10 ms. The reference's uncertainty takes it."""
+        knot_times, knot_positions = self.knots
+        if len(knot_times) < 3:
+            return np.zeros((len(self.track[0]), 3))
+        sag = np.abs(np.diff(knot_positions, 2, axis=0)) / 8.0  # |alpha| h^2 / 8 = |second difference| / 8
+        sag = np.vstack([sag[:1], sag, sag[-1:]])
+        return np.column_stack([np.interp(self.track[0], knot_times, sag[:, k]) for k in range(3)])
+
 
 def run_trajectory(table, trajectory: Trajectory) -> TrajectoryRun:
     """Run ``trajectory`` on ``table`` (a :class:`bench.turntable.Turntable`), from where it stands, at rest

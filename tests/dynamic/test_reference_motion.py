@@ -93,4 +93,8 @@ def test_the_track_follows_the_table_where_its_samples_are_far_apart(tmp_path: P
     track_error = np.degrees(np.abs(tracked - truth)).max() * 3600.0
     chord_error = np.degrees(np.abs(chords - truth)).max() * 3600.0
     assert track_error < bound, (track_error, chord_error, np.median(np.diff(run.times)))
+    # the chords' sag the reference's uncertainty takes bounds the track's error, axis by axis (within the
+    # encoders' noise and the following error's interpolation, about 1 arcsec)
+    per_axis = np.degrees(np.abs(tracked - truth)).max(axis=0) * 3600.0
+    assert np.all(per_axis <= np.degrees(run.track_sag.max(axis=0)) * 3600.0 + 1.0), (per_axis, run.track_sag)
     assert track_error <= chord_error

@@ -110,8 +110,10 @@ def test_ship_motion_runs_in_interpolated_position_mode_and_the_table_follows(ta
     setpoints = [m for m in frames if m.arbitration_id == 0x400 + 1]  # RPDO 3 of node 1: 0x60C1:1
     period = table.master.station.turntable.interpolation_period  # the station's (sim.toml: 50 ms)
     assert mode_7 and len(setpoints) == pytest.approx(trajectory.duration / period, abs=2)
-    written = {bytes(m.data[1:4]): m.data[4] for m in frames if m.arbitration_id == 0x600 + 1 and m.data[0] & 0xE0 == 0x20}
-    assert written[bytes([0xC2, 0x60, 1])] == round(period * 1000) and written[bytes([0xC2, 0x60, 2])] == 0xFD  # 10^-3 s
+    written = {bytes(m.data[1:4]): m.data[4] for m in frames  # SDO downloads to node 1: (index, sub) -> value
+               if m.arbitration_id == 0x600 + 1 and m.data[0] & 0xE0 == 0x20}
+    assert written[bytes([0xC2, 0x60, 1])] == round(period * 1000)
+    assert written[bytes([0xC2, 0x60, 2])] == 0xFD  # 10^-3 s
     # back to rest at the start, and an ordinary move works after it
     assert np.degrees(run.positions[-1] - run.starts) == pytest.approx([0, 0, 0], abs=0.001)
     assert math.degrees(table.move_to(outer=D(20)).angles[0]) == pytest.approx(20.0, abs=1 / 3600)
