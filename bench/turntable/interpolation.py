@@ -128,6 +128,7 @@ def run_trajectory(table, trajectory: Trajectory) -> TrajectoryRun:
     # an axis the trajectory leaves where it stands holds there in its own mode: no set-point stream for it
     moving = [k for k, start in enumerate(starts_counts) if np.any(counts[:, k] != start)]
     with master.attention():
+        master.fresh_sample()  # station time now, not a sample the unit has since run the table past
         for k, axis in enumerate(axes):
             table._ready(axis)
             if k in moving:

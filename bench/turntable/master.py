@@ -456,6 +456,14 @@ class Master:
                                 "(bus silent)")
         return False
 
+    def fresh_sample(self) -> None:
+        """Wait for a cycle sent after this call to complete. Under :meth:`attention` a sampled station's clock
+        then stands within its sample lead of ``time``; before, its unit may have run the table a block or more
+        past the last sample, which a trajectory's start time (``time`` when the drives start) must not miss."""
+        target = self.cycle + 1
+        self.wait_until(lambda: self.completed >= target, 2 * self.sync_period + 1.0,
+                        lambda: "no SYNC cycle completed")
+
     def wait_cycles(self, n: int) -> None:
         target = self.cycle + n
         self.wait_until(lambda: self.cycle >= target, n * self.sync_period * 2 + 1.0,

@@ -98,3 +98,30 @@ def test_the_track_follows_the_table_where_its_samples_are_far_apart(tmp_path: P
     per_axis = np.degrees(np.abs(tracked - truth)).max(axis=0) * 3600.0
     assert np.all(per_axis <= np.degrees(run.track_sag.max(axis=0)) * 3600.0 + 1.0), (per_axis, run.track_sag)
     assert track_error <= chord_error
+
+
+def test_a_trajectory_starts_from_where_the_unit_ran_the_table_not_from_the_masters_last_sample(tmp_path: Path):
+    """A master nobody waits on samples a sampled station lazily while its unit runs the table on: station time
+    may stand a minute behind the table's clock. A trajectory started then must take its start from a fresh
+    sample, else its buffers seem to run empty at once (a false fault: the first turn here failed so every time,
+    and intermittently the rate_of_turn campaign)."""
+    from bench.sim.station import SimulatedStation
+    from bench.turntable.trajectory import turn
+
+    station = load_station(REPO_ROOT / "fixtures" / "stations" / "sim.toml")
+    with SimulatedStation(station) as sim:
+        unit = sim.open_unit()
+        table = sim.open_turntable(tmp_path / "can.asc")
+        try:
+            run_trajectory(table, turn(D(10), D(20), D(60), D(600)))  # the unit ran the table on since it opened
+            unit.clock.wait_until(unit.clock.now() + 30.0)  # and again, the drives still in mode 7
+            behind = sim.table.clock.now - table.time
+            run = run_trajectory(table, turn(D(20), D(30), D(60), D(600)))
+            started = sim.table.axis_motion(run.times)[1][:, 0]  # the outer axis's true rate at the samples
+        finally:
+            table.close()
+            unit.close()
+    assert behind > 0.0  # the master's last sample was behind the table's clock when the trajectory began
+    first_moving = run.times[np.argmax(np.abs(started) > 0)]
+    assert abs(run.start_time - first_moving) < 0.3  # the fitted start is where the drives began
+    assert math.degrees(run.positions[-1, 0] - run.starts[0]) == pytest.approx(30.0, abs=1 / 3600)
