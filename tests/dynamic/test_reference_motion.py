@@ -52,15 +52,22 @@ def test_outputs_outside_the_tables_record_are_refused():
         moving_reference(station, times, np.zeros((len(times), 3)), np.array([5.0, 12.0]), relation)
 
 
-def test_the_track_follows_the_table_where_its_samples_are_far_apart(tmp_path: Path):
+@pytest.mark.parametrize("period, bound", [(0.01, 3.0), (0.05, 8.0)])  # s, arcsec
+def test_the_track_follows_the_table_where_its_samples_are_far_apart(tmp_path: Path, period: float, bound: float):
     """On a station its unit paces, the master samples the table only as often as the unit lets the clock on
-    (up to 0.2 s apart): the track (command plus the interpolated following error) stays within the encoders'
-    noise of the truth, where a straight line between the samples cuts the oscillation's chords."""
+    (up to 0.2 s apart): the track (the drives' demand plus the interpolated following error) stays within
+    arcseconds of the truth, where a straight line between the samples cuts the oscillation's chords. At a
+    50-ms interpolation period the demand's rate steps at every set-point and the servos ring a few arcsec
+    about it between the samples (6 arcsec here, 1 at 10 ms)."""
+    import dataclasses
+
     from scipy.optimize import minimize_scalar
 
     from bench.sim.station import SimulatedStation
 
     station = load_station(REPO_ROOT / "fixtures" / "stations" / "sim.toml")
+    station = dataclasses.replace(station, turntable=dataclasses.replace(station.turntable,
+                                                                         interpolation_period=period))
     with SimulatedStation(station) as sim:
         unit = sim.open_unit()
         table = sim.open_turntable(tmp_path / "can.asc")
@@ -80,10 +87,41 @@ def test_the_track_follows_the_table_where_its_samples_are_far_apart(tmp_path: P
             table.close()
             unit.close()
     times, positions = run.track
-    assert np.allclose(np.diff(times)[:-1], run.period)
+    assert np.allclose(np.diff(times)[1:-1], run.period)  # the set-points, between the ends of the samples
     tracked = np.column_stack([np.interp(instants, times, positions[:, k]) for k in range(3)])
     chords = np.column_stack([np.interp(instants, run.times, run.positions[:, k]) for k in range(3)])
     track_error = np.degrees(np.abs(tracked - truth)).max() * 3600.0
     chord_error = np.degrees(np.abs(chords - truth)).max() * 3600.0
-    assert track_error < 3.0, (track_error, chord_error, np.median(np.diff(run.times)))
+    assert track_error < bound, (track_error, chord_error, np.median(np.diff(run.times)))
+    # the chords' sag the reference's uncertainty takes bounds the track's error, axis by axis (within the
+    # encoders' noise and the following error's interpolation, about 1 arcsec)
+    per_axis = np.degrees(np.abs(tracked - truth)).max(axis=0) * 3600.0
+    assert np.all(per_axis <= np.degrees(run.track_sag.max(axis=0)) * 3600.0 + 1.0), (per_axis, run.track_sag)
     assert track_error <= chord_error
+
+
+def test_a_trajectory_starts_from_where_the_unit_ran_the_table_not_from_the_masters_last_sample(tmp_path: Path):
+    """A master nobody waits on samples a sampled station lazily while its unit runs the table on: station time
+    may stand a minute behind the table's clock. A trajectory started then must take its start from a fresh
+    sample, else its buffers seem to run empty at once (a false fault: the first turn here failed so every time,
+    and intermittently the rate_of_turn campaign)."""
+    from bench.sim.station import SimulatedStation
+    from bench.turntable.trajectory import turn
+
+    station = load_station(REPO_ROOT / "fixtures" / "stations" / "sim.toml")
+    with SimulatedStation(station) as sim:
+        unit = sim.open_unit()
+        table = sim.open_turntable(tmp_path / "can.asc")
+        try:
+            run_trajectory(table, turn(D(10), D(20), D(60), D(600)))  # the unit ran the table on since it opened
+            unit.clock.wait_until(unit.clock.now() + 30.0)  # and again, the drives still in mode 7
+            behind = sim.table.clock.now - table.time
+            run = run_trajectory(table, turn(D(20), D(30), D(60), D(600)))
+            started = sim.table.axis_motion(run.times)[1][:, 0]  # the outer axis's true rate at the samples
+        finally:
+            table.close()
+            unit.close()
+    assert behind > 0.0  # the master's last sample was behind the table's clock when the trajectory began
+    first_moving = run.times[np.argmax(np.abs(started) > 0)]
+    assert abs(run.start_time - first_moving) < 0.3  # the fitted start is where the drives began
+    assert math.degrees(run.positions[-1, 0] - run.starts[0]) == pytest.approx(30.0, abs=1 / 3600)
