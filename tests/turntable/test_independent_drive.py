@@ -19,7 +19,7 @@ import pytest
 from canopen.objectdictionary import INTEGER8, INTEGER16, INTEGER32, UNSIGNED8, UNSIGNED16, UNSIGNED32, ODRecord, ODVariable
 
 from bench.station import load_station
-from bench.turntable import Turntable, TurntableFault
+from bench.turntable import SoftLimitError, Turntable, TurntableFault
 from bench.turntable.master import Master
 from bench.turntable.interpolation import run_trajectory
 from bench.turntable.pacing import Pacing
@@ -273,3 +273,12 @@ def test_a_trajectory_runs_in_the_independent_drives_interpolated_position_mode(
     assert lag.max() <= 20.0 * period * 1.5
     assert math.degrees(run.positions[-1, 0] - run.starts[0]) == pytest.approx(30.0, abs=1 / 3600)
     assert table.move_to(outer=math.radians(10.0)).angles[0] == pytest.approx(math.radians(10.0), abs=counts)
+
+
+def test_a_trajectory_on_an_independent_drive_without_interpolated_position_mode_is_refused(hardware_like):
+    table, drives = hardware_like  # profile position only: no 60C1h, so no RPDO carries a set-point
+    sent = len(table.master.recorder.sent_frames())
+    with pytest.raises(SoftLimitError, match=r"outer: trajectory: .*interpolated position mode"):
+        run_trajectory(table, turn(math.radians(10.0), math.radians(5.0), math.radians(60.0)))
+    assert not [m for m in table.master.recorder.sent_frames()[sent:] if m.arbitration_id & 0x780 in (0x400, 0x600)]
+    assert drives["outer"].value(0x6061) != 7
