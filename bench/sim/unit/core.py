@@ -18,6 +18,7 @@ import dataclasses
 import json
 import math
 import os
+import threading
 from functools import lru_cache
 from pathlib import Path
 from urllib.parse import quote
@@ -111,7 +112,9 @@ class NonVolatileMemory:
         if self.path is None:
             return
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        temporary = self.path.with_name(self.path.name + ".tmp")
+        # a temporary of this writer's own: two writers of one memory (a campaign and the one resuming it, two
+        # processes on one unit folder) once shared a name, and the second's rename found the first's gone
+        temporary = self.path.with_name(f"{self.path.name}.{os.getpid()}-{threading.get_ident()}.tmp")
         temporary.write_text(json.dumps(data, indent=2))
         os.replace(temporary, self.path)  # a crash leaves the old memory or the new one, never half
 
