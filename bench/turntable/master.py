@@ -24,7 +24,7 @@ from bench.turntable import cia402 as c
 from bench.turntable.axis import Axis
 from bench.turntable.dictionary import drive_dictionary
 from bench.turntable.errors import TurntableFault
-from bench.turntable.pacing import IDLE_WALL_PERIOD, SAMPLED_IDLE_WALL_PERIOD, Pacing
+from bench.turntable.pacing import IDLE_WALL_PERIOD, SAMPLED_COMMAND_WALL_PERIOD, SAMPLED_IDLE_WALL_PERIOD, Pacing
 from bench.turntable.recorder import CanRecorder, RecordingNetwork
 
 HEARTBEAT_LOSS_PERIODS = 2.5
@@ -49,6 +49,7 @@ class Master:
         self.silence_timeout = station.turntable.silence_timeout
         self.recorder = CanRecorder(log_path)
         self.network = RecordingNetwork(self.recorder)
+        self.network.on_command = self._command_sent
         self._epoch = time.monotonic()
         self._started = False
         self._heartbeat_stop = threading.Event()
@@ -66,6 +67,10 @@ class Master:
         self._arrived: set[str] = set()
         self._first_arrival = 0.0
         self._stop = threading.Event()
+        self._wake = threading.Event()
+        """Set by a command to the drives (and by close): ends a sampled station's lazy wait for the next SYNC."""
+        self._commanded = False
+        """A command went to the drives since the last SYNC: a sampled station's table attends until a SYNC."""
         self._tripping = threading.Lock()
         self.clock = pacing.clock
         """Where station time comes from now: the pacing's, or "drive" once every drive is found to stamp
@@ -211,6 +216,7 @@ class Master:
                 self._nmt(0x80)
         finally:
             self._stop.set()
+            self._wake.set()
             with self._cycle_done:
                 self._cycle_done.notify_all()
             if self._thread.is_alive():
@@ -263,25 +269,47 @@ class Master:
             self._last_sync_wall = started
         # a sampled station's SYNC carries the counter byte while a procedure waits on the table, so
         # the simulation that paces the station keeps its clock close to this master's samples
+        self._commanded = False
         self.network.sync.transmit(1 if self.pacing.drive_time and self._waiters else None)
         if expected:
             self._await_tpdos(expected, started)
         wall_period = self.pacing.wall_period
         if self.pacing.lockstep and not expected:
             wall_period = max(wall_period, IDLE_WALL_PERIOD)
-        if self.pacing.drive_time and not self._waiters:
-            wall_period = max(wall_period, SAMPLED_IDLE_WALL_PERIOD)  # nobody waits: sample lazily
+        lazy = self.pacing.drive_time and not self._waiters  # nobody waits on a sampled station: sample lazily
+        if lazy:
+            wall_period = max(wall_period, SAMPLED_IDLE_WALL_PERIOD)
         if self.pacing.lockstep:
             remaining = started + wall_period - time.monotonic()
         else:  # the SYNC producer on a fixed schedule: a late cycle is made up, so the period holds on average
             self._next_sync = max((self._next_sync or started) + wall_period, time.monotonic() - wall_period)
             remaining = self._next_sync - time.monotonic()
-        if remaining > 0:
+        if remaining > 0 and lazy:
+            self._lazy_wait(started + wall_period)
+        elif remaining > 0:
             self._stop.wait(remaining)
         self._supervise()
         with self._cycle_done:
             self.completed = this_cycle
             self._cycle_done.notify_all()
+
+    def _command_sent(self) -> None:
+        self._commanded = True
+        self._wake.set()
+
+    def _lazy_wait(self, until: float) -> None:
+        """Until ``until`` (monotonic), or sooner after a command: a sampled station's table attends from a
+        command to the next SYNC (its unit holds the clock at the last sample meanwhile), so a command sent
+        outside a wait (an SDO read of a status, a controlword) must not keep it waiting the whole lazy period
+        (in the default acceptance campaign such waits held the unit for about 12 s of its minute)."""
+        while not self._stop.is_set():
+            if self._commanded:
+                until = min(until, time.monotonic() + SAMPLED_COMMAND_WALL_PERIOD)
+            remaining = until - time.monotonic()
+            if remaining <= 0:
+                return
+            self._wake.wait(remaining)
+            self._wake.clear()
 
     def _await_tpdos(self, expected: set[str], started: float) -> None:
         """Lockstep: wait for this cycle's TPDOs. A simulation that is merely slow delays all

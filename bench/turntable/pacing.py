@@ -16,6 +16,10 @@ IDLE_WALL_PERIOD = 0.005
 SAMPLED_IDLE_WALL_PERIOD = 0.05
 """Wall time between SYNCs of a drive-time (sampled) station while no procedure waits on the table, s."""
 
+SAMPLED_COMMAND_WALL_PERIOD = 0.001
+"""Wall time from a command sent while nobody waits to a sampled station's next SYNC, s: the table attends from
+the command until a SYNC, so the SYNC follows soon, once a wait the command may precede has begun."""
+
 CLOCKS = ("reception", "drive", "sync_count")
 
 

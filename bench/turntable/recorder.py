@@ -10,6 +10,7 @@ import collections
 import copy
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import can
@@ -22,6 +23,9 @@ FLUSH_INTERVAL = 0.05
 """s: the longest stretch of frames a crash can lose (a fault and the close flush at once)."""
 LOG_CHANNEL = 1
 """Channel number written into the log: python-can would parse digits out of a channel name."""
+SYNC_COB_ID = 0x080
+HEARTBEAT_COB_IDS = range(0x700, 0x780)
+"""NMT error control: heartbeats and boot-ups (CiA 301)."""
 
 
 class CanRecorder(can.Listener):
@@ -92,6 +96,8 @@ class RecordingNetwork(canopen.Network):
         super().__init__()
         self.recorder = recorder
         self.listeners.append(recorder)
+        self.on_command: Callable[[], None] | None = None
+        """Called after each frame sent to the drives (all but SYNC and heartbeats): the master's pacing."""
 
     def send_message(self, can_id: int, data: bytes, remote: bool = False) -> None:
         if not self.bus:
@@ -103,3 +109,5 @@ class RecordingNetwork(canopen.Network):
             self.bus.send(msg)  # the bus sends copies: msg stays the recorder's
             self.recorder.record(msg)
         self.check()
+        if self.on_command is not None and can_id != SYNC_COB_ID and can_id not in HEARTBEAT_COB_IDS:
+            self.on_command()
