@@ -63,6 +63,8 @@ class Master:
         """The last SYNC cycle whose samples are in (``cycle`` is the last one sent)."""
         self.fault: TurntableFault | None = None
         self._fault_reported = False
+        self._fault_settled = False
+        """The first reporter of the latched fault has waited for the drives to stop: the others may return."""
         self._cycle_done = threading.Condition()
         self._arrived: set[str] = set()
         self._first_arrival = 0.0
@@ -379,18 +381,44 @@ class Master:
         return self._settled_fault()
 
     def _settled_fault(self) -> TurntableFault:
-        """The latched fault, once the quick stop took effect on every drive still talking."""
+        """The latched fault, once the quick stop took effect on every drive still talking. Every caller waits
+        for that (the one whose return ends a campaign may be any of them); the first does the waiting, under
+        attention, and its deadline runs from a fresh sample as in :meth:`_wait` (a sampled station's last
+        sample may stand far behind its clock, and a deadline from there would pass at the next sample)."""
         with self._cycle_done:
-            if self._fault_reported:
-                return self.fault
+            first = not self._fault_reported
             self._fault_reported = True
-            deadline = self.time + STOP_TIMEOUT
-            wall_deadline = time.monotonic() + STOP_TIMEOUT + self.silence_timeout  # station time may stall
-            while self.time < deadline and not all(a.at_rest(self.time) for a in self.axes.values()):
-                if not self._cycle_done.wait(self.silence_timeout) or time.monotonic() > wall_deadline:
-                    break
-        self._add_error_code()  # SDO: outside the lock the notifier thread needs
+            if first:
+                self._waiters += 1
+                try:
+                    self._await_rest()
+                finally:
+                    self._waiters -= 1
+            else:
+                while self._fault_reported and not self._fault_settled:  # until the first is done (or a reset)
+                    self._cycle_done.wait(self.silence_timeout)
+        if first:
+            try:
+                self._add_error_code()  # SDO: outside the lock the notifier thread needs
+            finally:
+                with self._cycle_done:
+                    self._fault_settled = True
+                    self._cycle_done.notify_all()
         return self.fault
+
+    def _await_rest(self) -> None:
+        """Cycle lock held: until every drive is at rest, for at most STOP_TIMEOUT station seconds from a fresh
+        sample (and STOP_TIMEOUT plus the silence watchdog of wall time, in case station time stalls)."""
+        start = self.cycle
+        deadline = None if self.clock == "drive" else self.time + STOP_TIMEOUT
+        wall_deadline = time.monotonic() + STOP_TIMEOUT + self.silence_timeout
+        while not all(a.at_rest(self.time) for a in self.axes.values()):
+            if deadline is None and self.completed > start:
+                deadline = self.time + STOP_TIMEOUT
+            if deadline is not None and self.time >= deadline and self.completed >= start + 2:
+                return
+            if not self._cycle_done.wait(self.silence_timeout) or time.monotonic() > wall_deadline:
+                return
 
     def _add_error_code(self) -> None:
         """A drive in FAULT: name its error code 0x603F (read here, never from the SYNC thread)."""
@@ -402,7 +430,7 @@ class Master:
 
     def clear_fault(self) -> None:
         self.fault = None
-        self._fault_reported = False
+        self._fault_reported = self._fault_settled = False
 
     @contextlib.contextmanager
     def attention(self) -> Iterator[None]:

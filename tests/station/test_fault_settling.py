@@ -1,0 +1,51 @@
+"""A latched fault is raised only once the quick stop took effect, to every caller, on a station its unit paces.
+
+There the master's last sample may stand a whole unit block behind the table while nobody waits on it, and a
+campaign ends when the last of its threads (procedure, abort, supervisor) has its fault: each must see the
+drives at rest, in the state a CiA 402 quick stop ends in.
+"""
+
+import math
+import threading
+from pathlib import Path
+
+from bench.sim.station import SimulatedStation
+from bench.sim.unit.definition import load_unit
+from bench.station import load_station
+from bench.turntable.cia402 import PowerState
+from bench.turntable.errors import TurntableFault
+from bench.turntable.table import STOPPED_RATE
+
+ROOT = Path(__file__).parents[2]
+STATION = load_station(ROOT / "fixtures" / "stations" / "sim.toml")
+IDEAL = load_unit(ROOT / "fixtures" / "units" / "sim-ideal.toml")
+
+
+def test_every_caller_of_a_latched_fault_sees_the_drives_stopped(tmp_path):
+    seen: dict[str, list[tuple[str, float]]] = {}
+
+    def raise_latched(name: str) -> None:
+        fault = table.master.latched()
+        assert isinstance(fault, TurntableFault)
+        seen[name] = [(axis.state.name, abs(axis.rate())) for axis in table.axes.values()]
+
+    with SimulatedStation(STATION, IDEAL) as station:
+        unit = station.open_unit()
+        table = station.open_turntable(tmp_path / "can.asc")
+        try:
+            table.run_rate("outer", math.radians(20.0))
+            unit.clock.wait_until(unit.clock.now() + 20.0)  # nobody waits: the master samples lazily
+            table.master.trip(None, "a test's fault")
+            callers = [threading.Thread(target=raise_latched, args=(f"caller {k}",)) for k in range(3)]
+            for caller in callers:
+                caller.start()
+            for caller in callers:
+                caller.join(timeout=30.0)
+        finally:
+            table.close()
+            unit.close()
+    assert sorted(seen) == ["caller 0", "caller 1", "caller 2"]
+    for name, axes in seen.items():
+        for state, rate in axes:
+            assert state == PowerState.SWITCH_ON_DISABLED.name, name
+            assert rate < STOPPED_RATE, name
