@@ -143,7 +143,7 @@ class UnitDriver(SerialLink):
             try:
                 port.write(frame)
             except (serial.SerialException, OSError) as exc:
-                raise UnitDisconnected(f"writing to the unit's port {self.url!r} failed: {exc}") from None
+                raise UnitDisconnected(f"the unit's port {self.url} went away (writing to it failed: {exc})") from None
             if self.recorder is not None:
                 self.recorder.write(frame, TO_UNIT)
         name = MsgType(message_type(message)).name

@@ -65,6 +65,8 @@ class Master:
         self._fault_reported = False
         self._fault_settled = False
         """The first reporter of the latched fault has waited for the drives to stop: the others may return."""
+        self._settling: int | None = None
+        """The thread of that first reporter (a second Ctrl-C's handler may run on it, inside its wait)."""
         self._cycle_done = threading.Condition()
         self._arrived: set[str] = set()
         self._first_arrival = 0.0
@@ -389,12 +391,13 @@ class Master:
             first = not self._fault_reported
             self._fault_reported = True
             if first:
+                self._settling = threading.get_ident()
                 self._waiters += 1
                 try:
                     self._await_rest()
                 finally:
                     self._waiters -= 1
-            else:
+            elif self._settling != threading.get_ident():  # not a signal handler nested in the first's wait
                 while self._fault_reported and not self._fault_settled:  # until the first is done (or a reset)
                     self._cycle_done.wait(self.silence_timeout)
         if first:
