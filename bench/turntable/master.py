@@ -213,6 +213,9 @@ class Master:
             if self._started and self.fault is None and not self._stop.is_set():
                 for axis in self.axes.values():
                     axis.send_controlword(c.CW_SHUTDOWN)
+                self._await_disabled()
+            if self._started and self.fault is None and not self._stop.is_set():
+                for axis in self.axes.values():
                     axis.pdo_live = False
                 if self.station.turntable.drive_supervision > 0:
                     for axis in self.axes.values():
@@ -231,6 +234,17 @@ class Master:
             # the end marker before the notifier stops (which would close the log as a plain listener)
             self.recorder.stop(f"closed{'' if self.fault is None else f' after fault: {self.fault}'}")
             self.network.disconnect()
+
+    def _await_disabled(self) -> None:
+        """Closing: every drive reports the shutdown (no torque, brakes hold) in a fresh sample before the bus
+        goes quiet, so the table's last reading is the closed table's. One that does not within STOP_TIMEOUT is
+        quick-stopped by the wait, and the log's end marker names the fault."""
+        try:
+            self.wait_until(lambda: all(a.at_rest(self.time) for a in self.axes.values()), STOP_TIMEOUT,
+                            lambda: "drive still enabled after the shutdown at close",
+                            lambda: next((n for n, a in self.axes.items() if not a.at_rest(self.time)), None))
+        except TurntableFault:
+            pass  # latched (the quick stop sent): the close skips the orderly steps, as after any fault
 
     # --- the SYNC cycle ----------------------------------------------------------------------------
     def add_sample_listener(self, callback: Callable[[str], None]) -> Callable[[], None]:

@@ -130,7 +130,7 @@ def test_a_safe_stop_ends_after_the_step_without_a_quick_stop(make_window, qtbot
     recorded = [json.loads(line)["key"] for line in (outcome.directory / "results.jsonl").read_text().splitlines()]
     assert recorded and len(recorded) < 6          # the step in progress was finished and recorded, no more
     for name, axis in window.controller.view.reading.axes.items():
-        assert axis.state == PowerState.OPERATION_ENABLED.name, name  # no quick stop
+        assert axis.state == PowerState.READY_TO_SWITCH_ON.name, name  # no quick stop: disabled by the close
 
 
 def test_a_campaign_on_another_unit_than_the_serial_entered_is_refused_with_a_message(make_window, qtbot):

@@ -1,8 +1,8 @@
-"""A latched fault is raised only once the quick stop took effect, to every caller, on a station its unit paces.
+"""A table stopped by a fault, or closed, is reported as its drives end up, on a station its unit paces.
 
-There the master's last sample may stand a whole unit block behind the table while nobody waits on it, and a
+There the master's last sample may stand a whole unit block behind the table while nobody waits on it. A
 campaign ends when the last of its threads (procedure, abort, supervisor) has its fault: each must see the
-drives at rest, in the state a CiA 402 quick stop ends in.
+drives at rest, in the state a CiA 402 quick stop ends in; and a closed table's last reading is the shutdown.
 """
 
 import math
@@ -49,3 +49,20 @@ def test_every_caller_of_a_latched_fault_sees_the_drives_stopped(tmp_path):
         for state, rate in axes:
             assert state == PowerState.SWITCH_ON_DISABLED.name, name
             assert rate < STOPPED_RATE, name
+
+
+def test_a_closed_table_reads_disabled_from_the_drives_own_report(tmp_path):
+    with SimulatedStation(STATION, IDEAL) as station:
+        unit = station.open_unit()
+        table = station.open_turntable(tmp_path / "can.asc")
+        try:
+            table.run_rate("outer", math.radians(5.0))
+            table.stop()
+            unit.clock.wait_until(unit.clock.now() + 20.0)  # nobody waits: the master samples lazily
+            assert {axis.state for axis in table.axes.values()} == {PowerState.OPERATION_ENABLED}
+        finally:
+            table.close()
+            unit.close()
+    reading = table.read()  # what the drives reported before the bus went quiet
+    assert {axis.state for axis in reading.axes.values()} == {PowerState.READY_TO_SWITCH_ON.name}
+    assert reading.fault is None

@@ -89,7 +89,7 @@ def test_reset_after_a_fault_restores_a_working_table(table):
 
 
 def test_soft_limit_violation_is_refused_before_any_frame(table):
-    before = [msg for msg in table.master.recorder.sent_frames() if msg.arbitration_id != 0x80]
+    before = [msg for msg in table.master.recorder.sent_frames() if not sync_or_heartbeat(msg)]
     cycle = table.master.cycle
     with pytest.raises(SoftLimitError, match=r"turntable\.middle: target: expected a position within the travel "
                                              r"\[-95, 95\] deg, got 96"):
@@ -97,7 +97,12 @@ def test_soft_limit_violation_is_refused_before_any_frame(table):
     with pytest.raises(SoftLimitError, match="rate"):
         table.move_to(outer=math.radians(10), rate=math.radians(90))
     table.master.wait_cycles(3)  # let any frame the refused commands might have sent reach the log
-    after = [msg for msg in table.master.recorder.sent_frames() if msg.arbitration_id != 0x80]
+    after = [msg for msg in table.master.recorder.sent_frames() if not sync_or_heartbeat(msg)]
     assert table.master.cycle > cycle
-    assert after == before  # only SYNC went out: no SDO, no RPDO, no NMT
+    assert after == before  # only SYNC and the master's heartbeat went out: no SDO, no RPDO, no NMT command
     assert table.read().axes["outer"].position == pytest.approx(0.0, abs=1e-5)  # never moved
+
+
+def sync_or_heartbeat(msg) -> bool:  # noqa: ANN001
+    """The frames a master sends whatever it is told: SYNC (0x080) and its heartbeat (0x700 + node id)."""
+    return msg.arbitration_id == 0x80 or 0x700 <= msg.arbitration_id < 0x780
