@@ -15,6 +15,7 @@ import numpy as np
 
 from bench.analysis.dynamic_capture import Capture
 from bench.analysis.dynamic_clock import clock_relation
+from bench.analysis.dynamic_lever_arm import peak_horizontal_acceleration
 from bench.analysis.reference_motion import moving_reference
 from bench.analysis.timing import TimeRelation
 from bench.station import Station
@@ -38,12 +39,15 @@ class MapResult:
     u_reference_max_deg: float
     error_before_deg: float
     """Mean heading error at rest before the tumble (the unit's static error there)."""
+    horizontal_accel_m_s2: float
+    """Peak horizontal acceleration the tumble imposed through the mount's lever arm."""
 
     def to_dict(self) -> dict:
         return {"clock_offset_s": self.relation.offset_s, "u_clock_offset_s": self.relation.u_offset_s,
                 "maxima": self.maxima, "maps": self.maps, "coverage": self.coverage,
                 "pitch_edges_deg": PITCH_EDGES.tolist(), "roll_edges_deg": ROLL_EDGES.tolist(),
-                "u_reference_max_deg": self.u_reference_max_deg, "error_before_deg": self.error_before_deg}
+                "u_reference_max_deg": self.u_reference_max_deg, "error_before_deg": self.error_before_deg,
+                "horizontal_accel_m_s2": self.horizontal_accel_m_s2}
 
 
 def analyse_tumbling(station: Station, data: Capture, rest_s: float) -> MapResult:
@@ -75,4 +79,4 @@ def analyse_tumbling(station: Station, data: Capture, rest_s: float) -> MapResul
                         "roll_deg": float(roll[worst])}
     visited = np.isfinite(np.array([[np.nan if v is None else v for v in row] for row in maps["heading"]], float))
     return MapResult(relation, maxima, maps, float(visited.mean()), float(np.degrees(reference.u[:, 0].max())),
-                     before)
+                     before, peak_horizontal_acceleration(station, *run.track))

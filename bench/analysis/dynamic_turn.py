@@ -19,6 +19,7 @@ import numpy as np
 
 from bench.analysis.dynamic_capture import Capture
 from bench.analysis.dynamic_clock import clock_relation, clock_summary, on_table_clock
+from bench.analysis.dynamic_lever_arm import peak_horizontal_acceleration
 from bench.analysis.reference_motion import moving_reference
 from bench.analysis.timing import TimeRelation, estimate_time_relation
 from bench.station import Station
@@ -45,6 +46,9 @@ class TurnResult:
     """Largest |table rate x latency| during the turn: the heading error the latency alone makes."""
     u_reference_max_deg: float
     """Largest standard uncertainty of the moving reference heading (static and timing terms)."""
+    horizontal_accel_m_s2: float
+    """Peak horizontal acceleration the turn imposed through the mount's lever arm (centripetal, and tangential
+    in the ramps)."""
     clock: dict
     """:func:`bench.analysis.dynamic_clock.clock_summary`: the record's part in the campaign's clock fit."""
     series: dict
@@ -54,7 +58,8 @@ class TurnResult:
                 "error_before_deg": self.error_before_deg, "error_during_max_deg": self.error_during_max_deg,
                 "error_after_deg": self.error_after_deg, "change_deg": self.change_deg,
                 "rot_error_deg_s": self.rot_error_deg_s, "follow_up_deg": self.follow_up_deg,
-                "u_reference_max_deg": self.u_reference_max_deg, "series": self.series}
+                "u_reference_max_deg": self.u_reference_max_deg,
+                "horizontal_accel_m_s2": self.horizontal_accel_m_s2, "series": self.series}
 
 
 def analyse_turn(station: Station, data: Capture, rate: float, window_s: float) -> TurnResult:
@@ -99,4 +104,5 @@ def analyse_turn(station: Station, data: Capture, rate: float, window_s: float) 
               "u_reference_deg": np.degrees(reference.u[::stride, 0]).round(5).tolist()}
     return TurnResult(math.degrees(rate), relation, latency, u_latency, e_before, during, e_after,
                       e_after - e_before, rot_error, float(np.degrees(np.max(np.abs(table_rate)) * abs(latency))),
-                      float(np.degrees(reference.u[:, 0].max())), clock_summary(relation, reference), series)
+                      float(np.degrees(reference.u[:, 0].max())), peak_horizontal_acceleration(station, *run.track),
+                      clock_summary(relation, reference), series)

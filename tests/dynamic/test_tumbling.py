@@ -19,6 +19,7 @@ def test_sim_paper_tumbles_through_pitch_90_and_passes(tmp_path):
     # the heading error in motion stays at the unit's static level: no jump through the singular attitudes
     worst = abs(section["maxima"]["heading"]["error_deg"])
     assert worst < abs(section["error_before_deg"]) + 0.2
+    assert section["horizontal_accel_m_s2"] == 0.0  # the default station's unit sits at the centre of rotation
     assert "Tumbling (every attitude)" in html and "<svg" in html
 
 

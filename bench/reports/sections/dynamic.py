@@ -40,6 +40,7 @@ def load(table: Table) -> dict[str, Any]:
             raise table.error(f"turns[{i}]", "a table of the turn's figures", raw)
         row = {key: turn.float(key) for key in TURN_FIGURES}
         row["rot_error_deg_s"] = _optional(turn, "rot_error_deg_s")
+        row["horizontal_accel_m_s2"] = _optional(turn, "horizontal_accel_m_s2")  # absent in records before it
         row["series"] = _series(turn.table("series", required=True))
         loaded.append(row)
     failures = _failures(table)
@@ -50,7 +51,8 @@ def load(table: Table) -> dict[str, Any]:
 
 
 def _optional(table: Table, key: str) -> float | None:
-    """A figure that may be null (not measured: a turn too short to hold its rate, a unit that never settled)."""
+    """A figure that may be null or absent (not measured: a turn too short to hold its rate, a unit that never
+    settled; a record made before the bench reported it)."""
     return None if table.data.get(key) is None else table.float(key)
 
 
@@ -207,6 +209,7 @@ def load_tumbling(table: Table) -> dict[str, Any]:
             "clock_offset_s": table.float("clock_offset_s"), "u_clock_offset_s": table.float("u_clock_offset_s"),
             "u_reference_max_deg": table.float("u_reference_max_deg", minimum=0.0),
             "error_before_deg": table.float("error_before_deg"),
+            "horizontal_accel_m_s2": _optional(table, "horizontal_accel_m_s2"),  # absent in records before it
             "latitude_deg": table.float("latitude_deg", minimum=-90.0, maximum=90.0),
             "limit_heading_deg": table.float("limit_heading_deg", minimum=0.0),
             "rate_deg_s": table.float("rate_deg_s"), "middle_deg": table.float("middle_deg"),
