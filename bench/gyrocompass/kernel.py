@@ -248,7 +248,7 @@ def correction_step(s, average, average_counters, average_sums, transport, trans
     s[QW], s[QX], s[QY], s[QZ] = quaternion_product(fw, fxq, fyq, fzq, mw, mx, my, mz)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def run_updates(s, average, average_counters, average_sums, transport, transport_counters, transport_sums,
                 rotations, velocities, out, start) -> int:
     """Updates ``start``.. of a chunk; returns the index of a stage-1 completion, or len(rotations).
@@ -270,7 +270,7 @@ def run_updates(s, average, average_counters, average_sums, transport, transport
     return len(rotations)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def block_increments(dtheta: np.ndarray, dv: np.ndarray, per_block: int):
     """Compiled :func:`bench.gyrocompass.increments.block_increments`, term by term in its order."""
     m = len(dtheta) // per_block

@@ -17,7 +17,7 @@ from numba import njit
 from bench.sensors import normals
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def measure(true: np.ndarray, force: np.ndarray, gain_t: np.ndarray, g_sensitivity_t: np.ndarray,
             use_force: bool, constant_bias: np.ndarray, dt: float,
             flicker: bool, flicker_decay: np.ndarray, flicker_drive: np.ndarray, flicker_state: np.ndarray,

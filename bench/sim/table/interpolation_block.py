@@ -20,7 +20,7 @@ P, V, CMD, CMD_V, A, WINDOW_SUM, WINDOW, X, XD, E, ED = range(11)
 """The state vector the kernel updates in place: :meth:`ServoAxis.block_state`'s fields."""
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def interpolate_block(times: np.ndarray, dt: float, state: np.ndarray, buffer: np.ndarray, start: float,
                       period: float, taken: int, last: float, steady: int, omega: float, position_window: float,
                       fe_window: float, fe_timeout: float, in_window_since: float, fe_since: float,

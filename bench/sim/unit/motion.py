@@ -109,7 +109,7 @@ def _compose(p, q):
             pw * qw - (px * qx + py * qy + pz * qz))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _increments(q_nb, earth, force_ned, dt):
     n = q_nb.shape[0] - 1
     dtheta = np.empty((n, 3))
@@ -159,7 +159,7 @@ def _tumble_quaternions(start, unit_axis, rate, begin, times):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _tumble_increments(start, unit_axis, rate, begin, t0, n, dt, earth, force_ned):
     """A tumble's increments of the ``n`` samples after ``t0`` in one call (the two kernels above, in turn)."""
     times = t0 + dt * np.arange(n + 1)
