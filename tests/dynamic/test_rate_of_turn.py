@@ -52,10 +52,11 @@ def test_sim_degraded_fails_and_the_report_names_the_failing_measurement_and_its
 def test_a_unit_off_the_centre_is_reported_the_centripetal_acceleration_of_the_turn(tmp_path):
     lever_arm = 0.5  # m forward of the outer axis, on a level table: all of it horizontal
     station = tmp_path / "station.toml"
-    station.write_text(DEFAULT_STATION.read_text().replace("[mount]\n", f"[mount]\nlever_arm_m = [{lever_arm}, 0, 0]\n", 1))
+    mounted = f"[mount]\nlever_arm_m = [{lever_arm}, 0, 0]\n"
+    station.write_text(DEFAULT_STATION.read_text().replace("[mount]\n", mounted, 1))
     code, results, html = dynamic_campaign(tmp_path, "rate_of_turn", "sim-paper", [*SHORT, "--station", str(station)])
     assert code == 0
-    # the closed form: centripetal Ω² r in the steady turn, with the tangential α r in the ramps, |a| = r √(α² + Ω⁴)
+    # the closed form: centripetal Ω² r in the steady turn, tangential α r in the ramps: |a| = r √(α² + Ω⁴)
     rate, accel = math.radians(20.0), math.radians(20.0)
     jerk = load_station(station).axes[0].max_jerk
     profile = RateProfile(((rate, 10.0),), accel, jerk)

@@ -74,6 +74,7 @@ def test_the_track_follows_the_table_where_its_samples_are_far_apart(tmp_path: P
         try:
             run = run_trajectory(table, scorsby(roll=(D(10), 8.0), pitch=(D(5), 6.0), yaw=(D(20), 10.0),
                                                 duration=20.0))
+            unit.clock.wait_until(unit.clock.now() + 1.0)  # the truth's history past the search's ±0.05 s
             # station time counts the drives' 0x1013 stamps (simulated time) from where the master's own time stood
             # at the first one: the constant between the two clocks, to within a stamp read between two updates
             master = table.master
