@@ -214,13 +214,13 @@ class Master:
                 for axis in self.axes.values():
                     axis.send_controlword(c.CW_SHUTDOWN)
                 self._await_disabled()
-            if self._started and self.fault is None and not self._stop.is_set():
-                for axis in self.axes.values():
-                    axis.pdo_live = False
-                if self.station.turntable.drive_supervision > 0:
+                if self.fault is None:  # a drive that stayed enabled was quick-stopped: no orderly leave
                     for axis in self.axes.values():
-                        axis.end_supervision()
-                self._nmt(0x80)
+                        axis.pdo_live = False
+                    if self.station.turntable.drive_supervision > 0:
+                        for axis in self.axes.values():
+                            axis.end_supervision()
+                    self._nmt(0x80)
         finally:
             self._stop.set()
             self._wake.set()
@@ -426,13 +426,10 @@ class Master:
     def _await_rest(self) -> None:
         """Cycle lock held: until every drive is at rest, for at most STOP_TIMEOUT station seconds from a fresh
         sample (and STOP_TIMEOUT plus the silence watchdog of wall time, in case station time stalls)."""
-        start = self.cycle
-        deadline = None if self.clock == "drive" else self.time + STOP_TIMEOUT
+        expired = self._fresh_deadline(STOP_TIMEOUT)
         wall_deadline = time.monotonic() + STOP_TIMEOUT + self.silence_timeout
         while not all(a.at_rest(self.time) for a in self.axes.values()):
-            if deadline is None and self.completed > start:
-                deadline = self.time + STOP_TIMEOUT
-            if deadline is not None and self.time >= deadline and self.completed >= start + 2:
+            if expired():
                 return
             if not self._cycle_done.wait(self.silence_timeout) or time.monotonic() > wall_deadline:
                 return
@@ -485,14 +482,11 @@ class Master:
         then runs from the first sample of a cycle sent after the wait began, and expires only on a
         later one.
         """
-        start = self.cycle  # samples of cycles sent after this one were taken after the wait began
-        deadline = None if self.clock == "drive" else self.time + timeout
+        expired = self._fresh_deadline(timeout)
         while self.fault is None:
             if predicate():
                 return True
-            if deadline is None and self.completed > start:
-                deadline = self.time + timeout
-            if deadline is not None and self.time >= deadline and self.completed >= start + 2:
+            if expired():
                 self.trip(axis(), f"{what()} within {timeout:g} s")
                 break
             cycle = self.cycle
@@ -500,6 +494,19 @@ class Master:
                 self.trip(None, f"no SYNC cycle completed for {self.silence_timeout:g} s of wall time "
                                 "(bus silent)")
         return False
+
+    def _fresh_deadline(self, timeout: float) -> Callable[[], bool]:
+        """Cycle lock held: a test of ``timeout`` station seconds having passed since now. On a sampled station
+        the count starts at the first sample of a cycle sent after this call, and ends only on a later one."""
+        start = self.cycle  # samples of cycles sent after this one were taken after the wait began
+        deadline = None if self.clock == "drive" else self.time + timeout
+
+        def expired() -> bool:
+            nonlocal deadline
+            if deadline is None and self.completed > start:
+                deadline = self.time + timeout
+            return deadline is not None and self.time >= deadline and self.completed >= start + 2
+        return expired
 
     def fresh_sample(self) -> None:
         """Wait for a cycle sent after this call to complete. Under :meth:`attention` a sampled station's clock
