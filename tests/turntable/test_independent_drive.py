@@ -282,3 +282,13 @@ def test_a_trajectory_on_an_independent_drive_without_interpolated_position_mode
         run_trajectory(table, turn(math.radians(10.0), math.radians(5.0), math.radians(60.0)))
     assert not [m for m in table.master.recorder.sent_frames()[sent:] if m.arbitration_id & 0x780 in (0x400, 0x600)]
     assert drives["outer"].value(0x6061) != 7
+
+
+def test_the_close_waits_for_the_independent_drives_to_report_the_shutdown(hardware_like):
+    table, drives = hardware_like
+    table.move_to(outer=math.radians(5.0))
+    table.master.close()  # the fixture's close after this one sends nothing more
+    assert table.master.fault is None  # every drive reported the shutdown in time: no quick stop
+    for name, drive in drives.items():
+        assert drive.value(0x6041) & 0x6F == 0x21, name  # READY TO SWITCH ON, as the drive itself says
+        assert table.axes[name].state.name == "READY_TO_SWITCH_ON", name  # and as the bench last read it
