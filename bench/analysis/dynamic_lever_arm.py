@@ -23,7 +23,7 @@ WINDOW_S = 1.4
 ORDER = 5
 """Degree of the filter's polynomial."""
 MIN_WINDOW = 7
-"""Fewest samples in the window (a campaign's table record holds a sample every 0.2 s)."""
+"""Fewest samples in the window (the track's nodes, the set-points, every 50 ms on the default station)."""
 
 
 def horizontal_acceleration(station: Station, times: np.ndarray, angles: np.ndarray) -> np.ndarray:

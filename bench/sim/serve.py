@@ -33,6 +33,7 @@ class ServedStation:
         # samples, so gaps between samples (and heartbeats) in station time stay small on a loaded host
         self.simulation.table.held_to_samples = True
         self.simulation.table.sample_lead = 5 * station.turntable.sync_period
+        self.simulation.table.trajectory_sample_lead = self.simulation.table.sample_lead
         try:
             self.bridge = SocketcandBridge(self.simulation.channel, can_port, bus_name=SOCKETCAND_BUS)
         except Exception:

@@ -28,7 +28,8 @@ from bench.turntable.trajectory import Trajectory, check_trajectory
 
 LEAD = 1.0
 """Station seconds of set-points the master keeps in each drive's buffer ahead of its clock (a simulated
-station's unit may run the table 0.2 s past the master's last sample; a loaded host is late by a few SYNCs)."""
+station's unit may run the table 0.5 s past the master's last sample in a trajectory; a loaded host is late by
+a few SYNCs)."""
 
 END_TIMEOUT = 2.0
 """Station seconds after the last point for every drive to report it reached (bit 10)."""
@@ -72,9 +73,10 @@ class TrajectoryRun:
         positions there, rad: the drives' demand plus the following error (samples minus demand) interpolated
         between the samples. What the reference in motion is built on, linear between its nodes as the demand
         is. Why not the samples alone: they may be far apart (a simulated station paced by its unit lets the
-        master sample the table about every 0.2 s, not every SYNC), and a straight line between them cuts the
-        chords of an oscillation (up to 0.044 deg in the Scorsby motion of tests/dynamic/test_reference_motion.py,
-        a few arcsec on the track); the demand is known at every instant and the following error is smooth."""
+        master sample the table about every 0.5 s in a trajectory, not every SYNC), and a straight line between
+        them cuts the chords of an oscillation (up to 0.044 deg at 0.2 s in the Scorsby motion of
+        tests/dynamic/test_reference_motion.py, a few arcsec on the track); the demand is known at every
+        instant and the following error is smooth."""
         knot_times = self.knots[0]
         inside = knot_times[(knot_times > self.times[0]) & (knot_times < self.times[-1])]
         grid = np.concatenate([[self.times[0]], inside, [self.times[-1]]])

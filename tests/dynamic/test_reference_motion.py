@@ -10,6 +10,7 @@ import pytest
 
 from bench.analysis.reference_motion import moving_reference
 from bench.analysis.timing import TimeRelation
+from bench.sim.table.table import TRAJECTORY_SAMPLE_LEAD
 from bench.station import REPO_ROOT, load_station
 from bench.turntable import open_turntable
 from bench.turntable.interpolation import run_trajectory
@@ -55,10 +56,10 @@ def test_outputs_outside_the_tables_record_are_refused():
 @pytest.mark.parametrize("period, bound", [(0.01, 3.0), (0.05, 8.0)])  # s, arcsec
 def test_the_track_follows_the_table_where_its_samples_are_far_apart(tmp_path: Path, period: float, bound: float):
     """On a station its unit paces, the master samples the table only as often as the unit lets the clock on
-    (up to 0.2 s apart): the track (the drives' demand plus the interpolated following error) stays within
-    arcseconds of the truth, where a straight line between the samples cuts the oscillation's chords. At a
-    50-ms interpolation period the demand's rate steps at every set-point and the servos ring a few arcsec
-    about it between the samples (6 arcsec here, 1 at 10 ms)."""
+    (up to 0.5 s apart in a trajectory): the track (the drives' demand plus the interpolated following error)
+    stays within arcseconds of the truth, where a straight line between the samples cuts the oscillation's
+    chords. At a 50-ms interpolation period the demand's rate steps at every set-point and the servos ring a
+    few arcsec about it between the samples (6 arcsec here, 1 at 10 ms)."""
     import dataclasses
 
     from scipy.optimize import minimize_scalar
@@ -87,6 +88,9 @@ def test_the_track_follows_the_table_where_its_samples_are_far_apart(tmp_path: P
         finally:
             table.close()
             unit.close()
+    gaps = np.diff(run.times)
+    assert gaps.max() <= TRAJECTORY_SAMPLE_LEAD + station.turntable.sync_period + 1e-9  # the unit held to the lead
+    assert gaps.max() > 0.2 + station.turntable.sync_period  # and further apart than at rest: the lead in motion
     times, positions = run.track
     assert np.allclose(np.diff(times)[1:-1], run.period)  # the set-points, between the ends of the samples
     tracked = np.column_stack([np.interp(instants, times, positions[:, k]) for k in range(3)])

@@ -524,6 +524,11 @@ class SimulatedDrive:
             self.servo.v = 0.0
         self.target = position
 
+    @property
+    def ip_capacity_s(self) -> float | None:
+        """Station time a full set-point FIFO covers while interpolating (0x60C4:1 points at 0x60C2), else None."""
+        return IP_BUFFER_SIZE * self._ip_step if self.ip_active else None
+
     def _interpolating_alone(self) -> bool:
         """Interpolating, with nothing but the clock to change from one step to the next (a controlword
         edge or a new point arrives between advances, never within one)."""

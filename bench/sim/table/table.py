@@ -33,6 +33,11 @@ HISTORY_SECONDS = 30.0
 """How far back the true platform motion can be asked for, s."""
 
 
+TRAJECTORY_SAMPLE_LEAD = 0.5
+"""Longest a unit may run the table past an attentive master's last sample in a trajectory, s: half the
+master's set-point lead, so a drive's FIFO never runs below half a second."""
+
+
 class SimulatedTable:
     """Simulated CiA 402 turntable; the source of truth about the platform's orientation.
 
@@ -98,6 +103,8 @@ class SimulatedTable:
         """Host monotonic time of the master's last SYNC or command."""
         self.sample_lead = 0.2
         """How far (s) the unit may take the table past an attentive master's last sample (and its longest step)."""
+        self.trajectory_sample_lead = TRAJECTORY_SAMPLE_LEAD
+        """The same while a drive interpolates from its set-point FIFO (see :meth:`attentive_lead`)."""
         self.held_to_samples = False
         """Keep the table near the master's samples whenever a master is there (a served station, whose
         hardware-paced client sends no SYNC counter byte): its sample gaps then stay small in station time."""
@@ -141,6 +148,19 @@ class SimulatedTable:
         ``MASTER_GONE_S`` ends the wait."""
         waiting = self.master_waiting or self.held_to_samples
         return waiting and time.monotonic() - self.last_heard < MASTER_GONE_S
+
+    def attentive_lead(self) -> float:
+        """How far the unit may take the table past an attentive master's last sample now: ``sample_lead``, or
+        in a trajectory (a drive interpolating) ``trajectory_sample_lead``, at most half of what the drives'
+        FIFOs can hold. The drives then run on buffered set-points, which the bench's master tops up at each
+        sample to a second ahead of it (``bench.turntable.interpolation.LEAD``; a master keeping less would see
+        its drives starve, a fault), so they still hold half a second when the unit waits. Each sample costs a
+        SYNC, six TPDOs and the master's dispatch: a 300-s Scorsby motion ran at 72-85x real time at 0.2 s,
+        96-109x at 0.4-0.8 s (a third fewer samples)."""
+        capacities = [c for c in (drive.ip_capacity_s for drive in self.drives.values()) if c is not None]
+        if not capacities:
+            return self.sample_lead
+        return max(self.sample_lead, min(self.trajectory_sample_lead, 0.5 * min(capacities)))
 
     def wait_for_sample(self, after: float, timeout: float) -> None:
         """Wait until the master samples the table after station time ``after`` (a SYNC answered), at most
