@@ -7,8 +7,8 @@ to the end of that block, and the table's drives stamp their TPDOs with that sim
 as fast as the bench reads its serial port, so the bench's reader paces the whole station and
 nothing queues up. While a procedure waits on the table the master samples as fast as the
 drives answer and says so in its SYNC (the counter byte), and the unit holds the table within
-``SimulatedTable.attentive_lead()`` of the last sample (0.2 s; 0.5 s in a trajectory, whose drives run on
-buffered set-points), so settling and supervision are judged at a fine grain;
+``SimulatedTable.attentive_lead()`` of the last sample (0.2 s; up to 0.5 s in a trajectory, whose drives run
+on buffered set-points), so settling and supervision are judged at a fine grain;
 otherwise the table runs freely.
 """
 

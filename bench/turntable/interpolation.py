@@ -28,8 +28,8 @@ from bench.turntable.trajectory import Trajectory, check_trajectory
 
 LEAD = 1.0
 """Station seconds of set-points the master keeps in each drive's buffer ahead of its clock (a simulated
-station's unit may run the table 0.5 s past the master's last sample in a trajectory; a loaded host is late by
-a few SYNCs)."""
+station's unit may run the table up to 0.5 s past the master's last sample in a trajectory, while the FIFOs hold
+0.25 s beyond; a loaded host is late by a few SYNCs)."""
 
 END_TIMEOUT = 2.0
 """Station seconds after the last point for every drive to report it reached (bit 10)."""

@@ -85,9 +85,11 @@ def test_the_track_follows_the_table_where_its_samples_are_far_apart(tmp_path: P
                                   bounds=(lead - 0.05, lead + 0.05), method="bounded", options={"xatol": 1e-7})
             instants = np.arange(run.times[-1] - 20.0, run.times[-1] - 0.5, 0.01)
             truth, _ = sim.table.axis_motion(instants + fit.x)
+            late = sum(drive.ip_late_points for drive in sim.table.drives.values())
         finally:
             table.close()
             unit.close()
+    assert late == 0  # no set-point reached a drive after it was due: the FIFOs never ran dry, the table never jerked
     gaps = np.diff(run.times)
     assert gaps.max() <= TRAJECTORY_SAMPLE_LEAD + station.turntable.sync_period + 1e-9  # the unit held to the lead
     assert gaps.max() > 0.2 + station.turntable.sync_period  # and further apart than at rest: the lead in motion

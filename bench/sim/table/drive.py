@@ -116,6 +116,8 @@ class SimulatedDrive:
         self.ip_buffer: collections.deque[float] = collections.deque()
         """Interpolated-position set-points received, in the drive's internal (unbounded) counts."""
         self.ip_active = False
+        self.ip_late_points = 0
+        """Set-points that arrived after they were due (the FIFO had run dry: the table held, then caught up)."""
         self._ip_start = 0.0
         self._ip_taken = 0
         self._ip_last = 0.0
@@ -492,6 +494,8 @@ class SimulatedDrive:
             return
         last = self.ip_buffer[-1] if self.ip_buffer else (self._ip_last if self.ip_active else self.servo.p)
         self.ip_buffer.append(last + wrap_int32(register - wrap_int32(round(last))))
+        if self.ip_active and self._now > self.ip_buffered_until + 1e-9:
+            self.ip_late_points += 1
 
     def _ip_period(self) -> float:
         value = self.node.get_data(c.IP_TIME_PERIOD, 1)[0]
@@ -525,9 +529,12 @@ class SimulatedDrive:
         self.target = position
 
     @property
-    def ip_capacity_s(self) -> float | None:
-        """Station time a full set-point FIFO covers while interpolating (0x60C4:1 points at 0x60C2), else None."""
-        return IP_BUFFER_SIZE * self._ip_step if self.ip_active else None
+    def ip_buffered_until(self) -> float | None:
+        """Station time the last set-point in the FIFO is due while interpolating (the demand is known up to
+        there), else None."""
+        if not self.ip_active:
+            return None
+        return self._ip_start + (self._ip_taken + len(self.ip_buffer)) * self._ip_step
 
     def _interpolating_alone(self) -> bool:
         """Interpolating, with nothing but the clock to change from one step to the next (a controlword

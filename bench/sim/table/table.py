@@ -34,8 +34,11 @@ HISTORY_SECONDS = 30.0
 
 
 TRAJECTORY_SAMPLE_LEAD = 0.5
-"""Longest a unit may run the table past an attentive master's last sample in a trajectory, s: half the
-master's set-point lead, so a drive's FIFO never runs below half a second."""
+"""Longest a unit may run the table past an attentive master's last sample in a trajectory, s."""
+
+FIFO_MARGIN = 0.25
+"""Station time of set-points every interpolating drive must still hold beyond where the longer lead takes the
+table, s."""
 
 
 class SimulatedTable:
@@ -150,17 +153,21 @@ class SimulatedTable:
         return waiting and time.monotonic() - self.last_heard < MASTER_GONE_S
 
     def attentive_lead(self) -> float:
-        """How far the unit may take the table past an attentive master's last sample now: ``sample_lead``, or
-        in a trajectory (a drive interpolating) ``trajectory_sample_lead``, at most half of what the drives'
-        FIFOs can hold. The drives then run on buffered set-points, which the bench's master tops up at each
-        sample to a second ahead of it (``bench.turntable.interpolation.LEAD``; a master keeping less would see
-        its drives starve, a fault), so they still hold half a second when the unit waits. Each sample costs a
-        SYNC, six TPDOs and the master's dispatch: a 300-s Scorsby motion ran at 72-85x real time at 0.2 s,
-        96-109x at 0.4-0.8 s (a third fewer samples)."""
-        capacities = [c for c in (drive.ip_capacity_s for drive in self.drives.values()) if c is not None]
-        if not capacities:
+        """How far the unit may take the table past an attentive master's last sample now: ``sample_lead``; in a
+        trajectory (a drive interpolating) up to ``trajectory_sample_lead``, as far as every drive's FIFO still
+        holds ``FIFO_MARGIN`` of set-points beyond.
+
+        Each sample costs a SYNC, six TPDOs and the master's dispatch, so a longer lead saves time: a 300-s
+        Scorsby motion ran at 72-85x real time at 0.2 s, 96-109x at 0.4-0.8 s. Why the FIFOs bound it: the
+        master tops a drive's FIFO up when it takes a sample, but the unit may run the table on from that sample
+        before the top-up arrives, so the drives then hold only what the previous sample's top-up sent. At a
+        flat 0.5 s and the master's 1 s of set-points (``bench.turntable.interpolation.LEAD``) that left no
+        margin: on a loaded host a FIFO ran dry between two samples, unseen by the master, and the table jerked
+        (0.15 deg of pitch against the reference in one campaign of some twenty)."""
+        covers = [c for c in (drive.ip_buffered_until for drive in self.drives.values()) if c is not None]
+        if not covers:
             return self.sample_lead
-        return max(self.sample_lead, min(self.trajectory_sample_lead, 0.5 * min(capacities)))
+        return max(self.sample_lead, min(self.trajectory_sample_lead, min(covers) - FIFO_MARGIN - self.last_sync))
 
     def wait_for_sample(self, after: float, timeout: float) -> None:
         """Wait until the master samples the table after station time ``after`` (a SYNC answered), at most
