@@ -4,7 +4,8 @@ A chunk of samples costs one call instead of some twenty numpy calls (whose fixe
 their arithmetic, bounded the simulated unit at the station's 10-sample steps). The random
 numbers are drawn in the loop (:mod:`bench.sensors.normals`), numpy's own draws from the same
 generators in the same order as the reference (:mod:`bench.sensors.reference`); the flicker bank is filtered by its recursion
-x_k = a x_(k-1) + w_k, which the reference evaluates in closed form.
+x_k = a x_(k-1) + w_k at each process's updates (:func:`bench.sensors.noise.flicker_holds`), which the reference
+evaluates in closed form.
 """
 
 from __future__ import annotations
@@ -21,13 +22,15 @@ from bench.sensors import normals
 def measure(true: np.ndarray, force: np.ndarray, gain_t: np.ndarray, g_sensitivity_t: np.ndarray,
             use_force: bool, constant_bias: np.ndarray, dt: float,
             flicker: bool, flicker_decay: np.ndarray, flicker_drive: np.ndarray, flicker_state: np.ndarray,
-            flicker_rng: np.ndarray, walk: bool, walk_step: np.ndarray, walk_value: np.ndarray, walk_rng: np.ndarray,
+            flicker_hold: np.ndarray, first: int, flicker_rng: np.ndarray, walk: bool, walk_step: np.ndarray, walk_value: np.ndarray, walk_rng: np.ndarray,
             white: bool, white_step: np.ndarray, white_rng: np.ndarray, quantum: float, residual: np.ndarray) -> np.ndarray:
     """Sensor output increments (n, 3); flicker, walk and quantization state updated in place.
 
     ``flicker_rng``, ``walk_rng`` and ``white_rng`` are the :func:`normals.pointers` of each
     process's generator; a process that is off (``flicker``, ``walk``, ``white`` false) draws
-    nothing. The draws are taken in the order numpy fills (n, K, 3) and (n, 3) arrays.
+    nothing. Flicker process p is updated at the samples whose index since power-on (``first`` is
+    the chunk's first) is a multiple of ``flicker_hold[p]``, and held in between (its decay and drive
+    are those of its hold). The draws are taken sample by sample, process by process, axis by axis.
     """
     n = true.shape[0]
     processes = flicker_decay.shape[0]
@@ -43,10 +46,12 @@ def measure(true: np.ndarray, force: np.ndarray, gain_t: np.ndarray, g_sensitivi
         if flicker:
             total[:] = 0.0
             for p in range(processes):
+                if (first + i) % flicker_hold[p] == 0:
+                    for j in range(3):
+                        flicker_state[p, j] = flicker_decay[p] * flicker_state[p, j] \
+                            + flicker_drive[p, j] * normals.standard_normal(flicker_bits)
                 for j in range(3):
-                    x = flicker_decay[p] * flicker_state[p, j] + flicker_drive[p, j] * normals.standard_normal(flicker_bits)
-                    flicker_state[p, j] = x
-                    total[j] += x
+                    total[j] += flicker_state[p, j]
             for j in range(3):
                 bias[j] += total[j]
         if walk:

@@ -11,11 +11,11 @@ import math
 import numpy as np
 
 from bench.sensors.error_model import TriadErrors
-from bench.sensors.noise import FLICKER_FLOOR, flicker_bank
+from bench.sensors.noise import FLICKER_FLOOR, flicker_bank, flicker_holds
 
 
 class FlickerNoise:
-    """Bias instability of three axes as a streaming Gauss-Markov bank."""
+    """Bias instability of three axes as a streaming Gauss-Markov bank, each process held between its updates."""
 
     MAX_SPAN = 20.0
     """Longest stretch, in units of the shortest correlation time, filtered in one vector step."""
@@ -24,7 +24,8 @@ class FlickerNoise:
                  rng: np.random.Generator) -> None:
         self.rng = rng
         times, unit_variances = flicker_bank(band)
-        self.decay = np.exp(-dt / times)
+        self.hold = flicker_holds(times, dt)
+        self.decay = np.exp(-self.hold * dt / times)
         floor = FLICKER_FLOOR * np.asarray(instability, dtype=float)
         # Stationary start: each process begins at a draw of its steady-state distribution.
         sigma = np.sqrt(unit_variances)[:, None] * floor[None, :]
@@ -32,6 +33,7 @@ class FlickerNoise:
         self.state = sigma * rng.standard_normal(sigma.shape)
         self.active = bool(np.any(floor > 0.0))
         self.max_chunk = max(1, int(self.MAX_SPAN * times.min() / dt))
+        self.samples = 0
 
     def sample(self, n: int) -> np.ndarray:
         """The next ``n`` values (n, 3) of the summed bank."""
@@ -41,13 +43,23 @@ class FlickerNoise:
         return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
     def _filter(self, n: int) -> np.ndarray:
-        """x_k = a x_(k-1) + w_k for every process at once: x_k = a^k (x_0 + sum_j a^-j w_j)."""
-        # drawn sample by sample (time-major), so the stream does not depend on the chunking
-        w = self.drive[:, None, :] * self.rng.standard_normal((n, len(self.decay), 3)).transpose(1, 0, 2)
-        powers = self.decay[:, None] ** np.arange(1, n + 1)[None, :]
-        x = powers[:, :, None] * (self.state[:, None, :] + np.cumsum(w / powers[:, :, None], axis=1))
-        self.state = x[:, -1, :].copy()
-        return x.sum(axis=0)
+        """At each process's updates x_l = a x_(l-1) + w_l, i.e. x_l = a^l (x_0 + sum_j a^-j w_j); held between."""
+        due = (self.samples + np.arange(n))[:, None] % self.hold[None, :] == 0  # (n, K)
+        w = np.zeros((n, len(self.decay), 3))
+        w[due] = self.rng.standard_normal((int(due.sum()), 3))  # sample by sample, process by process
+        values = np.empty((len(self.decay), n, 3))
+        for p, (a, drive) in enumerate(zip(self.decay, self.drive)):
+            updates = np.flatnonzero(due[:, p])
+            if not len(updates):
+                values[p] = self.state[p]
+                continue
+            powers = a ** np.arange(1, len(updates) + 1)[:, None]
+            x = powers * (self.state[p] + np.cumsum(drive * w[updates, p] / powers, axis=0))
+            last = np.searchsorted(updates, np.arange(n), side="right") - 1  # the update each sample holds
+            values[p] = np.where((last >= 0)[:, None], x[np.maximum(last, 0)], self.state[p])
+            self.state[p] = x[-1]
+        self.samples += n
+        return values.sum(axis=0)
 
 
 class RandomWalk:

@@ -15,7 +15,7 @@ import numpy as np
 
 from bench.sensors import kernel, normals
 from bench.sensors.error_model import TriadErrors
-from bench.sensors.noise import FLICKER_FLOOR, flicker_bank
+from bench.sensors.noise import FLICKER_FLOOR, flicker_bank, flicker_holds
 
 
 class SensorTriad:
@@ -28,7 +28,8 @@ class SensorTriad:
         # One generator per noise process: the stream is then the same however it is chunked.
         flicker_rng, walk_rng, white_rng = rng.spawn(3)
         times, unit_variances = flicker_bank(errors.bias_instability_band)
-        self.flicker_decay = np.exp(-dt / times)
+        self.flicker_hold = flicker_holds(times, dt)
+        self.flicker_decay = np.exp(-self.flicker_hold * dt / times)
         floor = FLICKER_FLOOR * np.asarray(errors.bias_instability, dtype=float)
         # Stationary start: each process begins at a draw of its steady-state distribution.
         sigma = np.sqrt(unit_variances)[:, None] * floor[None, :]
@@ -47,6 +48,8 @@ class SensorTriad:
         self.g_sensitivity_t = np.ascontiguousarray(errors.g_sensitivity.T, dtype=float)
         self.has_g_sensitivity = bool(np.any(errors.g_sensitivity))
         self.residual = np.zeros(3)
+        self.samples = 0
+        """Samples measured since power-on: the flicker processes' updates fall on multiples of their holds."""
         self.constant_bias = np.asarray(self.total_constant_bias, dtype=float)
         """The same, as the kernel takes it (computed once: neither part changes within a power-on)."""
         self.quantum = float(errors.quantization)
@@ -72,7 +75,9 @@ class SensorTriad:
         use_force = self.has_g_sensitivity and force_increments is not None
         true = np.ascontiguousarray(true_increments, dtype=float)
         force = np.ascontiguousarray(force_increments, dtype=float) if use_force else true
-        return kernel.measure(true, force, self.gain_t, self.g_sensitivity_t, use_force, self.constant_bias, self.dt,
-                              self.flicker, self.flicker_decay, self.flicker_drive, self.flicker_state, self.flicker_rng,
-                              self.walk, self.walk_step, self.walk_value, self.walk_rng,
-                              self.white, self.white_step, self.white_rng, self.quantum, self.residual)
+        out = kernel.measure(true, force, self.gain_t, self.g_sensitivity_t, use_force, self.constant_bias, self.dt,
+                             self.flicker, self.flicker_decay, self.flicker_drive, self.flicker_state, self.flicker_hold,
+                             self.samples, self.flicker_rng, self.walk, self.walk_step, self.walk_value, self.walk_rng,
+                             self.white, self.white_step, self.white_rng, self.quantum, self.residual)
+        self.samples += len(true)
+        return out
