@@ -170,8 +170,9 @@ def _axis(table: Table, name: str) -> AxisConfig:
     if positioning == "modulo" and not continuous:
         raise table.error("positioning", '"auto" or "relative" on a limited axis (modulo is for continuous '
                           "rotation)", positioning)
+    fifo = table.int("interpolation_fifo", minimum=1, maximum=2**32 - 1) if table.has("interpolation_fifo") else None
     return AxisConfig(name, node_id, counts, continuous, travel, max_rate, max_accel, max_jerk, window, settle,
-                      fe_window, fe_timeout, homing_method, homing_rate, home_offset, mapping, eds, positioning)
+                      fe_window, fe_timeout, homing_method, homing_rate, home_offset, mapping, eds, positioning, fifo)
 
 
 def _site(table: Table) -> Site:

@@ -63,6 +63,9 @@ class AxisConfig:
     positioning: str = "auto"
     """"modulo": the drive's modulo positioning (0x60F2, 0x607B); "relative": linear, targets relative to
     the actual position; "auto": modulo on a continuous axis whose drive has both objects, else relative."""
+    interpolation_fifo: int | None = None
+    """Set-points the drive's interpolated-position FIFO holds, from its manual, for a drive that does not state it
+    in 0x60C4:1 (one that does is held to the smaller of the two); None: as the drive states."""
 
     @property
     def rad_per_count(self) -> float:

@@ -62,6 +62,10 @@ class DriveSetup:
         self.interpolation_rpdo = None
         """The RPDO carrying 0x60C1:1 (interpolated position set-points), None when the drive has no
         interpolated position mode (trajectories are then refused, naming it)."""
+        self.ip_buffer_size: int | None = None
+        """Set-points the drive's interpolation FIFO holds (0x60C4:1 maximum buffer size): a trajectory keeps
+        fewer than that in it (:meth:`_interpolation_fifo`). None where the drive has mode 7 but neither it nor the
+        station file states its FIFO: trajectories are then refused."""
 
     def configure(self) -> None:
         a, cfg = self.axis, self.axis.config
@@ -87,13 +91,15 @@ class DriveSetup:
             self._static_pdos()
         else:
             self._written_pdos()
+        self.ip_buffer_size = None if self.interpolation_rpdo is None else self._interpolation_fifo()
         a.master.recorder.mark(f"axis {a.name}: {self.summary()}")  # the choices made, in the record
 
     def summary(self) -> str:
         """What connect chose and found: units, positioning, mapping, absent objects."""
         positioning = "linear, relative targets" if self.modulus is None else f"modulo {self.modulus} per revolution"
-        return (f"units {self.units.description}; positioning {positioning}; PDO mapping {self.axis.config.pdo_mapping}; "
-                f"absent {', '.join(self.absent) or 'none'}")
+        fifo = "" if self.ip_buffer_size is None else f"; interpolation FIFO {self.ip_buffer_size} set-points"
+        return (f"units {self.units.description}; positioning {positioning}; PDO mapping {self.axis.config.pdo_mapping}"
+                f"{fifo}; absent {', '.join(self.absent) or 'none'}")
 
     # --- probing ---------------------------------------------------------------------------------
     def _optional(self, index: int, value: int, subindex: int | None = None) -> bool:
@@ -212,6 +218,15 @@ class DriveSetup:
         if self.modulus is not None and not 0 <= value < self.modulus:
             raise self._refuse(f"home offset 0x607C = {value} lies outside the modulo range 0 ... {self.modulus} "
                                "(0x607B): homing could never settle there")
+
+    def _interpolation_fifo(self) -> int | None:
+        """0x60C4:1 maximum buffer size, or the station file's ``interpolation_fifo`` where the drive does not state
+        it (the smaller where both do: a point sent to a full FIFO is lost); None where neither says."""
+        stated = self.axis.probe(c.IP_BUFFER, 1)
+        if stated is None:
+            self.absent.append(f"0x{c.IP_BUFFER:04X}:1")
+        known = [n for n in (stated, self.axis.config.interpolation_fifo) if n is not None]
+        return min(known) if known else None
 
     # --- PDOs ------------------------------------------------------------------------------------
     def _written_pdos(self) -> None:

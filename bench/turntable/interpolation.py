@@ -23,13 +23,16 @@ from bench.station import AXIS_NAMES
 from bench.station.model import interpolation_time_objects
 from bench.turntable import cia402 as c
 from bench.turntable.errors import SoftLimitError
-from bench.turntable.dictionary import IP_BUFFER_SIZE
 from bench.turntable.trajectory import Trajectory, check_trajectory
 
 LEAD = 1.0
 """Station seconds of set-points the master keeps in each drive's buffer ahead of its clock (a simulated
 station's unit may run the table up to 0.5 s past the master's last sample in a trajectory, while the FIFOs hold
 0.25 s beyond; a loaded host is late by a few SYNCs)."""
+
+MIN_FIFO = 4
+"""Fewest set-points a drive's FIFO (0x60C4:1) must hold for a trajectory: two ahead of its clock, with room for
+the one it is taking and the one in flight."""
 
 END_TIMEOUT = 2.0
 """Station seconds after the last point for every drive to report it reached (bit 10)."""
@@ -126,9 +129,9 @@ def run_trajectory(table, trajectory: Trajectory) -> TrajectoryRun:
                              "0.1 ms up to 25.5 ms, whole ms up to 255 ms; the SYNC period unless given)",
                              period * 1000.0)
     value, index = objects
-    lead = min(max(2, math.ceil(LEAD / period)), IP_BUFFER_SIZE - 2)
     # an axis the trajectory leaves where it stands holds there in its own mode: no set-point stream for it
     moving = [k for k, start in enumerate(starts_counts) if np.any(counts[:, k] != start)]
+    lead = _lead(period, [axes[k] for k in moving])
     with master.attention():
         master.fresh_sample()  # station time now, not a sample the unit has since run the table past
         for k, axis in enumerate(axes):
@@ -157,6 +160,20 @@ def run_trajectory(table, trajectory: Trajectory) -> TrajectoryRun:
     times, positions = feeder.record()
     return TrajectoryRun(trajectory, period, fitted_start(trajectory, starts, times, positions, feeder.start),
                          starts, times, positions)
+
+
+def _lead(period: float, moving: list) -> int:
+    """Set-points to keep in each FIFO ahead of the drives' clock: ``LEAD`` seconds of them, fewer where a drive's
+    FIFO is smaller (0x60C4:1, read at connect: a point sent to a full FIFO is lost, CiA 402 leaves it to the
+    device). A drive that does not state its FIFO, or one too small, is refused before any frame."""
+    for axis in moving:
+        if axis.setup.ip_buffer_size is None or axis.setup.ip_buffer_size < MIN_FIFO:
+            stated = math.nan if axis.setup.ip_buffer_size is None else float(axis.setup.ip_buffer_size)
+            raise SoftLimitError(axis.name, "trajectory", f"a drive whose interpolation FIFO holds at least {MIN_FIFO} "
+                                 "set-points: 0x60C4:1 maximum buffer size, or interpolation_fifo in the station file "
+                                 "for a drive that does not state it (nan: neither does)", stated)
+    smallest = min((axis.setup.ip_buffer_size for axis in moving), default=MIN_FIFO)
+    return min(max(2, math.ceil(LEAD / period)), smallest - 2)
 
 
 def fitted_start(trajectory: Trajectory, starts: np.ndarray, times: np.ndarray, positions: np.ndarray,

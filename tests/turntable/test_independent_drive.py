@@ -205,17 +205,51 @@ class InterpolatingDrive(MinimalDrive):
         super().on_sync(can_id, data, timestamp)
 
 
+class StatedFifoDrive(InterpolatingDrive):
+    """An interpolating drive whose FIFO holds 16 set-points and says so in 60C4h:1 (maximum buffer size), 60C4h:2
+    the points in it; a point that arrives while it is full is lost, as CiA 402 leaves it to the device."""
+
+    SIZE = 16
+
+    def __init__(self, network: canopen.Network, node_id: int) -> None:
+        self.lost = 0
+        self.deepest = 0
+        super().__init__(network, node_id)
+        self.node.add_read_callback(self.on_read)
+
+    def make_node(self, network: canopen.Network, node_id: int):
+        od = interpolation_dictionary()
+        record = ODRecord("0x60C4", 0x60C4)
+        for sub, access, default in ((0, "const", 2), (1, "ro", self.SIZE), (2, "ro", 0)):
+            record.add_member(_var(f"sub{sub}", 0x60C4, sub, UNSIGNED8 if sub == 0 else UNSIGNED32, access, default))
+        od.add_object(record)
+        return network.create_node(node_id, od)
+
+    def on_read(self, index, subindex, od):
+        return len(self.fifo) if (index, subindex) == (0x60C4, 2) else None
+
+    def on_write(self, index, subindex, od, data) -> None:
+        if index == 0x60C1 and subindex == 1 and len(self.fifo) >= self.SIZE:
+            self.lost += 1
+            return
+        super().on_write(index, subindex, od, data)
+        self.deepest = max(self.deepest, len(self.fifo))
+
+
 @pytest.fixture
 def hardware_like(tmp_path, request):
     # this drive has no consumer heartbeat (0x1016): the bench must be told to run it unsupervised
-    station = edited_station(tmp_path, replace={"sdo_timeout_ms = 1000": 'sdo_timeout_ms = 1000\n'
-                                                'drive_supervision_mode = "if_supported"'})
+    drive, declared_fifo, period_ms = getattr(request, "param", (MinimalDrive, None, 50))
+    replace = {"sdo_timeout_ms = 1000": 'sdo_timeout_ms = 1000\ndrive_supervision_mode = "if_supported"',
+               "interpolation_period_ms = 50": f"interpolation_period_ms = {period_ms}"}
+    if declared_fifo is not None:  # the drive's manual, copied into the station file
+        replace |= {f"node_id = {n}\n": f"node_id = {n}\ninterpolation_fifo = {declared_fifo}\n" for n in (1, 2, 3)}
+    station = edited_station(tmp_path, replace=replace)
     channel = f"independent-{uuid.uuid4().hex[:8]}"
     bus_kwargs = {"interface": "virtual", "channel": channel, "ignore_config": True}
     master = Master(station, Pacing.hardware(station.turntable.sync_period), tmp_path / "can.blf", bus_kwargs)
     network = canopen.Network(can.Bus(**bus_kwargs))
     network.NOTIFIER_CYCLE = 0.05
-    drive = getattr(request, "param", MinimalDrive)
     drives = {axis.name: drive(network, axis.node_id) for axis in station.axes}
     network.connect()
     table = Turntable(station, master)
@@ -254,7 +288,7 @@ def test_heartbeat_loss_of_the_independent_drive_is_detected_within_three_period
     assert caught.value.station_time - stopped <= 3 * table.station.turntable.heartbeat_period
 
 
-@pytest.mark.parametrize("hardware_like", [InterpolatingDrive], indirect=True)
+@pytest.mark.parametrize("hardware_like", [(InterpolatingDrive, 256, 50)], indirect=True)
 def test_a_trajectory_runs_in_the_independent_drives_interpolated_position_mode(hardware_like):
     table, drives = hardware_like
     trajectory = turn(math.radians(20.0), math.radians(30.0), math.radians(60.0), math.radians(600.0))
@@ -273,6 +307,30 @@ def test_a_trajectory_runs_in_the_independent_drives_interpolated_position_mode(
     assert lag.max() <= 20.0 * period * 1.5
     assert math.degrees(run.positions[-1, 0] - run.starts[0]) == pytest.approx(30.0, abs=1 / 3600)
     assert table.move_to(outer=math.radians(10.0)).angles[0] == pytest.approx(math.radians(10.0), abs=counts)
+
+
+@pytest.mark.parametrize("hardware_like", [(StatedFifoDrive, None, 10)], indirect=True)
+def test_a_trajectory_keeps_no_more_set_points_in_flight_than_the_drive_states_its_fifo_holds(hardware_like):
+    table, drives = hardware_like  # 10-ms points: a second's lead would be 100 of them against 16 places
+    trajectory = turn(math.radians(20.0), math.radians(30.0), math.radians(60.0), math.radians(600.0))
+    run = run_trajectory(table, trajectory)
+    outer = drives["outer"]
+    assert outer.lost == 0 and outer.deepest <= StatedFifoDrive.SIZE
+    counts = table.station.turntable.axes["outer"].rad_per_count
+    expected = np.round((run.starts[0] + trajectory.samples(0.01)[:, 0]) / counts).astype(int)
+    assert outer.received == expected.tolist()  # every point arrived and was kept
+    assert math.degrees(run.positions[-1, 0] - run.starts[0]) == pytest.approx(30.0, abs=1 / 3600)
+    assert "interpolation FIFO 16 set-points" in table.axes["outer"].setup.summary()  # as the record notes it
+
+
+@pytest.mark.parametrize("hardware_like", [(InterpolatingDrive, None, 50)], indirect=True)
+def test_a_trajectory_on_a_drive_that_states_no_fifo_and_none_declared_is_refused_before_any_frame(hardware_like):
+    table, drives = hardware_like  # mode 7, but no 60C4h and no interpolation_fifo in the station file
+    sent = len(table.master.recorder.sent_frames())
+    with pytest.raises(SoftLimitError, match=r"outer: trajectory: .*0x60C4:1 maximum buffer size.*nan"):
+        run_trajectory(table, turn(math.radians(10.0), math.radians(5.0), math.radians(60.0)))
+    assert not [m for m in table.master.recorder.sent_frames()[sent:] if m.arbitration_id & 0x780 in (0x400, 0x600)]
+    assert drives["outer"].value(0x6061) != 7 and not drives["outer"].received
 
 
 def test_a_trajectory_on_an_independent_drive_without_interpolated_position_mode_is_refused(hardware_like):

@@ -51,6 +51,9 @@ def test_kpa5_certificate_bounds_become_standard_uncertainties():
     ({"node_id = 2\n": 'node_id = 2\npositioning = "modulo"\n'}, "", "turntable.middle.positioning",
      "on a limited axis"),
     ({"node_id = 1\n": 'node_id = 1\npositioning = "rotary"\n'}, "", "turntable.outer.positioning", "one of"),
+    ({"node_id = 3\n": "node_id = 3\ninterpolation_fifo = 0\n"}, "", "turntable.inner.interpolation_fifo", ">= 1"),
+    ({"node_id = 3\n": "node_id = 3\ninterpolation_fifo = \"deep\"\n"}, "", "turntable.inner.interpolation_fifo",
+     "an integer"),
 ])
 def test_bad_station_names_file_key_and_expectation(tmp_path, replace, append, key, expected):
     with pytest.raises(ConfigError) as caught:
