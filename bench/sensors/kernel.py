@@ -22,7 +22,8 @@ from bench.sensors import normals
 def measure(true: np.ndarray, force: np.ndarray, gain_t: np.ndarray, g_sensitivity_t: np.ndarray,
             use_force: bool, constant_bias: np.ndarray, dt: float,
             flicker: bool, flicker_decay: np.ndarray, flicker_drive: np.ndarray, flicker_state: np.ndarray,
-            flicker_hold: np.ndarray, first: int, flicker_rng: np.ndarray, walk: bool, walk_step: np.ndarray, walk_value: np.ndarray, walk_rng: np.ndarray,
+            flicker_hold: np.ndarray, first: int, flicker_rng: np.ndarray,
+            walk: bool, walk_step: np.ndarray, walk_value: np.ndarray, walk_rng: np.ndarray,
             white: bool, white_step: np.ndarray, white_rng: np.ndarray, quantum: float, residual: np.ndarray) -> np.ndarray:
     """Sensor output increments (n, 3); flicker, walk and quantization state updated in place.
 

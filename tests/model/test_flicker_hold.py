@@ -77,4 +77,3 @@ def test_the_reference_bank_changes_only_at_each_process_s_updates():
     np.testing.assert_array_equal(noise.state[-1], slowest[-1])
     noise.sample(1)
     assert np.all(noise.state[-1] != slowest[-1])
-
