@@ -66,7 +66,8 @@ class Master:
         self._fault_settled = False
         """The first reporter of the latched fault has waited for the drives to stop: the others may return."""
         self._settling: int | None = None
-        """The thread of that first reporter (a second Ctrl-C's handler may run on it, inside its wait)."""
+        """The thread waiting for that (a second Ctrl-C's handler may run on it, inside its wait); None once its
+        wait was cut short, until another caller takes the wait over."""
         self._cycle_done = threading.Condition()
         self._arrived: set[str] = set()
         self._first_arrival = 0.0
@@ -402,18 +403,17 @@ class Master:
         attention, and its deadline runs from a fresh sample as in :meth:`_wait` (a sampled station's last
         sample may stand far behind its clock, and a deadline from there would pass at the next sample)."""
         with self._cycle_done:
-            first = not self._fault_reported
-            self._fault_reported = True
+            first = self._claim_settling()
             if first:
-                self._settling = threading.get_ident()
                 self._waiters += 1
                 try:
                     self._await_rest()
+                except BaseException:  # its wait cut short (a second Ctrl-C in the main thread): another takes it over
+                    self._settling = None
+                    self._cycle_done.notify_all()
+                    raise
                 finally:
                     self._waiters -= 1
-            elif self._settling != threading.get_ident():  # not a signal handler nested in the first's wait
-                while self._fault_reported and not self._fault_settled:  # until the first is done (or a reset)
-                    self._cycle_done.wait(self.silence_timeout)
         if first:
             try:
                 self._add_error_code()  # SDO: outside the lock the notifier thread needs
@@ -422,6 +422,23 @@ class Master:
                     self._fault_settled = True
                     self._cycle_done.notify_all()
         return self.fault
+
+    def _claim_settling(self) -> bool:
+        """Cycle lock held: True if this thread is to wait for the drives to rest, as the first to report the fault
+        or in place of a first whose wait was cut short; else False once the one waiting is done (or a reset), at
+        once for a signal handler nested in that one's own wait."""
+        if not self._fault_reported:
+            self._fault_reported = True
+            self._settling = threading.get_ident()
+            return True
+        while self._fault_reported and not self._fault_settled:
+            if self._settling is None:
+                self._settling = threading.get_ident()
+                return True
+            if self._settling == threading.get_ident():
+                return False
+            self._cycle_done.wait(self.silence_timeout)
+        return False
 
     def _await_rest(self) -> None:
         """Cycle lock held: until every drive is at rest, for at most STOP_TIMEOUT station seconds from a fresh

@@ -30,10 +30,26 @@ def bench(*args: str, **kwargs) -> subprocess.CompletedProcess:
                           text=True, timeout=300, **kwargs)
 
 
+_started: list[subprocess.Popen] = []
+"""The campaigns a test started: one still running when the test ends (it failed waiting) is killed."""
+
+
+@pytest.fixture(autouse=True)
+def _no_campaign_left_running():
+    yield
+    while _started:
+        process = _started.pop()
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+
+
 def start(record: Path, history: Path, *extra: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "bench.cli.main", "run", PROCEDURE, "--out", str(record),
-                             "--history", str(history), *LONG, *extra], cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen([sys.executable, "-m", "bench.cli.main", "run", PROCEDURE, "--out", str(record),
+                                "--history", str(history), *LONG, *extra], cwd=ROOT, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    _started.append(process)
+    return process
 
 
 def wait_for_step(record: Path, phase: str, timeout: float = 120.0) -> None:

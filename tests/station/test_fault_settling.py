@@ -51,6 +51,62 @@ def test_every_caller_of_a_latched_fault_sees_the_drives_stopped(tmp_path):
             assert rate < STOPPED_RATE, name
 
 
+def test_a_caller_takes_the_wait_over_when_the_first_callers_wait_is_cut_short(tmp_path):
+    """A second Ctrl-C lands in the main thread while it waits for the drives to stop after the first: that wait
+    ends by KeyboardInterrupt. The procedure thread, waiting for it to end, must not wait for ever (it did: the
+    campaign hung, its table quick-stopped, its process alive); it waits for the drives itself."""
+    outcome: dict[str, object] = {}
+    cut, done = threading.Event(), threading.Event()
+
+    def interrupted() -> None:  # then lives on, as the main thread does (and keeps its thread id)
+        try:
+            table.master.latched()
+        except KeyboardInterrupt:
+            outcome["first"] = "interrupted"
+        cut.set()
+        done.wait(60.0)
+
+    def waiter() -> None:
+        outcome["fault"] = table.master.latched()
+        outcome["axes"] = [(axis.state, abs(axis.rate())) for axis in table.axes.values()]
+
+    with SimulatedStation(STATION, IDEAL) as station:
+        unit = station.open_unit()
+        table = station.open_turntable(tmp_path / "can.asc")
+        master = table.master
+        await_rest = master._await_rest
+        calls = []
+
+        def cut_short_once() -> None:  # the first caller's wait, where the second Ctrl-C's KeyboardInterrupt lands
+            calls.append(threading.current_thread().name)
+            if len(calls) == 1:
+                raise KeyboardInterrupt
+            await_rest()
+
+        master._await_rest = cut_short_once
+        try:
+            table.run_rate("outer", math.radians(20.0))
+            unit.clock.wait_until(unit.clock.now() + 20.0)
+            master.trip(None, "aborted by the operator (Ctrl-C)")
+            first = threading.Thread(target=interrupted, name="main")
+            first.start()
+            assert cut.wait(30.0)
+            second = threading.Thread(target=waiter, name="procedure")
+            second.start()
+            second.join(timeout=30.0)
+            alive = second.is_alive()
+        finally:
+            done.set()
+            master.clear_fault()  # a waiter still looping (the old behaviour) lets go, so the station can close
+            table.close()
+            unit.close()
+    assert not alive, "the second caller waited for ever for a wait that had been cut short"
+    assert outcome["first"] == "interrupted" and calls == ["main", "procedure"]
+    assert isinstance(outcome["fault"], TurntableFault)
+    for state, rate in outcome["axes"]:
+        assert state == PowerState.SWITCH_ON_DISABLED and rate < STOPPED_RATE
+
+
 def test_a_closed_table_reads_disabled_from_the_drives_own_report(tmp_path):
     with SimulatedStation(STATION, IDEAL) as station:
         unit = station.open_unit()
