@@ -31,8 +31,8 @@ station's unit may run the table up to 0.5 s past the master's last sample in a 
 0.25 s beyond; a loaded host is late by a few SYNCs)."""
 
 MIN_FIFO = 4
-"""Fewest set-points a drive's FIFO (0x60C4:1) must hold for a trajectory: two ahead of its clock, with room for
-the one it is taking and the one in flight."""
+"""Fewest set-points a drive's FIFO (0x60C4:1) must hold for a trajectory: two ahead of its clock, and room for two
+more."""
 
 END_TIMEOUT = 2.0
 """Station seconds after the last point for every drive to report it reached (bit 10)."""
@@ -163,9 +163,11 @@ def run_trajectory(table, trajectory: Trajectory) -> TrajectoryRun:
 
 
 def _lead(period: float, moving: list) -> int:
-    """Set-points to keep in each FIFO ahead of the drives' clock: ``LEAD`` seconds of them, fewer where a drive's
-    FIFO is smaller (0x60C4:1, read at connect: a point sent to a full FIFO is lost, CiA 402 leaves it to the
-    device). A drive that does not state its FIFO, or one too small, is refused before any frame."""
+    """Set-points to keep in each FIFO ahead of the drives' clock: ``LEAD`` seconds of them, at most half the smallest
+    FIFO (0x60C4:1, read at connect: a point sent to a full FIFO is lost, CiA 402 leaves it to the device). The other
+    half is the margin for a drive behind the master's count: one that starts at the SYNC after the command, or takes
+    its points late on a loaded host (two places were too few: a 16-point drive at 10 ms lost one under a load of 5).
+    A drive that does not state its FIFO, or one too small, is refused before any frame."""
     for axis in moving:
         if axis.setup.ip_buffer_size is None or axis.setup.ip_buffer_size < MIN_FIFO:
             stated = math.nan if axis.setup.ip_buffer_size is None else float(axis.setup.ip_buffer_size)
@@ -173,7 +175,7 @@ def _lead(period: float, moving: list) -> int:
                                  "set-points: 0x60C4:1 maximum buffer size, or interpolation_fifo in the station file "
                                  "for a drive that does not state it (nan: neither does)", stated)
     smallest = min((axis.setup.ip_buffer_size for axis in moving), default=MIN_FIFO)
-    return min(max(2, math.ceil(LEAD / period)), smallest - 2)
+    return min(max(2, math.ceil(LEAD / period)), smallest // 2)
 
 
 def fitted_start(trajectory: Trajectory, starts: np.ndarray, times: np.ndarray, positions: np.ndarray,

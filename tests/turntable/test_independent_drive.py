@@ -236,6 +236,21 @@ class StatedFifoDrive(InterpolatingDrive):
         self.deepest = max(self.deepest, len(self.fifo))
 
 
+class LateStartFifoDrive(StatedFifoDrive):
+    """A 16-point FIFO drive that begins taking set-points three interpolation periods after bit 4 (a drive that
+    starts on a later SYNC, or a slow one): it holds three more points than the master's count says."""
+
+    START_PERIODS = 3
+
+    def on_write(self, index, subindex, od, data) -> None:
+        starting = self.started is None
+        super().on_write(index, subindex, od, data)
+        if starting and self.started is not None:
+            value = self.node.object_dictionary[0x60C2][1].decode_raw(self.node.get_data(0x60C2, 1))
+            exponent = self.node.object_dictionary[0x60C2][2].decode_raw(self.node.get_data(0x60C2, 2))
+            self.started += self.START_PERIODS * value * 10.0 ** exponent
+
+
 @pytest.fixture
 def hardware_like(tmp_path, request):
     # this drive has no consumer heartbeat (0x1016): the bench must be told to run it unsupervised
@@ -309,7 +324,7 @@ def test_a_trajectory_runs_in_the_independent_drives_interpolated_position_mode(
     assert table.move_to(outer=math.radians(10.0)).angles[0] == pytest.approx(math.radians(10.0), abs=counts)
 
 
-@pytest.mark.parametrize("hardware_like", [(StatedFifoDrive, None, 10)], indirect=True)
+@pytest.mark.parametrize("hardware_like", [(StatedFifoDrive, None, 10), (LateStartFifoDrive, None, 10)], indirect=True)
 def test_a_trajectory_keeps_no_more_set_points_in_flight_than_the_drive_states_its_fifo_holds(hardware_like):
     table, drives = hardware_like  # 10-ms points: a second's lead would be 100 of them against 16 places
     trajectory = turn(math.radians(20.0), math.radians(30.0), math.radians(60.0), math.radians(600.0))
