@@ -156,7 +156,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
         state = _wait_for(engine, supervisor)
         spent = (unit.clock.now() or 0.0) - started
         if state is not State.FINISHED or supervisor.fault is not None:
-            cause = str(supervisor.fault) if supervisor.fault is not None else str(engine.error or engine.detail)
+            cause = supervisor.cause() if supervisor.fault is not None else str(engine.error or engine.detail)
             record.log_fault({"source": supervisor.fault.source if supervisor.fault else "procedure",
                               "cause": cause, "station_time": supervisor.fault.station_time if supervisor.fault
                               else None, "wall_time": time.time()})

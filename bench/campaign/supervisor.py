@@ -86,6 +86,12 @@ class Supervisor:
             threading.Thread(target=self._abort, args=(str(self.fault),), name="bench-abort", daemon=True).start()
         return self.fault
 
+    def cause(self) -> str:
+        """The first fault and what the drives confirmed of its quick stop ("quick stop sent to 3 axes, 3 confirmed
+        at rest", or "bus gone: …"): the record claims no stop the bus did not carry."""
+        stop = self.table.master.stop_report()
+        return f"{self.fault}; {stop}" if stop else str(self.fault)
+
     def check(self) -> None:
         """Raise :class:`CampaignFault` if the campaign has a fault, or the table or unit has one latched."""
         latched = self.table.master.fault

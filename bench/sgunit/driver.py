@@ -235,7 +235,7 @@ class UnitDriver(SerialLink):
                                      f"(limit {self.silence_s:g} s of unit time at {self._speed:.0f}x real time): "
                                      f"check power and cable")
             return
-        except UnitSilent as exc:
+        except UnitError as exc:  # silent, or its recording failed (a full disk)
             error = exc
         except (serial.SerialException, OSError) as exc:
             if self._stop.is_set():

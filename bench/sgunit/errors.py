@@ -14,6 +14,10 @@ class UnitDisconnected(UnitError):
     """The port went away (cable pulled, unit powered off, pty closed)."""
 
 
+class UnitRecordingFailed(UnitError):
+    """The unit's raw bytes could not be written (a full disk): the campaign stops, the cause the disk's."""
+
+
 class UnitSilent(UnitError):
     """The port is open but the unit stopped sending."""
 

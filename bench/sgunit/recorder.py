@@ -27,6 +27,8 @@ from pathlib import Path
 from typing import BinaryIO, NamedTuple
 
 from bench.config import ConfigError
+from bench.disk import write_failure
+from bench.sgunit.errors import UnitRecordingFailed
 from bench.sgunit.messages import Message
 from bench.sgunit.parser import FrameParser, ParserStats
 
@@ -70,7 +72,10 @@ class Recorder:
         with self._lock:
             if self._file.closed:
                 return
-            self._append(_RECORD.pack(stamp, direction, len(data)) + data)
+            try:
+                self._append(_RECORD.pack(stamp, direction, len(data)) + data)
+            except OSError as exc:  # a full disk, not a lost port: named as such
+                raise UnitRecordingFailed(f"the unit's raw recording failed: {write_failure(self.path, exc)}") from None
 
     def close(self) -> None:
         with self._lock:

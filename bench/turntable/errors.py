@@ -15,11 +15,14 @@ class SoftLimitError(ConfigError):
 
 
 class TurntableFault(BenchError, RuntimeError):
-    """The table was quick-stopped because of ``cause`` on ``axis`` (None: the bus as a whole)."""
+    """The table was quick-stopped because of ``cause`` on ``axis`` (None: the bus as a whole); ``stop`` says what
+    of that stop was confirmed (:meth:`bench.turntable.master.Master.stop_report`), None before the wait for it."""
 
-    def __init__(self, axis: str | None, cause: str, station_time: float) -> None:
+    def __init__(self, axis: str | None, cause: str, station_time: float, stop: str | None = None) -> None:
         where = f"axis {axis}" if axis else "turntable bus"
-        super().__init__(f"{where}: {cause} (station time {station_time:.3f} s); every axis was quick-stopped")
+        text = f"{where}: {cause} (station time {station_time:.3f} s)"
+        super().__init__(f"{text}; {stop}" if stop else text)
         self.axis = axis
         self.cause = cause
         self.station_time = station_time
+        self.stop = stop

@@ -12,6 +12,7 @@ its own heartbeat, which every drive consumes (0x1016) to stop by itself when th
 from __future__ import annotations
 
 import contextlib
+import logging
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -26,6 +27,8 @@ from bench.turntable.dictionary import drive_dictionary
 from bench.turntable.errors import TurntableFault
 from bench.turntable.pacing import IDLE_WALL_PERIOD, SAMPLED_COMMAND_WALL_PERIOD, SAMPLED_IDLE_WALL_PERIOD, Pacing
 from bench.turntable.recorder import CanRecorder, RecordingNetwork
+
+log = logging.getLogger(__name__)
 
 HEARTBEAT_LOSS_PERIODS = 2.5
 """A drive whose heartbeat is older than this many periods is lost (detected within three)."""
@@ -77,6 +80,10 @@ class Master:
         self._commanded = False
         """A command went to the drives since the last SYNC: a sampled station's table attends until a SYNC."""
         self._tripping = threading.Lock()
+        self._stop_sent: set[str] = set()
+        """The axes the latched fault's quick stop was sent to (its frame on the bus)."""
+        self._stop_time = 0.0
+        self._stop_report: str | None = None
         self.clock = pacing.clock
         """Where station time comes from now: the pacing's, or "drive" once every drive is found to stamp
         its TPDOs (0x1013) with a clock that runs (checked at start)."""
@@ -198,7 +205,9 @@ class Master:
             while not self._heartbeat_stop.is_set():
                 try:
                     self.network.send_message(cob_id, b"\x05")
-                except Exception:  # the bus is gone: the drives will notice, which is the point
+                except Exception as exc:  # the bus is gone: the drives will notice, and the bench stops too
+                    if not self._heartbeat_stop.is_set():
+                        self.trip(None, f"the master's heartbeat could not be sent: {type(exc).__name__}: {exc}")
                     return
                 due = max(due + period, time.monotonic())  # a fixed schedule: no drift under load
                 self._heartbeat_stop.wait(due - time.monotonic())
@@ -273,7 +282,7 @@ class Master:
             while not self._stop.is_set():
                 self._one_cycle()
         except Exception as exc:  # the bus failed: record it for the waiting procedure
-            self.trip(None, f"SYNC cycle failed: {exc}")
+            self.trip(None, f"SYNC cycle failed: {type(exc).__name__}: {exc}")
 
     def _one_cycle(self) -> None:
         started = time.monotonic()
@@ -355,6 +364,10 @@ class Master:
             self.trip(None, f"no TPDO from any drive for {self.silence_timeout:g} s of wall time (bus silent)")
 
     def _supervise(self) -> None:
+        failure = self.network.failure()  # the CAN log (a full disk) or the receive thread
+        if failure is not None:
+            self.trip(None, failure)
+            return
         now = self.time
         for name, axis in self.axes.items():
             cause = axis.check(now, HEARTBEAT_LOSS_PERIODS * self.heartbeat_period)
@@ -369,24 +382,49 @@ class Master:
         self._fault_listeners.append(callback)
 
     def trip(self, axis: str | None, cause: str) -> TurntableFault:
-        """Quick-stop every axis and latch the first fault; later ones add nothing."""
+        """Quick-stop every axis and latch the first fault; later ones add nothing. The quick stop goes to every
+        axis before anything else, each on its own (a send that fails skips no other axis); never raises."""
         first = False
         with self._tripping:
             if self.fault is None:
                 first = True
                 self.fault = TurntableFault(axis, cause, self.time)
-                for each in self.axes.values():
+                self._stop_time = self.fault.station_time
+                for name, each in self.axes.items():
                     try:
                         each.send_controlword(c.CW_QUICK_STOP)
-                    except Exception:  # a dead bus cannot carry the quick stop; the fault says why
+                        self._stop_sent.add(name)
+                    except Exception:  # a dead bus cannot carry the quick stop; the stop report says so
                         pass
         with self._cycle_done:
             self._cycle_done.notify_all()
         if first:
             self.recorder.mark(f"fault latched: {self.fault}")  # flushed: nothing before a crash is lost
             for listener in list(self._fault_listeners):
-                listener(self.fault)
+                try:
+                    listener(self.fault)
+                except Exception as exc:  # the stop is sent and the fault latched: a failed hook changes neither
+                    log.error("fault listener failed after %s: %s: %s", self.fault, type(exc).__name__, exc)
         return self.fault
+
+    def stop_report(self) -> str | None:
+        """What the quick stop of the latched fault achieved, as confirmed by the drives: "quick stop sent to 3 axes,
+        3 confirmed at rest" (a drive confirms in a sample taken after the stop), or "bus gone: …" when no drive
+        was heard after it. None without a fault; fixed once the first reporter's wait for rest is over."""
+        if self.fault is None:
+            return None
+        if self._stop_report is not None:
+            return self._stop_report
+        now, since = self.time, self._stop_time
+        heard = [name for name, a in self.axes.items() if a.statusword is not None and a.sample_time > since]
+        rest = [name for name in heard if self.axes[name].at_rest(now)]
+        sent = f"quick stop sent to {len(self._stop_sent)} of {len(self.axes)} axes"
+        if not heard:
+            return f"bus gone: the stop could not be confirmed ({sent}, no drive heard since)"
+        if len(self._stop_sent) == len(self.axes):
+            sent = f"quick stop sent to {len(self.axes)} axes"
+        others = [name for name in self.axes if name not in rest]
+        return f"{sent}, {len(rest)} confirmed at rest" + (f" (not confirmed: {', '.join(others)})" if others else "")
 
     def fail(self, axis: str | None, cause: str) -> TurntableFault:
         """Trip, then let the drives come to rest: the returned fault is for ``raise``."""
@@ -418,6 +456,8 @@ class Master:
             try:
                 self._add_error_code()  # SDO: outside the lock the notifier thread needs
             finally:
+                fault, self._stop_report = self.fault, self.stop_report()
+                self.fault = TurntableFault(fault.axis, fault.cause, fault.station_time, self._stop_report)
                 with self._cycle_done:
                     self._fault_settled = True
                     self._cycle_done.notify_all()
@@ -460,7 +500,8 @@ class Master:
                 self.fault = TurntableFault(fault.axis, f"{fault.cause}, {detail}", fault.station_time)
 
     def clear_fault(self) -> None:
-        self.fault = None
+        self.fault = self._stop_report = None
+        self._stop_sent = set()
         self._fault_reported = self._fault_settled = False
 
     @contextlib.contextmanager

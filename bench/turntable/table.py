@@ -328,9 +328,16 @@ class Turntable:
 
     @_attended
     def quick_stop(self) -> None:
-        """Quick stop every axis (drives end in SWITCH ON DISABLED); the next command re-enables."""
-        for axis in self.axes.values():
-            axis.send_controlword(c.CW_QUICK_STOP)
+        """Quick stop every axis (drives end in SWITCH ON DISABLED); the next command re-enables. Each axis gets
+        its stop whatever the others' sends did; a failed send then latches a fault (the master's own stop)."""
+        failed = []
+        for name, axis in self.axes.items():
+            try:
+                axis.send_controlword(c.CW_QUICK_STOP)
+            except Exception as exc:  # the next axis still gets its stop
+                failed.append(f"{name}: {type(exc).__name__}: {exc}")
+        if failed:
+            raise self.master.fail(None, f"quick stop could not be sent ({'; '.join(failed)})")
         slowest = max(abs(a.rate()) / a.config.max_accel for a in self.axes.values())
         self.master.wait_until(lambda: all(a.state == PowerState.SWITCH_ON_DISABLED for a in self.axes.values()),
                                slowest + STATE_TIMEOUT, lambda: "quick stop did not end in SWITCH ON DISABLED")

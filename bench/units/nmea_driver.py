@@ -33,7 +33,7 @@ import serial
 
 from bench.physics import attitude as att
 from bench.sgunit.driver import MIN_SILENCE_WALL_S
-from bench.sgunit.errors import UnitDisconnected, UnitSilent, UnitTimeout
+from bench.sgunit.errors import UnitDisconnected, UnitError, UnitSilent, UnitTimeout
 from bench.sgunit.link import READ_CHUNK, SerialLink
 from bench.sgunit.messages import Attitude, Identity, NmeaSentence, Stage, StatusFlags
 from bench.units.capabilities import Capability, MissingCapability
@@ -215,7 +215,7 @@ class NmeaUnitDriver(SerialLink):
                 if not self._powered_off and silent > max(self.silence_s, MIN_SILENCE_WALL_S):
                     raise UnitSilent(f"the NMEA unit on {self.url} sent no valid sentence for {silent:.1f} s: "
                                      f"check power and cable")
-        except UnitSilent as exc:
+        except UnitError as exc:  # silent, or its recording failed (a full disk)
             self._fail(exc)
         except (serial.SerialException, OSError) as exc:
             if not self._stop.is_set():
