@@ -48,9 +48,10 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    # python-can's socketcand client warns whenever a TCP read splits a frame (no data is lost):
-    # noise on a station served by `bench sim serve`
-    logging.getLogger("can.interfaces.socketcand.socketcand").setLevel(logging.ERROR)
+    # python-can's socketcand client warns whenever a TCP read splits a frame (no data is lost): noise on a
+    # station served by `bench sim serve`; and it logs a failed receive with a traceback, which the master
+    # reports once as a latched fault
+    logging.getLogger("can.interfaces.socketcand.socketcand").setLevel(logging.CRITICAL)
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser(argv)
     args = parser.parse_args(argv)

@@ -12,7 +12,6 @@ from __future__ import annotations
 import collections
 import contextlib
 import copy
-import logging
 import threading
 import time
 from collections.abc import Callable
@@ -23,8 +22,7 @@ import canopen
 
 from bench.config import ConfigError
 from bench.disk import write_failure
-
-log = logging.getLogger(__name__)
+from bench.errors import error_text
 
 RECENT_FRAMES = 50_000
 FLUSH_INTERVAL = 0.05
@@ -83,7 +81,6 @@ class CanRecorder(can.Listener):
         """Lock held: the log stops being written (a later write would tear it further); the first cause is kept."""
         if self.failure is None:
             self.failure = write_failure(self.path, exc)
-            log.error("CAN log: %s", self.failure)
 
     def sent_frames(self) -> list[can.Message]:
         with self._lock:
@@ -128,8 +125,8 @@ class ReceiveWatch(can.Listener):
         pass
 
     def on_error(self, exc: Exception) -> None:
-        if self.failure is None:
-            self.failure = f"CAN receive failed: {type(exc).__name__}: {exc}"
+        if self.failure is None:  # the first line: python-can's socketcand client appends a traceback
+            self.failure = f"CAN receive failed: {error_text(exc).split('  Traceback')[0].splitlines()[0].strip()}"
         time.sleep(RecordingNetwork.NOTIFIER_CYCLE)  # a dead socket fails at once: no busy loop until close
 
 
@@ -157,6 +154,10 @@ class RecordingNetwork(canopen.Network):
             self.recorder.record(msg)  # after the send, and it never raises: the log cannot hold a frame back
         if self.on_command is not None and can_id != SYNC_COB_ID and can_id not in HEARTBEAT_COB_IDS:
             self.on_command()
+
+    def check(self) -> None:
+        """Never raises: a failed receive thread is the master's latched fault (:meth:`failure`), and raising it
+        again from a send or from ``disconnect`` would hide that fault's cause behind a second error."""
 
     def failure(self) -> str | None:
         """Why the log or the receive thread failed (the first), or None: the master latches it as a fault."""
