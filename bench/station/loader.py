@@ -15,8 +15,8 @@ import numpy as np
 from bench.config import Table, load_toml
 from bench.physics.earth import STANDARD_GRAVITY
 from bench.station.model import (
-    ABORT_OPTIONS, AXIS_NAMES, FAULT_KINDS, AxisConfig, CanConfig, ControlChartConfig, Installation, Mount,
-    ScheduledFault, Simulation, Site, Station, TurntableConfig, interpolation_time_objects,
+    ABORT_OPTIONS, AXIS_NAMES, FAULT_KINDS, QUICK_STOP_DECEL_FACTOR, AxisConfig, CanConfig, ControlChartConfig,
+    Installation, Mount, ScheduledFault, Simulation, Site, Station, TurntableConfig, interpolation_time_objects,
 )
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -137,16 +137,18 @@ def _axis(table: Table, name: str) -> AxisConfig:
             raise table.error("travel_deg", f"[min, max] with min < max inside ±{span_deg:.6g} "
                               "(the INT32 position range)", [low, high])
         travel = (math.radians(low), math.radians(high))
-    max_rate = math.radians(table.float("max_rate_deg_s", minimum=0.0, exclusive_minimum=True))
-    max_accel = math.radians(table.float("max_accel_deg_s2", minimum=0.0, exclusive_minimum=True))
-    max_jerk = None
-    if table.has("max_jerk_deg_s3"):
-        max_jerk = math.radians(table.float("max_jerk_deg_s3", minimum=0.0, exclusive_minimum=True))
+    max_rate = math.radians(_drive_value(table, "max_rate_deg_s", counts / 360.0, "0x6081 profile velocity"))
     if max_rate / (2.0 * math.pi) * counts >= INT32_SPAN:
         raise table.error("max_rate_deg_s", "a rate whose counts/s fit in INT32", math.degrees(max_rate))
-    window = table.float("position_window_arcsec", minimum=0.0, exclusive_minimum=True) * ARCSEC
+    max_accel = math.radians(_drive_value(table, "max_accel_deg_s2", QUICK_STOP_DECEL_FACTOR * counts / 360.0,
+                                          f"0x6085 quick stop deceleration ({QUICK_STOP_DECEL_FACTOR:g}x it)"))
+    max_jerk = None
+    if table.has("max_jerk_deg_s3"):
+        max_jerk = math.radians(_drive_value(table, "max_jerk_deg_s3", counts / 360.0, "0x60A4 profile jerk"))
+    window = _drive_value(table, "position_window_arcsec", counts / 1296000.0, "0x6067 position window") * ARCSEC
     settle = table.float("settle_time_s", minimum=0.0, maximum=60.0)
-    fe_window = math.radians(table.float("following_error_window_deg", minimum=0.0, exclusive_minimum=True))
+    fe_window = math.radians(_drive_value(table, "following_error_window_deg", counts / 360.0,
+                                          "0x6065 following error window"))
     fe_timeout = table.float("following_error_timeout_ms", 50.0, minimum=1.0, maximum=65535.0) / 1000.0
     homing_method = table.int("homing_method", 35)
     if homing_method not in HOMING_METHODS:
@@ -173,6 +175,32 @@ def _axis(table: Table, name: str) -> AxisConfig:
     fifo = table.int("interpolation_fifo", minimum=1, maximum=2**32 - 1) if table.has("interpolation_fifo") else None
     return AxisConfig(name, node_id, counts, continuous, travel, max_rate, max_accel, max_jerk, window, settle,
                       fe_window, fe_timeout, homing_method, homing_rate, home_offset, mapping, eds, positioning, fifo)
+
+
+PHYSICAL_LIMITS = {
+    "max_rate_deg_s": (10_000.0, "beyond any turntable's motor: a slip of units"),
+    "max_accel_deg_s2": (36_000.0, "100 rev/s^2, beyond any turntable carrying a unit: a slip of units"),
+    "max_jerk_deg_s3": (3.6e6, "the largest acceleration in 10 ms: a slip of units"),
+    "position_window_arcsec": (3600.0, "a degree: no position a calibration needs is that loose"),
+    "following_error_window_deg": (180.0, "half a revolution"),
+}
+"""Largest value, in the station file's unit, of each key the master writes to a drive, and why."""
+
+UNSIGNED32_MAX = 2**32 - 1
+
+
+def _drive_value(table: Table, key: str, counts_per_unit: float, lands_in: str) -> float:
+    """A positive value the master writes to a drive, bounded by physics (:data:`PHYSICAL_LIMITS`) and, in encoder
+    counts (``counts_per_unit`` of the key's unit), by UNSIGNED32, the data type of the object it lands in: refused
+    here, naming the key, instead of overflowing an SDO write after the first frames."""
+    value = table.float(key, minimum=0.0, exclusive_minimum=True)
+    if not value * counts_per_unit <= UNSIGNED32_MAX:
+        largest = UNSIGNED32_MAX / counts_per_unit
+        raise table.error(key, f"at most {largest:.6g}: in counts it lands in {lands_in}, an UNSIGNED32", value)
+    limit, why = PHYSICAL_LIMITS[key]
+    if value > limit:
+        raise table.error(key, f"at most {limit:g} ({why})", value)
+    return value
 
 
 def _site(table: Table) -> Site:

@@ -16,6 +16,9 @@ AXIS_NAMES = ("outer", "middle", "inner")
 ABORT_OPTIONS = {"fault": 1, "disable_voltage": 2, "quick_stop": 3}
 """CiA 402 abort connection option codes (0x6007) by the station key's name."""
 
+QUICK_STOP_DECEL_FACTOR = 2.0
+"""Quick-stop deceleration as a multiple of the axis's maximum acceleration (0x6085, written at connect)."""
+
 FAULT_KINDS = ("emcy", "drive_fault", "heartbeat_loss", "following_error", "limit_switch",
                "sdo_timeout", "sdo_abort", "reboot")
 

@@ -32,10 +32,19 @@ def connect_turntable(station: Station, log_path: Path | None = None, *, start: 
     if start:
         try:
             table.start()
-        except Exception:
-            table.close()
+        except Exception as first:
+            _close_after(table, first)
             raise
     return table
+
+
+def _close_after(table: Turntable, first: Exception) -> None:
+    """Close a table whose start failed: a second failure while closing is noted on ``first``, never raised over
+    it (a close after a refused SDO write once reported "KeyError: '24640 not found in map'" instead)."""
+    try:
+        table.close()
+    except Exception as second:
+        first.add_note(f"closing the table after that also failed: {type(second).__name__}: {second}")
 
 
 def open_turntable(station: Station, log_path: Path | None = None, *, start: bool = True) -> Turntable:

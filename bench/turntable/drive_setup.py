@@ -22,14 +22,13 @@ from typing import TYPE_CHECKING
 import canopen
 from canopen.sdo import SdoAbortedError, SdoCommunicationError
 
+from bench.station.model import QUICK_STOP_DECEL_FACTOR
 from bench.turntable import cia402 as c
 from bench.turntable.units import DriveUnits, drive_units
 
 if TYPE_CHECKING:
     from bench.turntable.axis import Axis
 
-QUICK_STOP_DECEL_FACTOR = 2.0
-"""Quick-stop deceleration as a multiple of the axis's maximum acceleration."""
 
 ROTARY_BITS = 0x00C0
 """0x60F2 bits 6-7, rotary axis: 00 linear (within 0x607B if set), 11 the shortest way within 0x607B."""

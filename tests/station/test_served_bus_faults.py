@@ -1,0 +1,60 @@
+"""Bus faults of a station served by ``bench sim serve``, seen from a bench reaching it as hardware: the station gone
+mid-rate (no stop claimed that the bus did not carry)."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from test_served_station import turning_in_log
+
+ROOT = Path(__file__).resolve().parents[2]
+BENCH = [sys.executable, "-m", "bench.cli.main"]
+
+
+def serve(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
+    client = tmp_path / "served.toml"
+    process = subprocess.Popen([*BENCH, "sim", "serve", "--sim-unit", str(ROOT / "fixtures" / "units" / "sim-ideal.toml"),
+                                "--write-station", str(client), "--memory", str(tmp_path / "nvm.json"),
+                                "--seconds", "600"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True)
+    json.loads(process.stdout.readline())
+    return process, client
+
+
+def rate_until_turning(client: Path, log: Path) -> subprocess.Popen:
+    rate = subprocess.Popen([*BENCH, "table", "rate", "--station", str(client), "--axis", "outer", "--rate", "20",
+                             "--duration", "60", "--can-log", str(log)], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60.0
+    while time.monotonic() < deadline and turning_in_log(log) < 20.0 * 0.999:
+        time.sleep(0.2)
+    assert turning_in_log(log) == pytest.approx(20.0, rel=1e-2)
+    return rate
+
+
+def test_a_station_gone_mid_rate_claims_no_quick_stop(tmp_path):
+    station, client = serve(tmp_path)
+    log = tmp_path / "rate.asc"
+    rate = None
+    try:
+        rate = rate_until_turning(client, log)
+        os.kill(station.pid, signal.SIGKILL)
+        station.wait()
+        _, err = rate.communicate(timeout=60)
+    finally:
+        for process in (station, rate):
+            if process is not None and process.poll() is None:
+                process.kill()
+                process.wait()
+    assert rate.returncode != 0, err
+    assert "Traceback" not in err, err
+    assert "bus gone: the stop could not be confirmed" in err, err
+    assert "confirmed at rest" not in err and "every axis was quick-stopped" not in err, err
