@@ -58,3 +58,21 @@ def test_a_station_gone_mid_rate_claims_no_quick_stop(tmp_path):
     assert "Traceback" not in err, err
     assert "bus gone: the stop could not be confirmed" in err, err
     assert "confirmed at rest" not in err and "every axis was quick-stopped" not in err, err
+
+
+def test_a_killed_bench_leaves_no_stale_emergency_for_the_next(tmp_path):
+    station, client = serve(tmp_path)
+    rate = None
+    try:
+        rate = rate_until_turning(client, tmp_path / "rate.asc")
+        rate.kill()
+        rate.wait()
+        time.sleep(1.5)  # past the drives' consumer heartbeat time (1 s): they stopped and raised EMCY 0x8130
+        done = subprocess.run([*BENCH, "table", "move", "--station", str(client), "--outer", "10", "--can-log",
+                               str(tmp_path / "move.asc")], cwd=ROOT, capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0, done.stderr
+    finally:
+        for process in (station, rate):
+            if process is not None and process.poll() is None:
+                process.kill()
+                process.wait()

@@ -79,6 +79,7 @@ class SimulatedDrive:
         for index in [i for i in self.node.data_store if i < 0x2000]:
             del self.node.data_store[index]
         self._consume(0)
+        self._emcy = []  # an emergency not yet sent belongs to the session the reset ended
         self.heartbeat_period = 0.0
         self._next_heartbeat = math.inf
         for cob_id in self._rpdo_subscriptions:
@@ -197,15 +198,18 @@ class SimulatedDrive:
         self._master_seen = time.monotonic()
 
     def supervise_master(self) -> None:
-        """Called as the table advances: a master heard once and then silent past the time-out is lost;
-        the drive does what 0x6007 says (3 quick stop, 2 disable voltage, 1 fault) and sends EMCY 0x8130."""
+        """Called on the station's own timer (:class:`~bench.sim.table.table.SimulatedTable`), table lock held: a
+        master heard once and then silent past the time-out is lost; the drive does what 0x6007 says (3 quick stop,
+        2 disable voltage, 1 fault) and sends EMCY 0x8130 at once, as a drive does, not at the next SYNC (which would
+        be the next master's, and block its start with an emergency of the last session)."""
         seen = self._master_seen
         if self._producer is None or seen is None or time.monotonic() - seen <= self._consumer_timeout:
             return
         self._master_seen = None  # one reaction per loss; a heartbeat again re-arms it
         self.connection_lost = True  # the last controlword no longer counts: a new master starts with shutdown
         option = self.params.get(c.ABORT_CONNECTION, 0)
-        self._emcy.append((0x8130, 0x11))  # life guard / heartbeat error; communication + generic
+        if not self.silent:
+            self.node.emcy.send(0x8130, 0x11)  # life guard / heartbeat error; communication + generic
         self._written = True
         if option == 1:
             self.raise_fault(0x8130, emcy=False)

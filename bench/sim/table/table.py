@@ -29,6 +29,9 @@ INTERNAL_PERIOD = 1e-3
 MASTER_GONE_S = 0.5
 """Wall seconds without any frame from the master after which a waiting master is taken to have left."""
 
+SUPERVISION_PERIOD = 0.02
+"""Wall seconds between the drives' checks of the master's heartbeat (their consumer heartbeat timer)."""
+
 HISTORY_SECONDS = 30.0
 """How far back the true platform motion can be asked for, s."""
 
@@ -127,6 +130,17 @@ class SimulatedTable:
         for cob_id in [0x000] + [base + axis.node_id for axis in station.axes for base in (0x200, 0x300, 0x600)]:
             self.network.subscribe(cob_id, self._on_command)
         self.network.connect()
+        self._closing = threading.Event()
+        self._supervision = threading.Thread(target=self._supervise_master, name="sim-drive-supervision", daemon=True)
+        self._supervision.start()
+
+    def _supervise_master(self) -> None:
+        """The drives' consumer heartbeat on the station's own wall clock, every ``SUPERVISION_PERIOD``: a real-time
+        guard, so it runs whatever paces the table (a client reading SDOs can hold the table's clock for ever)."""
+        while not self._closing.wait(SUPERVISION_PERIOD):
+            with self._lock:
+                for drive in self.drives.values():
+                    drive.supervise_master()
 
     # --- pacing ---------------------------------------------------------------------------------
     def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
@@ -240,8 +254,6 @@ class SimulatedTable:
         """Integrate every axis in equal steps of about ``INTERNAL_PERIOD`` up to exactly ``t``."""
         with self._lock:
             start = self.clock.now
-            for drive in self.drives.values():
-                drive.supervise_master()
             if t - start < 1e-9:  # nothing to integrate (rounding of the callers' sums)
                 return
             resting = self._steady_until(t)
@@ -387,5 +399,7 @@ class SimulatedTable:
         return self.platform_to_ned(times) * self.mount
 
     def close(self) -> None:
+        self._closing.set()
+        self._supervision.join(timeout=1.0)
         self.network.disconnect()
 
