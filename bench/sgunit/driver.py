@@ -214,11 +214,15 @@ class UnitDriver(SerialLink):
     # -- reader thread -------------------------------------------------------------
     def _read_loop(self, port: serial.SerialBase) -> None:
         error: UnitError
-        last_byte = time.monotonic()
+        last_byte = last_pass = time.monotonic()
         try:
             while not self._stop.is_set():
                 waiting = port.in_waiting
                 data = port.read(waiting if waiting > 1 else READ_CHUNK)
+                now = time.monotonic()
+                if now - last_pass > self.silence_limit_s:  # this process did not run (SIGSTOP): not the unit's silence
+                    self._last_frame = max(self._last_frame, now)
+                last_pass = now
                 if data:
                     last_byte = time.monotonic()
                     if self.recorder is not None:

@@ -18,6 +18,7 @@ import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+import can
 import canopen
 
 from bench.station import Station
@@ -57,6 +58,8 @@ class Master:
         self._started = False
         self._heartbeat_stop = threading.Event()
         self._heartbeat_thread: threading.Thread | None = None
+        self._heartbeat_sent: float | None = None
+        """Host monotonic time of the master's last heartbeat sent (None before the first)."""
         self.sync_gaps: list[float] = []
         """Wall intervals between the last SYNCs sent (hardware pacing), s: the producer's period, checked."""
         self._last_sync_wall: float | None = None
@@ -84,6 +87,8 @@ class Master:
         """The axes the latched fault's quick stop was sent to (its frame on the bus)."""
         self._stop_time = 0.0
         self._stop_report: str | None = None
+        self._bus_gone = False
+        """A quick stop's send failed on the bus itself (not on a drive not yet configured)."""
         self.clock = pacing.clock
         """Where station time comes from now: the pacing's, or "drive" once every drive is found to stamp
         its TPDOs (0x1013) with a clock that runs (checked at start)."""
@@ -203,8 +208,10 @@ class Master:
         def produce() -> None:
             due = time.monotonic()
             while not self._heartbeat_stop.is_set():
+                self._check_stall()  # before this heartbeat: a late one must not hide that the bench stalled
                 try:
                     self.network.send_message(cob_id, b"\x05")
+                    self._heartbeat_sent = time.monotonic()
                 except Exception as exc:  # the bus is gone: the drives will notice, and the bench stops too
                     if not self._heartbeat_stop.is_set():
                         self.trip(None, f"the master's heartbeat could not be sent: {type(exc).__name__}: {exc}")
@@ -214,6 +221,15 @@ class Master:
 
         self._heartbeat_thread = threading.Thread(target=produce, name="bench-heartbeat", daemon=True)
         self._heartbeat_thread.start()
+
+    def _check_stall(self) -> None:
+        """The bench itself stalled (SIGSTOP, a host that did not schedule it) if its heartbeat went unsent for longer
+        than the drives' consumer time: they stopped the table by themselves, and the cause is the bench's."""
+        limit = self.station.turntable.drive_supervision  # 0: the drives do not supervise, a stall stops nothing
+        gap = time.monotonic() - self._heartbeat_sent if self._heartbeat_sent is not None else 0.0
+        if limit > 0 and gap > limit and self.fault is None:
+            self.trip(None, f"the bench stalled: its heartbeat went unsent for {gap:.2f} s of wall time (the drives "
+                            f"stop after {limit:g} s without it), so the drives stopped the table by themselves")
 
     def close(self) -> None:
         """Disable the drives (brakes hold), end their supervision of the master, NMT pre-operational,
@@ -364,6 +380,7 @@ class Master:
             self.trip(None, f"no TPDO from any drive for {self.silence_timeout:g} s of wall time (bus silent)")
 
     def _supervise(self) -> None:
+        self._check_stall()
         failure = self.network.failure()  # the CAN log (a full disk) or the receive thread
         if failure is not None:
             self.trip(None, failure)
@@ -394,7 +411,9 @@ class Master:
                     try:
                         each.send_controlword(c.CW_QUICK_STOP)
                         self._stop_sent.add(name)
-                    except Exception:  # a dead bus cannot carry the quick stop; the stop report says so
+                    except (OSError, can.CanError):  # a dead bus cannot carry the quick stop; the stop report says so
+                        self._bus_gone = True
+                    except Exception:  # a drive not yet configured (no RPDO mapped): the next axis still gets its stop
                         pass
         with self._cycle_done:
             self._cycle_done.notify_all()
@@ -420,7 +439,8 @@ class Master:
         rest = [name for name in heard if self.axes[name].at_rest(now)]
         sent = f"quick stop sent to {len(self._stop_sent)} of {len(self.axes)} axes"
         if not heard:
-            return f"bus gone: the stop could not be confirmed ({sent}, no drive heard since)"
+            gone = "bus gone: " if self._bus_gone or self.network.failure() is not None else ""
+            return f"{gone}the stop could not be confirmed ({sent}, no drive heard since)"
         if len(self._stop_sent) == len(self.axes):
             sent = f"quick stop sent to {len(self.axes)} axes"
         others = [name for name in self.axes if name not in rest]
@@ -502,6 +522,7 @@ class Master:
     def clear_fault(self) -> None:
         self.fault = self._stop_report = None
         self._stop_sent = set()
+        self._bus_gone = False
         self._fault_reported = self._fault_settled = False
 
     @contextlib.contextmanager

@@ -8,10 +8,14 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
+import can
 import pytest
+
+from bench.station import load_station
 
 from test_served_station import turning_in_log
 
@@ -74,5 +78,50 @@ def test_a_killed_bench_leaves_no_stale_emergency_for_the_next(tmp_path):
     finally:
         for process in (station, rate):
             if process is not None and process.poll() is None:
+                process.kill()
+                process.wait()
+
+
+def sdo_reader(client: Path, done: threading.Event) -> threading.Thread:
+    """A second client on the bus reading the outer drive's statusword over SDO every 0.25 s until ``done``."""
+    def read() -> None:
+        with can.Bus(**load_station(client).can.bus_kwargs()) as bus:
+            while not done.wait(0.25):
+                bus.send(can.Message(arbitration_id=0x601, data=[0x40, 0x41, 0x60, 0, 0, 0, 0, 0],
+                                     is_extended_id=False))
+    thread = threading.Thread(target=read, daemon=True)
+    thread.start()
+    return thread
+
+
+def test_a_stalled_bench_is_stopped_by_its_drives_and_names_itself(tmp_path):
+    station, client = serve(tmp_path)
+    rate = None
+    done = threading.Event()
+    try:
+        rate = rate_until_turning(client, tmp_path / "rate.asc")
+        reader = sdo_reader(client, done)
+        os.kill(rate.pid, signal.SIGSTOP)
+        stopped = time.monotonic()
+        supervision = 1.0  # [turntable] drive_supervision_ms, the default
+        time.sleep(supervision + 1.0)
+        axes = json.loads(subprocess.run(
+            [*BENCH, "table", "status", "--station", str(client), "--json", "--can-log", str(tmp_path / "status.asc")],
+            cwd=ROOT, capture_output=True, text=True, timeout=60, check=True).stdout)["axes"]
+        assert time.monotonic() - stopped < 30.0  # a hang guard: the status itself took a while
+        assert axes["outer"]["state"] != "OPERATION_ENABLED"
+        assert abs(axes["outer"]["rate_deg_s"]) < 1e-3
+        done.set()
+        reader.join(timeout=10)
+        os.kill(rate.pid, signal.SIGCONT)
+        _, err = rate.communicate(timeout=60)
+        assert rate.returncode != 0, err
+        assert "the bench stalled" in err, err
+        assert "check power and cable" not in err, err
+    finally:
+        done.set()
+        for process in (station, rate):
+            if process is not None and process.poll() is None:
+                os.kill(process.pid, signal.SIGCONT)
                 process.kill()
                 process.wait()
