@@ -26,3 +26,7 @@ class TurntableFault(BenchError, RuntimeError):
         self.cause = cause
         self.station_time = station_time
         self.stop = stop
+
+
+class OtherMasterError(BenchError):
+    """Another master is on the bus: the bench refused to start, before its first NMT or SYNC."""

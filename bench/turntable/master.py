@@ -25,7 +25,8 @@ from bench.station import Station
 from bench.turntable import cia402 as c
 from bench.turntable.axis import Axis
 from bench.turntable.dictionary import drive_dictionary
-from bench.turntable.errors import TurntableFault
+from bench.turntable.errors import OtherMasterError, TurntableFault
+from bench.turntable.other_master import OtherMasterWatch
 from bench.turntable.pacing import IDLE_WALL_PERIOD, SAMPLED_COMMAND_WALL_PERIOD, SAMPLED_IDLE_WALL_PERIOD, Pacing
 from bench.turntable.recorder import CanRecorder, RecordingNetwork
 
@@ -36,6 +37,9 @@ HEARTBEAT_LOSS_PERIODS = 2.5
 
 STOP_TIMEOUT = 3.0
 """Station seconds the drives get to come to rest after a quick stop, before the fault is raised."""
+
+LISTEN_HEARTBEATS = 3
+"""Before its first NMT or SYNC the master listens this many of its heartbeat periods for another master."""
 
 BOOT_TIMEOUT = 5.0
 """Station seconds a drive may take to boot after NMT reset communication."""
@@ -53,6 +57,9 @@ class Master:
         self.silence_timeout = station.turntable.silence_timeout
         self.recorder = CanRecorder(log_path)
         self.network = RecordingNetwork(self.recorder)
+        self.other_master = OtherMasterWatch({axis.node_id for axis in station.axes},
+                                             station.turntable.master_node_id)
+        self.network.listeners.append(self.other_master)
         self.network.on_command = self._command_sent
         self._epoch = time.monotonic()
         self._started = False
@@ -154,8 +161,10 @@ class Master:
 
     # --- start-up and shut-down --------------------------------------------------------------------
     def start(self) -> None:
-        """Start SYNC; NMT reset communication, wait for every boot-up, configure over SDO, NMT start."""
+        """Start SYNC; NMT reset communication, wait for every boot-up, configure over SDO, NMT start. The first
+        start listens for another master first and refuses, sending nothing, if it hears one."""
         if not self._thread.is_alive():
+            self._refuse_other_master()
             self._thread.start()
         self._started = True
         self._start_heartbeat()
@@ -182,6 +191,17 @@ class Master:
                         lambda: next((n for n, a in self.axes.items() if a.statusword is None), None))
         if self.clock == "drive" and self.pacing.clock == "reception":
             self._check_drive_clock()
+
+    def _refuse_other_master(self) -> None:
+        """Listen (wall time) before the first frame; another master's SYNC, NMT, RPDO, SDO requests to our drives
+        or a heartbeat from our own node id refuse the start (:class:`OtherMasterError`), naming what was heard."""
+        listen = max(LISTEN_HEARTBEATS * self.station.turntable.master_heartbeat, 10 * self.sync_period)
+        self._stop.wait(listen)
+        heard = self.other_master.heard()
+        self.other_master.commands()  # counted from here on: a running master's fault
+        if heard is not None:
+            raise OtherMasterError(f"another master is on the CAN bus of station {self.station.name}: heard {heard} "
+                                   f"in {listen:g} s; the bench sends nothing while another master has the table")
 
     def _check_drive_clock(self) -> None:
         """Drives that map 0x1013 must show a clock that runs with the host's (within a factor of two over
@@ -385,6 +405,10 @@ class Master:
         if failure is not None:
             self.trip(None, failure)
             return
+        commands = self.other_master.commands()
+        if commands is not None:
+            self.trip(None, f"another master on the bus commands the drives: {commands}")
+            return
         now = self.time
         for name, axis in self.axes.items():
             cause = axis.check(now, HEARTBEAT_LOSS_PERIODS * self.heartbeat_period)
@@ -501,11 +525,12 @@ class Master:
         return False
 
     def _await_rest(self) -> None:
-        """Cycle lock held: until every drive is at rest, for at most STOP_TIMEOUT station seconds from a fresh
-        sample (and STOP_TIMEOUT plus the silence watchdog of wall time, in case station time stalls)."""
+        """Cycle lock held: until every drive is at rest in a sample taken after the quick stop (the one that
+        confirms it), for at most STOP_TIMEOUT station seconds from a fresh sample (and STOP_TIMEOUT plus the
+        silence watchdog of wall time, in case station time stalls)."""
         expired = self._fresh_deadline(STOP_TIMEOUT)
         wall_deadline = time.monotonic() + STOP_TIMEOUT + self.silence_timeout
-        while not all(a.at_rest(self.time) for a in self.axes.values()):
+        while not all(a.at_rest(self.time) and a.sample_time > self._stop_time for a in self.axes.values()):
             if expired():
                 return
             if not self._cycle_done.wait(self.silence_timeout) or time.monotonic() > wall_deadline:

@@ -125,3 +125,43 @@ def test_a_stalled_bench_is_stopped_by_its_drives_and_names_itself(tmp_path):
                 os.kill(process.pid, signal.SIGCONT)
                 process.kill()
                 process.wait()
+
+
+def test_a_second_master_is_refused_and_the_table_does_not_move(tmp_path):
+    station, client = serve(tmp_path)
+    rate = None
+    try:
+        first_log = tmp_path / "rate.asc"
+        rate = rate_until_turning(client, first_log)
+        second_log = tmp_path / "move.asc"
+        second = subprocess.run([*BENCH, "table", "move", "--station", str(client), "--outer", "90", "--can-log",
+                                 str(second_log)], cwd=ROOT, capture_output=True, text=True, timeout=120)
+        assert second.returncode == 2, second.stderr
+        assert "another master is on the CAN bus" in second.stderr and "SYNC (0x080)" in second.stderr, second.stderr
+        assert " Tx " not in (second_log.read_text() if second_log.exists() else "")  # it sent nothing
+        time.sleep(0.5)
+        assert rate.poll() is None  # the first master runs on, unfaulted
+        assert turning_in_log(first_log) == pytest.approx(20.0, rel=1e-2)
+    finally:
+        for process in (station, rate):
+            if process is not None and process.poll() is None:
+                process.kill()
+                process.wait()
+
+
+def test_another_masters_command_to_the_drives_is_a_fault_named_as_such(tmp_path):
+    station, client = serve(tmp_path)
+    rate = None
+    try:
+        rate = rate_until_turning(client, tmp_path / "rate.asc")
+        with can.Bus(**load_station(client).can.bus_kwargs()) as bus:  # an SDO write: 0x6040 controlword = 0x000F
+            bus.send(can.Message(arbitration_id=0x601, data=[0x2B, 0x40, 0x60, 0, 0x0F, 0, 0, 0], is_extended_id=False))
+            time.sleep(0.5)
+        _, err = rate.communicate(timeout=60)
+        assert rate.returncode != 0, err
+        assert "another master on the bus commands the drives: SDO write requests to node 1 x1" in err, err
+    finally:
+        for process in (station, rate):
+            if process is not None and process.poll() is None:
+                process.kill()
+                process.wait()
