@@ -56,6 +56,7 @@ class Recorder:
         self._file: BinaryIO = self.path.open("wb")
         self._zip = zlib.compressobj(LEVEL, zlib.DEFLATED, _GZIP_WBITS)
         self._lock = threading.Lock()
+        self._failed = False
         self._append(MAGIC)
 
     def current_path(self) -> Path:
@@ -75,14 +76,20 @@ class Recorder:
             try:
                 self._append(_RECORD.pack(stamp, direction, len(data)) + data)
             except OSError as exc:  # a full disk, not a lost port: named as such
+                self._failed = True
                 raise UnitRecordingFailed(f"the unit's raw recording failed: {write_failure(self.path, exc)}") from None
 
     def close(self) -> None:
+        """The gzip trailer, then close; after a failed write (already the link's failure) only the close."""
         with self._lock:
             if self._file.closed:
                 return
-            self._file.write(self._zip.flush(zlib.Z_FINISH))
-            self._file.close()
+            try:
+                if not self._failed:
+                    self._file.write(self._zip.flush(zlib.Z_FINISH))
+            finally:
+                with contextlib.suppress(OSError) if self._failed else contextlib.nullcontext():
+                    self._file.close()
 
     def _append(self, data: bytes) -> None:
         self._file.write(self._zip.compress(data) + self._zip.flush(zlib.Z_SYNC_FLUSH))
