@@ -243,13 +243,21 @@ class Master:
         self._heartbeat_thread.start()
 
     def _check_stall(self) -> None:
+        if self.fault is None and (stalled := self._stall_cause()) is not None:
+            self.trip(None, stalled)
+
+    def _stall_cause(self) -> str | None:
         """The bench itself stalled (SIGSTOP, a host that did not schedule it) if its heartbeat went unsent for longer
-        than the drives' consumer time: they stopped the table by themselves, and the cause is the bench's."""
+        than the drives' consumer time: they stopped the table by themselves, and whatever this master then sees
+        (silence, their EMCY 0x8130) is a consequence: the cause is the bench's."""
         limit = self.station.turntable.drive_supervision  # 0: the drives do not supervise, a stall stops nothing
-        gap = time.monotonic() - self._heartbeat_sent if self._heartbeat_sent is not None else 0.0
-        if limit > 0 and gap > limit and self.fault is None:
-            self.trip(None, f"the bench stalled: its heartbeat went unsent for {gap:.2f} s of wall time (the drives "
-                            f"stop after {limit:g} s without it), so the drives stopped the table by themselves")
+        if limit <= 0 or self._heartbeat_sent is None or self._heartbeat_stop.is_set():
+            return None
+        gap = time.monotonic() - self._heartbeat_sent
+        if gap <= limit:
+            return None
+        return (f"the bench stalled: its heartbeat went unsent for {gap:.2f} s of wall time (the drives stop after "
+                f"{limit:g} s without it), so the drives stopped the table by themselves")
 
     def close(self) -> None:
         """Disable the drives (brakes hold), end their supervision of the master, NMT pre-operational,
@@ -429,6 +437,8 @@ class Master:
         with self._tripping:
             if self.fault is None:
                 first = True
+                stalled = self._stall_cause()  # the root cause of whatever was seen after a stall
+                axis, cause = (None, stalled) if stalled else (axis, cause)
                 self.fault = TurntableFault(axis, cause, self.time)
                 self._stop_time = self.fault.station_time
                 for name, each in self.axes.items():

@@ -25,7 +25,8 @@ BENCH = [sys.executable, "-m", "bench.cli.main"]
 
 def serve(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
     client = tmp_path / "served.toml"
-    process = subprocess.Popen([*BENCH, "sim", "serve", "--sim-unit", str(ROOT / "fixtures" / "units" / "sim-ideal.toml"),
+    unit = ROOT / "fixtures" / "units" / "sim-ideal.toml"
+    process = subprocess.Popen([*BENCH, "sim", "serve", "--sim-unit", str(unit),
                                 "--write-station", str(client), "--memory", str(tmp_path / "nvm.json"),
                                 "--seconds", "600"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True)

@@ -39,9 +39,13 @@ def test_unattended_steps_stop_when_the_master_attends():
     sim = SimulatedTable(load_station(STATION), "unattended-sim")
     try:
         assert sim.advance_unattended(1.0) and sim.clock.now >= 1.0 - 1e-9
-        sim.master_waiting, sim.last_heard = True, time.monotonic()  # as a command or a SYNC with the counter byte
+        # as a command or a SYNC with the counter byte, from a master that SYNCs
+        sim.master_waiting, sim.last_heard = True, time.monotonic()
+        sim.last_sync_heard = sim.last_heard
         before = sim.clock.now
         assert not sim.advance_unattended(before + 1.0) and sim.clock.now == before
+        sim.last_sync_heard = time.monotonic() - 1.0  # a client that only reads SDOs: no sample to hold the table to
+        assert sim.advance_unattended(before + 1.0) and sim.clock.now >= before + 1.0 - 1e-9
     finally:
         sim.close()
 

@@ -107,6 +107,8 @@ class SimulatedTable:
         """Simulated time of the last SYNC answered (the master's latest sample)."""
         self.last_heard = time.monotonic()
         """Host monotonic time of the master's last SYNC or command."""
+        self.last_sync_heard = -math.inf
+        """Host monotonic time of the master's last SYNC."""
         self.sample_lead = 0.2
         """How far (s) the unit may take the table past an attentive master's last sample (and its longest step)."""
         self.trajectory_sample_lead = TRAJECTORY_SAMPLE_LEAD
@@ -149,7 +151,7 @@ class SimulatedTable:
             if not self.paced_externally:
                 self.advance_to(self.clock.now + self.sync_period)
             self.master_waiting = len(data) > 0
-            self.last_heard = time.monotonic()
+            self.last_heard = self.last_sync_heard = time.monotonic()
             self.last_sync = self.clock.now
             for drive in self.drives.values():
                 drive.transmit(self._sync_count)
@@ -162,9 +164,12 @@ class SimulatedTable:
     def master_attentive(self) -> bool:
         """The master waits on the table (or the table is ``held_to_samples``) and is still there: a client
         that left (or died) mid-wait sends no SYNC to clear ``master_waiting``, so silence for
-        ``MASTER_GONE_S`` ends the wait."""
+        ``MASTER_GONE_S`` ends the wait. So does a master that sends no SYNC for that long (stalled, or a client
+        that only reads SDOs): no sample will come to hold the table to (a status display's reads once held a
+        served table at a stalled bench's last sample, its drives quick-stopping in a clock that did not run)."""
         waiting = self.master_waiting or self.held_to_samples
-        return waiting and time.monotonic() - self.last_heard < MASTER_GONE_S
+        now = time.monotonic()
+        return waiting and now - self.last_heard < MASTER_GONE_S and now - self.last_sync_heard < MASTER_GONE_S
 
     def attentive_lead(self) -> float:
         """How far the unit may take the table past an attentive master's last sample now: ``sample_lead``; in a
