@@ -66,6 +66,8 @@ class Master:
         self._heartbeat_stop = threading.Event()
         self._heartbeat_thread: threading.Thread | None = None
         self._heartbeat_sent: float | None = None
+        self._last_stall: tuple[float, float] | None = None
+        """(heartbeat gap, s; host monotonic time it ended) of the bench's last stall past the consumer time."""
         """Host monotonic time of the master's last heartbeat sent (None before the first)."""
         self.sync_gaps: list[float] = []
         """Wall intervals between the last SYNCs sent (hardware pacing), s: the producer's period, checked."""
@@ -228,7 +230,7 @@ class Master:
         def produce() -> None:
             due = time.monotonic()
             while not self._heartbeat_stop.is_set():
-                self._check_stall()  # before this heartbeat: a late one must not hide that the bench stalled
+                self._note_stall()  # before this heartbeat: a late one must not hide that the bench stalled
                 try:
                     self.network.send_message(cob_id, b"\x05")
                     self._heartbeat_sent = time.monotonic()
@@ -242,19 +244,31 @@ class Master:
         self._heartbeat_thread = threading.Thread(target=produce, name="bench-heartbeat", daemon=True)
         self._heartbeat_thread.start()
 
-    def _check_stall(self) -> None:
-        if self.fault is None and (stalled := self._stall_cause()) is not None:
-            self.trip(None, stalled)
+    def _note_stall(self) -> None:
+        """The heartbeat thread, before each heartbeat: a gap since the last one longer than the drives' consumer time
+        means the bench itself stalled (SIGSTOP, a host that did not schedule it), and is kept for the fault that
+        follows (the drives' EMCY 0x8130, their quick stop) to name as its cause."""
+        gap = self._stall_gap()
+        if gap is not None:
+            self._last_stall = (gap, time.monotonic())
 
-    def _stall_cause(self) -> str | None:
-        """The bench itself stalled (SIGSTOP, a host that did not schedule it) if its heartbeat went unsent for longer
-        than the drives' consumer time: they stopped the table by themselves, and whatever this master then sees
-        (silence, their EMCY 0x8130) is a consequence: the cause is the bench's."""
-        limit = self.station.turntable.drive_supervision  # 0: the drives do not supervise, a stall stops nothing
+    def _stall_gap(self) -> float | None:
+        """The heartbeat's gap now, s, if it is longer than the drives' consumer time (0: no supervision, a stall
+        stops nothing), else None."""
+        limit = self.station.turntable.drive_supervision
         if limit <= 0 or self._heartbeat_sent is None or self._heartbeat_stop.is_set():
             return None
         gap = time.monotonic() - self._heartbeat_sent
-        if gap <= limit:
+        return gap if gap > limit else None
+
+    def _stall_cause(self) -> str | None:
+        """Why a fault latched now is the bench's own: its heartbeat is overdue past the drives' consumer time, or
+        was within the last two consumer times; else None."""
+        limit = self.station.turntable.drive_supervision
+        gap = self._stall_gap()
+        if gap is None and self._last_stall is not None and time.monotonic() - self._last_stall[1] < 2 * limit:
+            gap = self._last_stall[0]
+        if gap is None:
             return None
         return (f"the bench stalled: its heartbeat went unsent for {gap:.2f} s of wall time (the drives stop after "
                 f"{limit:g} s without it), so the drives stopped the table by themselves")
@@ -408,7 +422,6 @@ class Master:
             self.trip(None, f"no TPDO from any drive for {self.silence_timeout:g} s of wall time (bus silent)")
 
     def _supervise(self) -> None:
-        self._check_stall()
         failure = self.network.failure()  # the CAN log (a full disk) or the receive thread
         if failure is not None:
             self.trip(None, failure)

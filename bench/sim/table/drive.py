@@ -197,12 +197,16 @@ class SimulatedDrive:
     def _on_master_heartbeat(self, can_id: int, data: bytearray, timestamp: float) -> None:
         self._master_seen = time.monotonic()
 
-    def supervise_master(self) -> None:
+    def supervise_master(self, stalled: bool = False) -> None:
         """Called on the station's own timer (:class:`~bench.sim.table.table.SimulatedTable`), table lock held: a
         master heard once and then silent past the time-out is lost; the drive does what 0x6007 says (3 quick stop,
         2 disable voltage, 1 fault) and sends EMCY 0x8130 at once, as a drive does, not at the next SYNC (which would
-        be the next master's, and block its start with an emergency of the last session)."""
+        be the next master's, and block its start with an emergency of the last session). ``stalled``: the
+        station's own process did not run for a while, the drive neither: its timer starts again from now."""
         seen = self._master_seen
+        if stalled and seen is not None:
+            self._master_seen = time.monotonic()
+            return
         if self._producer is None or seen is None or time.monotonic() - seen <= self._consumer_timeout:
             return
         self._master_seen = None  # one reaction per loss; a heartbeat again re-arms it

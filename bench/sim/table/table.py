@@ -32,6 +32,10 @@ MASTER_GONE_S = 0.5
 SUPERVISION_PERIOD = 0.02
 """Wall seconds between the drives' checks of the master's heartbeat (their consumer heartbeat timer)."""
 
+STALLED_TIMER = 0.25
+"""Wall seconds the supervision timer may wake late before the station's own process counts as stalled: its drives
+were not running either, so they re-arm instead of blaming the master (a bench with the station in its process)."""
+
 HISTORY_SECONDS = 30.0
 """How far back the true platform motion can be asked for, s."""
 
@@ -139,10 +143,13 @@ class SimulatedTable:
     def _supervise_master(self) -> None:
         """The drives' consumer heartbeat on the station's own wall clock, every ``SUPERVISION_PERIOD``: a real-time
         guard, so it runs whatever paces the table (a client reading SDOs can hold the table's clock for ever)."""
-        while not self._closing.wait(SUPERVISION_PERIOD):
+        due = time.monotonic() + SUPERVISION_PERIOD
+        while not self._closing.wait(max(0.0, due - time.monotonic())):
+            late = time.monotonic() - due
+            due = time.monotonic() + SUPERVISION_PERIOD
             with self._lock:
                 for drive in self.drives.values():
-                    drive.supervise_master()
+                    drive.supervise_master(stalled=late > STALLED_TIMER)
 
     # --- pacing ---------------------------------------------------------------------------------
     def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
