@@ -171,8 +171,24 @@ def _axis(table: Table, name: str) -> AxisConfig:
         raise table.error("positioning", '"auto" or "relative" on a limited axis (modulo is for continuous '
                           "rotation)", positioning)
     fifo = table.int("interpolation_fifo", minimum=1, maximum=2**32 - 1) if table.has("interpolation_fifo") else None
+    stated = {key: _unit(table, f"{key}_unit", key, counts) for key in ("position", "velocity", "acceleration")}
     return AxisConfig(name, node_id, counts, continuous, travel, max_rate, max_accel, max_jerk, window, settle,
-                      fe_window, fe_timeout, homing_method, homing_rate, home_offset, mapping, eds, positioning, fifo)
+                      fe_window, fe_timeout, homing_method, homing_rate, home_offset, mapping, eds, positioning, fifo,
+                      stated["position"], stated["velocity"], stated["acceleration"])
+
+
+def _unit(table: Table, key: str, quantity: str, counts_per_rev: int) -> str | None:
+    """A drive unit the station states (checked to be one the master can convert), None if it states none."""
+    if not table.has(key):
+        return None
+    from bench.turntable.units import unit_text  # the units belong to the turntable (which reads stations)
+
+    text = table.str(key)
+    try:
+        unit_text(text, counts_per_rev, quantity)
+    except ValueError as exc:
+        raise table.error(key, str(exc), text) from None
+    return text
 
 
 def _site(table: Table) -> Site:

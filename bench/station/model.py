@@ -66,6 +66,12 @@ class AxisConfig:
     interpolation_fifo: int | None = None
     """Set-points the drive's interpolated-position FIFO holds, from its manual, for a drive that does not state it
     in 0x60C4:1 (one that does is held to the smaller of the two); None: as the drive states."""
+    position_unit: str | None = None
+    """The drive's position unit for a drive that states it nowhere (``bench.turntable.units.unit_text``)."""
+    velocity_unit: str | None = None
+    """The drive's velocity unit ("rpm", "increments/s" ...) for a drive that states it nowhere: never guessed."""
+    acceleration_unit: str | None = None
+    """The drive's acceleration unit; None: as the drive states, else its velocity unit per second."""
 
     @property
     def rad_per_count(self) -> float:

@@ -225,7 +225,8 @@ class Axis:
             return value % self.setup.modulus
         raw = self._raw if self._raw is not None else 0
         value = raw + (value - self._unwrapped)
-        if not -2**31 <= value < 2**31:
+        low, high = self.setup.register_range or (-2**31, 2**31 - 1)
+        if not low <= value <= high:
             raise ValueError(value)
         return value
 
@@ -331,7 +332,8 @@ class Axis:
         if profile != self._profile:
             self.write(c.PROFILE_VELOCITY, abs(profile[0]))
             self.write(c.PROFILE_ACCELERATION, profile[1])
-            self.write(c.PROFILE_DECELERATION, profile[1])
+            if self.setup.decelerates:  # optional: without 0x6084 the drive decelerates with 0x6083
+                self.write(c.PROFILE_DECELERATION, profile[1])
             self._profile = profile
 
     def start_move(self, target: int) -> None:

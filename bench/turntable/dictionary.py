@@ -44,15 +44,31 @@ _VARIABLES = [
     (c.SI_UNIT_POSITION, "SI unit position", UNSIGNED32, "rw", 0x00B50000),
     (c.SI_UNIT_VELOCITY, "SI unit velocity", UNSIGNED32, "rw", 0x00B50300),
     (c.POSITIONING_OPTION, "Positioning option code", UNSIGNED16, "rw", 0),
+    (0x6502, "Supported drive modes", UNSIGNED32, "ro", 0x65),  # pp, pv, homing, ip (bits 0, 2, 5, 6)
 ]
 
-_PROBED_VARIABLES = [(c.SI_UNIT_ACCELERATION, "SI unit acceleration", UNSIGNED32, "rw", 0)]
+_PROBED_VARIABLES = [
+    (c.SI_UNIT_ACCELERATION, "SI unit acceleration", UNSIGNED32, "rw", 0),
+    (0x607F, "Max profile velocity", UNSIGNED32, "rw", 0),
+    (0x6089, "Position notation index", INTEGER8, "rw", 0), (0x608A, "Position dimension index", UNSIGNED8, "rw", 0),
+    (0x608B, "Velocity notation index", INTEGER8, "rw", 0), (0x608C, "Velocity dimension index", UNSIGNED8, "rw", 0),
+    (0x608D, "Acceleration notation index", INTEGER8, "rw", 0),
+    (0x608E, "Acceleration dimension index", UNSIGNED8, "rw", 0),
+]
 _PROBED_RECORDS = [  # index, name, sub 1, sub 2, type
     (c.POSITION_RANGE_LIMIT, "Position range limit", "Min position range limit", "Max position range limit", INTEGER32),
     (c.ENCODER_RESOLUTION, "Position encoder resolution", "Encoder increments", "Motor revolutions", UNSIGNED32),
     (c.GEAR_RATIO, "Gear ratio", "Motor revolutions", "Shaft revolutions", UNSIGNED32),
     (c.FEED_CONSTANT, "Feed constant", "Feed", "Shaft revolutions", UNSIGNED32),
+    (0x6093, "Position factor", "Numerator", "Feed constant", UNSIGNED32),
+    (0x6094, "Velocity encoder factor", "Numerator", "Divisor", UNSIGNED32),
+    (0x6097, "Acceleration factor", "Numerator", "Divisor", UNSIGNED32),
 ]
+
+IDENTITY = {1: ("Vendor-ID", 0x00000000), 2: ("Product code", 0x42454E43), 3: ("Revision number", 0x00010000),
+            4: ("Serial number", 0)}
+"""0x1018 of the simulated drive (mandatory in CiA 301): vendor 0 (unassigned), product "BENC"; the serial is
+its node id."""
 
 PDO_COUNT = 4
 
@@ -72,6 +88,11 @@ def drive_dictionary(probed: bool = True) -> ObjectDictionary:
         record.add_member(_variable(first, index, 1, data_type, "rw", 0))
         record.add_member(_variable(second, index, 2, data_type, "rw", 0))
         od.add_object(record)
+    identity = ODRecord("Identity object", 0x1018)
+    identity.add_member(_variable("Highest sub-index", 0x1018, 0, UNSIGNED8, "const", 4))
+    for sub, (name, value) in IDENTITY.items():
+        identity.add_member(_variable(name, 0x1018, sub, UNSIGNED32, "ro", value))
+    od.add_object(identity)
     homing = ODRecord("Homing speeds", c.HOMING_SPEEDS)
     homing.add_member(_variable("Highest sub-index", c.HOMING_SPEEDS, 0, UNSIGNED8, "const", 2))
     homing.add_member(_variable("Speed for switch search", c.HOMING_SPEEDS, 1, UNSIGNED32, "rw", 0))

@@ -23,7 +23,8 @@ import canopen
 from canopen.sdo import SdoAbortedError, SdoCommunicationError
 
 from bench.turntable import cia402 as c
-from bench.turntable.units import DriveUnits, drive_units
+from bench.turntable.commissioning import MAX_PROFILE_VELOCITY, Description, missing, resolution_problems
+from bench.turntable.units import DriveUnits, StatedUnits, drive_units
 
 if TYPE_CHECKING:
     from bench.turntable.axis import Axis
@@ -56,9 +57,19 @@ class DriveSetup:
         """Optional objects the drive does not have, for the log and the status."""
         self.time_stamped = False
         """TPDO 2 carries the drive's 0x1013 time stamp: station time can come from the drive's clock."""
+        self.register_range: tuple[int, int] | None = None
+        """A fixed (read-only) 0x607B range the register wraps at (min, max), None: INT32 or modulo."""
         self.modulus: int | None = None
         """Modulo positioning: the drive's position range (0x607B max - min, position units) is one
         revolution and it takes the shortest way to a target; None: linear, targets relative."""
+        self.description = Description(axis.probe)
+        """What the drive has (its EDS/DCF, or probed), set at each connect."""
+        self.written: list[str] = []
+        """Objects written at connect, for the record."""
+        self.read_only: list[str] = []
+        """Optional objects the drive has read-only, with the value read (never written)."""
+        self.decelerates = True
+        """The drive has a writable 0x6084 profile deceleration (else it decelerates with 0x6083)."""
         self.interpolation_rpdo = None
         """The RPDO carrying 0x60C1:1 (interpolated position set-points), None when the drive has no
         interpolated position mode (trajectories are then refused, naming it)."""
@@ -69,21 +80,31 @@ class DriveSetup:
 
     def configure(self) -> None:
         a, cfg = self.axis, self.axis.config
-        self.absent = []
+        self.absent, self.written, self.read_only = [], [], []
         self.time_stamped = False
+        self.description = Description.of(cfg, a.probe)
+        problems = missing(self.description, cfg, a.master.station.turntable)
+        if problems:
+            raise self._refuse("; ".join(problems))
         self._units()
         self._positioning()
         position = self.units.position_value
-        a.write(c.HEARTBEAT_TIME, round(a.master.heartbeat_period * 1000))
+        self._write(c.HEARTBEAT_TIME, round(a.master.heartbeat_period * 1000))
         self._supervision()
-        a.write(c.QUICK_STOP_OPTION, 2)  # quick-stop ramp, then switch on disabled
-        a.write(c.FOLLOWING_ERROR_WINDOW, position(a.counts(cfg.following_error_window)))
+        self._optional(c.QUICK_STOP_OPTION, 2)  # quick-stop ramp, then switch on disabled
+        self._optional(c.FOLLOWING_ERROR_WINDOW, position(a.counts(cfg.following_error_window)))
         a.fe_timeout_on_drive = self._optional(c.FOLLOWING_ERROR_TIMEOUT, round(cfg.following_error_timeout * 1000))
-        a.write(c.POSITION_WINDOW, max(1, position(a.counts(cfg.position_window))))
+        self._optional(c.POSITION_WINDOW, max(1, position(a.counts(cfg.position_window))))
         self._optional(c.POSITION_WINDOW_TIME, 0)  # the master does the settle timing itself
+        self.decelerates = self.description.has(c.PROFILE_DECELERATION) and \
+            self.description.writable(c.PROFILE_DECELERATION)  # absent: the drive decelerates with 0x6083
+        if not self.decelerates:
+            self.absent.append(f"0x{c.PROFILE_DECELERATION:04X}")
         a._profile = None
         a.set_profile(cfg.max_rate, cfg.max_accel)
-        a.write(c.QUICK_STOP_DECELERATION, self.units.acceleration_value(a.counts(QUICK_STOP_DECEL_FACTOR * cfg.max_accel)))
+        self._optional(c.QUICK_STOP_DECELERATION,
+                       self.units.acceleration_value(a.counts(QUICK_STOP_DECEL_FACTOR * cfg.max_accel)))
+        self._optional(MAX_PROFILE_VELOCITY, abs(self.units.velocity_value(a.counts(cfg.max_rate))))
         self._homing()
         if cfg.max_jerk is not None:
             self._optional(c.PROFILE_JERK, self.units.acceleration_value(a.counts(cfg.max_jerk)), 1)
@@ -98,52 +119,71 @@ class DriveSetup:
         """What connect chose and found: units, positioning, mapping, absent objects."""
         positioning = "linear, relative targets" if self.modulus is None else f"modulo {self.modulus} per revolution"
         fifo = "" if self.ip_buffer_size is None else f"; interpolation FIFO {self.ip_buffer_size} set-points"
-        return (f"units {self.units.description}; positioning {positioning}; PDO mapping {self.axis.config.pdo_mapping}"
-                f"{fifo}; absent {', '.join(self.absent) or 'none'}")
+        read_only = "" if not self.read_only else f"; read-only {', '.join(self.read_only)}"
+        return (f"units {self.units.description}; positioning {positioning}; PDO mapping "
+                f"{self.axis.config.pdo_mapping}{fifo}; absent {', '.join(self.absent) or 'none'}{read_only}; "
+                f"described by {self.description.source}")
 
     # --- probing ---------------------------------------------------------------------------------
-    def _optional(self, index: int, value: int, subindex: int | None = None) -> bool:
-        """Write an optional object if the drive has it; True if written."""
-        if self.axis.probe(index, subindex) is None:
-            self.absent.append(f"0x{index:04X}" + (f":{subindex}" if subindex is not None else ""))
-            return False
+    def _write(self, index: int, value: int, subindex: int | None = None) -> None:
+        """Write an object the drive has (the description says so), and note it for the record."""
         self.axis.write(index, value, subindex)
+        self.description.forget(index, subindex)
+        self.written.append(_name(index, subindex))
+
+    def _optional(self, index: int, value: int, subindex: int | None = None) -> bool:
+        """Write an optional object where the drive has it and it is writable (a read-only one is read and
+        noted, never written); True if written."""
+        if not self.description.has(index, subindex):
+            self.absent.append(_name(index, subindex))
+            return False
+        if not self.description.writable(index, subindex):
+            self.read_only.append(f"{_name(index, subindex)} = {self.description.value(index, subindex)}")
+            return False
+        self._write(index, value, subindex)
         return True
 
     def _refuse(self, what: str):
         return self.axis.master.fail(self.axis.name, what)
 
     def _units(self) -> None:
-        a = self.axis
+        a, cfg = self.axis, self.axis.config
+        stated = StatedUnits(cfg.position_unit, cfg.velocity_unit, cfg.acceleration_unit)
         try:
-            self.units = drive_units(a.probe, a.config.counts_per_rev)
+            self.units = drive_units(self.description.value, cfg.counts_per_rev, stated)
         except ValueError as exc:
             raise self._refuse(f"drive units not honoured: {exc}") from None
         step = 1.0 / self.units.position  # counts per position unit
-        if step / 2.0 > a.counts(a.config.position_window):
+        if step / 2.0 > a.counts(cfg.position_window):
+            hint = (f"; set the feed constant 0x6092 to {cfg.counts_per_rev}:1 (increments per revolution) in the "
+                    "drive, or state its position unit" if self.units.sources[0].startswith("0x6092") else "")
             raise self._refuse(f"the drive's position unit ({self.units.description.split(',')[0]}, {step:.4g} "
-                               f"counts) is too coarse for the position window ({a.counts(a.config.position_window)} "
-                               "counts): a target could never settle")
+                               f"counts) is too coarse for the position window ({a.counts(cfg.position_window)} "
+                               f"counts): a target could never settle{hint}")
+        for problem in resolution_problems(self.units, cfg):
+            raise self._refuse(problem)
 
     def _positioning(self) -> None:
-        """Modulo where asked for (or, with "auto", on a continuous axis whose drive has 0x60F2 and
-        0x607B), else linear with relative targets; either way written and read back."""
-        a, cfg = self.axis, self.axis.config
-        option = a.probe(c.POSITIONING_OPTION)
-        limits = a.probe(c.POSITION_RANGE_LIMIT, 1)  # a range wraps position actual even without 0x60F2
+        """Modulo where asked for (or, with "auto", on a continuous axis whose drive has 0x60F2 and a writable
+        0x607B), else linear with relative targets; either way written and read back. A read-only 0x607B is
+        read: a fixed range is where the register wraps (the master counts the turns across it)."""
+        a, cfg, d = self.axis, self.axis.config, self.description
+        option = d.value(c.POSITIONING_OPTION) if d.has(c.POSITIONING_OPTION) else None
+        limits = d.value(c.POSITION_RANGE_LIMIT, 1) if d.has(c.POSITION_RANGE_LIMIT, 1) else None
+        fixed = limits is not None and not (d.writable(c.POSITION_RANGE_LIMIT, 1) and d.writable(c.POSITION_RANGE_LIMIT, 2))
         per_rev = self.units.position * cfg.counts_per_rev
         span = round(per_rev)
         whole = math.isclose(per_rev, span, rel_tol=0.0, abs_tol=1e-6)
-        capable = option is not None and limits is not None and whole
+        capable = option is not None and limits is not None and not fixed and whole
         modulo = cfg.positioning == "modulo" or (cfg.positioning == "auto" and cfg.continuous and capable)
-        self.modulus = None
+        self.modulus, self.register_range = None, None
         if modulo:
-            if option is None or limits is None:
-                missing = " and ".join(name for name, value in (("0x60F2", option), ("0x607B", limits))
-                                       if value is None)
-                raise self._refuse(f'positioning = "modulo" needs the positioning option code 0x60F2 and the '
-                                   f'position range limit 0x607B; the drive lacks {missing} (use "relative": '
-                                   "targets relative to the actual position)")
+            if option is None or limits is None or fixed:
+                lacks = " and ".join(name for name, value in (("0x60F2", option), ("0x607B", limits)) if value is None)
+                raise self._refuse(f'positioning = "modulo" needs the positioning option code 0x60F2 and a writable '
+                                   f"position range limit 0x607B; the drive {'has 0x607B read-only' if fixed else ''}"
+                                   f'{"lacks " + lacks if lacks else ""} (use "relative": targets relative to the '
+                                   "actual position)")
             if not whole:
                 raise self._refuse(f'positioning = "modulo" needs a whole number of position units per '
                                    f"revolution for 0x607B; the drive's unit gives {per_rev:.9g}")
@@ -152,9 +192,34 @@ class DriveSetup:
             self.modulus = span
             return
         if option is not None and option & ROTARY_BITS:
+            if not d.writable(c.POSITIONING_OPTION):
+                raise self._refuse(f"positioning option code 0x60F2 = 0x{option:04X} is read-only with its rotary "
+                                   "bits set: the drive positions modulo, which the bench cannot turn off")
             self._set_option(option & ~ROTARY_BITS)
-        if limits is not None and (limits, a.probe(c.POSITION_RANGE_LIMIT, 2)) != (0, 0):
-            self._set_range(0, 0)  # no wrap inside the drive: the master counts the turns
+        if limits is not None:
+            self._linear_range(limits, fixed)
+
+    def _linear_range(self, low: int, fixed: bool) -> None:
+        """No wrap inside the drive (0x607B = 0/0, written); a fixed range is read and accepted where the
+        axis's travel lies inside it (the register then wraps at its ends)."""
+        a, cfg, d = self.axis, self.axis.config, self.description
+        high = d.value(c.POSITION_RANGE_LIMIT, 2) or 0
+        if not fixed:
+            if (low, high) != (0, 0):
+                self._set_range(0, 0)  # no wrap inside the drive: the master counts the turns
+            return
+        self.read_only.append(f"0x607B = {low}..{high}")
+        if (low, high) in ((0, 0), (-2**31, 2**31 - 1)):
+            return
+        if high <= low:
+            raise self._refuse(f"position range limit 0x607B is read-only at {low}..{high}: not a range")
+        self.register_range = (low, high)
+        if cfg.travel is not None:
+            ends = [self.units.position_value(a.counts(end)) for end in cfg.travel]
+            if not low <= min(ends) <= max(ends) <= high:
+                raise self._refuse(f"position range limit 0x607B is read-only at {low}..{high} and the travel "
+                                   f"({ends[0]}..{ends[1]} in position units) leaves it: the register would wrap "
+                                   "inside the travel")
 
     def _set_range(self, low: int, high: int) -> None:
         a = self.axis
@@ -173,26 +238,27 @@ class DriveSetup:
                                f"0x{shown:04X}")
 
     def wrap(self, delta: int) -> int:
-        """A change of the drive's position register, as the distance it stands for."""
-        if self.modulus is None:
+        """A change of the drive's position register, as the distance it stands for (its register wraps at
+        INT32, at its modulo range, or at a fixed read-only range, read as max = min)."""
+        span = self.modulus or (None if self.register_range is None else self.register_range[1] - self.register_range[0])
+        if span is None:
             return c.wrap_int32(delta)
-        half = self.modulus // 2
-        return (delta + half) % self.modulus - half
+        half = span // 2
+        return (delta + half) % span - half
 
     def _supervision(self) -> None:
-        a, tt = self.axis, self.axis.master.station.turntable
+        """0x6007 and 0x1016:1 where the drive has both (:func:`missing` refused a drive without them when the
+        station requires them)."""
+        a, tt, d = self.axis, self.axis.master.station.turntable, self.description
         if tt.drive_supervision <= 0:
             return
         entry = tt.master_node_id << 16 | round(tt.drive_supervision * 1000)
-        if a.probe(c.CONSUMER_HEARTBEAT, 1) is None or a.probe(c.ABORT_CONNECTION) is None:
-            if tt.supervision_required:
-                raise self._refuse("the drive has no consumer heartbeat 0x1016:1 or abort connection option "
-                                   "0x6007, so it cannot stop by itself if the bench dies; set [turntable] "
-                                   "drive_supervision_mode = \"if_supported\" to run it unsupervised")
-            self.absent.append("0x1016/0x6007")
+        if not (d.has(c.CONSUMER_HEARTBEAT, 1) and d.has(c.ABORT_CONNECTION)):
+            self.absent += [_name(i, s) for i, s in ((c.CONSUMER_HEARTBEAT, 1), (c.ABORT_CONNECTION, None))
+                            if not d.has(i, s)]
             return
-        a.write(c.ABORT_CONNECTION, tt.abort_connection)
-        a.write(c.CONSUMER_HEARTBEAT, entry, 1)
+        self._write(c.ABORT_CONNECTION, tt.abort_connection)
+        self._write(c.CONSUMER_HEARTBEAT, entry, 1)
         a.supervised = True
 
     def _homing(self) -> None:
@@ -204,15 +270,19 @@ class DriveSetup:
             raise self._refuse(f"the drive refuses homing method {cfg.homing_method} (0x6098): {exc}") from None
         except SdoCommunicationError as exc:
             raise self._refuse(f"SDO time-out writing 0x6098 ({exc})") from None
+        self.written.append(_name(c.HOMING_METHOD, None))
         speed = self.units.velocity_value(a.counts(cfg.homing_rate))
-        a.write(c.HOMING_SPEEDS, speed, 1)  # search for switch
-        a.write(c.HOMING_SPEEDS, speed, 2)  # search for zero (index pulse / switch edge)
-        a.write(c.HOMING_ACCELERATION, self.units.acceleration_value(a.counts(cfg.max_accel)))
-        if cfg.home_offset is not None:
-            a.write(c.HOME_OFFSET, self.units.position_value(cfg.home_offset))
+        self._optional(c.HOMING_SPEEDS, speed, 1)  # search for switch (required where the method searches)
+        self._optional(c.HOMING_SPEEDS, speed, 2)  # search for zero (index pulse / switch edge)
+        self._optional(c.HOMING_ACCELERATION, self.units.acceleration_value(a.counts(cfg.max_accel)))
+        if cfg.home_offset is not None and self.description.writable(c.HOME_OFFSET):
+            self._write(c.HOME_OFFSET, self.units.position_value(cfg.home_offset))
             a.home_offset = cfg.home_offset
         else:
-            stored = a.probe(c.HOME_OFFSET)
+            stored = self.description.value(c.HOME_OFFSET)
+            if cfg.home_offset is not None and self.units.position_counts(stored or 0) != cfg.home_offset:
+                raise self._refuse(f"home offset 0x607C is read-only at {stored}; the station's home_offset_counts "
+                                   f"is {cfg.home_offset} (leave it out to use the drive's)")
             a.home_offset = self.units.position_counts(stored or 0)
         value = self.units.position_value(a.home_offset)
         if self.modulus is not None and not 0 <= value < self.modulus:
@@ -222,7 +292,7 @@ class DriveSetup:
     def _interpolation_fifo(self) -> int | None:
         """0x60C4:1 maximum buffer size, or the station file's ``interpolation_fifo`` where the drive does not state
         it (the smaller where both do: a point sent to a full FIFO is lost); None where neither says."""
-        stated = self.axis.probe(c.IP_BUFFER, 1)
+        stated = self.description.value(c.IP_BUFFER, 1)
         if stated is None:
             self.absent.append(f"0x{c.IP_BUFFER:04X}:1")
         known = [n for n in (stated, self.axis.config.interpolation_fifo) if n is not None]
@@ -232,10 +302,12 @@ class DriveSetup:
     def _written_pdos(self) -> None:
         a = self.axis
         self.time_stamped = a.master.pacing.drive_time or (
-            a.master.station.turntable.drive_time_stamps and a.probe(c.TIME_STAMP) is not None)
+            a.master.station.turntable.drive_time_stamps and self.description.value(c.TIME_STAMP) is not None
+            and self.description.mappable(c.TIME_STAMP))
         second = [c.VELOCITY_ACTUAL, c.TIME_STAMP] if self.time_stamped else [c.VELOCITY_ACTUAL]
         self._write_map(a.node.tpdo, {1: WRITTEN_TPDOS[1], 2: second}, 1)
-        interpolates = a.probe(c.IP_DATA_RECORD, 1) is not None  # optional: mode 7 only where the drive has it
+        interpolates = self.description.has(c.IP_DATA_RECORD, 1) and self.description.mappable(c.IP_DATA_RECORD, 1) \
+            and self.description.has(0x1402, 1)  # optional: mode 7 only where the drive has it (and a third RPDO)
         self._write_map(a.node.rpdo, {**WRITTEN_RPDOS, **({3: [(c.IP_DATA_RECORD, 1)]} if interpolates else {})}, 255)
         self.position_rpdo, self.velocity_rpdo = a.node.rpdo[1], a.node.rpdo[2]
         self.interpolation_rpdo = a.node.rpdo[3] if interpolates else None
@@ -243,6 +315,8 @@ class DriveSetup:
 
     def _write_map(self, pdos, layout: dict[int, list[int | tuple[int, int]]], trans_type: int) -> None:
         for number, pdo in pdos.map.items():
+            if not self.description.has(pdo.com_record.od.index, 1):
+                continue  # a PDO the drive does not have (its EDS says so)
             pdo.clear()
             pdo.cob_id = pdo.predefined_cob_id
             pdo.enabled = number in layout
@@ -325,3 +399,7 @@ def _describe(node) -> str:
         for number, pdo in getattr(node, kind).map.items():
             parts.append(f"{kind.upper()}{number}={'+'.join(_layout(pdo)) or '-'}")
     return ", ".join(parts)
+
+
+def _name(index: int, subindex: int | None) -> str:
+    return f"0x{index:04X}" + (f":{subindex}" if subindex is not None else "")

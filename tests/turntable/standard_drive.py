@@ -89,10 +89,12 @@ class StandardDrive:
                  optional: tuple[int, ...] = (0x6066, 0x6068), switch_at: int = 5000,
                  homing_methods: tuple[int, ...] = (*range(17, 31), 35, 37), seed: int = 0,
                  units: dict[int, int | tuple[int, int]] | None = None,
-                 scales: tuple[float, float, float] = (1.0, 1.0, 1.0), modulo: bool = False) -> None:
+                 scales: tuple[float, float, float] = (1.0, 1.0, 1.0), modulo: bool = False,
+                 velocity_stated: bool = True) -> None:
         """``units``: the unit objects (0x60A8/0x60A9/0x60AA values, 0x608F/0x6091/0x6092 ratios) the drive
         states; ``scales``: what its user units are, as user units per count (per count/s, per count/s^2);
-        ``modulo``: it has 0x607B and 0x60F2."""
+        ``modulo``: it has 0x607B and 0x60F2; ``velocity_stated``: a drive whose velocity is in counts/s says so
+        in 0x60A9 (else it states its velocity unit nowhere)."""
         self.network, self.id = network, node_id
         self.static_pdo = static_pdo
         units = dict(units or {})
@@ -102,6 +104,8 @@ class StandardDrive:
             prefix = prefix - 256 if prefix >= 128 else prefix
             self.per_count_s = self.acc_scale = 60.0 / 8388608 / 10.0 ** prefix  # rev/min, 2^23 counts/rev
             units[0x60A9] = velocity_unit
+        if velocity_stated and scales[1] == 1.0 and not {0x60A9, 0x6094} & set(units):
+            units[0x60A9] = 0x00B50300  # increments per second
         extra = tuple(units) + ((0x607B, 0x60F2) if modulo else ())
         self.node = canopen.LocalNode(node_id, dictionary(static_pdo, optional + extra, node_id))
         network.add_node(self.node)

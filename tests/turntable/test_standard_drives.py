@@ -130,7 +130,9 @@ def test_a_foreign_operational_node_is_left_untouched(bench, tmp_path):
 
 
 def test_a_static_pdo_mapping_from_the_published_eds_is_read_and_verified(bench):
-    replace = {f"node_id = {k}\n": f'node_id = {k}\npdo_mapping = "static"\neds = "{EDS}"\n' for k in (1, 2, 3)}
+    replace = {f"node_id = {k}\n": f'node_id = {k}\npdo_mapping = "static"\neds = "{EDS}"\n'
+                                   'velocity_unit = "increments/s"\n' for k in (1, 2, 3)}
+    replace["[turntable]\n"] = '[turntable]\ndrive_supervision_mode = "if_supported"\n'  # the EDS has no 0x6007
     table, drives, _ = bench(options={n: {"static_pdo": True, "optional": ()} for n in ("outer", "middle", "inner")},
                              station_replace=replace)
     result = table.move_to(outer=math.radians(30.0), inner=math.radians(-15.0))
