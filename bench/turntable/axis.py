@@ -25,6 +25,9 @@ from bench.turntable.drive_setup import DriveSetup
 if TYPE_CHECKING:
     from bench.turntable.master import Master
 
+READ_ONLY_ABORT = 0x06010002
+"""CiA 301 SDO abort code: attempt to write a read-only object."""
+
 STATE_TIMEOUT = 0.5
 """Station seconds a drive may take for a state, mode or handshake step."""
 
@@ -105,6 +108,23 @@ class Axis:
     def read(self, index: int, subindex: int | None = None) -> int:
         target = self.node.sdo[index] if subindex is None else self.node.sdo[index][subindex]
         return self._sdo(lambda: target.raw, f"reading 0x{index:04X}")
+
+    def try_write(self, index: int, value: int, subindex: int | None = None) -> bool:
+        """Write an object the drive may have read-only: False if it refuses as read-only (abort 0x06010002), a
+        fault for any other refusal."""
+        if self.master.fault is not None:
+            raise self.master.latched()
+        target = self.node.sdo[index] if subindex is None else self.node.sdo[index][subindex]
+        try:
+            with self._sdo_lock:
+                target.raw = value
+            return True
+        except SdoAbortedError as exc:
+            if exc.code == READ_ONLY_ABORT:
+                return False
+            raise self.master.fail(self.name, f"SDO abort writing 0x{index:04X}: {exc}") from None
+        except SdoCommunicationError as exc:
+            raise self.master.fail(self.name, f"SDO time-out writing 0x{index:04X} ({exc})") from None
 
     def probe(self, index: int, subindex: int | None = None) -> int | None:
         """An optional object's value, or None when the drive lacks it (an SDO abort: never assumed)."""

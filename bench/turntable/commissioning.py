@@ -23,6 +23,7 @@ from canopen.objectdictionary import ODArray, ODRecord
 
 from bench.station import AxisConfig, TurntableConfig
 from bench.turntable import cia402 as c
+from bench.turntable.units import StatedUnits, drive_units
 
 Probe = Callable[[int, "int | None"], "int | None"]
 
@@ -222,3 +223,66 @@ def slowest_rate(units, cfg: AxisConfig) -> float:
     """The slowest rate (rad/s) the drive's velocity unit commands within :data:`RATE_TOLERANCE` everywhere
     above it: one unit step / tolerance."""
     return 0.5 / units.velocity / RATE_TOLERANCE * cfg.rad_per_count
+
+
+OPTIONAL_SETTINGS = (
+    (c.QUICK_STOP_OPTION, None, "quick stop option code (2: ramp, then disabled)"),
+    (c.FOLLOWING_ERROR_WINDOW, None, "following error window"),
+    (c.FOLLOWING_ERROR_TIMEOUT, None, "following error time out (else the master times bit 13)"),
+    (c.POSITION_WINDOW, None, "position window"), (c.POSITION_WINDOW_TIME, None, "position window time (0)"),
+    (c.PROFILE_DECELERATION, None, "profile deceleration (else the drive decelerates with 0x6083)"),
+    (c.QUICK_STOP_DECELERATION, None, "quick stop deceleration"),
+    (MAX_PROFILE_VELOCITY, None, "max profile velocity (from max_rate_deg_s: the drive caps any command)"),
+    (c.HOMING_SPEEDS, 1, "homing speed (switch)"), (c.HOMING_SPEEDS, 2, "homing speed (zero)"),
+    (c.HOMING_ACCELERATION, None, "homing acceleration"), (c.PROFILE_JERK, 1, "profile jerk"),
+    (c.POSITION_RANGE_LIMIT, 1, "position range limit (modulo, or 0/0)"),
+    (c.POSITIONING_OPTION, None, "positioning option code (rotary bits)"),
+    (c.CONSUMER_HEARTBEAT, 1, "consumer heartbeat time (the bench's heartbeat)"),
+    (c.ABORT_CONNECTION, None, "abort connection option code"),
+    (c.IP_BUFFER, 1, "interpolation buffer size (read)"),
+)
+REQUIRED_WRITES = (c.HEARTBEAT_TIME, c.PROFILE_VELOCITY, c.PROFILE_ACCELERATION, c.HOMING_METHOD)
+
+
+def report(description: Description, cfg: AxisConfig, tt: TurntableConfig) -> dict:
+    """What ``bench table commission`` shows for one axis: what the drive has, what the bench uses and writes,
+    the units and their resolution against what the station asks, what is missing and what would make it run.
+    Reads only (SDO uploads, or nothing where the EDS says the drive lacks an object)."""
+    optional = {"write": [], "read-only": [], "absent": []}
+    for index, sub, name in OPTIONAL_SETTINGS:
+        label = f"0x{index:04X}" + (f":{sub}" if sub is not None else "") + f" {name}"
+        kind = ("absent" if not description.has(index, sub) else
+                "write" if description.writable(index, sub) else "read-only")
+        optional[kind].append(label + (f" = {description.value(index, sub)}" if kind == "read-only" else ""))
+    result = {"description": description.source, "digest": description.digest, "identity": identity(description),
+              "device_type": _hex(description.value(0x1000)), "supported_modes": _hex(description.value(SUPPORTED_MODES)),
+              "required_writes": [f"0x{i:04X}" for i in REQUIRED_WRITES], "optional": optional,
+              "missing": missing(description, cfg, tt)}
+    try:
+        units = drive_units(description.value, cfg.counts_per_rev,
+                            StatedUnits(cfg.position_unit, cfg.velocity_unit, cfg.acceleration_unit))
+    except ValueError as exc:
+        result["units"] = None
+        result["missing"].append(f"units: {exc}")
+        return result
+    step = 1.0 / units.position
+    result["units"] = {"position": units.description.split(", ")[0], "velocity": units.description.split(", ")[1],
+                       "acceleration": units.description.split(", ")[2], "from": list(units.sources)}
+    arcsec = math.degrees(cfg.rad_per_count) * 3600.0
+    result["resolution"] = {
+        "position_step_arcsec": step * arcsec, "position_window_arcsec": math.degrees(cfg.position_window) * 3600.0,
+        "velocity_step_deg_s": math.degrees(cfg.rad_per_count / units.velocity),
+        "slowest_rate_within_0.1%_deg_s": math.degrees(slowest_rate(units, cfg)),
+        "max_rate_deg_s": math.degrees(cfg.max_rate), "max_rate_error": units.velocity_error(cfg.max_rate / cfg.rad_per_count),
+        "homing_rate_error": units.velocity_error(cfg.homing_rate / cfg.rad_per_count),
+        "max_accel_deg_s2": math.degrees(cfg.max_accel),
+        "max_accel_error": units.acceleration_error(cfg.max_accel / cfg.rad_per_count)}
+    if step / 2.0 > cfg.position_window / cfg.rad_per_count:
+        result["missing"].append(f"the position unit ({result['units']['position']}) is coarser than twice the "
+                                 "position window")
+    result["missing"] += resolution_problems(units, cfg)
+    return result
+
+
+def _hex(value: int | None) -> str | None:
+    return None if value is None else f"0x{value:08X}"

@@ -204,9 +204,11 @@ class DriveSetup:
         axis's travel lies inside it (the register then wraps at its ends)."""
         a, cfg, d = self.axis, self.axis.config, self.description
         high = d.value(c.POSITION_RANGE_LIMIT, 2) or 0
+        if not fixed and (low, high) != (0, 0):  # no wrap inside the drive: the master counts the turns
+            fixed = not a.try_write(c.POSITION_RANGE_LIMIT, 0, 1)  # probed: read-only only shows on a write
+            if not fixed:
+                self._set_range(0, 0)
         if not fixed:
-            if (low, high) != (0, 0):
-                self._set_range(0, 0)  # no wrap inside the drive: the master counts the turns
             return
         self.read_only.append(f"0x607B = {low}..{high}")
         if (low, high) in ((0, 0), (-2**31, 2**31 - 1)):
@@ -300,18 +302,59 @@ class DriveSetup:
 
     # --- PDOs ------------------------------------------------------------------------------------
     def _written_pdos(self) -> None:
+        """The bench's mapping, laid into the PDOs the drive has, each within its number of mapping entries (an
+        EDS may give a PDO fewer than eight) and 64 bits: the sample's objects in order over the TPDOs, each RPDO's
+        group (controlword + target position together) into the next RPDO that holds it."""
         a = self.axis
         self.time_stamped = a.master.pacing.drive_time or (
             a.master.station.turntable.drive_time_stamps and self.description.value(c.TIME_STAMP) is not None
             and self.description.mappable(c.TIME_STAMP))
-        second = [c.VELOCITY_ACTUAL, c.TIME_STAMP] if self.time_stamped else [c.VELOCITY_ACTUAL]
-        self._write_map(a.node.tpdo, {1: WRITTEN_TPDOS[1], 2: second}, 1)
-        interpolates = self.description.has(c.IP_DATA_RECORD, 1) and self.description.mappable(c.IP_DATA_RECORD, 1) \
-            and self.description.has(0x1402, 1)  # optional: mode 7 only where the drive has it (and a third RPDO)
-        self._write_map(a.node.rpdo, {**WRITTEN_RPDOS, **({3: [(c.IP_DATA_RECORD, 1)]} if interpolates else {})}, 255)
-        self.position_rpdo, self.velocity_rpdo = a.node.rpdo[1], a.node.rpdo[2]
-        self.interpolation_rpdo = a.node.rpdo[3] if interpolates else None
-        self.last_tpdo = a.node.tpdo[2].cob_id
+        sample = [*WRITTEN_TPDOS[1], *WRITTEN_TPDOS[2]] + ([c.TIME_STAMP] if self.time_stamped else [])
+        tpdos = self._layout(a.node.tpdo, [[entry] for entry in sample], 0x1A00)
+        groups = [WRITTEN_RPDOS[1], WRITTEN_RPDOS[2]]
+        rpdos = None
+        if self.description.has(c.IP_DATA_RECORD, 1) and self.description.mappable(c.IP_DATA_RECORD, 1):
+            rpdos = self._layout(a.node.rpdo, groups + [[(c.IP_DATA_RECORD, 1)]], 0x1600, whole=True)
+        interpolates = rpdos is not None  # optional: mode 7 only where the drive has it and an RPDO for it
+        rpdos = rpdos or self._layout(a.node.rpdo, groups, 0x1600, whole=True)
+        if tpdos is None or rpdos is None:
+            raise self._refuse(f"the drive's PDOs cannot hold the bench's mapping ({_describe_capacity(self)}): set "
+                               'pdo_mapping = "static" if its own mapping carries what the bench needs')
+        self._write_map(a.node.tpdo, tpdos, 1)
+        self._write_map(a.node.rpdo, rpdos, 255)
+        numbers = sorted(rpdos)
+        self.position_rpdo, self.velocity_rpdo = a.node.rpdo[numbers[0]], a.node.rpdo[numbers[1]]
+        self.interpolation_rpdo = a.node.rpdo[numbers[2]] if interpolates else None
+        self.last_tpdo = a.node.tpdo[max(tpdos)].cob_id
+
+    def _capacity(self, mapping_index: int) -> int:
+        """Mapping entries a PDO holds: the EDS's sub-indices of its mapping record, 8 where probed; 0 if absent."""
+        if not self.description.has(mapping_index - 0x200, 1):
+            return 0
+        record = self.description.od[mapping_index] if self.description.od is not None else None
+        return 8 if record is None else min(8, max(record.subindices))
+
+    def _layout(self, pdos, groups: list[list], mapping_base: int, whole: bool = False) -> dict[int, list] | None:
+        """PDO number -> entries: ``groups`` in order, a group kept in one PDO when ``whole`` (else spread);
+        None if they do not fit."""
+        layout: dict[int, list] = {}
+        numbers = iter(sorted(pdos.map))
+        number, room, bits = None, 0, 0
+        for group in groups:
+            size = sum(self._bits(entry) for entry in group)
+            while number is None or len(group) > room or bits + size > 64 or (whole and number in layout):
+                number = next(numbers, None)
+                if number is None:
+                    return None
+                room, bits = self._capacity(mapping_base + number - 1), 0
+            layout.setdefault(number, []).extend(group)
+            room, bits = room - len(group), bits + size
+        return layout
+
+    def _bits(self, entry) -> int:
+        index, sub = entry if isinstance(entry, tuple) else (entry, None)
+        node = self.axis.node.sdo[index] if sub is None else self.axis.node.sdo[index][sub]
+        return len(node.od.encode_raw(0)) * 8
 
     def _write_map(self, pdos, layout: dict[int, list[int | tuple[int, int]]], trans_type: int) -> None:
         for number, pdo in pdos.map.items():
@@ -323,6 +366,8 @@ class DriveSetup:
             pdo.trans_type = trans_type
             for entry in layout.get(number, []):
                 pdo.add_variable(*(entry if isinstance(entry, tuple) else (entry,)))
+            if not layout.get(number) and self._capacity(pdo.map_array.od.index) == 0:
+                continue
             self.axis._sdo(pdo.save, f"mapping PDO 0x{pdo.cob_id:03X}")
 
     def _static_pdos(self) -> None:
@@ -403,3 +448,8 @@ def _describe(node) -> str:
 
 def _name(index: int, subindex: int | None) -> str:
     return f"0x{index:04X}" + (f":{subindex}" if subindex is not None else "")
+
+
+def _describe_capacity(setup: DriveSetup) -> str:
+    return ", ".join(f"{kind}{n + 1} {setup._capacity(base + n)} entries" for kind, base in (("TPDO", 0x1A00), ("RPDO", 0x1600))
+                     for n in range(4))

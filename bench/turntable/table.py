@@ -14,6 +14,7 @@ from bench.station import AXIS_NAMES, Station
 from bench.turntable import cia402 as c
 from bench.turntable import limits
 from bench.turntable.axis import STATE_TIMEOUT, Axis, profile_time
+from bench.turntable.commissioning import RATE_TOLERANCE, velocity_problem
 from bench.turntable.cia402 import PowerState
 from bench.turntable.master import Master
 from bench.turntable.reference import ReferenceAttitude, reference_attitude
@@ -27,8 +28,12 @@ STOPPED_RATE = 1e-5
 RATE_WINDOW = 1.0
 """Station seconds of position samples a reached rate is judged on."""
 
-RATE_TOLERANCE = 1e-3
-"""Relative deviation of the measured rate from the command accepted as reached (with its uncertainty)."""
+PLAUSIBLE = 0.05
+"""Relative deviation of the motion from its command, right after the ramp, beyond which the table is quick-stopped
+at once (a drive turning at a wrong speed, whatever it reports), long before the rate check would judge it."""
+
+GUARD_WINDOW = 0.1
+"""Station seconds of position samples the plausibility guard judges the motion on, from the end of the ramp."""
 
 MODULO_LEG = 0.4
 """Longest leg of a move on a modulo drive, revolutions: shortest way is unambiguous below one half."""
@@ -36,6 +41,10 @@ MODULO_LEG = 0.4
 LEG_HANDOVER = 0.05
 """Distance to a leg's goal (revolutions) at which the next leg is sent: the next goal is then
 less than half a revolution away whatever the axis does meanwhile."""
+
+RATE_WINDOW_MAX = 8.0
+"""Longest window (station s) a rate is judged on: a window whose own uncertainty exceeds the tolerance is doubled
+up to it (sample times scattered by a busy host), rather than the rate refused."""
 
 RATE_TRIES = 5
 """Windows a rate may take to be judged reached after the ramp, before the command faults."""
@@ -268,21 +277,49 @@ class Turntable:
         limits.check_continuous(cfg)
         limits.check_rate(cfg, rate)
         limits.check_accel(cfg, axis_accel)
+        problem = velocity_problem(axis.setup.units, cfg, rate, "rate", c.TARGET_VELOCITY)
+        if problem is not None:  # before any frame: the drive would turn at another rate
+            raise limits.SoftLimitError(axis_name, "rate", problem, math.degrees(rate))
         self._ready(axis)
         axis.set_profile(cfg.max_rate, axis_accel)
         ramp = abs(rate - axis.rate()) / axis_accel + (axis_accel / cfg.max_jerk if cfg.max_jerk else 0.0)
         axis.start_rate(round(rate / cfg.rad_per_count))
-        self._wait_for(ramp + 0.1)
+        self._wait_for(ramp + 2.0 * self.master.sync_period)
+        self._guard(axis, rate)
         tolerance = RATE_TOLERANCE * abs(rate) + STOPPED_RATE
-        result = None
+        result, window = None, RATE_WINDOW
         for _ in range(RATE_TRIES):
-            result = self.measure_rate(axis_name, RATE_WINDOW)
+            result = self.measure_rate(axis_name, window)
             result = RateResult(axis_name, rate, result.measured, result.uncertainty, result.window)
             if abs(result.measured - rate) + 2.0 * result.uncertainty <= tolerance:
                 return result
+            if abs(result.measured - rate) <= tolerance < 2.0 * result.uncertainty + abs(result.measured - rate):
+                window = min(2.0 * window, RATE_WINDOW_MAX)  # the check's own scatter decides: measure longer
         raise self.master.fail(axis_name, f"rate {math.degrees(rate):g} deg/s not reached: measured "
                                f"{math.degrees(result.measured):.6f} deg/s (u = {math.degrees(result.uncertainty):.2g}) "
                                f"over {result.window:.3f} s, {RATE_TRIES} windows after the ramp")
+
+    def _guard(self, axis: Axis, rate: float) -> None:
+        """Quick-stop at once if, right after its ramp, the axis turns more than :data:`PLAUSIBLE` off ``rate``
+        (rad/s) by its position actual over :data:`GUARD_WINDOW`, or by the mean of its velocity actual 0x606C
+        there (beyond three standard errors of that mean: a velocity actual scatters)."""
+        start = (axis.sample_time, axis.position)
+        velocities: list[float] = []
+
+        def collect() -> bool:
+            velocities.append(axis.rate())
+            return axis.sample_time - start[0] >= GUARD_WINDOW
+
+        self.master.wait_until(collect, GUARD_WINDOW + 1.0, lambda: "no samples to check the motion on",
+                               lambda: axis.name)
+        slope = (axis.position - start[1]) * axis.config.rad_per_count / (axis.sample_time - start[0])
+        spread = 3.0 * float(np.std(velocities)) / math.sqrt(len(velocities))
+        for measured, what, margin in ((slope, "position actual 0x6064", 0.0),
+                                       (float(np.mean(velocities)), "velocity actual 0x606C", spread)):
+            if abs(measured - rate) > PLAUSIBLE * abs(rate) + STOPPED_RATE + margin:
+                raise self.master.fail(axis.name, f"implausible motion: {what} gives {math.degrees(measured):.4g} deg/s "
+                                       f"for {math.degrees(rate):g} deg/s commanded (more than {PLAUSIBLE:.0%} off) "
+                                       "after the ramp")
 
     def _wait_for(self, seconds: float) -> None:
         """Let ``seconds`` of station time pass (a fault ends the wait)."""

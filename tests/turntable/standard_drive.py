@@ -90,11 +90,15 @@ class StandardDrive:
                  homing_methods: tuple[int, ...] = (*range(17, 31), 35, 37), seed: int = 0,
                  units: dict[int, int | tuple[int, int]] | None = None,
                  scales: tuple[float, float, float] = (1.0, 1.0, 1.0), modulo: bool = False,
-                 velocity_stated: bool = True) -> None:
+                 velocity_stated: bool = True, od: canopen.ObjectDictionary | None = None,
+                 lies: float = 1.0, fixed_range: int | None = None) -> None:
         """``units``: the unit objects (0x60A8/0x60A9/0x60AA values, 0x608F/0x6091/0x6092 ratios) the drive
         states; ``scales``: what its user units are, as user units per count (per count/s, per count/s^2);
         ``modulo``: it has 0x607B and 0x60F2; ``velocity_stated``: a drive whose velocity is in counts/s says so
-        in 0x60A9 (else it states its velocity unit nowhere)."""
+        in 0x60A9 (else it states its velocity unit nowhere); ``od``: the drive's whole dictionary as its vendor's
+        EDS gives it (``vendor_drive``: nothing added, an SDO for anything else aborts); ``lies``: it turns this
+        many times faster than commanded and reports the commanded velocity (a broken drive); ``fixed_range``: it
+        has 0x607B read-only at -fixed_range..fixed_range (its register wraps there)."""
         self.network, self.id = network, node_id
         self.static_pdo = static_pdo
         units = dict(units or {})
@@ -107,7 +111,15 @@ class StandardDrive:
         if velocity_stated and scales[1] == 1.0 and not {0x60A9, 0x6094} & set(units):
             units[0x60A9] = 0x00B50300  # increments per second
         extra = tuple(units) + ((0x607B, 0x60F2) if modulo else ())
-        self.node = canopen.LocalNode(node_id, dictionary(static_pdo, optional + extra, node_id))
+        self.lies = lies
+        od = od if od is not None else dictionary(static_pdo, optional + extra, node_id)
+        if fixed_range is not None:
+            record = ODRecord("Position range limit", 0x607B)
+            record.add_member(_var("sub0", 0x607B, 0, UNSIGNED8, "ro", 2))
+            for sub, value in ((1, -fixed_range), (2, fixed_range)):
+                record.add_member(_var(f"sub{sub}", 0x607B, sub, INTEGER32, "ro", value))
+            od.add_object(record)
+        self.node = canopen.LocalNode(node_id, od)
         network.add_node(self.node)
         self.node.add_write_callback(self.on_write)
         self.node.add_read_callback(self.on_read)
@@ -131,8 +143,9 @@ class StandardDrive:
         self.homed = False
         self.moving = False
         self.fe_warning = False
-        self.store(0x607C, home_offset)
-        self.store(0x6098, 35)
+        for index, value in ((0x607C, home_offset), (0x6098, 35)):
+            if index in self.node.object_dictionary:
+                self.store(index, value)
         self.last_step = time.monotonic()
         self.master_seen: float | None = None
         self.consumer: tuple[int, float] | None = None
@@ -166,6 +179,8 @@ class StandardDrive:
             return round(noisy * self.per_count_s)
         if index == 0x6061:
             return self.mode
+        if index == 0x1013:  # high-resolution time stamp of the last SYNC (its own clock), microseconds
+            return round(self.last_step * 1e6) & 0xFFFFFFFF
         return None
 
     def on_write(self, index, subindex, od, data) -> None:
@@ -210,7 +225,7 @@ class StandardDrive:
         if limits is None:
             return (value - register) / self.pos_scale
         span = limits[1] - limits[0]
-        rotary = (self.value(0x60F2) >> 6) & 3
+        rotary = (self.value(0x60F2) >> 6) & 3 if 0x60F2 in self.node.object_dictionary else 0
         go = {0: value - register, 1: -((register - value) % span), 2: (value - register) % span,
               3: (value - register + span // 2) % span - span // 2}[rotary]
         return go / self.pos_scale
@@ -231,6 +246,8 @@ class StandardDrive:
             self.node.nmt.state = "OPERATIONAL"
             self.rpdo, self.tpdo, self.events = {}, [], []
             for n in range(4):
+                if 0x1400 + n not in self.node.object_dictionary or 0x1800 + n not in self.node.object_dictionary:
+                    continue  # a drive with fewer PDOs
                 cob = self.value(0x1400 + n, 1)
                 if not cob & 1 << 31:
                     self.rpdo[cob & 0x7FF] = self.mapping(0x1600 + n)
@@ -356,12 +373,12 @@ class StandardDrive:
                 self.p, self.v, self.moving = self.target, 0.0, False
             else:
                 self.v = math.copysign(speed, distance)
-                self.p += self.v * dt
+                self.p += self.v * dt * self.lies
         elif self.mode == 3:
             goal = self.value(0x60FF) / self.per_count_s
             accel = self.value(0x6083) / self.acc_scale
             change = max(-accel * dt, min(accel * dt, goal - self.v))
-            self.p += (self.v + change / 2.0) * dt
+            self.p += (self.v + change / 2.0) * dt * self.lies
             self.v += change
         elif self.mode == 6 and self.homing == "here":
             self.p, self.homing, self.homed = self.value(0x607C) / self.pos_scale, None, True

@@ -1,0 +1,167 @@
+"""The master against drives built from vendors' published EDS files (``vendor_drive.py``): commissioned from
+the file, then connect, status, move, rate, stop, home; or refused before any write, naming what is missing.
+
+Hardware pacing: SYNC on the wall clock, the drives stepping on their own clock; where the drive maps its
+0x1013 time stamp (the Technosoft file does) station time is the drive's.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from bench.turntable import SoftLimitError, TurntableFault
+from bench.turntable.commissioning import Description, report
+
+from standard_drive import StandardDrive  # noqa: F401  (the drives' motion)
+from vendor_drive import ROS_INDUSTRIAL, SCHUNK, TECHNOSOFT, open_vendor_bench, vendor_station
+
+AXES = ("outer", "middle", "inner")
+
+
+@pytest.fixture
+def vendor(tmp_path):
+    opened = []
+
+    def make(which, **kwargs):
+        table, drives, network = open_vendor_bench(tmp_path, which, **kwargs)
+        opened.append((table, network))
+        return table, drives
+
+    yield make
+    for table, network in opened:
+        table.close()
+        network.disconnect()
+
+
+def _untouched(drive) -> bool:
+    """Nothing was written to the drive (no SDO download, no controlword)."""
+    return not ({0x1017, 0x6040, 0x6081, 0x6083, 0x1016, 0x6007} & set(drive.node.data_store))
+
+
+def _refused(tmp_path, which, station, match):
+    table, drives, network = open_vendor_bench(tmp_path, which, station=station, start=False)
+    try:
+        with pytest.raises(TurntableFault, match=match):
+            table.start()
+        assert all(_untouched(drive) for drive in drives.values())  # refused before any write
+    finally:
+        table.close()
+        network.disconnect()
+
+
+@pytest.mark.parametrize("which", [TECHNOSOFT, ROS_INDUSTRIAL], ids=["technosoft", "ros-industrial"])
+def test_a_vendor_drive_is_commissioned_then_moves_rates_stops_and_homes(vendor, which):
+    table, drives = vendor(which, start=False)
+    before = {name: (drive.node.nmt.state, drive.statusword()) for name, drive in drives.items()}
+    for name, axis in table.axes.items():
+        found = report(Description.of(axis.config, axis.probe), axis.config, table.master.station.turntable)
+        assert found["missing"] == [] and found["description"] == f"EDS/DCF {which.eds.name}"
+        assert found["units"]["velocity"] == axis.config.velocity_unit
+    table.status()
+    assert {n: (d.node.nmt.state, d.statusword()) for n, d in drives.items()} == before  # read, nothing changed
+    table.start()
+    outer, drive = table.axes["outer"], drives["outer"]
+    table.move_to(outer=math.radians(30.0), middle=math.radians(-10.0))
+    goal = round(math.radians(30.0) / outer.config.rad_per_count)
+    assert abs(drive.register() - goal) <= 1  # within one count, in the drive's own units
+    result = table.run_rate("inner", math.radians(20.0))
+    assert result.measured == pytest.approx(math.radians(20.0), rel=1e-3)
+    assert drives["inner"].value(0x60FF) == round(round(math.radians(20.0) / outer.config.rad_per_count)
+                                                  * which.scales[1])  # the vendor's velocity unit
+    table.stop("inner")
+    assert drives["inner"].v == 0.0
+    table.home()
+    assert all(axis.position == axis.home_offset for axis in table.axes.values())
+
+
+def test_the_technosoft_drive_states_no_velocity_unit_so_the_station_must(tmp_path):
+    station = vendor_station(tmp_path, TECHNOSOFT, keys="")
+    _refused(tmp_path, TECHNOSOFT, station, "states its velocity unit nowhere .* set velocity_unit")
+
+
+def test_the_technosoft_drive_has_no_supervision_objects_named_one_by_one_with_the_key(tmp_path):
+    station = vendor_station(tmp_path, TECHNOSOFT, turntable="")
+    _refused(tmp_path, TECHNOSOFT, station, r"consumer heartbeat time 0x1016:1, abort connection option code "
+             r"0x6007: the drive lacks them \(EDS/DCF technosoft_isd860.eds\); \[turntable\] "
+             r'drive_supervision_mode = "if_supported"')
+
+
+def test_the_ros_industrial_drive_lacks_only_the_abort_connection_option(tmp_path):
+    station = vendor_station(tmp_path, ROS_INDUSTRIAL, turntable="")
+    _refused(tmp_path, ROS_INDUSTRIAL, station, r"need\(s\) abort connection option code 0x6007: the drive lacks it")
+
+
+def test_the_technosoft_drive_lacks_0x605a_and_0x6084_and_runs_without_writing_them(vendor):
+    table, drives = vendor(TECHNOSOFT)
+    setup = table.axes["outer"].setup
+    assert {"0x605A", "0x6084", "0x1016:1", "0x6007", "0x607F"} <= set(setup.absent)
+    assert "0x6085" in setup.written and "0x605A" not in setup.written
+    summary = setup.summary()  # what the CAN log's comment for the axis says
+    assert "described by EDS/DCF technosoft_isd860.eds" in summary and "0x605A, 0x6084" in summary
+
+
+def test_the_schunk_module_cannot_rate_or_home_and_says_which_objects_and_why(tmp_path):
+    station = vendor_station(tmp_path, SCHUNK)
+    _refused(tmp_path, SCHUNK, station, r"rates \(profile velocity, mode 3\) need\(s\) target velocity 0x60FF: the "
+             r"drive lacks it .*homing method 35 \(mode 6\) need\(s\) homing method 0x6098: .*maps 0x607A into a RPDO "
+             r"but the EDS/DCF schunk.eds says it is not PDO-mappable")
+
+
+def test_a_rate_an_rpm_drive_cannot_command_within_tolerance_is_refused_before_any_frame(tmp_path):
+    from test_standard_drives import open_bench
+
+    rpm = 0x00B44700
+    table, drives, network, _ = open_bench(tmp_path, options={n: {"velocity_unit": rpm} for n in AXES},
+                                           station_replace={"homing_rate_deg_s = 10.0": "homing_rate_deg_s = 6.0"})
+    try:
+        with pytest.raises(SoftLimitError, match=r"rate 10 deg/s is 2 in the drive's velocity unit \(1e0 rev/min\), "
+                                                 r"12 deg/s: 20.00% off.*0x60FF = 2 cannot command it"):
+            table.run_rate("inner", math.radians(10.0))
+        assert drives["inner"].mode != 3 and drives["inner"].value(0x60FF) == 0  # no frame reached the drive
+        assert table.master.fault is None
+        result = table.run_rate("inner", math.radians(30.0))  # 5 rpm exactly
+        assert result.measured == pytest.approx(math.radians(30.0), rel=1e-3)
+    finally:
+        table.close()
+        network.disconnect()
+
+
+def test_an_rpm_drive_is_refused_at_connect_for_a_homing_rate_it_cannot_command(tmp_path):
+    from test_standard_drives import open_bench
+
+    with pytest.raises(TurntableFault, match=r"homing_rate_deg_s 10 deg/s is 2 in the drive's velocity unit"):
+        open_bench(tmp_path, options={n: {"velocity_unit": 0x00B44700} for n in AXES})
+
+
+def test_a_drive_turning_20_percent_off_its_command_is_quick_stopped_right_after_its_ramp(tmp_path):
+    from test_standard_drives import open_bench
+
+    table, drives, network, _ = open_bench(tmp_path, options={"inner": {"lies": 1.2}})
+    try:
+        started = table.master.time
+        with pytest.raises(TurntableFault, match="implausible motion: position actual 0x6064 gives 3[56]") as fault:
+            table.run_rate("inner", math.radians(30.0))
+        ramp = 30.0 / 120.0  # max_accel_deg_s2 of the station; the drive ramps without jerk limit
+        jerk = 120.0 / 1200.0
+        assert fault.value.station_time - (started + ramp + jerk) <= 0.2
+        assert drives["inner"].status & 0x6F == 0x40  # quick-stopped (then switch on disabled)
+    finally:
+        table.close()
+        network.disconnect()
+
+
+def test_a_read_only_position_range_is_read_never_written_and_accepted_when_larger_than_the_travel(tmp_path):
+    from test_standard_drives import open_bench
+
+    table, drives, network, _ = open_bench(tmp_path, options={n: {"fixed_range": 1_800_000_000} for n in AXES})
+    try:
+        middle = table.axes["middle"]
+        assert "0x607B = -1800000000..1800000000" in middle.setup.read_only
+        assert drives["middle"].value(0x607B, 2) == 1_800_000_000  # never written
+        table.move_to(middle=math.radians(20.0))
+        assert middle.angle() == pytest.approx(math.radians(20.0), abs=1e-5)
+    finally:
+        table.close()
+        network.disconnect()
