@@ -1,6 +1,9 @@
-"""``bench table status|move|rate|stop|home``: the turntable from the command line (degrees).
+"""``bench table status|commission|move|rate|stop|home``: the turntable from the command line (degrees).
 
-``status`` only reads (SDO): it changes no drive's NMT or CiA 402 state. With a simulated station
+``status`` and ``commission`` only read (SDO): they change no drive's NMT or CiA 402 state. ``commission`` says,
+per axis, what the drive has (from its EDS/DCF or probed), what the bench will use and write, its units and
+their resolution against what the station asks, and what is missing with the key or object that would make it
+run; it exits 1 when an axis could not run. With a simulated station
 file each command starts a fresh simulated table at home, so a move is not there at the next status:
 to keep a simulated table between commands, serve it with ``bench sim serve`` and pass the client
 station file it writes (``--station reports/served-station.toml``).
@@ -22,6 +25,7 @@ from bench.config import ConfigError
 from bench.station import AXIS_NAMES, DEFAULT_STATION, load_station
 from bench.station.open import open_table
 from bench.turntable import Turntable, TurntableFault
+from bench.turntable.commissioning import Description, report
 
 
 def add_parser(subparsers) -> None:
@@ -35,6 +39,8 @@ def add_parser(subparsers) -> None:
     common.add_argument("--can-log", type=Path, default=None,
                         help="CAN log file, .asc or .blf (default: reports/can/<station>-<time>.asc)")
     actions.add_parser("status", parents=[common], help="actual angles, rates and drive states")
+    actions.add_parser("commission", parents=[common],
+                       help="what each drive has and what the bench would use, write and lacks (reads only)")
     move = actions.add_parser("move", parents=[common], help="move to angles and wait until settled")
     for name in AXIS_NAMES:
         move.add_argument(f"--{name}", type=number(-3600.0, 3600.0, unit="deg"), metavar="DEG",
@@ -56,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("command line", "move", "at least one of " + ", ".join(f"--{n}" for n in AXIS_NAMES))
     simulated = station.simulation is not None
     try:
-        table = open_table(station, args.can_log, start=args.action != "status")
+        table = open_table(station, args.can_log, start=args.action not in ("status", "commission"))
     except (can.CanError, OSError) as exc:
         return fail(can_open_failure(station, exc))
     except TurntableFault as exc:
@@ -69,6 +75,9 @@ def run(args: argparse.Namespace) -> int:
         return 1
     finally:
         table.close()
+    if args.action == "commission":
+        print(json.dumps(result) if args.json else commission_text(result))
+        return 1 if any(axis["missing"] for axis in result["axes"].values()) else 0
     _print(result, args.json)
     if simulated and not args.json:
         print(f"note: {args.station} is simulated in this process: the table starts at home for each command; "
@@ -115,7 +124,50 @@ def _home(table: Turntable, args: argparse.Namespace) -> dict:
     return _status(table, args)
 
 
-_ACTIONS = {"status": _status, "move": _move, "rate": _rate, "stop": _stop, "home": _home}
+def _commission(table: Turntable, args: argparse.Namespace) -> dict:
+    turntable = table.master.station.turntable
+    return {"station": str(args.station), "axes": {
+        name: {"node_id": axis.config.node_id,
+               **report(Description.of(axis.config, axis.probe), axis.config, turntable)}
+        for name, axis in table.axes.items()}}
+
+
+def commission_text(result: dict) -> str:
+    """The commissioning report for a terminal: one block per axis."""
+    lines = []
+    for name, axis in result["axes"].items():
+        digest = f" (sha256 {axis['digest'][:16]})" if axis["digest"] else ""
+        ident = axis["identity"]
+        lines += [f"{name} (node {axis['node_id']}): {axis['description']}{digest}",
+                  f"  identity     vendor {_hex(ident['vendor_id'])}, product {_hex(ident['product_code'])}, "
+                  f"revision {_hex(ident['revision'])}, serial {_hex(ident['serial'])}",
+                  f"  device type  {axis['device_type']}; supported drive modes 0x6502 {axis['supported_modes']}",
+                  f"  writes       {', '.join(axis['required_writes'])} (required)"]
+        lines += [f"               {entry}" for entry in axis["optional"]["write"]]
+        lines += [f"  read-only    {entry}" for entry in axis["optional"]["read-only"]]
+        lines += [f"  absent       {entry}" for entry in axis["optional"]["absent"]]
+        if axis["units"]:
+            units = axis["units"]
+            lines.append(f"  units        position {units['position']} ({units['from'][0]}), velocity "
+                         f"{units['velocity']} ({units['from'][1]}), acceleration {units['acceleration']} "
+                         f"({units['from'][2]})")
+            res = axis["resolution"]
+            lines += [f"  resolution   position {res['position_step_arcsec']:.4g} arcsec per unit (window "
+                      f"{res['position_window_arcsec']:g} arcsec); velocity {res['velocity_step_deg_s']:.4g} deg/s per "
+                      f"unit, within 0.1 % from {res['slowest_rate_within_0.1%_deg_s']:.4g} deg/s",
+                      f"               max rate {res['max_rate_deg_s']:g} deg/s {res['max_rate_error']:.4%} off, "
+                      f"homing rate {res['homing_rate_error']:.4%} off, max acceleration "
+                      f"{res['max_accel_deg_s2']:g} deg/s^2 {res['max_accel_error']:.4%} off"]
+        lines += [f"  MISSING      {problem}" for problem in axis["missing"]] or ["  missing      none: it can run"]
+    return "\n".join(lines)
+
+
+def _hex(value: int | None) -> str:
+    return "-" if value is None else f"0x{value:08X}"
+
+
+_ACTIONS = {"status": _status, "commission": _commission, "move": _move, "rate": _rate, "stop": _stop,
+            "home": _home}
 
 
 def _print(result: dict, as_json: bool) -> None:

@@ -64,3 +64,12 @@ def test_a_fault_exits_1_naming_axis_and_cause(capsys, tmp_path):
     code, out, err = run(capsys, "move", "--station", str(station), "--inner", "90", "--can-log", str(tmp_path / "f.asc"))
     assert code == 1
     assert "bench: table fault: axis inner: drive in FAULT" in err and "0x2310" in err
+
+
+def test_commission_on_the_simulated_station_finds_every_drive_able_to_run(capsys, tmp_path):
+    code, out, err = run(capsys, "commission", "--station", str(STATIONS / "sim.toml"), "--can-log",
+                         str(tmp_path / "c.asc"))
+    assert code == 0, err
+    assert out.count("missing      none: it can run") == 3
+    assert "identity     vendor 0x00000000, product 0x42454E43, revision 0x00010000, serial 0x00000001" in out
+    assert "supported drive modes 0x6502 0x00000065" in out

@@ -7,17 +7,22 @@ Hardware pacing: SYNC on the wall clock, the drives stepping on their own clock;
 
 from __future__ import annotations
 
+import json
 import math
+import uuid
 
+import can
+import canopen
 import pytest
 
 from bench.turntable import SoftLimitError, TurntableFault
 from bench.turntable.commissioning import Description, report
 
-from standard_drive import StandardDrive  # noqa: F401  (the drives' motion)
+from standard_drive import StandardDrive
 from vendor_drive import ROS_INDUSTRIAL, SCHUNK, TECHNOSOFT, open_vendor_bench, vendor_station
 
 AXES = ("outer", "middle", "inner")
+TECHNOSOFT_VELOCITY = "0.0152587890625 increments/s"
 
 
 @pytest.fixture
@@ -164,4 +169,37 @@ def test_a_read_only_position_range_is_read_never_written_and_accepted_when_larg
         assert middle.angle() == pytest.approx(math.radians(20.0), abs=1e-5)
     finally:
         table.close()
+        network.disconnect()
+
+
+def test_bench_table_commission_reports_each_drive_and_never_enables_one(tmp_path, capsys, monkeypatch):
+    import bench.cli.main as cli
+    from vendor_drive import powered_up
+
+    channel = f"commission-{uuid.uuid4().hex[:8]}"
+    station = vendor_station(tmp_path, TECHNOSOFT, turntable="", replace={'channel = "bench-sim"': f'channel = "{channel}"'})
+    text = station.source.read_text()
+    station.source.write_text(text[:text.index("[simulation]")])  # a hardware station: the drives' bus
+    network = canopen.Network(can.Bus(interface="virtual", channel=channel, ignore_config=True))
+    drives = {axis.name: StandardDrive(network, axis.node_id, od=powered_up(TECHNOSOFT.eds, axis.node_id),
+                                       scales=TECHNOSOFT.scales, velocity_stated=False, optional=())
+              for axis in station.axes}
+    network.connect()
+    try:
+        monkeypatch.setattr(cli, "COMMANDS", ("table",))
+        args = ["table", "commission", "--station", str(station.source), "--can-log", str(tmp_path / "c.asc")]
+        assert cli.main(args + ["--json"]) == 1  # the station requires supervision the drives lack
+        axes = json.loads(capsys.readouterr().out)["axes"]
+        outer = axes["outer"]
+        assert outer["description"] == "EDS/DCF technosoft_isd860.eds" and outer["identity"]["vendor_id"] == 0x1A3
+        assert outer["supported_modes"] == "0x00000065" and outer["units"]["velocity"] == TECHNOSOFT_VELOCITY
+        assert any("0x605A" in entry for entry in outer["optional"]["absent"])
+        assert any("0x6085" in entry for entry in outer["optional"]["write"])
+        assert outer["missing"] == [next(m for m in outer["missing"] if "drive_supervision_mode" in m)]
+        assert outer["resolution"]["max_rate_error"] < 1e-3
+        assert cli.main(args) == 1
+        out = capsys.readouterr().out
+        assert "outer (node 1): EDS/DCF technosoft_isd860.eds" in out and "MISSING      the drive's own supervision" in out
+        assert all(_untouched(drive) and drive.status == 0x40 for drive in drives.values())  # nothing enabled
+    finally:
         network.disconnect()

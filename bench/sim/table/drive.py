@@ -54,7 +54,7 @@ class SimulatedDrive:
         self.counts_per_rev = counts_per_rev
         self._now = 0.0
         self.node = canopen.LocalNode(node_id, drive_dictionary(probed=False))
-        self.node.data_store.setdefault(0x1018, {})[4] = node_id.to_bytes(4, "little")  # serial: its node id
+        self.node.object_dictionary[0x1018][4].default = node_id  # its serial number: the node id (0x1018 is const)
         self.node.nmt.start_heartbeat = self._set_heartbeat  # heartbeat in simulated time instead
         network.add_node(self.node)
         network.subscribe(0, self._on_nmt)
