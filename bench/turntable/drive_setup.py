@@ -23,7 +23,9 @@ import canopen
 from canopen.sdo import SdoAbortedError, SdoCommunicationError
 
 from bench.turntable import cia402 as c
-from bench.turntable.commissioning import MAX_PROFILE_VELOCITY, Description, missing, resolution_problems
+from bench.turntable.commissioning import (
+    MAX_PROFILE_VELOCITY, Description, identity, missing, resolution_problems,
+)
 from bench.turntable.units import DriveUnits, StatedUnits, drive_units
 
 if TYPE_CHECKING:
@@ -64,6 +66,9 @@ class DriveSetup:
         revolution and it takes the shortest way to a target; None: linear, targets relative."""
         self.description = Description(axis.probe)
         """What the drive has (its EDS/DCF, or probed), set at each connect."""
+        self.identity: dict = {}
+        """0x1018 (vendor_id, product_code, revision, serial) and the EDS/DCF it was described by (its SHA-256),
+        read at each connect: what the record keeps of the drive."""
         self.written: list[str] = []
         """Objects written at connect, for the record."""
         self.read_only: list[str] = []
@@ -83,6 +88,8 @@ class DriveSetup:
         self.absent, self.written, self.read_only = [], [], []
         self.time_stamped = False
         self.description = Description.of(cfg, a.probe)
+        self.identity = {**identity(self.description), "description": self.description.source,
+                         "digest": self.description.digest}
         problems = missing(self.description, cfg, a.master.station.turntable)
         if problems:
             raise self._refuse("; ".join(problems))
@@ -122,7 +129,10 @@ class DriveSetup:
         read_only = "" if not self.read_only else f"; read-only {', '.join(self.read_only)}"
         return (f"units {self.units.description}; positioning {positioning}; PDO mapping "
                 f"{self.axis.config.pdo_mapping}{fifo}; absent {', '.join(self.absent) or 'none'}{read_only}; "
-                f"described by {self.description.source}")
+                f"described by {self.description.source}"
+                + (f" (sha256 {self.description.digest})" if self.description.digest else "")
+                + "; identity " + ", ".join(f"{k} {'-' if v is None else f'0x{v:08X}'}" for k, v in self.identity.items()
+                                            if k in ("vendor_id", "product_code", "revision", "serial")))
 
     # --- probing ---------------------------------------------------------------------------------
     def _write(self, index: int, value: int, subindex: int | None = None) -> None:

@@ -10,6 +10,7 @@ from typing import TypeVar
 
 import numpy as np
 
+from bench.config import ConfigError
 from bench.station import AXIS_NAMES, Station
 from bench.turntable import cia402 as c
 from bench.turntable import limits
@@ -408,6 +409,22 @@ class Turntable:
                                      velocity * axis.config.rad_per_count, PowerState.decode(word).name, word,
                                      self.master.time)
         return TableReading(self.master.time, axes, str(self.master.fault) if self.master.fault else None)
+
+    def drive_identities(self) -> dict[str, dict]:
+        """Each axis's drive as read at connect: 0x1018 (vendor, product, revision, serial) and the EDS/DCF it was
+        described by with its SHA-256 (for the record's equipment; a resume checks them, :meth:`check_drives`)."""
+        return {name: dict(axis.setup.identity) for name, axis in self.axes.items()}
+
+    def check_drives(self, expected: dict[str, dict]) -> None:
+        """Refuse (ConfigError naming axis and field) drives other than ``expected`` (:meth:`drive_identities` of
+        the campaign's start): a resumed campaign goes on with the drives it started with."""
+        found = self.drive_identities()
+        differs = [f"{name}.{key} {found.get(name, {}).get(key)!r} (the campaign's: {value!r})"
+                   for name, fields in expected.items() for key, value in fields.items()
+                   if found.get(name, {}).get(key) != value]
+        if differs:
+            raise ConfigError(self.master.station.source, "turntable drives", "the drives the campaign started "
+                              "with; these differ in " + ", ".join(differs))
 
     def reset(self) -> None:
         """After a fault: restart the bus from NMT reset communication and re-enable every axis."""

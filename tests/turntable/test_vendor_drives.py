@@ -203,3 +203,27 @@ def test_bench_table_commission_reports_each_drive_and_never_enables_one(tmp_pat
         assert all(_untouched(drive) and drive.status == 0x40 for drive in drives.values())  # nothing enabled
     finally:
         network.disconnect()
+
+
+def test_each_drives_identity_and_eds_digest_are_read_at_connect_and_checked(vendor):
+    import hashlib
+
+    from bench.config import ConfigError
+
+    table, drives = vendor(TECHNOSOFT)
+    found = table.drive_identities()
+    digest = hashlib.sha256(TECHNOSOFT.eds.read_bytes()).hexdigest()
+    assert found["outer"] == {"vendor_id": 0x1A3, "product_code": None, "revision": None, "serial": None,
+                              "description": "EDS/DCF technosoft_isd860.eds", "digest": digest}
+    assert f"sha256 {digest}" in table.axes["outer"].setup.summary()  # the CAN log's comment, in the record
+    table.check_drives(found)
+    changed = {**found, "inner": {**found["inner"], "digest": "0" * 64}}
+    with pytest.raises(ConfigError, match="inner.digest"):
+        table.check_drives(changed)
+
+
+def test_the_simulated_drives_present_identity_and_supported_modes_as_real_drives_do(table):
+    identities = table.drive_identities()
+    assert [identities[n]["serial"] for n in AXES] == [1, 2, 3]  # 0x1018:4, the node id
+    assert all(i["product_code"] == 0x42454E43 and i["description"].startswith("SDO") for i in identities.values())
+    assert table.axes["outer"].probe(0x6502) == 0x65  # profile position, profile velocity, homing, ip
