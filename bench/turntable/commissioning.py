@@ -111,7 +111,9 @@ class Need:
 def needs(cfg: AxisConfig, tt: TurntableConfig) -> list[Need]:
     """What the bench's jobs on this axis need of its drive."""
     method = cfg.homing_method
-    homing = [(c.HOMING_METHOD, None, "homing method"), (c.HOME_OFFSET, None, "home offset")]
+    homing = [(c.HOMING_METHOD, None, "homing method")]
+    if cfg.home_offset is not None:  # else a drive without 0x607C homes to 0 (CiA 402: the home offset's default)
+        homing.append((c.HOME_OFFSET, None, "home offset (home_offset_counts)"))
     if method not in (35, 37):  # a search: it moves at the homing speeds and acceleration
         homing += [(c.HOMING_SPEEDS, 1, "homing speed (switch)"), (c.HOMING_SPEEDS, 2, "homing speed (zero)"),
                    (c.HOMING_ACCELERATION, None, "homing acceleration")]
@@ -127,7 +129,7 @@ def needs(cfg: AxisConfig, tt: TurntableConfig) -> list[Need]:
              ((c.TARGET_VELOCITY, None, "target velocity"), (c.VELOCITY_ACTUAL, None, "velocity actual value")),
              mode_bit=2),
         Need(f"homing method {method} (mode 6)", tuple(homing),
-             "" if method in (35, 37) else "homing_method = 35 (current position) needs only 0x6098 and 0x607C",
+             "" if method in (35, 37) else "homing_method = 35 (current position) needs only 0x6098",
              mode_bit=5),
     ]
     if tt.drive_supervision > 0 and tt.supervision_required:

@@ -292,6 +292,8 @@ class DriveSetup:
             a.home_offset = cfg.home_offset
         else:
             stored = self.description.value(c.HOME_OFFSET)
+            if not self.description.has(c.HOME_OFFSET):
+                self.absent.append(_name(c.HOME_OFFSET, None))
             if cfg.home_offset is not None and self.units.position_counts(stored or 0) != cfg.home_offset:
                 raise self._refuse(f"home offset 0x607C is read-only at {stored}; the station's home_offset_counts "
                                    f"is {cfg.home_offset} (leave it out to use the drive's)")

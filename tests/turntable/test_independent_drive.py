@@ -256,7 +256,9 @@ def hardware_like(tmp_path, request):
     # this drive has no consumer heartbeat (0x1016): the bench must be told to run it unsupervised
     drive, declared_fifo, period_ms = getattr(request, "param", (MinimalDrive, None, 50))
     replace = {"sdo_timeout_ms = 1000": 'sdo_timeout_ms = 1000\ndrive_supervision_mode = "if_supported"',
-               "interpolation_period_ms = 50": f"interpolation_period_ms = {period_ms}"}
+               "interpolation_period_ms = 50": f"interpolation_period_ms = {period_ms}",
+               # it states no velocity unit (its manual: increments/s): the station must, the bench never guesses
+               "homing_rate_deg_s = 10.0": 'homing_rate_deg_s = 10.0\nvelocity_unit = "increments/s"'}
     if declared_fifo is not None:  # the drive's manual, copied into the station file
         replace |= {f"node_id = {n}\n": f"node_id = {n}\ninterpolation_fifo = {declared_fifo}\n" for n in (1, 2, 3)}
     station = edited_station(tmp_path, replace=replace)

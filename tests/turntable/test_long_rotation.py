@@ -21,12 +21,12 @@ def test_thirty_minutes_one_way_at_60_deg_s_then_back_the_right_way_round(tmp_pa
     with open_turntable(station, tmp_path / "can.asc") as table:
         outer = table.axes["outer"]
         truth = table.simulation
-        start = outer.position
         table.run_rate("outer", math.radians(60.0))
+        start = outer.position  # from the reached rate on: the ramp and the rate check are not the 1800 s
         until = table.time + 1800.0
         table.master.wait_until(lambda: table.time >= until, 1900.0, lambda: "1800 s not reached")
-        table.stop("outer")
         turned = (outer.position - start) * outer.config.rad_per_count
+        table.stop("outer")
         assert math.degrees(turned) == pytest.approx(60.0 * 1800.0, rel=1e-3)  # one way, ~300 revolutions
         assert abs(outer.position) > 2**31 and -2**31 <= outer._raw < 2**31  # the register wrapped
         before = truth.axis_motion([truth.clock.now])[0][0, 0]
