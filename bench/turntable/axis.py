@@ -63,6 +63,9 @@ class Axis:
         self._profile: tuple[int, int] | None = None
         self.goal: int | None = None
         """Last commanded target, unwrapped counts (None after a stop, a rate or homing)."""
+        self.reference: int | None = None
+        """The drive's preceding target (unwrapped position units) a relative set-point (controlword bit 6) adds
+        to, as CiA 402 defines it (0x60F2 bits 0-1 = 00); None when unknown (after a rate, homing, a stop)."""
         self.home_offset = 0
         """0x607C, counts: the position actual the drive reports once homed (0 if it has none)."""
         self.fe_timeout_on_drive = True
@@ -223,18 +226,33 @@ class Axis:
         if self._raw is not None:
             self._unwrapped = self._raw
             self.position = self.setup.units.position_counts(self._raw)
-        self.goal = None
+        self.goal = self.reference = None
 
-    def send_controlword(self, word: int, target: int | None = None) -> None:
+    def send_controlword(self, word: int, target: int | None = None, *, register: int | None = None) -> None:
         """The RPDO with controlword and target position; ``target`` in unwrapped counts, sent as the
-        drive's register value relative to its actual position (:meth:`register_target`)."""
+        drive's register value relative to its actual position (:meth:`register_target`), or ``register``:
+        the value 0x607A takes as it is (a displacement with controlword bit 6)."""
         with self._rpdo_lock:
             pdo = self.setup.position_rpdo
             self._controlword = word
             pdo[c.CONTROLWORD].raw = word
             if target is not None:
                 pdo[c.TARGET_POSITION].raw = self.register_target(target)
+            elif register is not None:
+                pdo[c.TARGET_POSITION].raw = register
             pdo.transmit()
+
+    def relative(self, target: int) -> bool:
+        """A set-point to ``target`` (unwrapped counts) goes as a displacement (controlword bit 6): on a continuous
+        axis whose linear drive's absolute register value would leave INT32 (the register wraps as the standard
+        intends; the master counts the turns)."""
+        if not self.config.continuous or self.setup.modulus is not None or self.setup.register_range is not None:
+            return False
+        try:
+            self.register_target(target)
+        except ValueError:
+            return True
+        return False
 
     def register_target(self, target: int) -> int:
         """The drive's 0x607A for unwrapped ``target`` (counts): on a modulo drive the target within its
@@ -321,7 +339,7 @@ class Axis:
             if state not in steps:
                 raise self.master.fail(self.name, f"cannot enable from {state.name}")
             word, wanted = steps[state]
-            self.goal = None
+            self.goal = self.reference = None
             self.send_controlword(word, self.position if word == c.CW_ENABLE_OPERATION else None)
             self.wait(lambda: self.state == wanted, f"state {wanted.name} not reached")
 
@@ -358,14 +376,27 @@ class Axis:
 
     def start_move(self, target: int) -> None:
         """Profile position to ``target`` (unwrapped counts; the drive gets its register value relative
-        to its actual position): hand the set-point over, wait for its acknowledgement."""
+        to its actual position, or a displacement where that would leave INT32): hand the set-point over,
+        wait for its acknowledgement."""
         self.set_mode(c.PROFILE_POSITION)
         self.goal = target
-        base = c.CW_ENABLE_OPERATION
-        self.send_controlword(base, target)
-        self.send_controlword(base | c.CW_NEW_SETPOINT | c.CW_CHANGE_IMMEDIATELY, target)
+        value = self.setup.units.position_value(target)
+        if not self.relative(target):
+            self._setpoint(c.CW_ENABLE_OPERATION, target=target)
+            self.reference = value
+            return
+        if self.reference is None:  # the drive's preceding target unknown: make it its actual position first
+            self._setpoint(c.CW_ENABLE_OPERATION, register=self._raw)
+            self.reference = self._unwrapped
+        self._setpoint(c.CW_ENABLE_OPERATION | c.CW_RELATIVE, register=value - self.reference)
+        self.reference = value
+
+    def _setpoint(self, base: int, **target) -> None:
+        """The set-point handshake: bit 4 rising (change immediately), acknowledgement (bit 12), bit 4 low."""
+        self.send_controlword(base, **target)
+        self.send_controlword(base | c.CW_NEW_SETPOINT | c.CW_CHANGE_IMMEDIATELY, **target)
         self.wait(lambda: bool(self.statusword & c.SW_SETPOINT_ACK), "set-point not acknowledged (bit 12)")
-        self.send_controlword(base, target)
+        self.send_controlword(base, **target)
 
     def target_reached(self) -> bool:
         """Bit 10, read only after the handshake: in profile position with bit 12 low again,
@@ -375,19 +406,19 @@ class Axis:
         return bool(word & c.SW_TARGET_REACHED) and attained == (self.mode_display == c.HOMING)
 
     def start_rate(self, counts_per_s: int) -> None:
-        self.goal = None
+        self.goal = self.reference = None
         self.set_mode(c.PROFILE_VELOCITY_MODE)
         self.send_target_velocity(counts_per_s)
         self.send_controlword(c.CW_ENABLE_OPERATION)
 
     def halt(self) -> None:
-        self.goal = None
+        self.goal = self.reference = None
         if self.mode_display == c.PROFILE_VELOCITY_MODE:
             self.send_target_velocity(0)
         self.send_controlword(c.CW_ENABLE_OPERATION | c.CW_HALT)
 
     def start_homing(self) -> None:
-        self.goal = None
+        self.goal = self.reference = None
         if self.mode_display == c.HOMING:  # leave it first: a stale "homing attained" must not count
             self.set_mode(c.PROFILE_POSITION)
         self.set_mode(c.HOMING)

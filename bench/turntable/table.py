@@ -39,6 +39,9 @@ GUARD_WINDOW = 0.1
 MODULO_LEG = 0.4
 """Longest leg of a move on a modulo drive, revolutions: shortest way is unambiguous below one half."""
 
+LINEAR_LEG = 2**30
+"""Longest leg of a move on a linear drive, position units: a displacement (controlword bit 6) fits INT32."""
+
 LEG_HANDOVER = 0.05
 """Distance to a leg's goal (revolutions) at which the next leg is sent: the next goal is then
 less than half a revolution away whatever the axis does meanwhile."""
@@ -232,7 +235,7 @@ class Turntable:
             return abs(axis.position - goals[name]) <= LEG_HANDOVER * axis.config.counts_per_rev
 
         self.master.wait_until(lambda: all(near(name) for name in goals), timeout,
-                               lambda: "did not reach its leg of a long move on its modulo drive",
+                               lambda: "did not reach its leg of a long move",
                                lambda: next((name for name in goals if not near(name)), None))
 
     def _settle(self, goals: dict[str, int], timeout: float) -> dict[str, float]:
@@ -442,15 +445,19 @@ def _legs(axis: Axis, goal: int) -> list[int]:
     """The set-points of a move: one on a linear drive; on a modulo drive (shortest way) legs of at most
     :data:`MODULO_LEG` of a revolution, each handed over before the axis stops, so a move of half a
     revolution or more still turns the way it was told."""
-    if axis.setup.modulus is None:
-        return [goal]
     distance = goal - axis.position
+    if axis.setup.modulus is None:  # displacements: each leg within INT32
+        count = max(1, math.ceil(abs(axis.setup.units.position_value(distance)) / LINEAR_LEG))
+        return [axis.position + round(distance * k / count) for k in range(1, count)] + [goal]
     count = max(1, math.ceil(abs(distance) / (MODULO_LEG * axis.config.counts_per_rev)))
     return [axis.position + round(distance * k / count) for k in range(1, count)] + [goal]
 
 
 def _check_register(axis: Axis, goal: int) -> None:
-    """Refuse, before any frame, a target a linear drive's INT32 position register cannot hold."""
+    """Refuse, before any frame, a target a linear drive's INT32 position register cannot hold (a continuous axis
+    gets there by displacements instead: :meth:`Axis.relative`)."""
+    if axis.relative(goal):
+        return
     try:
         axis.register_target(goal)
     except ValueError as exc:

@@ -342,7 +342,10 @@ class StandardDrive:
         if self.mode == 1 and rising & 0x10:
             value = self.value(0x607A)
             self.setpoints.append(value)
-            self.target = self.p + self.distance(value)
+            if word & 0x40:  # relative (CiA 402, 0x60F2 bits 0-1 = 00): to the preceding target
+                self.target += value / self.pos_scale
+            else:
+                self.target = self.p + self.distance(value)
             self.moving, self.ack = True, True
         if not word & 0x10:
             self.ack = False

@@ -103,17 +103,16 @@ def test_a_homing_method_the_drive_lacks_is_refused_clearly(tmp_path):
                    station_replace={"homing_method = 35": "homing_method = 19"})
 
 
-def test_near_the_int32_limit_no_move_crosses_it_and_moves_go_the_right_way(bench):
+def test_near_the_int32_limit_a_move_crosses_it_by_a_displacement_and_moves_go_the_right_way(bench):
     start = LIMIT - 100_000
     table, drives, _ = bench(options={"outer": {"start_position": start}})
     outer = table.axes["outer"]
-    sent = table.master.recorder.sent
-    with pytest.raises(SoftLimitError, match="INT32 position register"):
-        table.move_by(outer=math.radians(20.0))
-    assert table.master.recorder.sent - sent < 20 and drives["outer"].setpoints == []  # SYNC/heartbeat only
-    table.move_by(outer=math.radians(-20.0))
-    assert drives["outer"].setpoints == [start - round(math.radians(20.0) / outer.config.rad_per_count)]
-    assert drives["outer"].value(0x6064) < start  # turned the way it was told
+    step = round(math.radians(20.0) / outer.config.rad_per_count)
+    table.move_by(outer=math.radians(20.0))  # the absolute register value would leave INT32
+    assert drives["outer"].setpoints == [start, step]  # its actual position (absolute), then +20 deg (bit 6)
+    assert drives["outer"].value(0x6064) < 0 and outer.position == start + step  # wrapped; the turns counted
+    table.move_by(outer=math.radians(-40.0))
+    assert drives["outer"].value(0x6064) == start - step and outer.position == start - step  # back the right way
 
 
 def test_a_foreign_operational_node_is_left_untouched(bench, tmp_path):

@@ -145,12 +145,17 @@ def test_a_drive_turning_20_percent_off_its_command_is_quick_stopped_right_after
 
     table, drives, network, _ = open_bench(tmp_path, options={"inner": {"lies": 1.2}})
     try:
+        inner = table.axes["inner"]  # enabled, in mode 3, its profile written: the rate starts with one RPDO
+        inner.enable()
+        inner.set_mode(3)
+        inner.set_profile(inner.config.max_rate, inner.config.max_accel)
         started = table.master.time
         with pytest.raises(TurntableFault, match="implausible motion: position actual 0x6064 gives 3[56]") as fault:
             table.run_rate("inner", math.radians(30.0))
         ramp = 30.0 / 120.0  # max_accel_deg_s2 of the station; the drive ramps without jerk limit
         jerk = 120.0 / 1200.0
-        assert fault.value.station_time - (started + ramp + jerk) <= 0.2
+        late = fault.value.station_time - (started + ramp + jerk)
+        assert late <= 0.2, f"quick-stopped {late:.3f} s after the ramp"
         assert drives["inner"].status & 0x6F == 0x40  # quick-stopped (then switch on disabled)
     finally:
         table.close()
@@ -227,3 +232,26 @@ def test_the_simulated_drives_present_identity_and_supported_modes_as_real_drive
     assert [identities[n]["serial"] for n in AXES] == [1, 2, 3]  # 0x1018:4, the node id
     assert all(i["product_code"] == 0x42454E43 and i["description"].startswith("SDO") for i in identities.values())
     assert table.axes["outer"].probe(0x6502) == 0x65  # profile position, profile velocity, homing, ip
+
+
+def test_a_continuous_axis_on_a_linear_drive_turns_1000_revolutions_across_int32_and_back(tmp_path):
+    from test_standard_drives import open_bench
+
+    revolution = 2**23  # INT32 holds 256 revolutions
+    fast = {"max_rate_deg_s = 60.0": "max_rate_deg_s = 36000.0", "max_accel_deg_s2 = 120.0": "max_accel_deg_s2 = 36000.0",
+            "max_jerk_deg_s3 = 1200.0": "max_jerk_deg_s3 = 180000.0"}
+    table, drives, network, _ = open_bench(tmp_path, station_replace=fast)
+    try:
+        outer, drive = table.axes["outer"], drives["outer"]
+        start = outer.position
+        table.move_by(outer=math.radians(1000 * 360.0))
+        assert abs(outer.position - start - 1000 * revolution) <= 1 and abs(drive.p - start - 1000 * revolution) <= 1
+        assert len(drive.setpoints) >= 8  # legs of at most 2^30 counts, INT32 displacements
+        assert -2**31 <= drive.register() < 2**31  # the register wrapped, the master counted the turns
+        table.move_by(outer=math.radians(-1000 * 360.0))
+        assert abs(outer.position - start) <= 1 and abs(drive.p - start) <= 1  # back within one count
+        table.home()
+        assert outer.position == 0 and outer.reference is None  # homing resets the count
+    finally:
+        table.close()
+        network.disconnect()
