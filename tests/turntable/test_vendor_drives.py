@@ -255,3 +255,24 @@ def test_a_continuous_axis_on_a_linear_drive_turns_1000_revolutions_across_int32
     finally:
         table.close()
         network.disconnect()
+
+
+@pytest.mark.parametrize("lies, accepted", [(1.0, True), (1.0015, False)], ids=["correct", "0.05%-beyond-tolerance"])
+def test_the_rate_check_on_the_drives_clock_beside_two_cpu_hogs(vendor, lies, accepted):
+    import subprocess
+    import sys
+
+    table, drives = vendor(TECHNOSOFT, lies=lies)  # it maps its 0x1013 time stamp: station time is its clock
+    assert table.master.clock == "drive"
+    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
+    try:
+        if accepted:
+            result = table.run_rate("inner", math.radians(20.0))
+            assert abs(result.measured / math.radians(20.0) - 1.0) + 2.0 * result.uncertainty / math.radians(20.0) <= 1e-3
+        else:  # 0.15 % fast: 0.05 % beyond the 0.1 % tolerance, far inside the 5 % plausibility guard
+            with pytest.raises(TurntableFault, match="rate 20 deg/s not reached: measured 20.03"):
+                table.run_rate("inner", math.radians(20.0))
+    finally:
+        for hog in hogs:
+            hog.kill()
+            hog.wait()
