@@ -23,7 +23,9 @@ import time
 from pathlib import Path
 
 import canopen
-from canopen.objectdictionary import INTEGER8, INTEGER16, INTEGER32, UNSIGNED8, UNSIGNED16, UNSIGNED32, ODRecord, ODVariable
+from canopen.objectdictionary import (
+    INTEGER8, INTEGER16, INTEGER32, UNSIGNED8, UNSIGNED16, UNSIGNED32, ODArray, ODRecord, ODVariable,
+)
 from canopen.sdo import SdoAbortedError
 
 EDS = Path(__file__).resolve().parents[2] / "fixtures" / "drives" / "cia402_slave.eds"
@@ -161,12 +163,12 @@ class StandardDrive:
     # --- object dictionary ---------------------------------------------------------------------
     def value(self, index: int, sub: int = 0) -> int:
         entry = self.node.object_dictionary[index]
-        entry = entry[sub] if isinstance(entry, ODRecord) else entry
+        entry = entry[sub] if isinstance(entry, (ODRecord, ODArray)) else entry
         return entry.decode_raw(self.node.get_data(index, sub, check_readable=False))
 
     def store(self, index: int, value: int, sub: int = 0) -> None:
         entry = self.node.object_dictionary[index]
-        entry = entry[sub] if isinstance(entry, ODRecord) else entry
+        entry = entry[sub] if isinstance(entry, (ODRecord, ODArray)) else entry
         self.node.data_store.setdefault(index, {})[sub] = entry.encode_raw(value)
 
     def on_read(self, index, subindex, od):

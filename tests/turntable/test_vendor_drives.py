@@ -19,7 +19,7 @@ from bench.turntable import SoftLimitError, TurntableFault
 from bench.turntable.commissioning import Description, report
 
 from standard_drive import StandardDrive
-from vendor_drive import ROS_INDUSTRIAL, SCHUNK, TECHNOSOFT, open_vendor_bench, vendor_station
+from vendor_drive import FAULHABER, ROS_INDUSTRIAL, SCHUNK, TECHNOSOFT, open_vendor_bench, vendor_station
 
 AXES = ("outer", "middle", "inner")
 TECHNOSOFT_VELOCITY = "0.0152587890625 increments/s"
@@ -56,7 +56,7 @@ def _refused(tmp_path, which, station, match):
         network.disconnect()
 
 
-@pytest.mark.parametrize("which", [TECHNOSOFT, ROS_INDUSTRIAL], ids=["technosoft", "ros-industrial"])
+@pytest.mark.parametrize("which", [TECHNOSOFT, FAULHABER, ROS_INDUSTRIAL], ids=["technosoft", "faulhaber", "ros-industrial"])
 def test_a_vendor_drive_is_commissioned_then_moves_rates_stops_and_homes(vendor, which):
     table, drives = vendor(which, start=False)
     before = {name: (drive.node.nmt.state, drive.statusword()) for name, drive in drives.items()}
@@ -71,9 +71,10 @@ def test_a_vendor_drive_is_commissioned_then_moves_rates_stops_and_homes(vendor,
     table.move_to(outer=math.radians(30.0), middle=math.radians(-10.0))
     goal = round(math.radians(30.0) / outer.config.rad_per_count)
     assert abs(drive.register() - goal) <= 1  # within one count, in the drive's own units
-    result = table.run_rate("inner", math.radians(20.0))
-    assert result.measured == pytest.approx(math.radians(20.0), rel=1e-3)
-    assert drives["inner"].value(0x60FF) == round(round(math.radians(20.0) / outer.config.rad_per_count)
+    rate = math.radians(which.rate_deg_s)
+    result = table.run_rate("inner", rate)
+    assert result.measured == pytest.approx(rate, rel=1e-3)
+    assert drives["inner"].value(0x60FF) == round(round(rate / outer.config.rad_per_count)
                                                   * which.scales[1])  # the vendor's velocity unit
     table.stop("inner")
     assert drives["inner"].v == 0.0
@@ -276,3 +277,12 @@ def test_the_rate_check_on_the_drives_clock_beside_two_cpu_hogs(vendor, lies, ac
         for hog in hogs:
             hog.kill()
             hog.wait()
+
+
+def test_the_faulhaber_drive_has_its_range_read_only_and_is_run_without_writing_it(vendor):
+    table, drives = vendor(FAULHABER)
+    setup = table.axes["middle"].setup
+    assert "0x607B = -1800000000..1800000000" in setup.read_only and "0x607F" in setup.written
+    assert drives["middle"].value(0x607B, 2) == 1_800_000_000
+    assert drives["middle"].value(0x607F) == 10  # max_rate_deg_s = 60 deg/s: 10 rpm, the drive's own cap
+    assert setup.units.sources[0] == "0x6093 = 2048:2048"  # the position factor: increments

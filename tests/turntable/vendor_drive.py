@@ -40,6 +40,10 @@ class Vendor:
     turntable: str = ""
     """Lines for [turntable] (what the drive lacks that the station must allow)."""
     options: dict = field(default_factory=dict)
+    replace: dict = field(default_factory=dict)
+    """Station lines replaced for this drive (its encoder, a window and rates its units can hold)."""
+    rate_deg_s: float = 20.0
+    """A rate its velocity unit commands exactly."""
 
 
 TECHNOSOFT = Vendor(
@@ -50,6 +54,16 @@ TECHNOSOFT = Vendor(
     (1.0, 65.536, 0.065536), turntable='drive_supervision_mode = "if_supported"\n')
 ROS_INDUSTRIAL = Vendor(DRIVES / "cia402_slave.eds", 'pdo_mapping = "static"\nvelocity_unit = "increments/s"\n',
                         static=True, turntable='drive_supervision_mode = "if_supported"\n')
+FAULHABER = Vendor(
+    DRIVES / "faulhaber_mcdc3006.eds",
+    # its manual: velocity in rpm, acceleration in 1/s^2 (the EDS states neither); 2048 increments per revolution
+    # (0x608F, read-only), so a coarser window, a homing rate of whole rpm and an acceleration of whole 1/s^2
+    'velocity_unit = "rpm"\nacceleration_unit = "rev/s^2"\n', (1.0, 60.0 / 2048, 1.0 / 2048),
+    turntable='drive_supervision_mode = "if_supported"\n',
+    replace={"counts_per_rev = 8388608": "counts_per_rev = 2048", "position_window_arcsec = 2.0": "position_window_arcsec = 900.0",
+             "homing_rate_deg_s = 10.0": "homing_rate_deg_s = 6.0", "max_accel_deg_s2 = 120.0": "max_accel_deg_s2 = 720.0",
+             "following_error_window_deg = 0.05": "following_error_window_deg = 1.0"},
+    rate_deg_s=30.0)
 SCHUNK = Vendor(DRIVES / "schunk.eds", 'velocity_unit = "increments/s"\n',
                 turntable='drive_supervision_mode = "if_supported"\n')
 
@@ -72,7 +86,7 @@ def vendor_station(tmp_path: Path, vendor: Vendor, keys: str | None = None, turn
     edits = {f"node_id = {k}\n": f"node_id = {k}\n{lines}" for k in (1, 2, 3)}
     edits["heartbeat_period_ms = 100"] = "heartbeat_period_ms = 250"  # LocalNode heartbeats slip on a loaded host
     edits["[turntable]\n"] = "[turntable]\n" + (vendor.turntable if turntable is None else turntable)
-    return edited_station(tmp_path, replace={**edits, **(replace or {})})
+    return edited_station(tmp_path, replace={**edits, **vendor.replace, **(replace or {})})
 
 
 def open_vendor_bench(tmp_path: Path, vendor: Vendor, station=None, start: bool = True, **drive_options):
