@@ -69,10 +69,13 @@ def summarize(session: Session, headings: list[float], p: Values) -> dict:
     high = sigma * math.sqrt((n - 1) / chi2.ppf(0.025, n - 1))
     uncertainty = budget.run_to_run_sigma(np.array(stats.deviations_deg),
                                           math.degrees(session.station.installation.u_azimuth))
-    session.measure(SIGMA, sigma, uncertainty=uncertainty.u, expanded_uncertainty=uncertainty.U)
-    session.measure(SPREAD, spread)
+    session.measure(SIGMA, sigma, uncertainty=uncertainty.u, expanded_uncertainty=uncertainty.U,
+                    distribution=uncertainty.decision_distribution())
+    spread_budget = budget.run_to_run_spread(np.array(stats.deviations_deg))
+    session.measure(SPREAD, spread, uncertainty=spread_budget.u, expanded_uncertainty=spread_budget.U,
+                    distribution=spread_budget.decision_distribution())
     return {"run_to_run": {
         "n_runs": n, "sigma_heading_deg": sigma, "spread_heading_deg": spread, "sigma_ci95_deg": [low, high],
         "mean_heading_deg": stats.mean_deg, "deviations_deg": list(stats.deviations_deg),
         "limit_sigma_deg": p.limit_sigma_deg, "limit_spread_deg": p.limit_spread_deg, "headings_deg": headings,
-        "budget": uncertainty.to_dict(), "method_deviations": paper.run_to_run_deviations(p, PARAMETERS.resolve({}))}}
+        "budget": uncertainty.to_dict(), "spread_budget": spread_budget.to_dict(), "method_deviations": paper.run_to_run_deviations(p, PARAMETERS.resolve({}))}}

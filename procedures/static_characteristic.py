@@ -11,7 +11,6 @@ aligned anew at each position (as a borehole tool at a survey station).
 
 from __future__ import annotations
 
-import math
 import numpy as np
 
 from bench.analysis import error_inversion
@@ -19,7 +18,7 @@ from bench.analysis.error_inversion_section import section as inversion_section
 from bench.campaign.session import Session, wrap_deg
 from bench.engine.measurements import Spec
 from bench.engine.parameters import Parameter, Parameters, Values
-from bench.metrology import budget, decision, paper
+from bench.metrology import budget, decision, paper, reference_geometry
 from bench.station import Station
 
 REQUIRES = {"power_cycle"}  # each alignment starts from a power cycle (bench/units); refused before the table moves
@@ -101,10 +100,10 @@ def summarize(session: Session, entries: list[dict], p: Values) -> dict:
                      "roll_error_deg": float(np.mean([e["roll_error_deg"] for e in at]))})
     worst = max(abs(r["heading_error_deg"]) for r in rows)
     u_reference = max(e["u_reference_heading_deg"] for e in entries)
-    u_positions = [max(e["u_reference_heading_deg"] for e in entries[i::len(plan)]) for i in range(len(plan))]
-    uncertainty = budget.static_max([r["heading_passes_deg"] for r in rows], u_positions,
-                                    math.degrees(session.station.turntable.axes["outer"].rad_per_count))
-    session.measure(MAX_ERROR, worst, uncertainty=uncertainty.u, expanded_uncertainty=uncertainty.U)
+    uncertainty = budget.static_max([r["heading_passes_deg"] for r in rows],
+                                    reference_geometry.heading_components(session.station, plan))
+    session.measure(MAX_ERROR, worst, uncertainty=uncertainty.u, expanded_uncertainty=uncertainty.U,
+                    distribution=uncertainty.decision_distribution())
     return {"static_characteristic": {
         "max_abs_heading_error_deg": worst, "limit_deg": p.limit_deg, "mode": p.mode, "passes": p.passes,
         "u_reference_heading_deg": u_reference, "positions": rows, "budget": uncertainty.to_dict(),

@@ -131,12 +131,13 @@ class StepContext:
 
     def measure(self, name: str | Spec, value: float, unit: str = "", low: float | None = None,
                 high: float | None = None, *, parameters: Any = None, uncertainty: float | None = None,
-                expanded_uncertainty: float | None = None, **names: Any) -> Measurement:
+                expanded_uncertainty: float | None = None, distribution: Any = None, **names: Any) -> Measurement:
         """Take a measurement (a declared :class:`Spec`, or ad hoc by name, unit and limits): its verdict is
         decided here, it is published, and kept with the step it is taken in."""
         spec = name if isinstance(name, Spec) else Spec(name, unit)
         measurement = spec.take(value, parameters, step=self._step, uncertainty=uncertainty,
-                                expanded_uncertainty=expanded_uncertainty, low=low, high=high, **names)
+                                expanded_uncertainty=expanded_uncertainty, distribution=distribution, low=low,
+                                high=high, **names)
         if self._taken is not None:
             self._taken.append(measurement)
         self.measurements.append(measurement)

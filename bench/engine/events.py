@@ -98,6 +98,14 @@ class Measurement(Event):
     """Specific risk of the verdict for this result (false accept for a PASS, false reject for a FAIL)."""
     expanded_uncertainty: float | None = None
     """U where the result states it (its budget's coverage interval), in ``unit``."""
+    risk_kind: str | None = None
+    """What ``risk`` is the probability of: "false accept" (a PASS) or "false reject" (a FAIL)."""
+    statement: str | None = None
+    """ILAC-G8's non-binary statement beside the verdict: pass, conditional pass, conditional fail or fail."""
+    interval: list[float] | None = None
+    """The 95.45 % coverage interval of the true value (both ends: asymmetric where the distribution is)."""
+    distribution: str | None = None
+    """The distribution the interval, the acceptance limits and the risk are computed on."""
 
     def __post_init__(self) -> None:
         if not self.verdict:

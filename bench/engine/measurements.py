@@ -17,6 +17,7 @@ from typing import Any
 from bench.engine.events import FAIL, PASS, Measurement
 from bench.errors import ProcedureError
 from bench.metrology.decision import Rule, decide
+from bench.metrology.distribution import Distribution
 
 SIMPLE_ACCEPTANCE = Rule()
 
@@ -44,10 +45,11 @@ class Spec:
     """Its key among the history's key figures."""
 
     def take(self, value: float, parameters: Any, *, step: str | None = None, uncertainty: float | None = None,
-             expanded_uncertainty: float | None = None, low: float | None = None, high: float | None = None,
-             **names: Any) -> Measurement:
+             expanded_uncertainty: float | None = None, distribution: Distribution | None = None,
+             low: float | None = None, high: float | None = None, **names: Any) -> Measurement:
         """The measurement of ``value``, judged now (``low``/``high``: limits computed from the data;
-        ``uncertainty``: its standard uncertainty, ``expanded_uncertainty``: its U, default 2·u)."""
+        ``uncertainty``: its standard uncertainty, ``expanded_uncertainty``: its U, default 2·u;
+        ``distribution``: its true value's, on which the rule and the risk are computed, default normal)."""
         value = float(value)
         if not math.isfinite(value):
             raise ProcedureError(f"measurement {self.name.format(**names)!r}: the value is not a finite number "
@@ -56,17 +58,24 @@ class Spec:
         high = high if high is not None else _limit(self.high, parameters)
         uncertainty = None if uncertainty is None else float(uncertainty)
         rule = self.rule if isinstance(self.rule, Rule) else self.rule(parameters)
-        verdict, text, applied, risk = "", rule.text(), (low, high), None
+        verdict, text, applied, risk, decision = "", rule.text(), (low, high), None, None
         if self.validator is not None:
             verdict = PASS if self.validator(value, parameters) else FAIL
         elif low is not None or high is not None:
-            decision = decide(rule, value, uncertainty, low, high, expanded_uncertainty)
+            decision = decide(rule, value, uncertainty, low, high, expanded_uncertainty, distribution)
             verdict, text, risk = decision.verdict, decision.rule, decision.risk
             applied = (decision.acceptance_low, decision.acceptance_high)
+        judged = decision is not None and decision.statement is not None
         return Measurement(self.name.format(**names), value, self.unit, low, high, verdict, step, uncertainty, text,
                            self.doc, self.section, self.figure.format(**names) if self.figure else None,
                            acceptance_low=applied[0], acceptance_high=applied[1], risk=risk,
-                           expanded_uncertainty=expanded_uncertainty)
+                           expanded_uncertainty=expanded_uncertainty,
+                           risk_kind=(("false accept" if verdict == PASS else "false reject") if risk is not None
+                                      else None),
+                           statement=decision.statement if judged else None,
+                           interval=list(decision.interval) if judged else None,
+                           distribution=(distribution.to_dict()["kind"] if distribution is not None
+                                         else "normal" if judged else None))
 
 
 def _limit(limit: Limit, parameters: Any) -> float | None:

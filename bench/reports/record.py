@@ -77,6 +77,9 @@ def _measurements(root: Table) -> list[dict[str, Any]]:
                "rule": m.str("rule", ""), "section": item.get("section"), "figure": item.get("figure")}
         for key in ("low", "high", "uncertainty", "acceptance_low", "acceptance_high", "risk", "expanded_uncertainty"):
             row[key] = m.float(key) if item.get(key) is not None else None
+        for key in ("risk_kind", "statement", "distribution"):
+            row[key] = m.str(key) if item.get(key) is not None else None
+        row["interval"] = [float(x) for x in m.vector("interval", 2)] if item.get("interval") is not None else None
         rows.append(row)
     return rows
 
@@ -119,6 +122,7 @@ def _run_to_run(table: Table) -> dict[str, Any]:
         "verdict": table.str("verdict", choices=VERDICTS),
         "headings_deg": [float(x) for x in table.vector("headings_deg", len(headings))],
         "budget": metrology.load_budget(table),
+        "spread_budget": metrology.load_budget(table, "spread_budget"),
         "method_deviations": table.strings("method_deviations", []),
     }
 
