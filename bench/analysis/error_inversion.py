@@ -283,8 +283,15 @@ def judge(model: ErrorModel, inversion: Inversion, sigma: np.ndarray | None) -> 
     dof = inversion.dof
     if sigma is None or dof <= 0:
         why = "no a-priori σ of the errors (one pass)" if sigma is None else "no redundancy"
-        return FitJudgement(None, dof, None, None, f"The fit is not judged: {why}; χ² from the residuals' own "
-                            "variance is its degrees of freedom by construction and says nothing of the fit.")
+        statement = (f"The fit is not judged: {why}; χ² from the residuals' own variance is its degrees of freedom "
+                     "by construction and says nothing of the fit.")
+        if model.mode != "tracking":
+            return FitJudgement(None, dof, None, None, statement)
+        # the same rule as a judged fit: tracking estimates stand only on a fit shown to settle to the model
+        reason = (f"not valid for this campaign: the fit cannot be judged ({why}), and in tracking mode the "
+                  "steady-state model holds only where the level and azimuth loops have settled within the dwell, "
+                  "which only a judged fit shows")
+        return FitJudgement(None, dof, None, reason, f"{statement} The estimates are withheld: {reason}.")
     chi_square = float(np.sum((inversion.residuals / np.asarray(sigma, dtype=float)) ** 2))
     p = float(stats.chi2.sf(chi_square, dof))
     if p >= FIT_P_MIN:

@@ -21,7 +21,26 @@ _UNITS = np.array([DEG_PER_HOUR] * 3 + [MICRO_G] * 3)
 def section(model: ErrorModel, inversion: Inversion, labels: list[dict[str, Any]],
             dwell_s: float | None = None, judgement: FitJudgement | None = None) -> dict[str, Any]:
     """The section; ``labels`` (one dict per position, e.g. its table angles) lead each position row;
-    ``judgement``: the fit against a-priori σ (``withheld``: why the estimates are not valid, then not shown)."""
+    ``judgement``: the fit against a-priori σ (``withheld``: why the estimates are not valid; then the section holds
+    only the measured errors, and the estimates are under ``diagnosis``)."""
+    withheld = None if judgement is None else judgement.withheld
+    estimates = _estimates(inversion, labels)
+    fit = None if judgement is None else {"chi_square": judgement.chi_square, "dof": judgement.dof,
+                                          "p_value": judgement.p_value, "statement": judgement.statement}
+    common = {"mode": model.mode, "model": _model_text(model, dwell_s), "rank": inversion.rank,
+              "unobservable": inversion.unobservable, "fit": fit, "withheld": withheld}
+    if withheld is None:
+        return {**estimates, **common, "observability": observability_note(inversion, len(labels))}
+    # withheld: nothing the report reads is computed from the estimates (no prediction, residual, drift or
+    # residual-variance χ²); they stay under ``diagnosis`` for who investigates the fit
+    measured = [{**label, **{f"{channel}_error_deg": math.degrees(inversion.predicted[k, c] + inversion.residuals[k, c])
+                             for c, channel in enumerate(CHANNELS)}} for k, label in enumerate(labels)]
+    return {**common, "observability": observability_note(inversion, len(labels), chi_square=False),
+            "positions": measured, "diagnosis": estimates}
+
+
+def _estimates(inversion: Inversion, labels: list[dict[str, Any]]) -> dict[str, Any]:
+    """What the fit's estimates give: the errors, their covariance, the predictions and residuals per position."""
     x = inversion.estimate / _UNITS
     u = inversion.sigma() / _UNITS
     rows = []
@@ -35,8 +54,6 @@ def section(model: ErrorModel, inversion: Inversion, labels: list[dict[str, Any]
             row[f"{channel}_residual_deg"] = math.degrees(inversion.residuals[k, c])
         rows.append(row)
     return {
-        "mode": model.mode,
-        "model": _model_text(model, dwell_s),
         "gyro_drift_dph": _numbers(x[:3]), "gyro_drift_u_dph": _numbers(u[:3]),
         "accel_bias_ug": _numbers(x[3:]), "accel_bias_u_ug": _numbers(u[3:]),
         "covariance_dph_ug": [_numbers(r) for r in inversion.covariance / np.outer(_UNITS, _UNITS)],
@@ -45,18 +62,13 @@ def section(model: ErrorModel, inversion: Inversion, labels: list[dict[str, Any]
         "rms_residual_deg": {c: math.degrees(float(np.sqrt(np.mean(inversion.residuals[:, i]**2))))
                              for i, c in enumerate(CHANNELS)},
         "chi_square": inversion.chi_square, "dof": inversion.dof, "p_value": inversion.p_value,
-        "rank": inversion.rank, "unobservable": inversion.unobservable,
-        "observability": observability_note(inversion, len(labels)),
-        "fit": None if judgement is None else {
-            "chi_square": judgement.chi_square, "dof": judgement.dof, "p_value": judgement.p_value,
-            "statement": judgement.statement},
-        "withheld": None if judgement is None else judgement.withheld,
         "positions": rows,
     }
 
 
-def observability_note(inversion: Inversion, n_positions: int) -> str:
-    """One sentence: what the positions determine, and how the σ were obtained."""
+def observability_note(inversion: Inversion, n_positions: int, chi_square: bool = True) -> str:
+    """One sentence: what the positions determine, and how the σ were obtained (``chi_square``: with the fit's
+    χ², which is the estimates' own; left out for withheld estimates)."""
     if inversion.unobservable:
         seen = f"not observable from these {n_positions} positions: {'; '.join(inversion.unobservable)} " \
                "(coefficients in °/h and µg)"
@@ -64,6 +76,8 @@ def observability_note(inversion: Inversion, n_positions: int) -> str:
         seen = f"all six errors observable from these {n_positions} positions"
     how = ("σ from the a-priori σ of the errors" if inversion.sigma_source == "a priori"
            else "σ scaled by the residual variance of each channel (no a-priori σ given)")
+    if not chi_square:
+        return f"{seen}."
     return f"{seen}; {how}; χ² = {inversion.chi_square:.3g} on {inversion.dof} degrees of freedom."
 
 

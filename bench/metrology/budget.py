@@ -153,7 +153,7 @@ def static_max(passes: np.ndarray, reference: list[Component], seed: int = 0) ->
     means = passes.mean(axis=1)
     worst = int(np.argmax(np.abs(means)))
     value, sign = float(abs(means[worst])), float(np.sign(means[worst]) or 1.0)
-    repeat, u_repeat, notes = _repeatability(passes, worst, sign)
+    repeat, u_repeat, pooled, notes = _repeatability(passes, worst, sign)
     inputs = (*(Input(f"reference heading: {c.name}", 0.0, c.u, "normal, type B", sign * float(c.sensitivities[worst]),
                       note="common to every position" if c.common else "its own at each position")
                 for c in reference), repeat)
@@ -162,7 +162,10 @@ def static_max(passes: np.ndarray, reference: list[Component], seed: int = 0) ->
     chunk = 20_000
     for start in range(0, TRIALS, chunk):
         size = min(chunk, TRIALS - start)
-        trial = means[None, :] + rng.normal(0.0, 1.0, (size, positions)) * u_repeat[None, :]
+        # a type A u from ν degrees of freedom: σ itself drawn from its χ² (one σ when pooled), JCGM 101 6.4.9
+        dof = repeat.dof if math.isfinite(repeat.dof) else 1e9
+        scale = np.sqrt(dof / rng.chisquare(dof, (size, 1) if pooled else (size, positions)))
+        trial = means[None, :] + rng.normal(0.0, 1.0, (size, positions)) * u_repeat[None, :] * scale
         for c in reference:
             shape = (size, 1) if c.common else (size, positions)
             trial = trial + rng.normal(0.0, c.u, shape) * c.sensitivities[None, :]
@@ -173,15 +176,15 @@ def static_max(passes: np.ndarray, reference: list[Component], seed: int = 0) ->
     return _with_monte_carlo(budget, draws)
 
 
-def _repeatability(passes: np.ndarray, worst: int, sign: float) -> tuple[Input, np.ndarray, list[str]]:
-    """The worst position's repeatability input and every position's u of its mean over the passes: pooled over
-    the positions when Bartlett's test finds their variances alike, else each position's own."""
+def _repeatability(passes: np.ndarray, worst: int, sign: float) -> tuple[Input, np.ndarray, bool, list[str]]:
+    """The worst position's repeatability input, every position's u of its mean over the passes, and whether they
+    are pooled: over the positions when Bartlett's test finds their variances alike, else each position's own."""
     positions, n = passes.shape
     if n < 2:
         note = "One pass only: U lacks the pass-to-pass repeatability (a deviation from the paper's 3 passes)."
         return (Input("pass-to-pass repeatability", None, 0.0, "not evaluable", sign, math.inf,
                       "one pass: the repeatability of each position is not known and not in U"),
-                np.zeros(positions), [note])
+                np.zeros(positions), True, [note])
     variances = passes.var(axis=1, ddof=1)
     p = float(bartlett(*passes).pvalue) if positions >= 2 and np.all(variances > 0) else 1.0
     if p >= BARTLETT_P_MIN:
@@ -189,13 +192,13 @@ def _repeatability(passes: np.ndarray, worst: int, sign: float) -> tuple[Input, 
         return (Input("pass-to-pass repeatability (pooled s over positions, / √passes)", pooled, pooled / math.sqrt(n),
                       f"normal, type A ({positions} positions × {n} passes)", sign, positions * (n - 1),
                       f"the positions' variances alike, Bartlett p = {p:.2g}"),
-                np.full(positions, pooled / math.sqrt(n)), [])
+                np.full(positions, pooled / math.sqrt(n)), True, [])
     own = np.sqrt(variances)
     note = (f"The positions' pass-to-pass variances differ beyond chance (Bartlett p = {p:.2g}; s from "
             f"{own.min():.2g}° to {own.max():.2g}°): each position's repeatability is its own.")
     return (Input("pass-to-pass repeatability at that position (its own s / √passes)", float(own[worst]),
                   float(own[worst]) / math.sqrt(n), f"normal, type A ({n} passes)", sign, n - 1),
-            own / math.sqrt(n), [note])
+            own / math.sqrt(n), False, [note])
 
 
 def run_to_run_sigma(deviations: np.ndarray, u_reference: float, seed: int = 0) -> Budget:

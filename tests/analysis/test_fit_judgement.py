@@ -45,6 +45,7 @@ def test_residuals_far_above_the_a_priori_sigma_withhold_the_estimates_with_the_
     data = section(model, inversion, [{"outer_deg": o, "middle_deg": m, "inner_deg": i} for o, m, i in ANGLES],
                    600.0, judgement)
     assert data["withheld"] == judgement.withheld and data["fit"]["statement"].startswith("The estimates are withheld")
+    assert "gyro_drift_dph" not in data and "predicted_heading_error_deg" not in data["positions"][0]
 
 
 def test_without_a_priori_sigma_the_fit_is_not_judged_and_says_why():

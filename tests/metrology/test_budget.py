@@ -22,8 +22,9 @@ def test_the_static_maximum_combines_the_reference_components_and_the_repeatabil
     repeat = next(i for i in b.inputs if "repeatability" in i.name)
     assert repeat.u == pytest.approx(0.01 / math.sqrt(3)) and repeat.dof == 6     # alike: pooled
     assert b.u_analytic == pytest.approx(math.sqrt(0.02 ** 2 + 0.01 ** 2 / 3 + 0.001 ** 2 / 12))
-    # one position dominates: the maximum is nearly linear, Monte Carlo agrees and k is stated
-    assert b.monte_carlo.u == pytest.approx(b.u_analytic, rel=0.05) and b.k is not None
+    # one position dominates: the maximum is nearly linear, Monte Carlo agrees with the GUM to a few per cent
+    assert b.monte_carlo.u == pytest.approx(b.u_analytic, rel=0.05)
+    assert b.interval == pytest.approx((0.31 - 2 * b.u_analytic, 0.31 + 2 * b.u_analytic), rel=0.01)
     assert tur(b, 0.34) == pytest.approx(0.34 / b.U)
     assert b.to_dict()["reference_components"][0]["sensitivities"] == [1.0, 1.0, 1.0]
 
@@ -81,3 +82,9 @@ def test_the_spread_has_an_uncertainty_and_a_risk_that_is_never_zero_at_the_limi
     assert b.value == pytest.approx(np.ptp(deviations)) and b.u > 0.1 * b.value
     d = b.decision_distribution()
     assert 0.3 < d.cdf(b.value) < 0.7 and 0.0 < d.sf(b.value + 2 * b.u) < 0.1
+
+
+def test_a_result_linear_in_normal_inputs_keeps_u_equals_k_times_u():
+    passes = np.array([[0.30, 0.30 + 1e-5], [0.0, 1e-5]])
+    b = static_max(passes, [_common(0.05, [1, 1])])
+    assert b.adequate and b.k == pytest.approx(2.0, rel=1e-4) and b.U == pytest.approx(b.k * b.u)

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from scipy.stats import norm
+from scipy.stats import t as student_t
 
 from fake_session import run_procedure
 
@@ -32,11 +32,15 @@ def test_guarded_acceptance_w_equals_u_turns_a_marginal_unit_from_pass_to_fail()
     assert a.uncertainty == b.uncertainty and 0.004 < a.uncertainty < 0.008      # pooled s = 0.01 over √3 passes
     assert (a.verdict, a.acceptance_high) == ("PASS", 0.34)
     section = guarded.results["static_characteristic"]["budget"]
-    assert b.acceptance_high == pytest.approx(0.34 - section["U"]) and b.acceptance_high < 0.335
+    # one position dominates: the Monte Carlo distribution is nearly t (pooled s, 10 degrees of freedom), and the
+    # guard solved on it is the upper side of its interval, within Monte Carlo noise of U
+    assert b.acceptance_high == pytest.approx(0.34 - (b.interval[1] - b.value))
+    assert b.acceptance_high == pytest.approx(0.34 - section["U"], abs=2e-4) and b.acceptance_high < 0.335
     assert (b.verdict, guarded.results["verdict"]) == ("FAIL", "FAIL") and simple.results["verdict"] == "PASS"
     assert a.rule.startswith("simple acceptance")
     assert b.rule.startswith("guarded acceptance (ILAC-G8:2019, w = U, U the result")
-    assert a.risk == pytest.approx(norm.sf((0.34 - 0.335) / a.uncertainty))      # the PASS may be false
+    # the PASS may be false: the mean's t distribution (pooled s = 0.01 over 5 × 2 degrees of freedom, / √3)
+    assert a.risk == pytest.approx(student_t.sf((0.34 - 0.335) / (0.01 / np.sqrt(3)), 10), rel=0.03)
     assert b.risk == pytest.approx(1.0 - a.risk)                                  # the FAIL may be false
     recorded = next(m for m in guarded.results["measurements"] if m["name"] == "static max |heading error|")
     assert recorded["acceptance_high"] == b.acceptance_high and recorded["risk"] == b.risk
@@ -50,8 +54,10 @@ def test_the_acceptance_takes_one_rule_for_both_parts():
     rules = {m.name: m.rule for m in run.engine.context.measurements}
     assert rules["static max |heading error|"].startswith("maximum specific false-accept risk 5 %")
     assert rules["run-to-run sigma of heading"].startswith("maximum specific false-accept risk 5 %")
-    # the spread has no uncertainty: the rule falls back to simple acceptance and says why
-    assert "needs the result's uncertainty" in rules["run-to-run spread of heading"]
+    # the spread has its own distribution (the range of n runs): the rule applies to it, with a risk above 0
+    assert rules["run-to-run spread of heading"].startswith("maximum specific false-accept risk 5 %")
+    spread = next(m for m in run.engine.context.measurements if m.name == "run-to-run spread of heading")
+    assert spread.uncertainty > 0 and 0 < spread.risk < 1
 
 
 def test_run_to_run_headings_straddling_north_are_circular_statistics():

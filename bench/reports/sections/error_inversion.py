@@ -19,39 +19,43 @@ from bench.reports.figures import STYLE, svg
 from bench.reports.sections import Section, register
 
 CHANNELS = ("heading", "pitch", "roll")
+MEASURED_KEYS = ("outer_deg", "middle_deg", "inner_deg", *(f"{c}_error_deg" for c in CHANNELS))
 POSITION_KEYS = ("outer_deg", "middle_deg", "inner_deg",
                  *(f"{prefix}{c}_{suffix}" for c in CHANNELS
                    for prefix, suffix in (("", "error_deg"), ("predicted_", "error_deg"), ("", "residual_deg"))))
 
 
 def load(table: Table) -> dict[str, Any]:
+    """The section; withheld estimates are not read (a withheld section holds the measured errors alone: nothing
+    the report shows is computed from the estimates)."""
+    withheld = table.str("withheld") if table.data.get("withheld") is not None else None
     positions = table.data.get("positions")
     if not isinstance(positions, list) or not positions:
         raise table.error("positions", "a non-empty list of positions", positions)
+    keys = MEASURED_KEYS if withheld else POSITION_KEYS
     rows = []
     for i, position in enumerate(positions):
         if not isinstance(position, dict):
             raise table.error(f"positions[{i}]", "an object", position)
         row = Table(position, table.source, table.key_path(f"positions[{i}]"))
-        loaded = {key: row.float(key) for key in POSITION_KEYS}
-        for key in ("east_drift_dph", "east_drift_u_dph", "east_drift_measured_dph"):
+        loaded = {key: row.float(key) for key in keys}
+        for key in () if withheld else ("east_drift_dph", "east_drift_u_dph", "east_drift_measured_dph"):
             loaded[key] = _optional(row, key)
         rows.append(loaded)
+    common = {"mode": table.str("mode", choices=("realign", "tracking")), "model": table.str("model"),
+              "observability": table.str("observability"), "rank": table.int("rank", minimum=0, maximum=6),
+              "fit": _fit(table), "withheld": withheld, "positions": rows}
+    if withheld:
+        return common
     return {
-        "mode": table.str("mode", choices=("realign", "tracking")),
-        "model": table.str("model"),
+        **common,
         "sigma_source": table.str("sigma_source", choices=("a priori", "residual variance")),
-        "observability": table.str("observability"),
         **{key: _optional_vector(table, key) for key in ("gyro_drift_dph", "gyro_drift_u_dph",
                                                           "accel_bias_ug", "accel_bias_u_ug")},
         "rms_residual_deg": _channels(table, "rms_residual_deg"),
         "channel_sigma_deg": _channels(table, "channel_sigma_deg"),
         "chi_square": table.float("chi_square", minimum=0.0),
         "dof": table.int("dof", minimum=0),
-        "rank": table.int("rank", minimum=0, maximum=6),
-        "fit": _fit(table),
-        "withheld": table.str("withheld") if table.data.get("withheld") is not None else None,
-        "positions": rows,
     }
 
 
@@ -66,9 +70,11 @@ def _fit(table: Table) -> dict[str, Any] | None:
 
 
 def figures(section: dict[str, Any]) -> dict[str, str]:
-    """Measured and predicted heading error per position, and their residuals."""
+    """Measured and predicted heading error per position, and their residuals (withheld: the measured alone)."""
     rows = section["positions"]
     index = np.arange(1, len(rows) + 1)
+    if section.get("withheld"):
+        return {"heading": _measured_figure(rows, index)}
     with matplotlib.rc_context({**STYLE, "svg.hashsalt": "error_inversion"}):
         fig = Figure(figsize=(6.6, 3.6))
         FigureCanvasAgg(fig)
@@ -86,6 +92,20 @@ def figures(section: dict[str, Any]) -> dict[str, str]:
         for ax in (top, bottom):
             ax.grid(alpha=0.3)
         return {"heading": svg(fig)}
+
+
+def _measured_figure(rows: list[dict[str, Any]], index: np.ndarray) -> str:
+    with matplotlib.rc_context({**STYLE, "svg.hashsalt": "error_inversion"}):
+        fig = Figure(figsize=(6.6, 2.6))
+        FigureCanvasAgg(fig)
+        ax = fig.subplots()
+        ax.plot(index, [r["heading_error_deg"] for r in rows], "o", color="tab:blue", label="measured")
+        ax.set_ylabel("heading error, °")
+        ax.set_xlabel("position")
+        ax.set_xticks(index)
+        ax.legend(loc="best", fontsize=8)
+        ax.grid(alpha=0.3)
+        return svg(fig)
 
 
 def _optional(row: Table, key: str) -> float | None:
