@@ -78,4 +78,5 @@ def summarize(session: Session, headings: list[float], p: Values) -> dict:
         "n_runs": n, "sigma_heading_deg": sigma, "spread_heading_deg": spread, "sigma_ci95_deg": [low, high],
         "mean_heading_deg": stats.mean_deg, "deviations_deg": list(stats.deviations_deg),
         "limit_sigma_deg": p.limit_sigma_deg, "limit_spread_deg": p.limit_spread_deg, "headings_deg": headings,
-        "budget": uncertainty.to_dict(), "spread_budget": spread_budget.to_dict(), "method_deviations": paper.run_to_run_deviations(p, PARAMETERS.resolve({}))}}
+        "budget": uncertainty.to_dict(), "spread_budget": spread_budget.to_dict(),
+        "method_deviations": paper.run_to_run_deviations(p, PARAMETERS.resolve({}))}}

@@ -18,7 +18,7 @@ from bench.analysis.error_inversion_section import section as inversion_section
 from bench.campaign.session import Session, wrap_deg
 from bench.engine.measurements import Spec
 from bench.engine.parameters import Parameter, Parameters, Values
-from bench.metrology import budget, decision, paper, reference_geometry
+from bench.metrology import budget, decision, paper, reference_geometry, settling
 from bench.station import Station
 
 REQUIRES = {"power_cycle"}  # each alignment starts from a power cycle (bench/units); refused before the table moves
@@ -87,37 +87,48 @@ def _measure(session: Session, angles: tuple[float, float, float], p: Values) ->
 
 
 def summarize(session: Session, entries: list[dict], p: Values) -> dict:
-    """The static_characteristic section (mean and spread over the passes per position), and the
-    error_inversion section: gyro drift and accelerometer bias from those means alone."""
-    plan, rows = positions(p), []
+    """The static_characteristic section (mean and spread over the passes per position, a tracking campaign's
+    passes that had not settled left out), and the error_inversion section: gyro drift and accelerometer bias
+    from those means alone."""
+    plan, n = positions(p), len(positions(p))
+    heading = np.array([[e["heading_error_deg"] for e in entries[i::n]] for i in range(n)])
+    left_out = settling.unsettled(heading) if p.mode == "tracking" else np.zeros(heading.shape, dtype=bool)
+    kept = [[e for e, out in zip(entries[i::n], left_out[i]) if not out] for i in range(n)]
+    rows = []
     for i, (outer, middle, inner) in enumerate(plan):
-        at = entries[i::len(plan)]
-        heading = [e["heading_error_deg"] for e in at]
+        at = kept[i]
         rows.append({"outer_deg": outer, "middle_deg": middle, "inner_deg": inner,
-                     "heading_error_deg": float(np.mean(heading)), "heading_spread_deg": float(np.ptp(heading)),
-                     "heading_passes_deg": heading,
+                     "heading_error_deg": float(np.mean([e["heading_error_deg"] for e in at])),
+                     "heading_spread_deg": float(np.ptp(heading[i])), "heading_passes_deg": list(heading[i]),
+                     "unsettled_passes": [j + 1 for j in np.flatnonzero(left_out[i])],
                      "pitch_error_deg": float(np.mean([e["pitch_error_deg"] for e in at])),
                      "roll_error_deg": float(np.mean([e["roll_error_deg"] for e in at]))})
     worst = max(abs(r["heading_error_deg"]) for r in rows)
     u_reference = max(e["u_reference_heading_deg"] for e in entries)
-    uncertainty = budget.static_max([r["heading_passes_deg"] for r in rows],
+    uncertainty = budget.static_max(np.where(left_out, np.nan, heading),
                                     reference_geometry.heading_components(session.station, plan))
     session.measure(MAX_ERROR, worst, uncertainty=uncertainty.u, expanded_uncertainty=uncertainty.U,
                     distribution=uncertainty.decision_distribution())
+    deviations = paper.static_deviations(p, plan, PARAMETERS.resolve({}), len(positions(PARAMETERS.resolve({}))))
+    if left_out.any():
+        deviations.append(f"static characteristic: {int(left_out.sum())} pass(es) not settled, left out of the "
+                          "means and the repeatability (" + ", ".join(
+                              f"position {i + 1} pass {j + 1}" for i, j in zip(*np.nonzero(left_out))) + ")")
     return {"static_characteristic": {
         "max_abs_heading_error_deg": worst, "limit_deg": p.limit_deg, "mode": p.mode, "passes": p.passes,
         "u_reference_heading_deg": u_reference, "positions": rows, "budget": uncertainty.to_dict(),
-        "method_deviations": paper.static_deviations(p, plan, PARAMETERS.resolve({}),
-                                                     len(positions(PARAMETERS.resolve({}))))},
-        "error_inversion": invert(rows, p, session.station, _a_priori_sigma(entries, len(plan)))}
+        "method_deviations": deviations},
+        "error_inversion": invert(rows, p, session.station, _a_priori_sigma(kept))}
 
 
-def _a_priori_sigma(entries: list[dict], n: int) -> np.ndarray | None:
-    """(positions, 3) rad: the a-priori σ of each position's mean heading, pitch and roll error (the fit's judge)."""
+def _a_priori_sigma(kept: list[list[dict]]) -> np.ndarray | None:
+    """(positions, 3) rad: the a-priori σ of each position's mean heading, pitch and roll error (the fit's judge),
+    from the passes kept at each position."""
     channels = ("heading", "pitch", "roll")
-    passes = np.array([[[e[f"{c}_error_deg"] for c in channels] for e in entries[i::n]] for i in range(n)])
-    u_ref = np.array([[max(e.get(f"u_reference_{c}_deg", 0.0) for e in entries[i::n]) for c in channels]
-                      for i in range(n)])
+    most = max(len(at) for at in kept)
+    passes = np.array([[[e[f"{c}_error_deg"] for c in channels] for e in at] + [[np.nan] * 3] * (most - len(at))
+                       for at in kept])
+    u_ref = np.array([[max(e.get(f"u_reference_{c}_deg", 0.0) for e in at) for c in channels] for at in kept])
     sigma = budget.position_sigma(passes, u_ref)
     return None if sigma is None else np.radians(sigma)
 

@@ -143,17 +143,18 @@ BARTLETT_P_MIN = 0.01
 def static_max(passes: np.ndarray, reference: list[Component], seed: int = 0) -> Budget:
     """The budget of max over positions of |mean over passes of the heading error| (degrees).
 
-    ``passes``: (positions, passes) heading errors; ``reference``: the reference heading's error components
-    with their sensitivity at each position (bench/metrology/reference_geometry.py: the installation and the
-    mount common to every position, each table angle's own error independent). The maximum's distribution is
-    drawn by Monte Carlo from those correlated inputs and each position's repeatability.
+    ``passes``: (positions, passes) heading errors, NaN for a pass left out (not settled); ``reference``: the
+    reference heading's error components with their sensitivity at each position
+    (bench/metrology/reference_geometry.py: the installation and the mount common to every position, each table
+    angle's own error independent). The maximum's distribution is drawn by Monte Carlo from those correlated
+    inputs and each position's repeatability.
     """
     passes = np.atleast_2d(np.asarray(passes, dtype=float))
-    positions, n = passes.shape
-    means = passes.mean(axis=1)
+    positions = passes.shape[0]
+    means = np.nanmean(passes, axis=1)
     worst = int(np.argmax(np.abs(means)))
     value, sign = float(abs(means[worst])), float(np.sign(means[worst]) or 1.0)
-    repeat, u_repeat, pooled, notes = _repeatability(passes, worst, sign)
+    repeat, u_repeat, dof, notes = _repeatability(passes, worst, sign)
     inputs = (*(Input(f"reference heading: {c.name}", 0.0, c.u, "normal, type B", sign * float(c.sensitivities[worst]),
                       note="common to every position" if c.common else "its own at each position")
                 for c in reference), repeat)
@@ -163,42 +164,49 @@ def static_max(passes: np.ndarray, reference: list[Component], seed: int = 0) ->
     for start in range(0, TRIALS, chunk):
         size = min(chunk, TRIALS - start)
         # a type A u from ν degrees of freedom: σ itself drawn from its χ² (one σ when pooled), JCGM 101 6.4.9
-        dof = repeat.dof if math.isfinite(repeat.dof) else 1e9
-        scale = np.sqrt(dof / rng.chisquare(dof, (size, 1) if pooled else (size, positions)))
+        scale = np.sqrt(dof / rng.chisquare(dof, (size, dof.size)))
         trial = means[None, :] + rng.normal(0.0, 1.0, (size, positions)) * u_repeat[None, :] * scale
         for c in reference:
             shape = (size, 1) if c.common else (size, positions)
             trial = trial + rng.normal(0.0, c.u, shape) * c.sensitivities[None, :]
         draws[start:start + size] = np.abs(trial).max(axis=1)
     extra = {"position_means": [float(m) for m in means], "position_u_repeatability": [float(x) for x in u_repeat],
-             "reference_components": [c.to_dict() for c in reference]}
+             "repeatability_dof": [float(x) for x in dof], "reference_components": [c.to_dict() for c in reference]}
     budget = Budget("static max |heading error|", value, "deg", inputs, notes=tuple(notes), extra=extra)
     return _with_monte_carlo(budget, draws)
 
 
-def _repeatability(passes: np.ndarray, worst: int, sign: float) -> tuple[Input, np.ndarray, bool, list[str]]:
-    """The worst position's repeatability input, every position's u of its mean over the passes, and whether they
-    are pooled: over the positions when Bartlett's test finds their variances alike, else each position's own."""
-    positions, n = passes.shape
-    if n < 2:
+def _repeatability(passes: np.ndarray, worst: int, sign: float) -> tuple[Input, np.ndarray, np.ndarray, list[str]]:
+    """The worst position's repeatability input, every position's u of its mean over its passes, and the degrees
+    of freedom of those u (one value when pooled): pooled over the positions when Bartlett's test finds their
+    variances alike, else each position's own."""
+    positions = passes.shape[0]
+    counts = np.sum(np.isfinite(passes), axis=1)
+    if counts.max() < 2:
         note = "One pass only: U lacks the pass-to-pass repeatability (a deviation from the paper's 3 passes)."
         return (Input("pass-to-pass repeatability", None, 0.0, "not evaluable", sign, math.inf,
                       "one pass: the repeatability of each position is not known and not in U"),
-                np.zeros(positions), True, [note])
-    variances = passes.var(axis=1, ddof=1)
-    p = float(bartlett(*passes).pvalue) if positions >= 2 and np.all(variances > 0) else 1.0
+                np.zeros(positions), np.array([1e9]), [note])
+    several = counts >= 2
+    variances = np.where(several, np.nanvar(np.where(several[:, None], passes, 0.0), axis=1, ddof=1), np.nan)
+    groups = [row[np.isfinite(row)] for row in passes[several]]
+    p = float(bartlett(*groups).pvalue) if len(groups) >= 2 and np.all(variances[several] > 0) else 1.0
+    dof_total = float(np.sum(counts[several] - 1))
+    pooled = float(np.sqrt(np.nansum((counts - 1) * np.nan_to_num(variances)) / dof_total))
     if p >= BARTLETT_P_MIN:
-        pooled = float(np.sqrt(np.mean(variances)))
-        return (Input("pass-to-pass repeatability (pooled s over positions, / √passes)", pooled, pooled / math.sqrt(n),
-                      f"normal, type A ({positions} positions × {n} passes)", sign, positions * (n - 1),
+        return (Input("pass-to-pass repeatability (pooled s over positions, / √passes)", pooled,
+                      pooled / math.sqrt(counts[worst]), f"normal, type A ({positions} positions, "
+                      f"{int(counts.sum())} passes)", sign, dof_total,
                       f"the positions' variances alike, Bartlett p = {p:.2g}"),
-                np.full(positions, pooled / math.sqrt(n)), True, [])
-    own = np.sqrt(variances)
+                pooled / np.sqrt(counts), np.array([dof_total]), [])
+    own = np.where(several, np.sqrt(np.nan_to_num(variances)), pooled)
+    dof = np.where(several, counts - 1, dof_total).astype(float)
     note = (f"The positions' pass-to-pass variances differ beyond chance (Bartlett p = {p:.2g}; s from "
             f"{own.min():.2g}° to {own.max():.2g}°): each position's repeatability is its own.")
     return (Input("pass-to-pass repeatability at that position (its own s / √passes)", float(own[worst]),
-                  float(own[worst]) / math.sqrt(n), f"normal, type A ({n} passes)", sign, n - 1),
-            own / math.sqrt(n), False, [note])
+                  float(own[worst] / math.sqrt(counts[worst])), f"normal, type A ({counts[worst]} passes)", sign,
+                  float(dof[worst])),
+            own / np.sqrt(counts), dof, [note])
 
 
 def run_to_run_sigma(deviations: np.ndarray, u_reference: float, seed: int = 0) -> Budget:
@@ -269,12 +277,15 @@ def _finite(x: float) -> float | None:
 def position_sigma(passes: np.ndarray, u_reference: np.ndarray) -> np.ndarray | None:
     """A-priori standard uncertainty of each position's mean error, per channel (degrees), or None.
 
-    ``passes``: (positions, passes, channels) errors; ``u_reference``: (positions, channels) standard
-    uncertainty of the reference attitude. The repeatability of a mean over the passes is the pooled
-    standard deviation over the passes (one per channel) over √passes; one pass leaves it unknown (None).
+    ``passes``: (positions, passes, channels) errors, NaN for a pass left out; ``u_reference``: (positions,
+    channels) standard uncertainty of the reference attitude. The repeatability of a mean over a position's
+    passes is the pooled standard deviation over the passes (one per channel) over √(its passes); one pass leaves
+    it unknown (None).
     """
     passes = np.asarray(passes, dtype=float)
-    if passes.shape[1] < 2:
+    counts = np.sum(np.isfinite(passes[:, :, 0]), axis=1)
+    if counts.max() < 2:
         return None
-    pooled = np.sqrt(np.mean(passes.var(axis=1, ddof=1), axis=0))
-    return np.sqrt(np.asarray(u_reference, dtype=float) ** 2 + pooled[None, :] ** 2 / passes.shape[1])
+    deviations = passes - np.nanmean(passes, axis=1, keepdims=True)
+    pooled = np.sqrt(np.nansum(deviations ** 2, axis=(0, 1)) / np.sum(counts - 1))
+    return np.sqrt(np.asarray(u_reference, dtype=float) ** 2 + pooled[None, :] ** 2 / counts[:, None])

@@ -140,7 +140,7 @@ def acceptance_limits(rule: Rule, d: Distribution | None, low: float | None, hig
         return _risk_limits(rule.max_false_accept, d, low, high)
     sign = 1.0 if rule.kind == GUARDED_ACCEPTANCE else -1.0
 
-    def guard_high(y: float) -> float:  # the upper end of the guard: y + r·U₊ (acceptance), y − r·U₋ (rejection)
+    def guard_high(y: float) -> float:  # the guard's upper end: y + r·U₊ (acceptance), y − r·U₋ (rejection)
         lo, hi = d.at(y).interval()
         return y + rule.r * ((hi - y) if sign > 0 else -(y - lo)) - high
 

@@ -33,3 +33,12 @@ def test_a_reduced_acceptance_says_so_in_its_title_and_lists_its_deviations_besi
     assert "Uncertainty budget of the maximum" in text
     assert "guarded acceptance (ILAC-G8:2019, w = U" in text and "false accept" in text
     assert "One pass only: U lacks the pass-to-pass repeatability" in text
+    # one pass in tracking mode: the inversion cannot be judged, is withheld, and nothing shown comes from it
+    assert "Estimates withheld:" in text and "the fit cannot be judged" in text
+    for derived in ("Heading pred.", "Gyro drift, °/h", "East drift, °/h", "RMS residual", "Rank, χ²"):
+        assert derived not in text, derived
+    # every verdict with its specific risk and its ILAC-G8 statement
+    for m in run.results["measurements"]:
+        if m["risk"] is not None:
+            assert m["risk_kind"] in ("false accept", "false reject") and m["statement"] in (
+                "pass", "conditional pass", "conditional fail", "fail")
