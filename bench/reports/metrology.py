@@ -38,7 +38,25 @@ def load_budget(section: Table, key: str = "budget") -> dict[str, Any] | None:
             "U": table.float("U", minimum=0.0),
             "interval": [float(x) for x in table.vector("interval", 2)],
             "notes": [str(n) for n in table.data.get("notes", [])],
+            "reference_components": _components(table),
             "monte_carlo": table.data.get("monte_carlo")}
+
+
+def _components(table: Table) -> list[dict[str, Any]]:
+    """The reference heading's error components with their sensitivity at each position (absent before them)."""
+    given = table.data.get("reference_components") or []
+    if not isinstance(given, list):
+        raise table.error("reference_components", "a list of components", given)
+    rows = []
+    for i, item in enumerate(given):
+        if not isinstance(item, dict):
+            raise table.error(f"reference_components[{i}]", "an object", item)
+        row = Table(item, table.source, table.key_path(f"reference_components[{i}]"))
+        sensitivities = item.get("sensitivities")
+        rows.append({"name": row.str("name"), "u": row.float("u", minimum=0.0), "common": bool(item.get("common")),
+                     "sensitivities": [float(x) for x in row.vector(
+                         "sensitivities", len(sensitivities) if isinstance(sensitivities, list) else 0)]})
+    return rows
 
 
 def conformity(results: dict[str, Any], u_reference: float | None) -> list[dict[str, Any]]:

@@ -23,6 +23,8 @@ from collections import Counter
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from bench.config import ConfigError, Table
 from bench.engine.events import FAIL, INFO, PASS
 from bench.records.record import EVENTS, is_report_revision, read_json
@@ -210,11 +212,18 @@ def lookup(data: dict[str, Any], dotted: str, default: Any = NOT_RECORDED) -> An
 def reference_uncertainty_deg(results: dict[str, Any], snapshot: dict[str, Any]) -> float | None:
     """Expanded uncertainty U (k = 2) of the reference heading, degrees, or None if nowhere stated.
 
-    An explicit figure in the results wins; otherwise twice the station's standard uncertainty of
-    its north alignment, as the station loader converted it from the certificate's statement.
+    An explicit figure in the results wins; then the largest over the positions of what the static budget's
+    reference components give (every input with its sensitivity there: table angles' resolution included);
+    otherwise twice the station's standard uncertainty of its north alignment, as the station loader converted
+    it from the certificate's statement.
     """
     if results["reference_uncertainty_deg"] is not None:
         return results["reference_uncertainty_deg"]
+    budget = (results.get("static_characteristic") or {}).get("budget") or {}
+    components = budget.get("reference_components") or []
+    if components:  # what the static budget used: the largest over the positions, every component with its geometry
+        u = np.sqrt(sum((c["u"] * np.asarray(c["sensitivities"], dtype=float)) ** 2 for c in components))
+        return 2.0 * float(np.max(u))
     station = snapshot.get("station")
     if station is None or station.installation.u_azimuth <= 0.0:
         return None

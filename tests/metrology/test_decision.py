@@ -3,9 +3,10 @@
 import math
 
 import pytest
-from scipy.stats import norm
+from scipy.stats import chi2, norm
 
 from bench.metrology.decision import Rule, decide, false_accept
+from bench.metrology.distribution import ScaledChi2
 
 
 def test_simple_acceptance_applies_the_limit_and_states_the_false_accept_risk():
@@ -57,3 +58,25 @@ def test_a_rule_out_of_range_is_refused():
     with pytest.raises(ValueError):
         Rule("max-false-accept", max_false_accept=0.6)
     assert math.isclose(false_accept(0.5, 0.0, None, 0.34), 1.0)
+
+
+def test_the_risk_and_the_guarded_limit_of_a_sigma_are_solved_on_chi_square():
+    """σ over 26 runs against 0.054°: P(true σ > limit) from χ² with 25 degrees of freedom, not a normal."""
+    d = decide(Rule("guarded-acceptance"), 0.05, 0.007, None, 0.054, distribution=ScaledChi2(0.05, 25))
+    assert d.risk == pytest.approx(1.0 - chi2.cdf(25 * 0.05 ** 2 / 0.054 ** 2, 25))
+    assert d.risk != pytest.approx(1.0 - norm.sf(0.004 / 0.007), rel=0.05)
+    # the guarded limit: the σ whose 95.45 % interval just reaches the limit (0.0388°, not L − U = 0.036°)
+    assert d.acceptance_high == pytest.approx(0.054 * math.sqrt(chi2.ppf(0.02275, 25) / 25))
+    assert d.acceptance_high == pytest.approx(0.0388, abs=1e-4)
+    pfa = decide(Rule("max-false-accept", max_false_accept=0.05), 0.04, None, None, 0.054,
+                 distribution=ScaledChi2(0.04, 25))
+    assert ScaledChi2(pfa.acceptance_high, 25).sf(0.054) == pytest.approx(0.05)
+
+
+def test_the_ilac_non_binary_statement_reads_the_coverage_interval_against_the_limit():
+    statements = [decide(Rule("non-binary"), y, 0.01, None, 0.34).statement for y in (0.30, 0.33, 0.35, 0.38)]
+    assert statements == ["pass", "conditional pass", "conditional fail", "fail"]
+    verdicts = [decide(Rule("non-binary"), y, 0.01, None, 0.34).verdict for y in (0.30, 0.33, 0.35, 0.38)]
+    assert verdicts == ["PASS", "PASS", "FAIL", "FAIL"]
+    assert decide(Rule(), 0.33, 0.01, None, 0.34).statement == "conditional pass"   # beside every rule
+    assert decide(Rule(), 0.33, None, None, 0.34).statement is None                 # no u, no statement

@@ -110,7 +110,7 @@ def full_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str, Pa
 def test_html_states_verdicts_limits_identity_and_uncertainty(full_report: tuple[Path, str, Path]) -> None:
     _, html, _ = full_report
     for text in (SERIAL, "SG-SIM", "sim-1.0", "Static characteristic and run-to-run", "TT-2026-017", "2027-06-30", "b5ea7e2c0ffee",
-                 "0.34°", "0.054°", "0.30°", "PASS", "ILAC-G8", "w = 0", "0.115°", "2.9:1", "0.225°",
+                 "0.34°", "0.054°", "0.30°", "PASS", "ILAC-G8", "w = 0", "0.12°", "2.9:1", "0.225°",
                  "position 3 repeated", "Authorised by", "End of report ACC-SIM-PAPER-0001-20261213T080000Z",
                  "bench room 2", "dwell_s", "<svg", "2026-12-13 08:00:00 UTC"):
         assert text in html, text
