@@ -43,6 +43,12 @@ PARAMETERS = Parameters(
     Parameter("settle_s", float, 5.0, unit="s", minimum=0.0, doc="unit time after the table settled"),
     Parameter("write", bool, False, doc="write the corrected coefficients into the unit, store and verify them"),
     Parameter("verify_s", float, 60.0, unit="s", minimum=1.0, maximum=7200.0, doc="raw data per verification position"),
+    Parameter("gyro_turn_on_dph", float, 0.0, unit="deg/h", minimum=0.0,
+              doc="the unit type's turn-on bias repeatability of each gyro (1 sigma, its datasheet): in the bias u, "
+                  "since a new power-on draws a new turn-on bias that no calibration removes (0: not stated)"),
+    Parameter("accel_turn_on_ug", float, 0.0, unit="ug", minimum=0.0,
+              doc="the unit type's turn-on bias repeatability of each accelerometer (1 sigma, its datasheet), as "
+                  "for the gyros"),
     Parameter("limit_gyro_bias_dph", float, 0.05, unit="deg/h", minimum=0.0, doc="limit on each gyro bias"),
     Parameter("limit_accel_bias_ug", float, 100.0, unit="ug", minimum=0.0, doc="limit on each accelerometer bias"),
     Parameter("limit_scale_factor_ppm", float, 100.0, unit="ppm", minimum=0.0,
@@ -88,7 +94,10 @@ def run(session: Session, p: Values) -> dict:
     statics_and_rates = plan(p)[:plan(p).index("estimate")]
     estimate, stored, new = session.step("estimate", lambda: _estimate(session, statics_and_rates, geometry),
                                          repeat=True)
-    section = {**results.triad_errors(estimate, "gyro"), **results.triad_errors(estimate, "accel"),
+    turn_on = {"gyro": p.gyro_turn_on_dph, "accel": p.accel_turn_on_ug}
+    section = {**results.triad_errors(estimate, "gyro", turn_on["gyro"]),
+               **results.triad_errors(estimate, "accel", turn_on["accel"]),
+               "bias_u_holds": results.bias_u_text(turn_on),
                **results.g_sensitivity(estimate), "chi2": estimate.chi2, "dof": estimate.dof,
                "birge_ratios": estimate.birge_ratios, "coefficients_before": calfile.to_dict(stored),
                "coefficients_computed": calfile.to_dict(new), "written": p.write, "limits": {
@@ -188,6 +197,9 @@ def _measure(session: Session, errors: dict, verified: bool, judged: bool) -> No
             continue  # not re-estimated by the verification (gyro gains need rate tests)
         limit = getattr(session.params, spec.high)
         values, uncertainties = np.abs(np.ravel(errors[key])), np.ravel(errors[u_key])
+        if key.endswith("misalignment_mrad"):  # the diagonal is zero by construction (the scale factors): not judged
+            off = ~np.eye(3, dtype=bool).ravel()
+            values, uncertainties = values[off], uncertainties[off]
         bound = np.minimum(limit, 3.0 * uncertainties + 0.1 * limit) if verified else np.full_like(values, limit)
         worst = int(np.argmax(values - bound))
         if verified:

@@ -125,6 +125,11 @@ def test_the_degraded_unit_fails_acceptance_until_calibrated_then_passes(tmp_pat
     residual = section["verification"]
     assert max(map(abs, residual["gyro_bias_dph"])) < 0.02 and max(map(abs, residual["accel_bias_ug"])) < 5.0
     assert "residual errors after the write" in (record / "report.html").read_text()
+    # the verification judges what it re-estimated: an off-diagonal misalignment (with its u), never the diagonal
+    # that is zero by construction (a residual of 0 ± 0 with a risk of 0)
+    misalignment = next(m for m in calibrated["measurements"] if m["name"] == "residual max |accel misalignment|")
+    assert misalignment["uncertainty"] > 0 and misalignment["value"] > 0 and 0 < misalignment["risk"]
+    assert not any(m["name"].startswith("residual max |gyro") and "scale" in m["name"] for m in calibrated["measurements"])
 
     code, accepted, _ = bench_run(tmp_path, "after", "acceptance", *degraded)
     assert accepted["unit_serial"] == before["unit_serial"]

@@ -23,18 +23,31 @@ def _off_diagonal(matrix: np.ndarray) -> list[list[float]]:
     return (matrix * (1.0 - np.eye(3))).tolist()
 
 
-def triad_errors(estimate: Estimate, sensor: str) -> dict[str, Any]:
-    """Bias, scale factor and misalignment of one triad with their standard uncertainties."""
+def triad_errors(estimate: Estimate, sensor: str, turn_on: float = 0.0) -> dict[str, Any]:
+    """Bias, scale factor and misalignment of one triad with their standard uncertainties; the bias u holds the
+    fit's covariance and, in quadrature, the unit's ``turn_on`` bias repeatability (in the bias's unit): the fit
+    finds this power-on's bias, the unit's own differs from it by a turn-on draw."""
     suffix, unit = BIAS_UNITS[sensor]
     gain, u_gain = estimate.value(f"{sensor}.gain"), estimate.uncertainty(f"{sensor}.gain")
+    u_fit = estimate.uncertainty(f"{sensor}.bias") / unit
     return {
         f"{sensor}_bias_{suffix}": (estimate.value(f"{sensor}.bias") / unit).tolist(),
-        f"{sensor}_bias_u_{suffix}": (estimate.uncertainty(f"{sensor}.bias") / unit).tolist(),
+        f"{sensor}_bias_u_{suffix}": np.hypot(u_fit, turn_on).tolist(),
+        f"{sensor}_bias_u_fit_{suffix}": u_fit.tolist(),
         f"{sensor}_scale_factor_ppm": (np.diag(gain) * 1e6).tolist(),
         f"{sensor}_scale_factor_u_ppm": (np.diag(u_gain) * 1e6).tolist(),
         f"{sensor}_misalignment_mrad": _off_diagonal(gain * 1e3),
         f"{sensor}_misalignment_u_mrad": _off_diagonal(u_gain * 1e3),
     }
+
+
+def bias_u_text(turn_on: dict[str, float]) -> str:
+    """What the biases' u hold, for the report."""
+    if not any(turn_on.values()):
+        return ("the fit's covariance only: the unit's turn-on repeatability is not stated (parameters "
+                "gyro_turn_on_dph, accel_turn_on_ug), so u covers this power-on's bias, not the unit's")
+    return (f"the fit's covariance and the unit's turn-on repeatability ({turn_on['gyro']:g} °/h, "
+            f"{turn_on['accel']:g} µg, 1 sigma) in quadrature")
 
 
 def g_sensitivity(estimate: Estimate) -> dict[str, Any]:

@@ -104,6 +104,7 @@ def load_calibration(table: Table) -> dict[str, Any]:
         "before_after": _before_after(table, residual),
         "rows": _rows(table, residual), "written": written, "verdict": table.str("verdict", choices=("PASS", "FAIL")),
         "failures": [str(f) for f in table.data.get("failures", [])],
+        "bias_u_holds": table.str("bias_u_holds", "") if table.data.get("bias_u_holds") is not None else "",
         "chi2": table.float("chi2", minimum=0.0), "dof": table.int("dof", minimum=1),
         "birge_ratios": _ratios(table),
         "windows": table.int("windows", minimum=1),
