@@ -14,7 +14,7 @@ from bench.sensors.error_model import TriadErrors
 from bench.sim.unit.definition import UnitDefinition, load_unit
 from bench.station import DEFAULT_STATION, REPO_ROOT, load_station
 from bench.sim.study.population import load_population
-from bench.sim.study.runner import station_with_seed
+from bench.sim.study.runner import TRUTHS, StudySpec, _truth, station_with_seed
 from bench.sim.study.statistics import rate
 from bench.sim.study.truth import truth
 
@@ -61,6 +61,9 @@ def test_the_cli_refuses_a_bad_population_before_any_worker(tmp_path, capsys):
     assert "draw" in capsys.readouterr().err
 
 
+PAPER = REPO_ROOT / "fixtures" / "units" / "sim-paper.toml"
+
+
 def test_the_station_copy_carries_the_seed(tmp_path):
     copy = station_with_seed(DEFAULT_STATION, 17, tmp_path / "station.toml")
     station, original = load_station(copy), load_station(DEFAULT_STATION)
@@ -98,3 +101,22 @@ def test_wilson_intervals():
     assert (r.low, round(r.high, 4)) == (0.0, 0.2775)
     r = rate(20, 40)
     assert r.value == 0.5 and r.low == pytest.approx(0.3520, abs=1e-4) and r.high == pytest.approx(0.6480, abs=1e-4)
+
+
+def test_every_seed_of_one_unit_has_the_units_truth_computed_once_with_its_uncertainty(tmp_path):
+    """The noise runs draw from the unit's own seed (its serial), not the campaign's: two station seeds, one truth;
+    the second comes from the study folder's truths/ without a power-on of the model."""
+    short = ["static.passes=1", "static.outer_step_deg=180", "static.middle_max_deg=0", "static.inner_step_deg=360",
+             "run_to_run.average_s=10", "run_to_run.settle_s=1"]
+    spec = StudySpec("acceptance", str(DEFAULT_STATION), 2, short, sim_unit=str(PAPER), noise_runs=3)
+    unit = load_unit(PAPER)
+    first = _truth(spec, station_with_seed(DEFAULT_STATION, 3, tmp_path / "a.toml"), unit, tmp_path)
+    kept = tmp_path / TRUTHS / f"{unit.serial}.json"
+    assert kept.exists()
+    again = _truth(spec, station_with_seed(DEFAULT_STATION, 11, tmp_path / "b.toml"), unit, tmp_path)
+    assert again == first
+    fresh = _truth(spec, station_with_seed(DEFAULT_STATION, 11, tmp_path / "b.toml"), unit, tmp_path / "other")
+    assert fresh == first   # computed anew in another folder: the same, it does not depend on the seed
+    low, high = first["run_to_run_sigma_interval_deg"]
+    assert low < first["run_to_run_sigma_heading_deg"] < high and first["run_to_run_sigma_u_deg"] > 0
+    assert first["certain"] == (not low <= 0.054 < high)

@@ -19,6 +19,7 @@ import re
 import shutil
 import threading
 import time
+import zlib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -38,6 +39,8 @@ from bench.turntable import TurntableFault
 
 SUMMARY = "summary.json"
 SPEC = "study.json"
+TRUTHS = "truths"
+"""The study folder's subfolder of each unit's truth (one file a unit serial), computed once."""
 _ONE_CAMPAIGN_AT_A_TIME = threading.Lock()
 
 
@@ -122,7 +125,7 @@ def run_seed(spec: StudySpec, directory: str, seed: int) -> dict[str, Any]:
         summary: dict[str, Any] = {"seed": seed, "unit_serial": definition.serial, "exit_code": 2,
                                    "verdict": "UNFINISHED", "results": None, "detail": "", "unit_seconds": 0.0,
                                    "wall_seconds": 0.0, "record": str(folder / "record"),
-                                   "truth": _truth(spec, station_path, definition)}
+                                   "truth": _truth(spec, station_path, definition, Path(directory))}
         previous = os.environ.get(NVM_DIRECTORY_ENV)
         os.environ[NVM_DIRECTORY_ENV] = str(folder / "sim-nvm")  # a fresh memory: no coefficients stored
         start = time.perf_counter()
@@ -146,8 +149,14 @@ def run_seed(spec: StudySpec, directory: str, seed: int) -> dict[str, Any]:
         return summary
 
 
-def _truth(spec: StudySpec, station_path: Path, definition) -> dict[str, Any] | None:  # noqa: ANN001
-    """The unit's true state against the procedure's limits, when the procedure has both parts."""
+def _truth(spec: StudySpec, station_path: Path, definition, directory: Path  # noqa: ANN001
+           ) -> dict[str, Any] | None:
+    """The unit's true state against the procedure's limits, when the procedure has both parts: the unit's, not
+    the seed's. Its noise runs draw from a seed of the unit's own (its serial), so every seed of one unit has the
+    same truth, and it is computed once per unit (kept in the study folder's ``truths/``)."""
+    kept = directory / TRUTHS / f"{definition.serial}.json"
+    if kept.exists():
+        return json.loads(kept.read_text())
     module = load_procedure(spec.procedure)
     p = module.PARAMETERS.resolve(parse_assignments(list(spec.assignments)))
     static, run = getattr(p, "static", None), getattr(p, "run_to_run", None)  # an acceptance's two parts
@@ -157,8 +166,12 @@ def _truth(spec: StudySpec, station_path: Path, definition) -> dict[str, Any] | 
     site = load_station(station_path).site
     t = truth(definition, site, positions, static.mode, (run.outer_deg, run.middle_deg, run.inner_deg),
               static.limit_deg, run.limit_sigma_deg, settle_s=run.settle_s, average_s=run.average_s,
-              noise_runs=spec.noise_runs, seed=load_station(station_path).simulation.seed)
-    return asdict(t)
+              noise_runs=spec.noise_runs, seed=zlib.crc32(definition.serial.encode()))
+    kept.parent.mkdir(parents=True, exist_ok=True)
+    partial = kept.with_suffix(f".{os.getpid()}.part")
+    partial.write_text(json.dumps(asdict(t)))
+    partial.replace(kept)
+    return json.loads(kept.read_text())
 
 
 def prepare(spec: StudySpec, directory: Path) -> list[int]:

@@ -101,4 +101,6 @@ def decision_rates(summaries: list[dict[str, Any]]) -> dict[str, Rate] | None:
         "false reject (of all units)": rate(false_rejects, len(judged)),
         "accepted when bad": rate(false_accepts, len(bad)),
         "rejected when good": rate(false_rejects, len(good)),
+        "truth uncertain (its σ interval holds the limit)": rate(
+            sum(not s["truth"].get("certain", True) for s in judged), len(judged)),
     }

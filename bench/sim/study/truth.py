@@ -10,8 +10,10 @@ is checked against, docs/gyrocompass.md), on the ideal simulated table:
   the noise of the averaged heading, which no closed form gives well (the stage-2 loop passes the
   accelerometer noise through its high gains): that part is measured on the unit model itself,
   the same unit without turn-on repeatability, over ``noise_runs`` power-ons of its own
-  (seeds apart from the campaign's), aligned and averaged as the procedure does.
-A unit is truly good when both are within the limits. The spread limit is a property of a sample
+  (seeds apart from the campaign's), aligned and averaged as the procedure does; that part is known to
+  its χ² over those power-ons, so the true σ has its own uncertainty and interval.
+A unit is truly good when both are within the limits; its truth is certain when the true σ's interval
+does not straddle the σ limit. The spread limit is a property of a sample
 of runs, not of the unit, and is left out of the truth.
 """
 
@@ -22,6 +24,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+from scipy.stats import chi2
 
 from bench.analysis.error_inversion import ErrorModel, table_attitudes
 from bench.gyrocompass import error_equations as ee
@@ -35,6 +38,12 @@ class Truth:
     static_max_abs_heading_error_deg: float
     run_to_run_sigma_heading_deg: float
     good: bool
+    run_to_run_sigma_u_deg: float = 0.0
+    """Standard uncertainty of the true σ: its noise part is measured over a finite number of power-ons."""
+    run_to_run_sigma_interval_deg: tuple[float, float] = (0.0, 0.0)
+    """95 % interval of the true σ (the noise part's χ² over its power-ons, the turn-on part exact)."""
+    certain: bool = True
+    """Whether that interval lies on one side of the σ limit: the unit's good or bad is known, not a coin toss."""
 
 
 def heading_error(model: ErrorModel, unit: UnitDefinition, attitude, gyro_turn_on=None, accel_turn_on=None) -> float:
@@ -74,8 +83,14 @@ def truth(unit: UnitDefinition, site: Site, static_positions: list[tuple[float, 
         gyro = heading_error(model, unit, at_run, gyro_turn_on=unit_vector) - offset
         accel = heading_error(model, unit, at_run, accel_turn_on=unit_vector) - offset
         variance += (gyro * unit.gyro.bias_repeatability[axis]) ** 2 + (accel * unit.accel.bias_repeatability[axis]) ** 2
-    sigma_deg = math.degrees(math.sqrt(variance))
+    turn_on_deg = math.degrees(math.sqrt(variance))
+    noise, (low, high) = 0.0, (0.0, 0.0)
     if noise_runs >= 2:
-        sigma_deg = math.hypot(sigma_deg, noise_sigma_deg(unit, site, at_run, settle_s, average_s, noise_runs, seed))
+        noise = noise_sigma_deg(unit, site, at_run, settle_s, average_s, noise_runs, seed)
+        low, high = noise * np.sqrt((noise_runs - 1) / chi2.ppf([0.975, 0.025], noise_runs - 1))
+    sigma_deg = math.hypot(turn_on_deg, noise)
+    u = noise ** 2 / sigma_deg / math.sqrt(2 * (noise_runs - 1)) if noise and sigma_deg else 0.0
+    interval = (math.hypot(turn_on_deg, low), math.hypot(turn_on_deg, high)) if noise else (sigma_deg, sigma_deg)
     static_deg = math.degrees(static)
-    return Truth(static_deg, sigma_deg, static_deg <= limit_deg and sigma_deg <= limit_sigma_deg)
+    certain = not (interval[0] <= limit_sigma_deg < interval[1])
+    return Truth(static_deg, sigma_deg, static_deg <= limit_deg and sigma_deg <= limit_sigma_deg, u, interval, certain)
