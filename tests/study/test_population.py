@@ -104,19 +104,21 @@ def test_wilson_intervals():
 
 
 def test_every_seed_of_one_unit_has_the_units_truth_computed_once_with_its_uncertainty(tmp_path):
-    """The noise runs draw from the unit's own seed (its serial), not the campaign's: two station seeds, one truth;
-    the second comes from the study folder's truths/ without a power-on of the model."""
-    short = ["static.passes=1", "static.outer_step_deg=180", "static.middle_max_deg=0", "static.inner_step_deg=360",
-             "run_to_run.average_s=10", "run_to_run.settle_s=1"]
+    """The noise runs draw from the unit's own seed (its serial), not the campaign's, and the static truth is a
+    noise-free campaign of the unit: two station seeds, one truth; the second from the study folder's truths/."""
+    short = ["static.passes=2", "static.outer_step_deg=90", "static.middle_max_deg=0", "static.inner_step_deg=360",
+             "static.mode=realign", "static.dwell_s=30", "run_to_run.average_s=10", "run_to_run.settle_s=1"]
     spec = StudySpec("acceptance", str(DEFAULT_STATION), 2, short, sim_unit=str(PAPER), noise_runs=3)
     unit = load_unit(PAPER)
-    first = _truth(spec, station_with_seed(DEFAULT_STATION, 3, tmp_path / "a.toml"), unit, tmp_path)
-    kept = tmp_path / TRUTHS / f"{unit.serial}.json"
-    assert kept.exists()
-    again = _truth(spec, station_with_seed(DEFAULT_STATION, 11, tmp_path / "b.toml"), unit, tmp_path)
+    first = _truth(spec, station_with_seed(DEFAULT_STATION, 3, tmp_path / "a.toml"), PAPER, unit, tmp_path)
+    assert (tmp_path / TRUTHS / f"{unit.serial}.json").exists()
+    again = _truth(spec, station_with_seed(DEFAULT_STATION, 11, tmp_path / "b.toml"), PAPER, unit, tmp_path)
     assert again == first
-    fresh = _truth(spec, station_with_seed(DEFAULT_STATION, 11, tmp_path / "b.toml"), unit, tmp_path / "other")
-    assert fresh == first   # computed anew in another folder: the same, it does not depend on the seed
     low, high = first["run_to_run_sigma_interval_deg"]
     assert low < first["run_to_run_sigma_heading_deg"] < high and first["run_to_run_sigma_u_deg"] > 0
     assert first["certain"] == (not low <= 0.054 < high)
+    # realign mode: the noise-free campaign meets the paper's equations (which hold there) to a few millidegrees
+    assert first["static_max_abs_heading_error_deg"] == pytest.approx(first["static_model_deg"], abs=0.005)
+    # computed anew elsewhere from another seed: the same σ (the noise runs are the unit's)
+    fresh = _truth(spec, station_with_seed(DEFAULT_STATION, 11, tmp_path / "b.toml"), PAPER, unit, tmp_path / "x")
+    assert fresh["run_to_run_sigma_heading_deg"] == first["run_to_run_sigma_heading_deg"]

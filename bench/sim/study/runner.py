@@ -33,6 +33,7 @@ from bench.sgunit.errors import UnitError
 from bench.sim.station import NVM_DIRECTORY_ENV
 from bench.sim.unit.definition import load_unit
 from bench.station import load_station
+from bench.sim.study import noise_free
 from bench.sim.study.population import load_population
 from bench.sim.study.truth import truth
 from bench.turntable import TurntableFault
@@ -125,7 +126,7 @@ def run_seed(spec: StudySpec, directory: str, seed: int) -> dict[str, Any]:
         summary: dict[str, Any] = {"seed": seed, "unit_serial": definition.serial, "exit_code": 2,
                                    "verdict": "UNFINISHED", "results": None, "detail": "", "unit_seconds": 0.0,
                                    "wall_seconds": 0.0, "record": str(folder / "record"),
-                                   "truth": _truth(spec, station_path, definition, Path(directory))}
+                                   "truth": _truth(spec, station_path, unit_path, definition, Path(directory))}
         previous = os.environ.get(NVM_DIRECTORY_ENV)
         os.environ[NVM_DIRECTORY_ENV] = str(folder / "sim-nvm")  # a fresh memory: no coefficients stored
         start = time.perf_counter()
@@ -149,11 +150,13 @@ def run_seed(spec: StudySpec, directory: str, seed: int) -> dict[str, Any]:
         return summary
 
 
-def _truth(spec: StudySpec, station_path: Path, definition, directory: Path  # noqa: ANN001
+def _truth(spec: StudySpec, station_path: Path, unit_path: Path, definition, directory: Path  # noqa: ANN001
            ) -> dict[str, Any] | None:
     """The unit's true state against the procedure's limits, when the procedure has both parts: the unit's, not
-    the seed's. Its noise runs draw from a seed of the unit's own (its serial), so every seed of one unit has the
-    same truth, and it is computed once per unit (kept in the study folder's ``truths/``)."""
+    the seed's. Its noise runs draw from a seed of the unit's own (its serial), its static error is that of a
+    noise-free campaign of the unit in the procedure's mode (bench/sim/study/noise_free.py; the equations' value
+    beside it as ``static_model_deg``), so every seed of one unit has the same truth, computed once per unit
+    (kept in the study folder's ``truths/``)."""
     kept = directory / TRUTHS / f"{definition.serial}.json"
     if kept.exists():
         return json.loads(kept.read_text())
@@ -167,9 +170,15 @@ def _truth(spec: StudySpec, station_path: Path, definition, directory: Path  # n
     t = truth(definition, site, positions, static.mode, (run.outer_deg, run.middle_deg, run.inner_deg),
               static.limit_deg, run.limit_sigma_deg, settle_s=run.settle_s, average_s=run.average_s,
               noise_runs=spec.noise_runs, seed=zlib.crc32(definition.serial.encode()))
+    own = [a.split(".", 1)[1] for a in spec.assignments if a.startswith("static.")]
+    static_deg = noise_free.static_error_deg(station_path, unit_path, own,
+                                             kept.with_suffix(f".{os.getpid()}.campaign"))
+    found = {**asdict(t), "static_max_abs_heading_error_deg": static_deg,
+             "static_model_deg": t.static_max_abs_heading_error_deg,
+             "good": static_deg <= static.limit_deg and t.run_to_run_sigma_heading_deg <= run.limit_sigma_deg}
     kept.parent.mkdir(parents=True, exist_ok=True)
     partial = kept.with_suffix(f".{os.getpid()}.part")
-    partial.write_text(json.dumps(asdict(t)))
+    partial.write_text(json.dumps(found))
     partial.replace(kept)
     return json.loads(kept.read_text())
 
