@@ -32,6 +32,6 @@ def test_bench_run_records_the_operator_and_the_lab_and_warns_of_the_certificate
     results = json.loads((tmp_path / "record" / "results.json").read_text())
     rules = {m["name"]: m["rule"] for m in results["measurements"] if m.get("verdict") != "INFO"}
     assert rules["run-to-run sigma of heading"].startswith("guarded acceptance")
-    assert "the rule chosen (guarded-acceptance)" in rules["run-to-run spread of heading"]  # it has no uncertainty
+    assert rules["run-to-run spread of heading"].startswith("guarded acceptance")  # its own distribution now
     html = (tmp_path / "record" / "report.html").read_text(encoding="utf-8")
     assert "Bench Simulation Laboratory" in html and "O. Perator" in html and "is due on 2027-12-31" in html
