@@ -100,7 +100,7 @@ def summarize(session: Session, entries: list[dict], p: Values) -> dict:
         rows.append({"outer_deg": outer, "middle_deg": middle, "inner_deg": inner,
                      "heading_error_deg": float(np.mean([e["heading_error_deg"] for e in at])),
                      "heading_spread_deg": float(np.ptp(heading[i])), "heading_passes_deg": list(heading[i]),
-                     "unsettled_passes": [j + 1 for j in np.flatnonzero(left_out[i])],
+                     "unsettled_passes": [int(j) + 1 for j in np.flatnonzero(left_out[i])],
                      "pitch_error_deg": float(np.mean([e["pitch_error_deg"] for e in at])),
                      "roll_error_deg": float(np.mean([e["roll_error_deg"] for e in at]))})
     worst = max(abs(r["heading_error_deg"]) for r in rows)
