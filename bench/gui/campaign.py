@@ -59,6 +59,10 @@ class CampaignController(QObject):
         self.view: StationView | None = None
         """The campaign's station as the child last sent it (after the end: as its drivers last reported)."""
         self.outcome: Outcome | None = None
+        self.quick_stopped: str | None = None
+        """Why the campaign's table was quick-stopped (the engine went through ABORTING), or None."""
+        self.station_opened = False
+        """The campaign's station opened (its drives were enabled): a failure after that leaves the table held."""
         self.process: multiprocessing.process.BaseProcess | None = None
         self._conn: Any = None
         self._reader: threading.Thread | None = None
@@ -73,6 +77,7 @@ class CampaignController(QObject):
         if self.running:
             raise RuntimeError("a campaign is running")
         self.state, self.view, self.outcome = None, None, None
+        self.quick_stopped, self.station_opened = None, False
         context = multiprocessing.get_context("spawn")  # Qt and fork do not mix
         ours, theirs = context.Pipe()
         process = context.Process(target=campaign_process.main, args=(request, theirs), name="bench-gui-campaign",
@@ -111,7 +116,10 @@ class CampaignController(QObject):
         self._send("stop")
 
     def abort(self) -> None:
-        """Quick stop now (the child calls engine.abort at once), then clean-up."""
+        """Quick stop now (the child calls engine.abort at once), then clean-up. The table is then held
+        quick-stopped (:attr:`quick_stopped`) until the operator enables it again."""
+        if self.running and self.quick_stopped is None:
+            self.quick_stopped = "aborted by the operator"
         self._send("abort")
 
     def _answer_power(self, text: str) -> None:
@@ -141,6 +149,7 @@ class CampaignController(QObject):
                 if isinstance(message, Batch):
                     last_error = self._take(message) or last_error
                 elif isinstance(message, Opened):
+                    self.station_opened = True
                     self.opened.emit(message.identity)
                 elif isinstance(message, PowerQuestion):
                     self.power_asked.emit(message.text)
@@ -177,6 +186,8 @@ class CampaignController(QObject):
         for event in batch.events:
             if isinstance(event, StateChanged):
                 self.state = event.state
+                if event.state is State.ABORTING and self.quick_stopped is None:
+                    self.quick_stopped = event.detail or "aborted"
             elif isinstance(event, LogLine) and event.level == "error" and event.text.strip():
                 last_error = event.text.strip().splitlines()[-1]  # a traceback's last line says what
             self.event.emit(event)

@@ -258,6 +258,20 @@ class _Child:
                 self.answers.put(False)  # the open power question is declined (a safe stop lets the step finish)
             self.started.wait()
             getattr(self.engine, command)()  # an abort quick-stops the table here, at once
+            if command == "abort" and self.engine is not None and self.engine.ended:
+                self._quick_stop_late()
+
+    def _quick_stop_late(self) -> None:
+        """An abort after the engine ended (a safe stop's clean-up done, the station not yet closed): the table
+        is quick-stopped all the same, for ABORT stays the operator's until the axes are confirmed at rest."""
+        table = self.table
+        if table is None or self.done.is_set():
+            return
+        try:
+            table.quick_stop()
+            self.events.put(LogLine("warning", "ABORT after the procedure's end: the table quick-stopped"))
+        except Exception as exc:  # the station closing under it: its close disables the drives anyway
+            self.events.put(LogLine("warning", f"ABORT after the procedure's end: {type(exc).__name__}: {exc}"))
 
     def _send_batches(self) -> None:
         next_view = 0.0

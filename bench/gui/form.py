@@ -8,7 +8,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from PyQt6.QtWidgets import QCheckBox, QComboBox, QFormLayout, QHBoxLayout, QLabel, QLineEdit, QWidget
+from PyQt6.QtCore import Qt
+from PyQt6.QtWidgets import (
+    QCheckBox, QComboBox, QFormLayout, QGridLayout, QGroupBox, QHBoxLayout, QLabel, QLineEdit, QVBoxLayout, QWidget,
+)
 
 from bench.config import ConfigError
 from bench.engine.parameters import Parameter, Parameters
@@ -16,30 +19,64 @@ from bench.engine.parameters import Parameter, Parameters
 _INVALID = "QLineEdit { background: #ffd6d6; }"
 
 
+GROUPS = ("campaign", "timing", "table position", "acceptance")
+"""The form's boxes, in this order (a procedure declares no groups: they follow from names and units)."""
+TABLE_AXES = ("outer", "middle", "inner")
+
+
+def group_of(p: Parameter) -> str:
+    """Which box a parameter goes in: acceptance limits and rules, times, table positions, the rest."""
+    if p.name.startswith("limit") or "rule" in p.name or "risk" in p.name or "guard" in p.name:
+        return "acceptance"
+    if p.name.split("_")[0] in TABLE_AXES:
+        return "table position"
+    if p.unit in ("s", "min", "h"):
+        return "timing"
+    return "campaign"
+
+
 class ParameterForm(QWidget):
     def __init__(self, parameters: Parameters, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.parameters = parameters
         self.fields: dict[str, QWidget] = {}
-        layout = QFormLayout(self)
+        self.labels: dict[str, QLabel] = {}
+        self.boxes: dict[str, QGroupBox] = {}
+        boxes = QGridLayout()
+        boxes.setContentsMargins(0, 0, 0, 0)
         for p in parameters:
-            editor = self._editor(p)
-            self.fields[p.name] = editor
-            row = QHBoxLayout()
-            row.addWidget(editor, 1)
-            unit = QLabel(p.unit)
-            unit.setMinimumWidth(30)
-            row.addWidget(unit)
-            label = QLabel(p.name)
-            hint = p.describe() + (f" — {p.doc}" if p.doc else "")
-            label.setToolTip(hint)
-            editor.setToolTip(hint)
-            layout.addRow(label, row)
+            group = group_of(p)
+            if group not in self.boxes:
+                self.boxes[group] = QGroupBox(group, self)
+                QFormLayout(self.boxes[group])
+            self.boxes[group].layout().addRow(*self._row(p))
+        for index, group in enumerate(g for g in GROUPS if g in self.boxes):
+            boxes.addWidget(self.boxes[group], index // 2, index % 2, Qt.AlignmentFlag.AlignTop)
         self.error = QLabel("")
         self.error.setObjectName("form-error")
         self.error.setWordWrap(True)
         self.error.setStyleSheet("color: #b00000;")
-        layout.addRow(self.error)
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addLayout(boxes)
+        layout.addWidget(self.error)
+        layout.addStretch(1)
+
+    def _row(self, p: Parameter) -> tuple[QLabel, QHBoxLayout]:
+        """A field's label, editor and unit; its limits, unit and description as the tooltip."""
+        editor = self._editor(p)
+        self.fields[p.name] = editor
+        row = QHBoxLayout()
+        row.addWidget(editor, 1)
+        unit = QLabel(p.unit)
+        unit.setMinimumWidth(unit.fontMetrics().horizontalAdvance("deg") + 4)
+        row.addWidget(unit)
+        label = QLabel(p.name)
+        self.labels[p.name] = label
+        hint = p.describe() + (f" — {p.doc}" if p.doc else "")
+        for widget in (label, editor, unit):
+            widget.setToolTip(hint)
+        return label, row
 
     def _editor(self, p: Parameter) -> QWidget:
         if p.choices is not None:

@@ -15,7 +15,7 @@ from PyQt6.QtCore import Qt, QUrl, pyqtSignal
 from PyQt6.QtGui import QColor, QDesktopServices, QFont
 from PyQt6.QtWidgets import (
     QComboBox, QFormLayout, QHBoxLayout, QLabel, QLineEdit, QListWidget, QListWidgetItem, QProgressBar, QPushButton,
-    QScrollArea, QSizePolicy, QVBoxLayout, QWidget,
+    QScrollArea, QSizePolicy, QSplitter, QVBoxLayout, QWidget,
 )
 
 from bench.campaign.runner import Outcome
@@ -60,6 +60,22 @@ def limit_text(m: Measurement) -> str:
     return "no limit"
 
 
+STATE_COLOURS = {"idle": ("#eceff1", "#263238"), "blocked": ("#9e9e9e", "white"), "starting": ("#1f5fbf", "white"),
+                 "running": ("#1f5fbf", "white"), "paused": ("#c79100", "white"), "stopping": ("#ef6c00", "white"),
+                 "aborting": ("#c62828", "white"), "quick-stopped": ("#b71c1c", "white"),
+                 "safe-stopped": ("#c79100", "white"), "finished": ("#2e7d32", "white"), "failed": ("#b71c1c", "white")}
+"""The state banner's background and text colour per kind of state."""
+SAFE_STOP = "stopped by the operator"
+"""The engine's detail of a run ended by a safe stop."""
+
+
+def _bold_font(points: int) -> QFont:
+    font = QFont()
+    font.setPointSize(points)
+    font.setBold(True)
+    return font
+
+
 class ProcedurePanel(QWidget):
     start_requested = pyqtSignal(str, list, str)
     """(procedure, NAME=VALUE assignments, unit serial number), once the form is valid."""
@@ -68,56 +84,88 @@ class ProcedurePanel(QWidget):
         super().__init__(parent)
         self.module: Any = None
         self.form: ParameterForm | None = None
+        self.report: Path | None = None
+        self.opener = lambda path: QDesktopServices.openUrl(QUrl.fromLocalFile(str(path)))
+        """How a report is shown (tests replace it)."""
+        self.unavailable: str | None = None
+        """Why the station cannot open (Start is disabled meanwhile), or None."""
+        self.blocked: str | None = None
+        """Why Start is disabled otherwise (not connected, the table quick-stopped), or None."""
+        self.verdicts: dict[str, str] = {}
+        self.state_kind = "idle"
+        self._measured: list[Measurement] = []
+        self._step_items: dict[int, QListWidgetItem] = {}
+        self._abort_cause: str | None = None
+        self._remaining_text = ""
+        self._make_setup()
+        self._make_controls()
+        self._make_outcome()
+        self._lay_out()
+        self.picker.currentTextChanged.connect(self.pick)
+        self.start_button.clicked.connect(self.request_start)
+        self.report_button.clicked.connect(self.open_report)
+        self.set_live(None)
+        if default in procedure_names():
+            self.picker.setCurrentText(default)
+        self.pick(self.picker.currentText())
+
+    def _make_setup(self) -> None:
+        """What the operator sets before a campaign: the procedure, its form, the unit and who runs it."""
         self.picker = QComboBox()
         self.picker.addItems(procedure_names())
         self.doc = QLabel("")
         self.doc.setWordWrap(True)
         self.form_area = QScrollArea()
         self.form_area.setWidgetResizable(True)
-        self.form_area.setMinimumHeight(80)
+        self.form_area.setFrameShape(QScrollArea.Shape.NoFrame)
         self.serial = QLineEdit()
         self.serial.setObjectName("unit-serial")
-        self.serial.setPlaceholderText("required: the serial number on the unit's label")
+        self.serial.setPlaceholderText("required: as on the unit's label")
         self.operator = QLineEdit()
         self.operator.setObjectName("operator")
-        self.operator.setPlaceholderText("who runs the campaign (recorded; without it the report cannot be signed)")
+        self.operator.setPlaceholderText("who runs it (recorded)")
+        self.operator.setToolTip("who runs the campaign: recorded in the snapshot; without it the report "
+                                 "cannot be signed")
+
+    def _make_controls(self) -> None:
+        """The buttons, the state banner, progress, steps and measurements."""
         self.message = QLabel("")
         self.message.setObjectName("procedure-message")
         self.message.setWordWrap(True)
         self.message.setStyleSheet("color: #b00000;")
-
+        self.message.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Minimum)
         self.start_button = QPushButton("Start")
         self.pause_button = QPushButton("Pause")
         self.resume_button = QPushButton("Resume")
         self.stop_button = QPushButton("Safe stop")
         self.stop_button.setToolTip("finish the current step, run the clean-up; no quick stop")
         self.abort_button = QPushButton("ABORT")
+        self.abort_button.setObjectName("abort")
         self.abort_button.setToolTip("quick stop of the table now, then clean-up; the record is kept")
         self.abort_button.setStyleSheet("QPushButton { background: #c62828; color: white; font-weight: bold; } "
                                         "QPushButton:disabled { background: #e8c4c4; color: #f8f0f0; }")
-        buttons = QHBoxLayout()
-        for b in (self.start_button, self.pause_button, self.resume_button, self.stop_button, self.abort_button):
-            buttons.addWidget(b)
-
         self.state = QLabel("idle")
         self.state.setObjectName("campaign-state")
+        self.state.setFont(_bold_font(12))
+        self.state.setWordWrap(True)
+        self.state.setMinimumHeight(self.state.fontMetrics().height() + 12)
         self.progress = QProgressBar()
         self.remaining = QLabel("")
+        self.remaining.setObjectName("time-left")
         self.steps = QListWidget()
         self.steps.setObjectName("steps")
-        self.steps.setMinimumHeight(60)  # the lists scroll; the verdict and messages below them must not shrink
+        self.steps.setMinimumHeight(48)  # the lists scroll; the verdict and messages below them must not shrink
         self.measurements = QListWidget()
         self.measurements.setObjectName("measurements")
         self.measurements.setMinimumHeight(40)
+
+    def _make_outcome(self) -> None:
+        """The verdict banner, Open report, the record's path and the decision rule."""
         self.banner = QLabel("")
         self.banner.setObjectName("banner")
         # one line, never wrapped: a wrapped label in this crowded column was squeezed to half a line
-        font = QFont()
-        font.setPointSize(13)
-        font.setBold(True)
-        self.banner.setFont(font)
+        self.banner.setFont(_bold_font(13))
         self.banner.setMinimumHeight(self.banner.fontMetrics().height() + 20)  # the text and its 8-px padding
-        self.message.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Minimum)
         self.rule = QLabel("")
         self.rule.setObjectName("decision-rule")
         self.rule.setWordWrap(True)
@@ -130,31 +178,31 @@ class ProcedurePanel(QWidget):
         self.report_button = QPushButton("Open report")
         self.report_button.setObjectName("open-report")
         self.report_button.setEnabled(False)
-        self.report_button.clicked.connect(self.open_report)
         self.record_path = QLineEdit("")  # read-only: a long path scrolls and copies, never clipped or wrapped
         self.record_path.setObjectName("record-path")
         self.record_path.setReadOnly(True)
         self.record_path.setFrame(False)
         self.record_path.setStyleSheet("QLineEdit { font-family: monospace; background: transparent; }")
-        self.report: Path | None = None
-        self.opener = lambda path: QDesktopServices.openUrl(QUrl.fromLocalFile(str(path)))
-        """How a report is shown (tests replace it)."""
 
-        top = QFormLayout()
+    def _lay_out(self) -> None:
+        """Two halves the operator can resize: the set-up (its form scrolls) above, the run below."""
+        setup = QWidget()
+        top = QFormLayout(setup)
+        top.setContentsMargins(0, 0, 0, 0)
         top.addRow("procedure", self.picker)
-        layout = QVBoxLayout(self)
-        layout.addLayout(top)
-        layout.addWidget(self.doc)
-        layout.addWidget(self.form_area, 2)
-        serial_row = QFormLayout()
-        serial_row.addRow("unit serial number", self.serial)
-        serial_row.addRow("operator", self.operator)
-        layout.addLayout(serial_row)
-        layout.addWidget(self.message)
-        layout.addLayout(buttons)
-        layout.addWidget(self.state)
-        layout.addWidget(self.progress)
-        layout.addWidget(self.remaining)
+        top.addRow(self.doc)
+        top.addRow(self.form_area)
+        top.addRow("unit serial number", self.serial)
+        top.addRow("operator", self.operator)
+        run = QWidget()
+        layout = QVBoxLayout(run)
+        layout.setContentsMargins(0, 0, 0, 0)
+        buttons = QHBoxLayout()
+        for b in (self.start_button, self.pause_button, self.resume_button, self.stop_button, self.abort_button):
+            buttons.addWidget(b)
+        for widget in (self.message, self.state, self.progress, self.remaining):
+            layout.addWidget(widget)
+        layout.insertLayout(1, buttons)
         layout.addWidget(QLabel("steps"))
         layout.addWidget(self.steps, 2)
         layout.addWidget(QLabel("measurements"))
@@ -165,18 +213,16 @@ class ProcedurePanel(QWidget):
         layout.addLayout(verdict_row)
         layout.addWidget(self.record_path)
         layout.addWidget(self.rule_area)
-
-        self.picker.currentTextChanged.connect(self.pick)
-        self.start_button.clicked.connect(self.request_start)
-        self.unavailable: str | None = None
-        """Why the station cannot open (Start is disabled meanwhile), or None."""
-        self.verdicts: dict[str, str] = {}
-        self._measured: list[Measurement] = []
-        self._step_items: dict[int, QListWidgetItem] = {}
-        self.set_live(None)
-        if default in procedure_names():
-            self.picker.setCurrentText(default)
-        self.pick(self.picker.currentText())
+        self.split = QSplitter(Qt.Orientation.Vertical)
+        self.split.setObjectName("procedure-split")
+        self.split.addWidget(setup)
+        self.split.addWidget(run)
+        self.split.setChildrenCollapsible(False)
+        self.split.setStretchFactor(0, 3)
+        self.split.setStretchFactor(1, 2)
+        outer = QVBoxLayout(self)
+        outer.setContentsMargins(4, 4, 4, 4)
+        outer.addWidget(self.split)
 
     # --- choosing and starting ----------------------------------------------------------------------
     def pick(self, name: str) -> None:
@@ -201,6 +247,8 @@ class ProcedurePanel(QWidget):
         """Check the form and the serial number; emit start_requested. False (with the reason shown) if not."""
         if self.unavailable:
             return self._refuse(f"the station is not available: {self.unavailable}")
+        if self.blocked:
+            return self._refuse(self.blocked)
         if self.form is None:
             return self._refuse(self.message.text() or "pick a procedure")
         if self.form.validate() is None:
@@ -226,6 +274,7 @@ class ProcedurePanel(QWidget):
         self._step_items.clear()
         self._measured.clear()
         self.verdicts.clear()
+        self._abort_cause = None
         self.banner.setText("")
         self.rule.setText("")
         self.banner.setProperty("verdict", None)
@@ -233,45 +282,68 @@ class ProcedurePanel(QWidget):
         self.record_path.setText("")
         self.set_report(None)
         self.progress.setValue(0)
-        self.remaining.setText("")
-        self.state.setText("opening the station …")
+        self.progress.setFormat("%v/%m steps")
+        self._set_remaining("")
+
+    def show_state(self, kind: str, text: str) -> None:
+        """The state banner: ``text`` on the colour of ``kind`` (a key of STATE_COLOURS)."""
+        self.state_kind = kind
+        background, colour = STATE_COLOURS[kind]
+        self.state.setText(text)
+        self.state.setProperty("kind", kind)
+        self.state.setStyleSheet(f"QLabel {{ background: {background}; color: {colour}; padding: 4px 8px; }}")
+        self.remaining.setVisible(kind == "running" and bool(self._remaining_text))
 
     def set_live(self, state: State | None) -> None:
-        """Enable the buttons that make sense in ``state`` (None: no campaign)."""
+        """Enable the buttons that make sense in ``state`` (None: no campaign). The set-up cannot change while a
+        campaign runs (its fields are read-only)."""
         idle = state is None
         self._live_state = state
-        self.start_button.setEnabled(idle and not self.unavailable)
+        self.start_button.setEnabled(idle and not self.unavailable and not self.blocked)
         self.picker.setEnabled(idle)
         self.form_area.setEnabled(idle)
-        self.serial.setEnabled(idle)
+        for field in (self.serial, self.operator):
+            field.setReadOnly(not idle)
         self.pause_button.setEnabled(state is State.RUNNING)
         self.resume_button.setEnabled(state in (State.PAUSING, State.PAUSED))
         self.stop_button.setEnabled(state in (State.RUNNING, State.PAUSING, State.PAUSED))
-        self.abort_button.setEnabled(state in (State.RUNNING, State.PAUSING, State.PAUSED, State.STOPPING))
+        self.abort_button.setEnabled(state in (State.RUNNING, State.PAUSING, State.PAUSED, State.STOPPING,
+                                               State.ABORTING))
+        if idle and self.state_kind in ("idle", "blocked"):
+            self._show_ready()
+
+    def _show_ready(self) -> None:
+        if self.unavailable:
+            self.show_state("blocked", "station not available — Start disabled until Connect succeeds")
+        elif self.blocked:
+            self.show_state("blocked", self.blocked)
+        else:
+            self.show_state("idle", "idle — ready to start")
 
     def set_station_unavailable(self, text: str | None) -> None:
         """The station cannot open (``text`` says why): Start is disabled until it opens again."""
         self.unavailable = text
         if self._live_state is None:
             self.set_live(None)
-            if text:
-                self.state.setText("station not available — Start disabled until Connect succeeds")
-            elif self.state.text().startswith("station not available"):
-                self.state.setText("idle")
+
+    def set_blocked(self, text: str | None) -> None:
+        """Start disabled for ``text`` (not connected; the table quick-stopped), or enabled again (None)."""
+        self.blocked = text
+        if self._live_state is None:
+            if self.state_kind in ("idle", "blocked") or text is None:
+                self.state_kind = "idle"
+            self.set_live(None)
 
     def set_starting(self) -> None:
-        """While the campaign's station opens: no engine yet, so nothing to press."""
-        for widget in (self.start_button, self.picker, self.form_area, self.serial, self.pause_button,
-                       self.resume_button, self.stop_button, self.abort_button):
-            widget.setEnabled(False)
+        """While the campaign's station opens: no engine yet; only ABORT (which cancels the campaign)."""
+        self.set_live(State.STOPPING)
+        self.stop_button.setEnabled(False)
+        self.show_state("starting", "starting — opening the campaign's station …")
 
     # --- the engine's events ------------------------------------------------------------------------
     def on_event(self, event: Event) -> None:
         if isinstance(event, StateChanged):
-            self.state.setText(event.state.value + (f": {event.detail}" if event.detail else ""))
-            self.set_live(event.state if event.state in LIVE else None)
-            if event.state is State.FAILED:
-                self._mark_open_steps("✖ ")
+            self._on_state(event)
         elif isinstance(event, StepStarted):
             item = QListWidgetItem(f"▶ {event.name}")
             self._step_items[event.index] = item
@@ -282,20 +354,64 @@ class ProcedurePanel(QWidget):
             if item is not None:
                 item.setText(f"✔ {event.name}")
         elif isinstance(event, Progress):
-            self.progress.setMaximum(max(event.total, 1))
-            self.progress.setValue(event.done)
-            self.progress.setFormat(f"{event.done}/{event.total} steps")
-            if event.wall_seconds_left is not None:
-                self.remaining.setText(f"about {_duration(event.wall_seconds_left)} left "
-                                       f"({_duration(event.unit_seconds_left)} of unit time)")
+            self._on_progress(event)
         elif isinstance(event, Measurement):
-            self._measured.append(event)
-            self.verdicts[event.name] = event.verdict
-            item = QListWidgetItem(f"{event.verdict}   {event.name} = {event.value:.4g} {event.unit}   "
-                                   f"(limit {limit_text(event)})")
-            item.setBackground(QColor(LAMP[event.verdict]))
-            item.setForeground(QColor("white"))
-            self.measurements.addItem(item)
+            self._on_measurement(event)
+
+    def _on_state(self, event: StateChanged) -> None:
+        """The banner says what happened; ABORT stays until the campaign's end confirms the axes at rest."""
+        state, detail = event.state, event.detail
+        if state is State.ABORTING:
+            self._abort_cause = detail or "aborted"
+        if state in LIVE:
+            self.set_live(state)
+        else:  # the engine is done, the child still stops and closes the station: only ABORT remains
+            self.set_live(State.ABORTING)
+        if state is State.FAILED:
+            self._mark_open_steps("✖ ")
+        self.show_state(*self._state_text(state, detail))
+
+    def _state_text(self, state: State, detail: str) -> tuple[str, str]:
+        if state is State.RUNNING:
+            return "running", "running"
+        if state in (State.PAUSING, State.PAUSED):
+            return "paused", "paused" if state is State.PAUSED else "pausing — at the end of the step in progress"
+        if state is State.STOPPING:
+            return "stopping", "safe-stopping — the step in progress finishes, then clean-up (no quick stop)"
+        if state is State.ABORTING:
+            return "aborting", f"aborting — quick stop of the table: {detail}"
+        if state is State.FINISHED:
+            return "finished", "finished"
+        if self._abort_cause is not None:
+            return "quick-stopped", f"quick-stopped: {self._abort_cause}"
+        if detail == SAFE_STOP:
+            return "safe-stopped", "safe-stopped by the operator — the record can be resumed"
+        return "failed", f"failed: {detail}" if detail else "failed"
+
+    def _on_progress(self, event: Progress) -> None:
+        self.progress.setMaximum(max(event.total, 1))
+        self.progress.setValue(event.done)
+        self.progress.setFormat(f"{event.done}/{event.total} steps")
+        if event.wall_seconds_left is not None and event.done < event.total:
+            self._set_remaining(f"about {_duration(event.wall_seconds_left)} left "
+                                f"({_duration(event.unit_seconds_left)} of unit time)")
+        else:
+            self._set_remaining("")
+
+    def _set_remaining(self, text: str) -> None:
+        """The time left: shown only while the campaign runs (not paused, stopping or ended)."""
+        self._remaining_text = text
+        self.remaining.setText(text)
+        self.remaining.setVisible(self.state_kind == "running" and bool(text))
+
+    def _on_measurement(self, event: Measurement) -> None:
+        self._measured.append(event)
+        self.verdicts[event.name] = event.verdict
+        item = QListWidgetItem(f"{event.verdict}   {event.name} = {event.value:.4g} {event.unit}   "
+                               f"(limit {limit_text(event)})")
+        item.setBackground(QColor(LAMP[event.verdict]))
+        item.setForeground(QColor("white"))
+        self.measurements.addItem(item)
 
     def _mark_open_steps(self, mark: str) -> None:
         for item in self._step_items.values():
@@ -304,6 +420,7 @@ class ProcedurePanel(QWidget):
 
     def show_outcome(self, outcome: Outcome) -> None:
         self.set_live(None)
+        self._set_remaining("")
         if outcome.results is None:
             verdict = "UNFINISHED"
             self.banner.setText("UNFINISHED")
@@ -330,9 +447,15 @@ class ProcedurePanel(QWidget):
         if self.report is not None:
             self.opener(self.report)
 
-    def show_failure(self, text: str) -> None:
+    def show_failure(self, text: str, started: bool = False) -> None:
+        """The campaign refused (``started`` False: nothing ran) or ended by a failure after its start."""
         self.set_live(None)
-        self.state.setText("not started")
+        self._set_remaining("")
+        if started:
+            self.show_state("quick-stopped" if self._abort_cause else "failed",
+                            f"quick-stopped: {self._abort_cause}" if self._abort_cause else "failed")
+        elif self.state_kind not in ("idle", "blocked"):
+            self.show_state("failed", "not started")
         self.message.setText(text)
 
     @property

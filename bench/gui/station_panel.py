@@ -49,9 +49,24 @@ def flags_text(flags: int) -> str:
 TABLE_CLEAR = "Is the table clear (nobody and nothing within its reach) and the unit mounted?"
 
 
+def angle_text(name: str, radians: float, decimals: int = 3) -> str:
+    """A table angle in degrees as every tab shows it: the outer axis in [0, 360) (the heading convention, so
+    never "360.000" beside "359.9999"), the others signed; no "-0.000"."""
+    value = round(math.degrees(radians), decimals)
+    if name == AXIS_NAMES[0]:
+        value = round(value % 360.0, decimals) % 360.0
+    return f"{0.0 if abs(value) < 0.5 * 10 ** -decimals else value:.{decimals}f}"
+
+
+def power_text(state: str) -> str:
+    return state.replace("_", " ").lower()
+
+
 class StationPanel(QWidget):
     confirmed = pyqtSignal(str, bool)
     """(question, answer) of every confirmation the operator was asked: the window records each."""
+    enable_requested = pyqtSignal()
+    """The operator confirmed that the drives may be enabled again after a quick stop or a fault."""
 
     def __init__(self, connection: StationConnection, feed: LiveFeed, source: Callable[[], StationView | None],
                  parent: QWidget | None = None) -> None:
@@ -61,6 +76,31 @@ class StationPanel(QWidget):
         self.source = source
         """() -> the station now in use (the idle one or the running campaign's), or None."""
         self.confirm: Callable[[str], bool] = lambda text: ask(self, text)
+        self.unavailable: str | None = None
+        """Why the last open failed (None once the station opened)."""
+        self.held: str | None = None
+        """Why the table was quick-stopped (an abort, a fault): its drives stay disabled until the operator
+        enables them (``enable_button``); None otherwise."""
+        self.identity_text = "–"
+        self.campaign_running = False
+        layout = QVBoxLayout(self)
+        layout.addLayout(self._make_connection())
+        layout.addWidget(self._make_axes())
+        layout.addWidget(self._make_unit())
+        layout.addStretch(1)
+        self.home_button.clicked.connect(self.home)
+        self.reset_button.clicked.connect(self.reset)
+        self.enable_button.clicked.connect(self.request_enable)
+        connection.busy.connect(self.activity.setText)
+        connection.opened.connect(self._opened)
+        connection.unavailable.connect(self._unavailable)
+        self.timer = QTimer(self)
+        self.timer.timeout.connect(self.refresh)
+        self.timer.start(POLL_MS)
+        self._enable_commands()
+
+    def _make_connection(self) -> QGridLayout:
+        """The station file, the bus, Connect / Disconnect, the connection state and the quick-stop hold."""
         self.station_file = QLabel("–")
         self.station_file.setObjectName("station-file")
         self.connect_button = QPushButton("Connect")
@@ -72,10 +112,17 @@ class StationPanel(QWidget):
         self.link_here = QLabel("")
         self.link_here.setObjectName("link-state-panel")
         self.link_here.setWordWrap(True)
-        self.unavailable: str | None = None
-        """Why the last open failed (None once the station opened)."""
         self.bus = QLabel("closed")
         self.bus.setObjectName("can-bus")
+        self.bus.setWordWrap(True)
+        self.hold = QLabel("")
+        self.hold.setObjectName("quick-stop-hold")
+        self.hold.setWordWrap(True)
+        self.hold.setStyleSheet("QLabel { background: #b71c1c; color: white; font-weight: bold; padding: 6px; }")
+        self.enable_button = QPushButton("Enable drives…")
+        self.enable_button.setObjectName("enable-drives")
+        self.enable_button.setToolTip("after a quick stop: open the station again, which enables the drives "
+                                      "(asks for confirmation first)")
         top = QGridLayout()
         top.addWidget(QLabel("station file"), 0, 0)
         top.addWidget(self.station_file, 0, 1, 1, 3)
@@ -85,7 +132,13 @@ class StationPanel(QWidget):
         top.addWidget(self.disconnect_button, 2, 1)
         top.addWidget(self.activity, 2, 2, 1, 2)
         top.addWidget(self.link_here, 3, 0, 1, 4)
+        top.addWidget(self.hold, 4, 0, 1, 3)
+        top.addWidget(self.enable_button, 4, 3)
+        top.setColumnStretch(3, 1)
+        return top
 
+    def _make_axes(self) -> QGroupBox:
+        """Each axis's state, angle, rate and fault; jog per axis; homing and reset."""
         axes_box = QGroupBox("Turntable")
         grid = QGridLayout(axes_box)
         for column, title in enumerate(("axis", "state", "angle (deg)", "rate (deg/s)", "fault", "jog step (deg)")):
@@ -95,12 +148,12 @@ class StationPanel(QWidget):
         self.jog_buttons: list[QPushButton] = []
         for row, name in enumerate(AXIS_NAMES, start=1):
             labels = {key: QLabel("–") for key in ("state", "angle", "rate", "fault")}
-            for key, label in labels.items():
+            for column, (key, label) in enumerate(labels.items(), start=1):
                 label.setObjectName(f"{name}-{key}")
+                grid.addWidget(label, row, column)
+            labels["fault"].setWordWrap(True)
             self.axis_labels[name] = labels
             grid.addWidget(QLabel(name), row, 0)
-            for column, key in enumerate(("state", "angle", "rate", "fault"), start=1):
-                grid.addWidget(labels[key], row, column)
             step = QDoubleSpinBox()
             step.setRange(0.001, 360.0)
             step.setDecimals(3)
@@ -113,11 +166,14 @@ class StationPanel(QWidget):
                 button.clicked.connect(lambda _=False, n=name, s=sign: self.jog(n, s * self.jog_steps[n].value()))
                 self.jog_buttons.append(button)
                 grid.addWidget(button, row, column)
+        grid.setColumnStretch(4, 1)
         self.home_button = QPushButton("Home all axes")
         self.reset_button = QPushButton("Reset / enable")
         grid.addWidget(self.home_button, len(AXIS_NAMES) + 1, 0, 1, 2)
         grid.addWidget(self.reset_button, len(AXIS_NAMES) + 1, 2, 1, 2)
+        return axes_box
 
+    def _make_unit(self) -> QGroupBox:
         unit_box = QGroupBox("Unit")
         unit_grid = QGridLayout(unit_box)
         self.unit_labels = {}
@@ -128,24 +184,8 @@ class StationPanel(QWidget):
             self.unit_labels[key] = label
             unit_grid.addWidget(QLabel(key), row, 0)
             unit_grid.addWidget(label, row, 1)
-
-        layout = QVBoxLayout(self)
-        layout.addLayout(top)
-        layout.addWidget(axes_box)
-        layout.addWidget(unit_box)
-        layout.addStretch(1)
-
-        self.home_button.clicked.connect(self.home)
-        self.reset_button.clicked.connect(self.reset)
-        connection.busy.connect(self.activity.setText)
-        connection.opened.connect(self._opened)
-        connection.unavailable.connect(self._unavailable)
-        self.identity_text = "–"
-        self.campaign_running = False
-        self.timer = QTimer(self)
-        self.timer.timeout.connect(self.refresh)
-        self.timer.start(POLL_MS)
-        self._enable_commands()
+        unit_grid.setColumnStretch(1, 1)
+        return unit_box
 
     # --- commands ------------------------------------------------------------------------------------
     def jog(self, axis: str, delta_deg: float) -> bool:
@@ -190,6 +230,24 @@ class StationPanel(QWidget):
         if self.connection.is_open and not self.campaign_running:
             self.connection.reset()
 
+    def request_enable(self) -> bool:
+        """After a quick stop: the operator confirms (recorded), then the window opens the station again."""
+        if self.held is None or self.campaign_running:
+            return False
+        if not self.ask_recorded(f"The table was quick-stopped ({self.held}); its drives are disabled. Open the "
+                                 f"station again and ENABLE THE DRIVES? {TABLE_CLEAR}"):
+            return False
+        self.set_held(None)
+        self.enable_requested.emit()
+        return True
+
+    def set_held(self, cause: str | None) -> None:
+        """The table quick-stopped for ``cause``: shown per axis, Connect replaced by Enable drives (None: no hold)."""
+        self.held = cause
+        self.hold.setText(f"QUICK-STOPPED: {cause} — the drives stay disabled until Enable drives…"
+                          if cause else "")
+        self._enable_commands()
+
     def set_campaign_running(self, running: bool) -> None:
         self.campaign_running = running
         self._enable_commands()
@@ -198,8 +256,12 @@ class StationPanel(QWidget):
         idle = self.connection.is_open and not self.campaign_running
         for button in (*self.jog_buttons, self.home_button, self.reset_button):
             button.setEnabled(idle)
-        self.connect_button.setEnabled(not self.campaign_running and not self.connection.is_open)
+        held = self.held is not None and not self.campaign_running
+        self.connect_button.setEnabled(not self.campaign_running and not self.connection.is_open and not held)
         self.disconnect_button.setEnabled(idle)
+        self.hold.setVisible(held)
+        self.enable_button.setVisible(held)
+        self.enable_button.setEnabled(held)
         self._show_link()
 
     def _show_link(self) -> None:
@@ -208,10 +270,12 @@ class StationPanel(QWidget):
         elif self.connection.is_open:
             serial = getattr(self.connection.identity, "serial_number", "?")
             text, colour = f"● connected — {self.connection.station_path} — unit {serial}", "#2e7d32"
+        elif self.held is not None:
+            text, colour = f"✖ quick-stopped, drives disabled: {self.held}", "#b71c1c"
         elif self.unavailable:
             text, colour = f"✖ not connected: {self.unavailable}", "#c62828"
         else:
-            text, colour = "○ not connected", "#666666"
+            text, colour = "○ not connected — press Connect on the Station tab", "#c62828"
         # the status bar's label stays short (the whole text is on the Station tab and in its tooltip)
         short = text if len(text) <= 90 else text[:87] + "…"
         if text != self.link_here.text():
@@ -250,14 +314,18 @@ class StationPanel(QWidget):
         fault = view.fault or "no fault"
         self.bus.setText(f"{view.can} — SYNC cycle {view.sync_cycles}, "
                          f"station time {view.station_time_s:.1f} s — {fault}")
+        held = self.held if not self.campaign_running else None
         for name, axis in view.reading.axes.items():
             labels = self.axis_labels[name]
-            labels["state"].setText(axis.state.replace("_", " ").lower())
-            angle = math.degrees(axis.angle)
-            labels["angle"].setText(f"{0.0 if abs(angle) < 5e-5 else angle:.4f}")
+            state = power_text(axis.state)
+            labels["state"].setText(f"quick-stopped — {state}" if held else state)
+            labels["angle"].setText(angle_text(name, axis.angle))
             labels["rate"].setText(f"{math.degrees(axis.rate):.3f}")
             drive_fault = "FAULT" if axis.statusword & 0x0008 else "–"
-            labels["fault"].setText(view.fault if view.fault_axis == name else drive_fault)
+            labels["fault"].setText(view.fault if view.fault_axis == name else held or drive_fault)
+        self._show_unit(view)
+
+    def _show_unit(self, view: StationView) -> None:
         self.unit_labels["identity"].setText(self.identity_text)
         latest = self.feed.latest
         self.unit_labels["stage"].setText(stage_name(latest.stage) if latest else "no output yet")

@@ -56,6 +56,13 @@ def _watched(station: Path) -> Station | None:
         return None
 
 
+NOT_CONNECTED = "not connected — press Connect on the Station tab (Start needs the station)"
+HELD = ("quick-stopped ({cause}): the drives stay disabled — Enable drives… on the Station tab before the next "
+        "campaign")
+LOG_HEIGHT = 110
+"""The log dock's first height, px: the operator drags it taller (it took 180 px from the form)."""
+
+
 class MainWindow(QMainWindow):
     def __init__(self, settings: GuiSettings | None = None) -> None:
         super().__init__()
@@ -65,7 +72,20 @@ class MainWindow(QMainWindow):
         self.connection = StationConnection(self)
         self.connection.add_unit_listener(self.feed.attach)
         self.controller = CampaignController(self.feed, self)
+        self.held: str | None = None
+        """Why the table was quick-stopped (an abort, a fault, the campaign's process dying): the window then
+        does not open the station (which would enable the drives) until the operator's Enable drives…"""
+        self._pending: CampaignRequest | None = None
+        self._make_widgets(settings)
+        self._connect_procedure()
+        self._connect_station()
+        self._update_ready()
+        self._limit_from_form()
+        if settings.connect:
+            self.connect_station()
 
+    def _make_widgets(self, settings: GuiSettings) -> None:
+        """Procedure panel | tabs (Live, Station, History) in a splitter; the log a dock the operator resizes."""
         self.log = LogPane()
         self.procedure = ProcedurePanel(settings.procedure)
         self.live = LivePanel(self.feed, self.current_station)
@@ -76,17 +96,23 @@ class MainWindow(QMainWindow):
         self.tabs.addTab(self.live, "Live")
         self.tabs.addTab(self.station, "Station")
         self.tabs.addTab(self.history, "History")
-        splitter = QSplitter(Qt.Orientation.Horizontal)
-        splitter.addWidget(self.procedure)
-        splitter.addWidget(self.tabs)
-        splitter.setSizes([480, 820])
-        self.setCentralWidget(splitter)
-        dock = QDockWidget("Log", self)
-        dock.setObjectName("log-dock")
-        dock.setWidget(self.log)
-        self.addDockWidget(Qt.DockWidgetArea.BottomDockWidgetArea, dock)
+        self.splitter = QSplitter(Qt.Orientation.Horizontal)
+        self.splitter.addWidget(self.procedure)
+        self.splitter.addWidget(self.tabs)
+        self.splitter.setStretchFactor(0, 2)
+        self.splitter.setStretchFactor(1, 3)
+        self.splitter.setChildrenCollapsible(False)
+        self.setCentralWidget(self.splitter)
+        self.log_dock = QDockWidget("Log", self)
+        self.log_dock.setObjectName("log-dock")
+        self.log_dock.setWidget(self.log)
+        self.log.setMinimumHeight(2 * self.log.fontMetrics().lineSpacing() + 8)
+        self.addDockWidget(Qt.DockWidgetArea.BottomDockWidgetArea, self.log_dock)
         self.resize(1300, 900)
+        self.resizeDocks([self.log_dock], [LOG_HEIGHT], Qt.Orientation.Vertical)
+        self.statusBar().addPermanentWidget(self.station.link)
 
+    def _connect_procedure(self) -> None:
         self.procedure.start_requested.connect(self.start_campaign)
         self.procedure.pause_button.clicked.connect(self.controller.pause)
         self.procedure.resume_button.clicked.connect(self.controller.resume)
@@ -102,21 +128,19 @@ class MainWindow(QMainWindow):
         self.history.log.connect(self.log.add)
         self.history.report_ready.connect(self._report_regenerated)
         self.history.resume_requested.connect(lambda path: self.resume_campaign(Path(path)))
-        beside = HISTORY.parent if "://" in str(settings.history) else Path(settings.history).parent
+
+    def _connect_station(self) -> None:
+        beside = HISTORY.parent if "://" in str(self.settings.history) else Path(self.settings.history).parent
         self.journal = OperatorJournal(beside / JOURNAL)  # beside an SQLite history, else under reports/
         self.station.confirmed.connect(self.journal.add)
+        self.station.enable_requested.connect(self.enable_drives)
         self.connection.error.connect(self._station_error)
         self.connection.done.connect(lambda text: self.log.add("info", text))
         self.connection.opened.connect(lambda table, unit, identity: self._idle_opened(identity))
         self.connection.closed.connect(self._idle_closed)
         self.connection.unavailable.connect(self.procedure.set_station_unavailable)
-        self.statusBar().addPermanentWidget(self.station.link)
         self.station.connect_button.clicked.connect(self.connect_station)
         self.station.disconnect_button.clicked.connect(self.connection.close)
-        self._pending: CampaignRequest | None = None
-        self._limit_from_form()
-        if settings.connect:
-            self.connect_station()
 
     # --- the station --------------------------------------------------------------------------------
     def current_station(self) -> StationView | None:
@@ -124,7 +148,25 @@ class MainWindow(QMainWindow):
         if self.controller.running:
             return self.controller.view
         table, unit = self.connection.table, self.connection.unit
-        return StationView.of(table, unit) if table is not None and unit is not None else None
+        if table is not None and unit is not None:
+            return StationView.of(table, unit)
+        return self.controller.view if self.held is not None else None  # the quick-stopped table as it ended
+
+    def _update_ready(self) -> None:
+        """Start only with the station connected and not held quick-stopped; the procedure panel says why not."""
+        if self.held is not None:
+            self.procedure.set_blocked(HELD.format(cause=self.held))
+        elif self.connection.is_open:
+            self.procedure.set_blocked(None)
+        else:
+            self.procedure.set_blocked(NOT_CONNECTED)
+
+    def enable_drives(self) -> None:
+        """The operator confirmed (Station tab): the hold ends and the station opens, enabling the drives."""
+        self.log.add("warning", f"the operator enables the drives again after the quick stop ({self.held})")
+        self.held = None
+        self._update_ready()
+        self.connect_station()
 
     def connect_station(self) -> None:
         self.log.add("info", f"opening the station {self.settings.station} …")
@@ -133,8 +175,10 @@ class MainWindow(QMainWindow):
 
     def _idle_opened(self, identity) -> None:  # noqa: ANN001
         self.procedure.set_station_unavailable(None)  # the live traces stay until the operator clears them
+        self._update_ready()
 
     def _idle_closed(self) -> None:
+        self._update_ready()
         if self._pending is not None:
             request, self._pending = self._pending, None
             self._launch(request)
@@ -211,13 +255,16 @@ class MainWindow(QMainWindow):
             self.log.add("info", f"campaign {event.state.value}" + (f": {event.detail}" if event.detail else ""))
 
     def on_finished(self, outcome: Outcome) -> None:
+        self.held = self.controller.quick_stopped
         self.procedure.show_outcome(outcome)
         verdict = outcome.results["verdict"] if outcome.results else "UNFINISHED"
         self.log.add("info", f"campaign ended: {verdict} — record {outcome.directory}")
         self._campaign_over()
 
     def on_failed(self, text: str) -> None:
-        self.procedure.show_failure(text)
+        if self.controller.station_opened:  # it failed with its drives enabled: they stay off until confirmed
+            self.held = self.controller.quick_stopped or text
+        self.procedure.show_failure(text, started=self.controller.station_opened)
         if text.startswith(CAN_FAILURE):  # the campaign's own station could not open its bus
             self.station.unavailable = text
             self.procedure.set_station_unavailable(text)
@@ -225,9 +272,14 @@ class MainWindow(QMainWindow):
         self._campaign_over()
 
     def _campaign_over(self) -> None:
+        self.station.set_held(self.held)
         self.station.set_campaign_running(False)
+        self._update_ready()
         self.history.refresh()
-        if self.settings.connect:
+        if self.held is not None:
+            self.log.add("warning", f"the table stays quick-stopped ({self.held}): its drives are enabled again "
+                                    "only by Enable drives… on the Station tab")
+        elif self.settings.connect:
             self.connect_station()
 
     def _report_ready(self, path: str) -> None:

@@ -22,13 +22,14 @@ def artifacts() -> Path:
 
 @pytest.fixture
 def make_window(qtbot, tmp_path):
-    """``make_window(**settings)``: a shown main window, shut down (campaign aborted, station closed) after."""
+    """``make_window(**settings)``: a shown main window, connected to the embedded simulated station unless
+    ``connect=False`` or another station is named; shut down (campaign aborted, station closed) after."""
     from bench.gui.window import GuiSettings, MainWindow
 
     windows = []
 
     def make(**overrides):
-        settings = GuiSettings(history=tmp_path / "history.sqlite", records=tmp_path / "records", connect=False,
+        settings = GuiSettings(history=tmp_path / "history.sqlite", records=tmp_path / "records", connect=True,
                                render_reports=False)
         for key, value in overrides.items():
             setattr(settings, key, value)
@@ -37,6 +38,8 @@ def make_window(qtbot, tmp_path):
         qtbot.addWidget(window)
         window.show()
         windows.append(window)
+        if settings.connect and "station" not in overrides:  # Start needs the station connected
+            qtbot.waitUntil(lambda: window.connection.is_open, timeout=30_000)
         return window
 
     yield make

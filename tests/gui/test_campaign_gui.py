@@ -137,12 +137,13 @@ def test_a_campaign_on_another_unit_than_the_serial_entered_is_refused_with_a_me
     window = make_window()
     panel = window.procedure
     fill(window, runs=2, average_s=5, serial="SG-0042")
-    with qtbot.waitSignal(window.controller.failed, timeout=CAMPAIGN_S) as failed:
-        click(qtbot, panel.start_button)
-    assert failed.args[0] == ("unit: serial_number: expected the serial number of the unit on the station "
-                              f"({SERIAL}), got 'SG-0042'")
-    assert panel.message.text() == failed.args[0] and "Traceback" not in window.log.toPlainText()
-    assert not list(window.settings.records.glob("*/snapshot.json"))   # no record was begun
+    asked = []
+    window.station.confirm = lambda text: asked.append(text) or True
+    click(qtbot, panel.start_button)                     # the connected window compares it before anything
+    assert panel.message.text() == ("unit: serial_number: expected the serial number of the unit on the station "
+                                    f"({SERIAL}), got 'SG-0042'")
+    assert asked == [] and not window.controller.running and "Traceback" not in window.log.toPlainText()
+    assert not window.settings.records.exists()          # no record was begun
     assert window.history.entries == [] and panel.start_button.isEnabled()
 
 

@@ -91,17 +91,23 @@ def test_the_raw_plots_say_when_no_raw_data_comes(make_window, qtbot, monkeypatc
 
 
 def test_the_window_shows_whether_it_is_connected(make_window, qtbot):
-    window = make_window()
-    station = window.station
+    window = make_window(connect=False)                          # bench gui --no-connect
+    station, panel = window.station, window.procedure
     link = window.statusBar().findChild(type(station.link), "link-state")
     assert link is station.link and "not connected" in link.text()
     assert station.connect_button.isEnabled() and not station.disconnect_button.isEnabled()
+    # a clear state, not a small grey line: the banner says it, and Start waits for the station
+    assert panel.state.property("kind") == "blocked" and panel.state.text().startswith("not connected")
+    fill(window, runs=2, average_s=5)
+    assert not panel.start_button.isEnabled() and not panel.request_start()
+    assert "press Connect" in panel.message.text() and not window.controller.running
     click(qtbot, station.connect_button)
     qtbot.waitUntil(lambda: window.connection.is_open and link.text().startswith("● connected"), timeout=30_000)
-    assert SERIAL in link.text()
+    assert SERIAL in link.text() and panel.start_button.isEnabled() and panel.state.property("kind") == "idle"
     assert not station.connect_button.isEnabled() and station.disconnect_button.isEnabled()
     click(qtbot, station.disconnect_button)
     qtbot.waitUntil(lambda: "not connected" in link.text(), timeout=10_000)
+    assert not panel.start_button.isEnabled()
 
 
 def test_a_can_interface_that_cannot_open_is_named_and_start_is_disabled(make_window, qtbot, artifacts):
@@ -157,11 +163,11 @@ def test_a_refused_confirmation_starts_nothing_and_is_recorded(make_window, qtbo
 
 
 def test_a_wrong_serial_leaves_no_record_behind(make_window, qtbot):
-    window = make_window()
-    fill(window, runs=2, average_s=5, serial="SG-0042")
+    window = make_window(connect=False)              # the child's own check (the window's needs the identity)
     with qtbot.waitSignal(window.controller.failed, timeout=CAMPAIGN_S):
-        click(qtbot, window.procedure.start_button)
+        assert window.start_campaign("run_to_run", ["runs=2", "average_s=5"], "SG-0042")
     assert list(window.settings.records.iterdir()) == []        # not even the serial and CAN logs
+    assert window.held is None                                   # refused before the drives were the campaign's
 
 
 def test_an_unfinished_record_is_resumed_from_the_window_and_confirmations_are_in_it(make_window, qtbot,
@@ -204,11 +210,13 @@ def test_an_unfinished_record_is_resumed_from_the_window_and_confirmations_are_i
 
 
 def test_a_campaign_whose_bus_cannot_open_names_it_and_disables_start(make_window, qtbot):
-    window = make_window(station=LAB_STATION)                    # not connected first: the campaign finds out
+    window = make_window(station=LAB_STATION, connect=False)     # not connected: the campaign finds out
     panel = window.procedure
     fill(window, runs=2, average_s=5)
-    with qtbot.waitSignal(window.controller.failed, timeout=CAMPAIGN_S) as failed:
-        click(qtbot, panel.start_button)
+    assert not panel.start_button.isEnabled()                     # Start needs a connection now; the child's own
+    with qtbot.waitSignal(window.controller.failed, timeout=CAMPAIGN_S) as failed:   # check stays for a resume
+        assert window.start_campaign("run_to_run", ["runs=2", "average_s=5"], SERIAL)
     assert failed.args[0].startswith("cannot open CAN interface 'socketcan' channel 'can0'")
     assert not panel.start_button.isEnabled() and panel.unavailable == failed.args[0]
+    assert window.held is None                                    # nothing moved: nothing to hold
     assert not window.settings.records.exists() or list(window.settings.records.iterdir()) == []
