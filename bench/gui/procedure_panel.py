@@ -330,8 +330,6 @@ class ProcedurePanel(QWidget):
         """Start disabled for ``text`` (not connected; the table quick-stopped), or enabled again (None)."""
         self.blocked = text
         if self._live_state is None:
-            if self.state_kind in ("idle", "blocked") or text is None:
-                self.state_kind = "idle"
             self.set_live(None)
 
     def set_starting(self) -> None:

@@ -39,7 +39,8 @@ def make_window(qtbot, tmp_path):
         window.show()
         windows.append(window)
         if settings.connect and "station" not in overrides:  # Start needs the station connected
-            qtbot.waitUntil(lambda: window.connection.is_open, timeout=30_000)
+            qtbot.waitUntil(lambda: window.connection.is_open and window.procedure.start_button.isEnabled(),
+                            timeout=30_000)
         return window
 
     yield make

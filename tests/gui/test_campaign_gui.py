@@ -44,7 +44,10 @@ def test_a_short_campaign_runs_to_the_end_and_shows_the_verdict_of_results_json(
     history = window.history
     assert [(e.record_path, e.verdict) for e in history.entries] == [(str(outcome.directory), results["verdict"])]
     assert window.feed.messages > 0 and window.live.readouts["stage"].text() == "operational"
-    assert panel.start_button.isEnabled() and not panel.abort_button.isEnabled()
+    assert not panel.abort_button.isEnabled() and panel.state.property("kind") == "finished"
+    assert not panel.remaining.isVisible()                  # no "about 0 s left" after the end
+    qtbot.waitUntil(lambda: window.connection.is_open and panel.start_button.isEnabled(), timeout=30_000)   # the station reopened by the window
+    assert panel.start_button.isEnabled() and panel.state.text() == "finished"
     screenshot(window, artifacts, "2-finished")
     window.tabs.setCurrentWidget(window.history)
     screenshot(window, artifacts, "3-history")
@@ -79,6 +82,7 @@ def test_pause_holds_at_a_step_boundary_and_resume_goes_on_to_the_end(make_windo
     qtbot.waitUntil(lambda: engine_state(window) is State.PAUSED, timeout=CAMPAIGN_S)
     qtbot.waitUntil(lambda: panel.state.text() == "paused", timeout=5000)
     assert panel.resume_button.isEnabled() and not panel.pause_button.isEnabled()
+    assert panel.state.property("kind") == "paused" and not panel.remaining.isVisible()   # no time left shown
     assert panel.stop_button.isEnabled() and panel.abort_button.isEnabled()
     steps = [panel.steps.item(i).text() for i in range(panel.steps.count())]
     assert steps and all(text.startswith("✔") for text in steps)  # paused between steps, none half done
@@ -115,6 +119,35 @@ def test_abort_quick_stops_the_table_and_keeps_the_record(make_window, qtbot, ar
     assert any(panel.steps.item(i).text().startswith("✖") for i in range(panel.steps.count()))
     screenshot(window, artifacts, "5-aborted")
 
+    # the table stays stopped: the window does not reopen the station (which would enable the drives)
+    station = window.station
+    assert panel.state.property("kind") == "quick-stopped" and "aborted by the operator" in panel.state.text()
+    qtbot.wait(1500)                                   # longer than a reopening of the idle station takes
+    assert not window.connection.is_open and window.held == "aborted by the operator"
+    station.refresh()
+    for name in axes:
+        assert station.axis_labels[name]["state"].text() == "quick-stopped — switch on disabled", name
+        assert station.axis_labels[name]["fault"].text() == "aborted by the operator", name
+    assert not panel.start_button.isEnabled() and not station.connect_button.isEnabled()
+    window.tabs.setCurrentWidget(station)
+    assert station.enable_button.isVisible() and "quick-stopped" in station.link.text()
+    screenshot(window, artifacts, "5-quick-stopped-station")
+    # enabling needs the operator's confirmation: refused, nothing opens
+    station.confirm = lambda text: False
+    click(qtbot, station.enable_button)
+    qtbot.wait(500)
+    assert not window.connection.is_open and window.held is not None
+    questions = []
+    station.confirm = lambda text: questions.append(text) or True
+    click(qtbot, station.enable_button)
+    assert "ENABLE THE DRIVES" in questions[0]
+    qtbot.waitUntil(lambda: window.connection.is_open and panel.start_button.isEnabled(), timeout=30_000)
+    assert window.held is None and panel.start_button.isEnabled() and not station.enable_button.isVisible()
+    journal = [(e["question"], e["answer"]) for e in window.journal.entries() if "ENABLE" in e["question"]]
+    assert [answer for _, answer in journal] == ["no", "yes"]
+    qtbot.waitUntil(lambda: window.connection.table.read().axes["outer"].state == PowerState.OPERATION_ENABLED.name,
+                    timeout=10_000)
+
 
 def test_a_safe_stop_ends_after_the_step_without_a_quick_stop(make_window, qtbot):
     window = make_window()
@@ -122,11 +155,21 @@ def test_a_safe_stop_ends_after_the_step_without_a_quick_stop(make_window, qtbot
     fill(window, runs=6, average_s=5)
     click(qtbot, panel.start_button)
     qtbot.waitUntil(lambda: panel.steps.count() >= 2 and panel.stop_button.isEnabled(), timeout=CAMPAIGN_S)
+    abort_enabled, link = [], []
+    window.controller.event.connect(lambda event: (abort_enabled.append(panel.abort_button.isEnabled()),
+                                                   link.append(window.station.link.text())))
     with qtbot.waitSignal(window.controller.finished, timeout=CAMPAIGN_S) as finished:
         click(qtbot, panel.stop_button)
+        qtbot.waitUntil(lambda: panel.state.property("kind") == "stopping", timeout=CAMPAIGN_S)
+        assert panel.abort_button.isEnabled() and not panel.stop_button.isEnabled()   # ABORT during a safe stop
+        assert "in use by the campaign" in window.station.link.text()
     outcome = finished.args[0]
+    assert abort_enabled and all(abort_enabled)        # ABORT was there until the end, at every event after it
     assert outcome.results is None and outcome.detail == "stopped by the operator"
     assert states(outcome.directory)[-2:] == ["stopping", "failed"]
+    assert panel.state.property("kind") == "safe-stopped" and "failed" not in panel.state.text()
+    assert not panel.abort_button.isEnabled() and window.held is None          # no quick stop, nothing held
+    qtbot.waitUntil(lambda: window.connection.is_open and panel.start_button.isEnabled(), timeout=30_000)         # the window reopens the station
     recorded = [json.loads(line)["key"] for line in (outcome.directory / "results.jsonl").read_text().splitlines()]
     assert recorded and len(recorded) < 6          # the step in progress was finished and recorded, no more
     for name, axis in window.controller.view.reading.axes.items():
@@ -157,7 +200,10 @@ def test_a_campaign_process_that_dies_is_reported_with_its_exit_code_and_the_win
         window.controller.process.kill()
     assert failed.args[0].startswith("the campaign process died (exit code -9)")
     assert str(window.settings.records) in failed.args[0] and panel.message.text() == failed.args[0]
-    assert not window.controller.running and panel.start_button.isEnabled()
+    assert not window.controller.running and window.held == failed.args[0]   # drives in an unknown state: held
+    assert not panel.start_button.isEnabled() and not window.connection.is_open
+    click(qtbot, window.station.enable_button)                  # the operator's confirmed action goes on
+    qtbot.waitUntil(lambda: window.connection.is_open and panel.start_button.isEnabled(), timeout=30_000)
     record = next(window.settings.records.glob("*/snapshot.json")).parent   # what it recorded stays on disk
     assert states(record)[0] == "running" and not (record / "results.json").exists()
 
