@@ -13,9 +13,33 @@ from PyQt6.QtWidgets import QComboBox, QFileDialog, QHBoxLayout, QLabel, QPushBu
 
 from bench.history.chart_plot import plot
 from bench.history.control_chart import EWMA, METHODS, SHEWHART, Chart, unit_charts
+from bench.history.display import FIGURE_UNITS, SHORT_FIGURES
 from bench.history.store import History
 
 ALARM_STYLE = "color: #b00020; font-weight: bold;"
+
+
+def figure_label(figure: str) -> str:
+    """A key figure as an axis reads it: its short name and unit (``static max (°)``), not the database key."""
+    unit = next((u for suffix, u in sorted(FIGURE_UNITS.items(), key=lambda i: -len(i[0]))
+                 if figure.endswith("_" + suffix)), "")
+    name = SHORT_FIGURES.get(figure, figure.replace("_", " "))
+    return f"{name} ({unit})" if unit else name
+
+
+class CampaignAxis(pg.AxisItem):
+    """The campaigns' axis: whole numbers only (the n-th campaign), no SI prefix."""
+
+    def __init__(self) -> None:
+        super().__init__("bottom")
+        self.enableAutoSIPrefix(False)
+
+    def tickSpacing(self, minVal: float, maxVal: float, size: float) -> list[tuple[float, float]]:  # noqa: N802, N803
+        target = max(maxVal - minVal, 1.0) / max(size / 60.0, 1.0)  # a tick every 60 px or so
+        return [(float(next(s for s in (1, 2, 5, 10, 20, 50, 100, 200, 500, 10**9) if s >= target)), 0.0)]
+
+    def tickStrings(self, values: list[float], scale: float, spacing: float) -> list[str]:  # noqa: N802
+        return [f"{v:.0f}" for v in values]
 
 
 def _finite(points: list[tuple[int, float]]) -> tuple[list[int], list[float]]:
@@ -41,10 +65,11 @@ class ControlChartView(QWidget):
         self.alarm = QLabel("select a campaign to chart its unit on its station")
         self.alarm.setObjectName("chart-alarm")
         self.alarm.setWordWrap(True)
-        self.plot = pg.PlotWidget()
+        self.plot = pg.PlotWidget(axisItems={"bottom": CampaignAxis()})
         self.plot.setMinimumHeight(180)
         self.plot.addLegend(offset=(5, 5))
-        self.plot.setLabel("bottom", "campaign")
+        self.plot.setLabel("bottom", "campaign (n-th on this station)")
+        self.plot.getAxis("left").enableAutoSIPrefix(False)  # degrees stay degrees ("(x0.001)" read as millidegrees)
         self.save_path: Callable[[], str] = lambda: QFileDialog.getSaveFileName(
             self, "Export the control chart", f"{self.unit}-{self.chart.figure if self.chart else ''}.png",
             "PNG (*.png);;SVG (*.svg)")[0]
@@ -94,6 +119,7 @@ class ControlChartView(QWidget):
 
     def _draw(self) -> None:
         self.plot.clear()
+        self.plot.setTitle(None)
         chart = self.chart
         self.export_button.setEnabled(chart is not None)
         if chart is None:
@@ -105,7 +131,8 @@ class ControlChartView(QWidget):
         self.alarm.setText(chart.summary())
         self.alarm.setStyleSheet(ALARM_STYLE if latest_out else "")
         index = list(range(1, len(chart.points) + 1))
-        self.plot.setLabel("left", chart.figure)
+        self.plot.setLabel("left", figure_label(chart.figure))
+        self.plot.setTitle(f"{chart.figure} — {chart.method}")
         self.plot.plot(index, [p.value for p in chart.points], pen=pg.mkPen("#595959", width=1) if chart.method
                        == SHEWHART else None, symbol="o", symbolSize=5, symbolBrush="#595959", name=chart.figure)
         if chart.method != SHEWHART:

@@ -43,6 +43,7 @@ class HistoryPanel(QWidget):
         self.table.setSelectionMode(QAbstractItemView.SelectionMode.SingleSelection)
         self.table.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
         self.table.horizontalHeader().setStretchLastSection(True)
+        self.table.setTextElideMode(Qt.TextElideMode.ElideMiddle)  # a long record path keeps its end (the id)
         self.refresh_button = QPushButton("Refresh")
         self.open_button = QPushButton("Open report")
         self.regenerate_button = QPushButton("Regenerate report")
@@ -79,15 +80,30 @@ class HistoryPanel(QWidget):
         self.refresh()
 
     def refresh(self) -> None:
+        """Reload the history; the operator's selection stays on the same record (new rows come in at the top)
+        and the buttons and the chart follow it."""
         try:
             store = History(self.history)
-            self.entries = list(reversed(store.entries()))  # newest first
-            alarms = self._alarms(store)
+            entries = list(reversed(store.entries()))  # newest first
+            alarms = self._alarms(store, entries)
         except Exception as exc:  # a locked or broken database is reported, not raised
             self.log.emit("error", f"history: {exc}")
             return
+        chosen = self.selected()
         self.alarms.setText("\n".join(alarms))
         self.alarms.setVisible(bool(alarms))
+        self.table.blockSignals(True)
+        self.entries = entries
+        self._fill()
+        self.table.clearSelection()
+        row = next((i for i, e in enumerate(entries) if chosen is not None and e.record_path == chosen.record_path),
+                   None)
+        if row is not None:
+            self.table.selectRow(row)
+        self.table.blockSignals(False)
+        self._selection_changed()
+
+    def _fill(self) -> None:
         self.table.setRowCount(len(self.entries))
         for row, e in enumerate(self.entries):
             figures = figures_text(e.key_figures)
@@ -100,7 +116,7 @@ class HistoryPanel(QWidget):
                 self.table.setItem(row, column, item)
         self.table.resizeColumnsToContents()
 
-    def _alarms(self, store: History) -> list[str]:
+    def _alarms(self, store: History, entries: list[Entry]) -> list[str]:
         """The watched station's check standards out of control first, then every other unit's chart that is."""
         lines, charted = [], set()
         if self.watched is not None:
@@ -108,7 +124,7 @@ class HistoryPanel(QWidget):
             lines = [f"CHECK STANDARD of station {name}: {c.summary()}"
                      for c in station_alarms(store, station=name, config=config)]
             charted = {(name, serial) for serial in config.check_standards}
-        pairs = sorted({(e.station, e.unit_serial) for e in self.entries} - charted)
+        pairs = sorted({(e.station, e.unit_serial) for e in entries} - charted)
         return lines + [c.summary() for station, unit in pairs for c in unit_charts(store, station=station, unit=unit)
                         if c.points[-1].out]
 

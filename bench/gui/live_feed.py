@@ -24,7 +24,9 @@ REFERENCE_INTERVAL_S = 0.05
 MOVED_RAD = 1e-5
 """Table angles that changed by less than this (about 2 arcsec) keep the reference as it is."""
 BUFFER = 50_000
-ATTITUDE_COLUMNS = ("time_s", "heading_deg", "pitch_deg", "roll_deg", "stage", "flags", "heading_error_deg")
+ATTITUDE_COLUMNS = ("time_s", "heading_deg", "pitch_deg", "roll_deg", "stage", "flags", "heading_error_deg",
+                    "table_moving")
+"""``table_moving``: 1 while the table's angles change (the error is then no measurement: the reference lags)."""
 RAW_COLUMNS = ("time_s", "gx_deg_s", "gy_deg_s", "gz_deg_s", "ax_mps2", "ay_mps2", "az_mps2")
 
 
@@ -67,7 +69,7 @@ class LiveFeed:
                                         int(message.stage), int(message.flags), error)
                 self.latest = sample
                 self._attitude.append((message.time_s, message.heading_deg, message.pitch_deg, message.roll_deg,
-                                       sample.stage, sample.flags, error))
+                                       sample.stage, sample.flags, error, float(reference.moving)))
                 self.messages += 1
             elif isinstance(message, RawData):
                 period = message.period_us * 1e-6 or 1.0
@@ -86,7 +88,7 @@ class LiveFeed:
         """Rows drained by another feed (a campaign's child process), as if they had arrived here (any thread)."""
         if len(attitude):
             self._attitude.extend(attitude.tolist())
-            t, heading, pitch, roll, stage, flags, error = attitude[-1].tolist()
+            t, heading, pitch, roll, stage, flags, error = attitude[-1].tolist()[:7]
             self.latest = AttitudeSample(t, heading, pitch, roll, int(stage), int(flags), error)
         if len(raw):
             self._raw.extend(raw.tolist())
@@ -116,6 +118,8 @@ class _Reference:
         self._angles: np.ndarray | None = None
         self._heading = 0.0
         self._when = 0.0
+        self.moving = False
+        """The table's angles changed at the last refresh (it is moving)."""
 
     def heading_deg(self) -> float:
         now = time.monotonic()
@@ -123,7 +127,8 @@ class _Reference:
             return self._heading
         self._when = now
         angles = np.array([axis.angle() for axis in self.table.axes.values()])
-        if self._angles is None or np.max(np.abs(angles - self._angles)) > MOVED_RAD:
+        self.moving = self._angles is not None and bool(np.max(np.abs(angles - self._angles)) > MOVED_RAD)
+        if self._angles is None or self.moving:
             self._angles = angles
             self._heading = math.degrees(self.table.reference(self.table.read().angles).attitude[0])
         return self._heading

@@ -24,7 +24,7 @@ from PyQt6.QtGui import QFont
 from PyQt6.QtWidgets import QGridLayout, QLabel, QPushButton, QVBoxLayout, QWidget
 
 from bench.gui.live_feed import LiveFeed
-from bench.gui.station_panel import stage_name
+from bench.gui.station_panel import angle_text, degrees_text, stage_name
 from bench.gui.station_view import StationView
 from bench.sgunit.messages import Stage
 from bench.station import AXIS_NAMES
@@ -51,12 +51,6 @@ def clock_text(seconds: float, spacing: float = 1.0) -> str:
     return sign + text
 
 
-def degrees_text(radians: float, decimals: int) -> str:
-    """An angle in degrees with no "-0.000" for a value that rounds to zero."""
-    value = math.degrees(radians)
-    return f"{0.0 if abs(value) < 0.5 * 10 ** -decimals else value:.{decimals}f}"
-
-
 class UnitTimeAxis(pg.AxisItem):
     """A bottom axis of unit time in ``m:ss`` / ``h:mm:ss`` with no SI prefix ("ks" is no time people read)."""
 
@@ -68,7 +62,7 @@ class UnitTimeAxis(pg.AxisItem):
     def tickSpacing(self, minVal: float, maxVal: float, size: float) -> list[tuple[float, float]]:  # noqa: N802, N803
         span = max(maxVal - minVal, 1e-9)
         target = span / max(size / 90.0, 1.0)  # a tick every 90 px or so
-        steps = (0.1, 0.2, 0.5, 1, 2, 5, 10, 15, 30, 60, 120, 300, 600, 900, 1800, 3600, 7200, 14400, 21600, 43200)
+        steps = (1, 2, 5, 10, 15, 30, 60, 120, 300, 600, 900, 1800, 3600, 7200, 14400, 21600, 43200)
         major = next((s for s in steps if s >= target), 86400.0)
         return [(major, 0.0)]
 
@@ -129,6 +123,37 @@ def _readout(title: str) -> tuple[QLabel, QLabel]:
 LONGEST_STAGE = max((stage_name(s) for s in Stage), key=len)
 
 
+def legend_title(title: str) -> str:
+    """A raw plot's title with its x, y, z key in the traces' colours: the key sits above the plot, never on a trace."""
+    keys = "&nbsp;&nbsp;".join(f"<span style='color:{colour}'>━ {name}</span>" for name, colour in zip("xyz",
+                                                                                                       AXIS_COLOURS))
+    return f"{title}&nbsp;&nbsp;&nbsp;{keys}"
+
+
+def _time_plot(title: str, left: str) -> pg.PlotWidget:
+    """A plot on unit time with a named left axis (no SI prefix: degrees stay degrees)."""
+    plot = pg.PlotWidget(title=title, axisItems={"bottom": UnitTimeAxis()})
+    plot.setLabel("left", left)
+    plot.getAxis("left").enableAutoSIPrefix(False)
+    plot.getAxis("left").setTickDensity(1.6)  # a short plot kept a single tick ("-5") at the default density
+    plot.setClipToView(True)
+    plot.setDownsampling(auto=True, mode="peak")
+    plot.showGrid(x=True, y=True, alpha=0.3)
+    return plot
+
+
+PHASE_BRUSH = {"alignment": (255, 193, 7, 60), "motion": (120, 144, 156, 70)}
+"""The shading of the stretches of the heading-error plot that are no measurement."""
+
+
+def phase_of(rows: np.ndarray) -> np.ndarray:
+    """Per attitude row: "alignment" (the unit not operational), "motion" (the table moving) or ""."""
+    kinds = np.full(len(rows), "", dtype=object)
+    kinds[rows[:, 7] > 0] = "motion"
+    kinds[rows[:, 4] != Stage.OPERATIONAL] = "alignment"
+    return kinds
+
+
 class LivePanel(QWidget):
     def __init__(self, feed: LiveFeed, station: Callable[[], StationView | None] = lambda: None,
                  parent: QWidget | None = None) -> None:
@@ -137,10 +162,30 @@ class LivePanel(QWidget):
         self.station = station
         """() -> the station in use now (its table angles are shown), or None."""
         pg.setConfigOptions(antialias=False, background="w", foreground="k")
+        layout = QVBoxLayout(self)
+        layout.addLayout(self._make_readouts())
+        self._make_plots(layout)
+        self.errors = _Ring(2)
+        self.raw = _Ring(7)
+        self.clock = _Clock()
+        self.raw_clock = _Clock()
+        self.ticks = 0
+        self.samples_drawn = 0
+        self._last_raw = self._last_attitude = 0.0
+        self.raw_note = ""
+        self.phases: list[list] = []
+        """[kind, start, end, region] of each shaded stretch of the heading-error plot, oldest first."""
+        self._open_kind = ""
+        """The kind of the stretch the last attitude row was in ("" none)."""
+        self.timer = QTimer(self)
+        self.timer.setTimerType(Qt.TimerType.PreciseTimer)
+        self.timer.timeout.connect(self.tick)
+        self.timer.start(1000 // PLOT_HZ)
+
+    def _make_readouts(self) -> QGridLayout:
         readouts = QGridLayout()
         self.readouts: dict[str, QLabel] = {}
-        unit_keys = ("heading", "pitch", "roll", "stage")
-        for column, key in enumerate(unit_keys):
+        for column, key in enumerate(("heading", "pitch", "roll", "stage")):
             caption, value = _readout(("unit " if key != "stage" else "") + key + (" (deg)" if key != "stage" else ""))
             value.setObjectName(f"readout-{key}")
             self.readouts[key] = value
@@ -162,48 +207,32 @@ class LivePanel(QWidget):
         self.readouts["stage"].setMinimumWidth(stage_font.horizontalAdvance(LONGEST_STAGE) + 12)
         for column in range(4):
             readouts.setColumnStretch(column, 1)
+        return readouts
 
-        self.error_plot = pg.PlotWidget(title="heading error against the reference (deg)",
-                                        axisItems={"bottom": UnitTimeAxis()})
+    def _make_plots(self, layout: QVBoxLayout) -> None:
+        """The heading error with its limit lines and phase shading; raw gyro and specific force (keys above)."""
+        self.error_plot = _time_plot("heading error against the reference — shaded: alignment (amber), table "
+                                     "moving (grey), no measurement", "heading error (deg)")
         self.error_curve = self.error_plot.plot(pen=pg.mkPen("#1f77b4", width=1))
         self.limit_lines = [pg.InfiniteLine(angle=0, pen=pg.mkPen("#d62728", width=1, style=Qt.PenStyle.DashLine))
                             for _ in range(2)]
         for line in self.limit_lines:
             self.error_plot.addItem(line)
-        self.gyro_plot = pg.PlotWidget(title=GYRO_TITLE, axisItems={"bottom": UnitTimeAxis()})
-        self.accel_plot = pg.PlotWidget(title=ACCEL_TITLE, axisItems={"bottom": UnitTimeAxis()})
-        self.gyro_curves, self.accel_curves = [], []
-        self.legends = []
-        for plot, curves in ((self.gyro_plot, self.gyro_curves), (self.accel_plot, self.accel_curves)):
-            # one row of three entries at the top right: a column of three was cut off in a short plot
-            legend = plot.addLegend(offset=(5, 5), colCount=3)
-            self.legends.append(legend)
-            for name, colour in zip("xyz", AXIS_COLOURS):
-                curves.append(plot.plot(pen=pg.mkPen(colour, width=1), name=name))
-        for plot in (self.error_plot, self.gyro_plot, self.accel_plot):
-            plot.setClipToView(True)
-            plot.setDownsampling(auto=True, mode="peak")
-            plot.showGrid(x=True, y=True, alpha=0.3)
+        self.gyro_plot = _time_plot(legend_title(GYRO_TITLE), "rate (deg/s)")
+        self.accel_plot = _time_plot(legend_title(ACCEL_TITLE), "specific force (m/s²)")
+        self.gyro_curves = [self.gyro_plot.plot(pen=pg.mkPen(c, width=1), name=n) for n, c in zip("xyz", AXIS_COLOURS)]
+        self.accel_curves = [self.accel_plot.plot(pen=pg.mkPen(c, width=1), name=n)
+                             for n, c in zip("xyz", AXIS_COLOURS)]
+        self.no_raw = QLabel("")
+        self.no_raw.setObjectName("no-raw-data")
+        self.no_raw.setAlignment(Qt.AlignmentFlag.AlignCenter)
+        self.no_raw.setStyleSheet("QLabel { color: #555555; font-style: italic; }")
+        self.no_raw.hide()
         self.set_limit(0.34)
-
-        layout = QVBoxLayout(self)
-        layout.addLayout(readouts)
         layout.addWidget(self.error_plot, 2)
         layout.addWidget(self.gyro_plot, 1)
         layout.addWidget(self.accel_plot, 1)
-
-        self.errors = _Ring(2)
-        self.raw = _Ring(7)
-        self.clock = _Clock()
-        self.raw_clock = _Clock()
-        self.ticks = 0
-        self.samples_drawn = 0
-        self._last_raw = self._last_attitude = 0.0
-        self.raw_note = ""
-        self.timer = QTimer(self)
-        self.timer.setTimerType(Qt.TimerType.PreciseTimer)
-        self.timer.timeout.connect(self.tick)
-        self.timer.start(1000 // PLOT_HZ)
+        layout.addWidget(self.no_raw)
 
     def set_limit(self, limit_deg: float) -> None:
         """The limit lines at ± the procedure's heading-error limit."""
@@ -215,8 +244,15 @@ class LivePanel(QWidget):
     def clear(self) -> None:
         """Forget the traces (the operator's "Clear plots")."""
         self.errors.clear()
-        self.raw.clear()
+        self._clear_raw()
         self.error_curve.setData([], [])
+        for phase in self.phases:
+            self.error_plot.removeItem(phase[3])
+        self.phases.clear()
+        self._open_kind = ""
+
+    def _clear_raw(self) -> None:
+        self.raw.clear()
         for curve in (*self.gyro_curves, *self.accel_curves):
             curve.setData([], [])
 
@@ -224,53 +260,86 @@ class LivePanel(QWidget):
         """One redraw: drain what arrived, update readouts and curves (GUI thread, 100 Hz)."""
         self.ticks += 1
         attitude, raw = self.feed.drain()
-        if len(attitude):
-            self._show_attitude(attitude[-1])
-            recent = attitude[-WINDOW:]
-            rows = np.column_stack((self.clock(recent[:, 0]),
-                                    np.where(recent[:, 4] >= Stage.FINE_ALIGNMENT, recent[:, 6], np.nan)))
-            self.errors.extend(rows)
-            view = self.errors.view()
-            self.error_curve.setData(view[:, 0], view[:, 1], connect="finite", skipFiniteCheck=True)
-            self.samples_drawn += len(attitude)
         now = time.monotonic()
         if len(attitude):
             self._last_attitude = now
+            self._show_attitude(attitude[-1])
+            self._plot_attitude(attitude[-WINDOW:])
+            self.samples_drawn += len(attitude)
         if len(raw):
             self._last_raw = now
         self._note_raw(now)
         if self.ticks % 20 == 0:
             self._show_table()
         if len(raw):
-            raw = raw[-WINDOW:].copy()
-            raw[:, 0] = self.raw_clock(raw[:, 0])
-            self.raw.extend(raw)
-            view = self.raw.view()
-            for k, curve in enumerate(self.gyro_curves):
-                curve.setData(view[:, 0], view[:, 1 + k], skipFiniteCheck=True)
-            for k, curve in enumerate(self.accel_curves):
-                curve.setData(view[:, 0], view[:, 4 + k], skipFiniteCheck=True)
+            self._plot_raw(raw[-WINDOW:].copy())
             self.samples_drawn += len(raw)
 
+    def _plot_attitude(self, recent: np.ndarray) -> None:
+        times = self.clock(recent[:, 0])
+        self.errors.extend(np.column_stack((times, np.where(recent[:, 4] >= Stage.FINE_ALIGNMENT, recent[:, 6],
+                                                            np.nan))))
+        view = self.errors.view()
+        self.error_curve.setData(view[:, 0], view[:, 1], connect="finite", skipFiniteCheck=True)
+        self._shade(times, phase_of(recent))
+
+    def _shade(self, times: np.ndarray, kinds: np.ndarray) -> None:
+        """Extend or open the shaded stretches (alignment, motion); drop those scrolled out of the kept window."""
+        starts = [0, *(np.flatnonzero(kinds[1:] != kinds[:-1]) + 1).tolist()]
+        for begin, end in zip(starts, [*starts[1:], len(kinds)]):
+            kind, first, last = kinds[begin], float(times[begin]), float(times[end - 1])
+            if kind and kind == self._open_kind:
+                self.phases[-1][2] = last
+            elif kind:
+                region = pg.LinearRegionItem((first, last), movable=False, brush=PHASE_BRUSH[kind],
+                                             pen=pg.mkPen(None))
+                region.setZValue(-10)
+                self.error_plot.addItem(region)
+                self.phases.append([kind, first, last, region])
+            self._open_kind = kind
+        oldest = self.errors.view()[0, 0] if self.errors.count else -math.inf
+        while self.phases and self.phases[0][2] < oldest:
+            self.error_plot.removeItem(self.phases.pop(0)[3])
+        if self.phases and self._open_kind:
+            self.phases[-1][3].setRegion(self.phases[-1][1:3])
+
+    def _plot_raw(self, raw: np.ndarray) -> None:
+        raw[:, 0] = self.raw_clock(raw[:, 0])
+        self.raw.extend(raw)
+        view = self.raw.view()
+        for k, curve in enumerate(self.gyro_curves):
+            curve.setData(view[:, 0], view[:, 1 + k], skipFiniteCheck=True)
+        for k, curve in enumerate(self.accel_curves):
+            curve.setData(view[:, 0], view[:, 4 + k], skipFiniteCheck=True)
+
     def _show_attitude(self, row: np.ndarray) -> None:
-        """One attitude row (``ATTITUDE_COLUMNS``)."""
+        """One attitude row (``ATTITUDE_COLUMNS``): "–" where the unit's value means nothing yet (the heading
+        before fine alignment, every angle in standby or fault)."""
         _, heading, pitch, roll, stage = row[:5].tolist()
-        self.readouts["heading"].setText(f"{heading:.3f}")
-        self.readouts["pitch"].setText(f"{pitch:+.3f}")
-        self.readouts["roll"].setText(f"{roll:+.3f}")
-        self.readouts["stage"].setText(stage_name(int(stage)))
+        stage = int(stage)
+        levelled = stage in (Stage.COARSE_ALIGNMENT, Stage.FINE_ALIGNMENT, Stage.OPERATIONAL)
+        aligned = stage in (Stage.FINE_ALIGNMENT, Stage.OPERATIONAL)
+        self.readouts["heading"].setText(degrees_text(heading, wrap=True) if aligned else "–")
+        self.readouts["pitch"].setText(f"{pitch:+.3f}" if levelled else "–")
+        self.readouts["roll"].setText(f"{roll:+.3f}" if levelled else "–")
+        self.readouts["stage"].setText(stage_name(stage))
 
     def _note_raw(self, now: float) -> None:
-        """Say on the raw plots that the unit sends no raw data now, when attitude keeps coming without it."""
+        """While attitude keeps coming without raw data (a procedure that does not ask for it), the raw plots give
+        way to a line that says so, and their old traces (on another stretch of time) are dropped."""
         quiet = now - self._last_attitude < RAW_QUIET_S and now - self._last_raw > RAW_QUIET_S
-        note = " — none now (the procedure does not ask for it)" if quiet else ""
+        note = "raw data: none now (the procedure does not ask the unit for it)" if quiet else ""
         if note != self.raw_note:
             self.raw_note = note
-            self.gyro_plot.setTitle(GYRO_TITLE + note)
-            self.accel_plot.setTitle(ACCEL_TITLE + note)
+            self.no_raw.setText(note)
+            self.no_raw.setVisible(quiet)
+            self.gyro_plot.setVisible(not quiet)
+            self.accel_plot.setVisible(not quiet)
+            if quiet:
+                self._clear_raw()
 
     def _show_table(self) -> None:
         view = self.station()
         for name in AXIS_NAMES:
             axis = view.reading.axes.get(name) if view is not None else None
-            self.readouts[f"table-{name}"].setText("–" if axis is None else degrees_text(axis.angle, 3))
+            self.readouts[f"table-{name}"].setText("–" if axis is None else angle_text(name, axis.angle))

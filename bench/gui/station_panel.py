@@ -49,13 +49,19 @@ def flags_text(flags: int) -> str:
 TABLE_CLEAR = "Is the table clear (nobody and nothing within its reach) and the unit mounted?"
 
 
-def angle_text(name: str, radians: float, decimals: int = 3) -> str:
-    """A table angle in degrees as every tab shows it: the outer axis in [0, 360) (the heading convention, so
-    never "360.000" beside "359.9999"), the others signed; no "-0.000"."""
-    value = round(math.degrees(radians), decimals)
-    if name == AXIS_NAMES[0]:
+def degrees_text(value: float, decimals: int = 3, wrap: bool = False) -> str:
+    """An angle in degrees as shown: rounded first, then (``wrap``) put in [0, 360), so that 359.99995 reads
+    "0.000", never "360.000"; no "-0.000"."""
+    value = round(value, decimals)
+    if wrap:
         value = round(value % 360.0, decimals) % 360.0
     return f"{0.0 if abs(value) < 0.5 * 10 ** -decimals else value:.{decimals}f}"
+
+
+def angle_text(name: str, radians: float, decimals: int = 3) -> str:
+    """A table angle as every tab shows it: the outer axis in [0, 360) (the heading convention), the others
+    signed."""
+    return degrees_text(math.degrees(radians), decimals, wrap=name == AXIS_NAMES[0])
 
 
 def power_text(state: str) -> str:

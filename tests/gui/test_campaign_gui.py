@@ -46,7 +46,8 @@ def test_a_short_campaign_runs_to_the_end_and_shows_the_verdict_of_results_json(
     assert window.feed.messages > 0 and window.live.readouts["stage"].text() == "operational"
     assert not panel.abort_button.isEnabled() and panel.state.property("kind") == "finished"
     assert not panel.remaining.isVisible()                  # no "about 0 s left" after the end
-    qtbot.waitUntil(lambda: window.connection.is_open and panel.start_button.isEnabled(), timeout=30_000)   # the station reopened by the window
+    qtbot.waitUntil(lambda: window.connection.is_open and panel.start_button.isEnabled(),
+                    timeout=30_000)   # the station reopened by the window
     assert panel.start_button.isEnabled() and panel.state.text() == "finished"
     screenshot(window, artifacts, "2-finished")
     window.tabs.setCurrentWidget(window.history)
@@ -141,7 +142,8 @@ def test_abort_quick_stops_the_table_and_keeps_the_record(make_window, qtbot, ar
     station.confirm = lambda text: questions.append(text) or True
     click(qtbot, station.enable_button)
     assert "ENABLE THE DRIVES" in questions[0]
-    qtbot.waitUntil(lambda: window.connection.is_open and panel.start_button.isEnabled(), timeout=30_000)
+    qtbot.waitUntil(lambda: window.connection.is_open and panel.start_button.isEnabled(),
+                    timeout=30_000)
     assert window.held is None and panel.start_button.isEnabled() and not station.enable_button.isVisible()
     journal = [(e["question"], e["answer"]) for e in window.journal.entries() if "ENABLE" in e["question"]]
     assert [answer for _, answer in journal] == ["no", "yes"]
@@ -169,7 +171,8 @@ def test_a_safe_stop_ends_after_the_step_without_a_quick_stop(make_window, qtbot
     assert states(outcome.directory)[-2:] == ["stopping", "failed"]
     assert panel.state.property("kind") == "safe-stopped" and "failed" not in panel.state.text()
     assert not panel.abort_button.isEnabled() and window.held is None          # no quick stop, nothing held
-    qtbot.waitUntil(lambda: window.connection.is_open and panel.start_button.isEnabled(), timeout=30_000)         # the window reopens the station
+    qtbot.waitUntil(lambda: window.connection.is_open and panel.start_button.isEnabled(),
+                    timeout=30_000)         # the window reopens the station
     recorded = [json.loads(line)["key"] for line in (outcome.directory / "results.jsonl").read_text().splitlines()]
     assert recorded and len(recorded) < 6          # the step in progress was finished and recorded, no more
     for name, axis in window.controller.view.reading.axes.items():
@@ -203,7 +206,8 @@ def test_a_campaign_process_that_dies_is_reported_with_its_exit_code_and_the_win
     assert not window.controller.running and window.held == failed.args[0]   # drives in an unknown state: held
     assert not panel.start_button.isEnabled() and not window.connection.is_open
     click(qtbot, window.station.enable_button)                  # the operator's confirmed action goes on
-    qtbot.waitUntil(lambda: window.connection.is_open and panel.start_button.isEnabled(), timeout=30_000)
+    qtbot.waitUntil(lambda: window.connection.is_open and panel.start_button.isEnabled(),
+                    timeout=30_000)
     record = next(window.settings.records.glob("*/snapshot.json")).parent   # what it recorded stays on disk
     assert states(record)[0] == "running" and not (record / "results.json").exists()
 

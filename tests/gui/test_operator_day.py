@@ -38,12 +38,16 @@ def test_every_readout_fits_its_widget_at_the_default_size(make_window, artifact
         live.readouts[key].setText(text)
     QApplication.processEvents()
     assert [key for key, label in live.readouts.items() if clipped(label)] == []
-    # the legends' three entries lie inside their plots (the z entry was cut off at the bottom)
-    for plot, legend in zip((live.gyro_plot, live.accel_plot), live.legends):
-        assert len(legend.items) == 3
-        box = legend.mapRectToScene(legend.boundingRect())
-        view = plot.getPlotItem().vb.mapRectToScene(plot.getPlotItem().vb.boundingRect())
-        assert view.contains(box), (box, view)
+    # the x, y, z key is in the title above each raw plot, in the traces' colours: nothing sits on the traces
+    for plot in (live.gyro_plot, live.accel_plot):
+        item = plot.getPlotItem()
+        assert item.legend is None
+        title = item.titleLabel
+        assert all(f"color:{colour}'>━ {name}" in title.text for name, colour in zip("xyz", live_panel.AXIS_COLOURS))
+        box = title.mapRectToScene(title.boundingRect())
+        view = item.vb.mapRectToScene(item.vb.boundingRect())
+        assert box.bottom() <= view.top() + 1, (box, view)
+        assert item.getAxis("left").labelText and item.getAxis("left").autoSIPrefixScale == 1.0
     window.tabs.setCurrentWidget(live)
     screenshot(window, artifacts, "10-widest-readouts")
 
@@ -55,7 +59,7 @@ def test_the_time_axis_reads_as_a_clock_with_no_si_prefix(make_window, qtbot):
     window = make_window()
     live = window.live
     t = np.linspace(9500.0, 9600.0, 200)
-    window.feed.extend(np.empty((0, 7)), np.column_stack([t] + [np.zeros_like(t)] * 6))
+    window.feed.extend(np.empty((0, 8)), np.column_stack([t] + [np.zeros_like(t)] * 6))
     live.tick()
     live.gyro_plot.getPlotItem().vb.autoRange()
     QApplication.processEvents()
@@ -82,12 +86,16 @@ def test_the_traces_stay_until_the_operator_clears_them_and_the_table_angles_sho
 
 def test_the_raw_plots_say_when_no_raw_data_comes(make_window, qtbot, monkeypatch):
     monkeypatch.setattr(live_panel, "RAW_QUIET_S", 0.2)
-    window = make_window()
+    window = make_window(connect=False)                          # no idle station streaming raw data
+    t = np.linspace(9500.0, 9600.0, 200)
+    window.feed.extend(np.empty((0, 8)), np.column_stack([t] + [np.zeros_like(t)] * 6))   # old idle traces
     live = window.live
-    row = np.array([[1.0, 10.0, 0.0, 0.0, 3, 0, 0.01]])
+    row = np.array([[1.0, 10.0, 0.0, 0.0, 3, 0, 0.01, 0]])
     qtbot.waitUntil(lambda: (window.feed.extend(row, np.empty((0, 7))), live.raw_note != "")[1], timeout=5000)
-    title = live.gyro_plot.getPlotItem().titleLabel
-    assert "none now" in title.text and "does not ask" in title.text
+    QApplication.processEvents()
+    assert "none now" in live.no_raw.text() and "does not ask" in live.no_raw.text() and live.no_raw.isVisible()
+    assert not live.gyro_plot.isVisible() and not live.accel_plot.isVisible()   # no idle traces on another time
+    assert live.raw.count == 0
 
 
 def test_the_window_shows_whether_it_is_connected(make_window, qtbot):
