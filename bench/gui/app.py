@@ -9,6 +9,7 @@ import traceback
 from PyQt6.QtWidgets import QApplication
 
 from bench.config import ConfigError
+from bench.gui.campaign import RENDERER_LOGGERS
 from bench.gui.log_pane import QtLogHandler
 from bench.gui.window import GuiSettings, MainWindow
 
@@ -30,7 +31,7 @@ def run_gui(settings: GuiSettings, argv: list[str] | None = None) -> int:
     app = QApplication.instance() or QApplication(argv or sys.argv[:1])
     app.setApplicationName("bench")
     window = MainWindow(settings)
-    logging.getLogger().addHandler(QtLogHandler(window.log))
+    logging.getLogger().addHandler(QtLogHandler(window.log, quiet=RENDERER_LOGGERS))
     install_excepthook(window)
     window.show()
     return app.exec()

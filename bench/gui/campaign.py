@@ -9,9 +9,11 @@ exit code and the last error it reported; whatever it recorded stays on disk.
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import multiprocessing
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -194,13 +196,40 @@ class CampaignController(QObject):
         return last_error
 
 
+REPORT_LOG = "report.log"
+"""Beside the report in the record: what the renderer (WeasyPrint, fontTools) said while rendering it."""
+RENDERER_LOGGERS = ("weasyprint", "fontTools")
+"""Loggers whose warnings ("Anchor defined twice: 'DejaVuSans-3'", twenty a report) are no news for the operator:
+they go to the record's REPORT_LOG, never to the log pane."""
+
+
+@contextlib.contextmanager
+def report_log(directory: Path) -> Iterator[Path]:
+    """While rendering ``directory``'s report on this thread: the renderer's logging into its REPORT_LOG."""
+    path = directory / REPORT_LOG
+    handler = logging.FileHandler(path, encoding="utf-8", delay=True)
+    handler.setFormatter(logging.Formatter("%(asctime)s %(name)s %(levelname)s: %(message)s"))
+    thread = threading.get_ident()
+    handler.addFilter(lambda record: record.thread == thread)  # another render at the same time logs to its own
+    loggers = [logging.getLogger(name) for name in RENDERER_LOGGERS]
+    for logger in loggers:
+        logger.addHandler(handler)
+    try:
+        yield path
+    finally:
+        for logger in loggers:
+            logger.removeHandler(handler)
+        handler.close()
+
+
 def render_in_thread(directory: Path, ready: Any, log: Any) -> threading.Thread:
     """Render a record's report off the GUI thread; ``ready.emit(pdf path)`` or ``log.emit('error', …)``."""
     def render() -> None:
         try:
             from bench.reports import render_report  # WeasyPrint and matplotlib: loaded only when needed
 
-            html, pdf = render_report(directory)
+            with report_log(directory):
+                html, pdf = render_report(directory)
             ready.emit(str(pdf))
         except ConfigError as exc:
             log.emit("error", f"report: {exc}")

@@ -34,10 +34,13 @@ class _Relay(QObject):
 class QtLogHandler(logging.Handler):
     """Python logging records (warnings and up, from any thread) into a :class:`LogPane`."""
 
-    def __init__(self, pane: LogPane, level: int = logging.WARNING) -> None:
+    def __init__(self, pane: LogPane, level: int = logging.WARNING, quiet: tuple[str, ...] = ()) -> None:
         super().__init__(level)
         self.relay = _Relay()
         self.relay.line.connect(pane.add)
+        self.quiet = quiet
+        """Loggers (and their children) kept out of the pane (a report renderer's font warnings: its own file)."""
+        self.addFilter(lambda record: not any(record.name == q or record.name.startswith(q + ".") for q in quiet))
 
     def emit(self, record: logging.LogRecord) -> None:
         try:

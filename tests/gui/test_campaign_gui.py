@@ -2,10 +2,13 @@
 verdict, pause, stop, abort, the child dying, the window closed during a campaign."""
 
 import json
+import logging
 
 from PyQt6.QtCore import Qt
 
 from bench.engine.events import State
+from bench.gui.campaign import RENDERER_LOGGERS
+from bench.gui.log_pane import QtLogHandler
 from bench.records.history import History
 from bench.turntable.cia402 import PowerState
 from bench.turntable.table import STOPPED_RATE
@@ -59,9 +62,15 @@ def test_a_short_campaign_runs_to_the_end_and_shows_the_verdict_of_results_json(
     history.table.selectRow(0)
     history.open_report()
     assert not opened and "Regenerate" in window.log.toPlainText()
-    with qtbot.waitSignal(history.report_ready, timeout=60_000) as ready:
-        click(qtbot, history.regenerate_button)
+    handler = QtLogHandler(window.log, quiet=RENDERER_LOGGERS)     # Python logging into the pane, as bench gui
+    logging.getLogger().addHandler(handler)
+    try:
+        with qtbot.waitSignal(history.report_ready, timeout=60_000) as ready:
+            click(qtbot, history.regenerate_button)
+    finally:
+        logging.getLogger().removeHandler(handler)
     assert ready.args[0] == str(outcome.directory / "report.pdf")
+    assert "weasyprint" not in window.log.toPlainText() and "Anchor defined" not in window.log.toPlainText()
     assert (outcome.directory / "report.pdf").stat().st_size > 0
     history.open_report()
     assert opened == [outcome.directory / "report.pdf"]

@@ -1,14 +1,18 @@
 """Issue 28's readouts and history as the operator reads them: "–" where the unit has no valid value, the table's
 outer angle the same in [0, 360) on every tab, the stretches that are no measurement shaded, the history's
-selection kept across a refresh (by record, not row) with Resume following it, charts named with their unit."""
+selection kept across a refresh (by record, not row) with Resume following it, charts named with their unit; the
+report renderer's font warnings in the record's report.log, not the operator's log."""
 
 import dataclasses
+import logging
 import math
 
 import numpy as np
 from PyQt6.QtWidgets import QApplication
 
+from bench.gui.campaign import RENDERER_LOGGERS, report_log
 from bench.gui.control_chart_view import figure_label
+from bench.gui.log_pane import QtLogHandler
 from bench.records.history import Entry, History
 from bench.sgunit.messages import Stage
 from gui_helpers import SERIAL
@@ -122,3 +126,23 @@ def test_the_control_chart_names_its_figure_and_unit_and_counts_campaigns_in_who
     ticks = [v for _, values in bottom.tickValues(1.0, 5.0, 400) for v in values]
     assert ticks and all(float(v).is_integer() for v in ticks)
     assert all("." not in text for text in bottom.tickStrings(ticks, 1.0, 1.0))
+
+
+def test_the_renderers_font_warnings_go_to_the_records_log_not_the_operators(make_window, tmp_path):
+    window = make_window(connect=False)
+    handler = QtLogHandler(window.log, quiet=RENDERER_LOGGERS)    # as bench gui installs it
+    logging.getLogger().addHandler(handler)
+    try:
+        with report_log(tmp_path) as path:
+            logging.getLogger("weasyprint").warning("Anchor defined twice: 'DejaVuSans-3'")
+            logging.getLogger("fontTools.subset").warning("glyph names dropped")
+            logging.getLogger("bench.reports").warning("a warning the operator must read")
+        logging.getLogger("weasyprint").warning("after the render: in no record")
+        QApplication.processEvents()
+    finally:
+        logging.getLogger().removeHandler(handler)
+    pane = window.log.toPlainText()
+    assert "Anchor" not in pane and "glyph" not in pane and "a warning the operator must read" in pane
+    kept = path.read_text()
+    assert "Anchor defined twice: 'DejaVuSans-3'" in kept and "glyph names dropped" in kept
+    assert "after the render" not in kept and "operator must read" not in kept
