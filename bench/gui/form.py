@@ -50,8 +50,9 @@ class ParameterForm(QWidget):
                 self.boxes[group] = QGroupBox(group, self)
                 QFormLayout(self.boxes[group])
             self.boxes[group].layout().addRow(*self._row(p))
-        for index, group in enumerate(g for g in GROUPS if g in self.boxes):
-            boxes.addWidget(self.boxes[group], index // 2, index % 2, Qt.AlignmentFlag.AlignTop)
+        self.grid = boxes
+        self.columns = 0
+        self.set_columns(2)
         self.error = QLabel("")
         self.error.setObjectName("form-error")
         self.error.setWordWrap(True)
@@ -61,6 +62,24 @@ class ParameterForm(QWidget):
         layout.addLayout(boxes)
         layout.addWidget(self.error)
         layout.addStretch(1)
+
+    def set_columns(self, columns: int) -> None:
+        """The group boxes in one column (a narrow panel) or two (room enough for all the fields at once)."""
+        if columns == self.columns:
+            return
+        self.columns = columns
+        for index, group in enumerate(g for g in GROUPS if g in self.boxes):
+            self.grid.addWidget(self.boxes[group], index // columns, index % columns, Qt.AlignmentFlag.AlignTop)
+        for column in range(2):
+            self.grid.setColumnStretch(column, 1 if column < columns else 0)
+
+    def set_read_only(self, read_only: bool) -> None:
+        """While a campaign runs: every value stays readable, none can change."""
+        for editor in self.fields.values():
+            if isinstance(editor, QLineEdit):
+                editor.setReadOnly(read_only)
+            else:
+                editor.setEnabled(not read_only)
 
     def _row(self, p: Parameter) -> tuple[QLabel, QHBoxLayout]:
         """A field's label, editor and unit; its limits, unit and description as the tooltip."""
@@ -89,6 +108,7 @@ class ParameterForm(QWidget):
             check.setChecked(bool(p.default))
             return check
         edit = QLineEdit(f"{p.default:g}" if p.kind is float else str(p.default))
+        edit.setMinimumWidth(edit.fontMetrics().horizontalAdvance("0.000000") + 12)
         edit.textChanged.connect(lambda text, p=p, edit=edit: self._check_one(p, edit, text))
         return edit
 

@@ -21,7 +21,7 @@ import numpy as np
 import pyqtgraph as pg
 from PyQt6.QtCore import Qt, QTimer
 from PyQt6.QtGui import QFont
-from PyQt6.QtWidgets import QGridLayout, QLabel, QPushButton, QVBoxLayout, QWidget
+from PyQt6.QtWidgets import QGridLayout, QHBoxLayout, QLabel, QPushButton, QVBoxLayout, QWidget
 
 from bench.gui.live_feed import LiveFeed
 from bench.gui.station_panel import angle_text, degrees_text, stage_name
@@ -35,7 +35,7 @@ WINDOW = 3000
 AXIS_COLOURS = ("#d62728", "#2ca02c", "#1f77b4")
 RAW_QUIET_S = 2.0
 """Wall seconds of attitude without raw data after which the raw plots say that none comes."""
-GYRO_TITLE, ACCEL_TITLE = "raw gyro rate (deg/s)", "raw specific force (m/s²)"
+GYRO_TITLE, ACCEL_TITLE = "raw gyro", "raw specific force"
 
 
 def clock_text(seconds: float, spacing: float = 1.0) -> str:
@@ -108,13 +108,13 @@ class _Clock:
         return out
 
 
-def _readout(title: str) -> tuple[QLabel, QLabel]:
+def _readout(title: str, points: int = 18) -> tuple[QLabel, QLabel]:
     caption = QLabel(title)
     caption.setAlignment(Qt.AlignmentFlag.AlignCenter)
     value = QLabel("–")
     value.setAlignment(Qt.AlignmentFlag.AlignCenter)
     font = QFont()
-    font.setPointSize(22)
+    font.setPointSize(points)
     font.setBold(True)
     value.setFont(font)
     return caption, value
@@ -144,6 +144,10 @@ def _time_plot(title: str, left: str) -> pg.PlotWidget:
 
 PHASE_BRUSH = {"alignment": (255, 193, 7, 60), "motion": (120, 144, 156, 70)}
 """The shading of the stretches of the heading-error plot that are no measurement."""
+ERROR_TITLE = "heading error against the reference"
+ERROR_TIME_LABEL = ("unit time (h:mm:ss) — no measurement: <span style='background:#ffe9a8'>&nbsp;alignment&nbsp;"
+                    "</span> <span style='background:#d5dbde'>&nbsp;table moving&nbsp;</span>")
+"""The heading-error plot's time axis names the shading too: a key in the title was cut off at 1024 px."""
 
 
 def phase_of(rows: np.ndarray) -> np.ndarray:
@@ -186,7 +190,8 @@ class LivePanel(QWidget):
         readouts = QGridLayout()
         self.readouts: dict[str, QLabel] = {}
         for column, key in enumerate(("heading", "pitch", "roll", "stage")):
-            caption, value = _readout(("unit " if key != "stage" else "") + key + (" (deg)" if key != "stage" else ""))
+            caption, value = _readout(("unit " if key != "stage" else "") + key + (" (deg)" if key != "stage" else ""),
+                                      14 if key == "stage" else 18)
             value.setObjectName(f"readout-{key}")
             self.readouts[key] = value
             readouts.addWidget(caption, 0, column)
@@ -211,8 +216,8 @@ class LivePanel(QWidget):
 
     def _make_plots(self, layout: QVBoxLayout) -> None:
         """The heading error with its limit lines and phase shading; raw gyro and specific force (keys above)."""
-        self.error_plot = _time_plot("heading error against the reference — shaded: alignment (amber), table "
-                                     "moving (grey), no measurement", "heading error (deg)")
+        self.error_plot = _time_plot(ERROR_TITLE, "heading error (deg)")
+        self.error_plot.setLabel("bottom", ERROR_TIME_LABEL)
         self.error_curve = self.error_plot.plot(pen=pg.mkPen("#1f77b4", width=1))
         self.limit_lines = [pg.InfiniteLine(angle=0, pen=pg.mkPen("#d62728", width=1, style=Qt.PenStyle.DashLine))
                             for _ in range(2)]
@@ -229,9 +234,13 @@ class LivePanel(QWidget):
         self.no_raw.setStyleSheet("QLabel { color: #555555; font-style: italic; }")
         self.no_raw.hide()
         self.set_limit(0.34)
-        layout.addWidget(self.error_plot, 2)
-        layout.addWidget(self.gyro_plot, 1)
-        layout.addWidget(self.accel_plot, 1)
+        layout.addWidget(self.error_plot, 3)
+        self.raw_plots = QWidget()  # side by side: stacked, each was too short for more than one y tick
+        raw = QHBoxLayout(self.raw_plots)
+        raw.setContentsMargins(0, 0, 0, 0)
+        raw.addWidget(self.gyro_plot)
+        raw.addWidget(self.accel_plot)
+        layout.addWidget(self.raw_plots, 2)
         layout.addWidget(self.no_raw)
 
     def set_limit(self, limit_deg: float) -> None:
@@ -333,8 +342,7 @@ class LivePanel(QWidget):
             self.raw_note = note
             self.no_raw.setText(note)
             self.no_raw.setVisible(quiet)
-            self.gyro_plot.setVisible(not quiet)
-            self.accel_plot.setVisible(not quiet)
+            self.raw_plots.setVisible(not quiet)
             if quiet:
                 self._clear_raw()
 

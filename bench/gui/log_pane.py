@@ -24,7 +24,11 @@ class LogPane(QPlainTextEdit):
         """One entry (GUI thread; other threads reach it through a signal)."""
         stamp = time.strftime("%H:%M:%S")
         prefix = "" if level == "info" else f"{level.upper()}: "
+        bar = self.verticalScrollBar()
+        following = bar.value() >= bar.maximum() - 2  # the operator scrolled up to read: stay there
         self.appendPlainText(f"{stamp}  {prefix}{text}")
+        if following:
+            bar.setValue(bar.maximum())
 
 
 class _Relay(QObject):

@@ -60,11 +60,13 @@ def limit_text(m: Measurement) -> str:
     return "no limit"
 
 
-STATE_COLOURS = {"idle": ("#eceff1", "#263238"), "blocked": ("#9e9e9e", "white"), "starting": ("#1f5fbf", "white"),
+STATE_COLOURS = {"idle": ("#eceff1", "#263238"), "blocked": ("#d84315", "white"), "starting": ("#1f5fbf", "white"),
                  "running": ("#1f5fbf", "white"), "paused": ("#c79100", "white"), "stopping": ("#ef6c00", "white"),
                  "aborting": ("#c62828", "white"), "quick-stopped": ("#b71c1c", "white"),
                  "safe-stopped": ("#c79100", "white"), "finished": ("#2e7d32", "white"), "failed": ("#b71c1c", "white")}
 """The state banner's background and text colour per kind of state."""
+TWO_COLUMNS_PX = 520
+"""The form's width from which its group boxes go in two columns."""
 SAFE_STOP = "stopped by the operator"
 """The engine's detail of a run ended by a safe stop."""
 
@@ -150,6 +152,7 @@ class ProcedurePanel(QWidget):
         self.state.setWordWrap(True)
         self.state.setMinimumHeight(self.state.fontMetrics().height() + 12)
         self.progress = QProgressBar()
+        self.progress.setFormat("")  # no "0/100 steps" before a campaign says how many
         self.remaining = QLabel("")
         self.remaining.setObjectName("time-left")
         self.steps = QListWidget()
@@ -220,6 +223,8 @@ class ProcedurePanel(QWidget):
         self.split.setChildrenCollapsible(False)
         self.split.setStretchFactor(0, 3)
         self.split.setStretchFactor(1, 2)
+        self._halves_moved = False
+        self.split.splitterMoved.connect(lambda *_: setattr(self, "_halves_moved", True))
         outer = QVBoxLayout(self)
         outer.setContentsMargins(4, 4, 4, 4)
         outer.addWidget(self.split)
@@ -240,8 +245,33 @@ class ProcedurePanel(QWidget):
         self.module = module
         self.doc.setText((module.__doc__ or "").strip().split("\n\n")[0])
         self.form = ParameterForm(module.PARAMETERS)
+        self.form.set_columns(self._form_columns())
         self.form_area.setWidget(self.form)
         self.message.setText("")
+        self._size_halves()
+
+    def _form_columns(self) -> int:
+        return 2 if self.form_area.viewport().width() >= TWO_COLUMNS_PX else 1
+
+    def _size_halves(self) -> None:
+        """The set-up half as tall as its form needs (when the panel has room for it), the run below."""
+        if self.form is None:
+            return
+        spacing = max(self.split.widget(0).layout().verticalSpacing(), 0)
+        rows = (self.picker.sizeHint().height(), self.doc.heightForWidth(max(self.doc.width(), 200)),
+                self.form.sizeHint().height() + 2 * self.form_area.frameWidth(), self.serial.sizeHint().height(),
+                self.operator.sizeHint().height())
+        need = sum(rows) + spacing * (len(rows) - 1)
+        total = sum(self.split.sizes()) or self.height()
+        run = self.split.widget(1).minimumSizeHint().height()
+        self.split.setSizes([min(need, max(total - run, 0)), max(total - need, run)])
+
+    def resizeEvent(self, event) -> None:  # noqa: ANN001, N802
+        super().resizeEvent(event)
+        if self.form is not None:
+            self.form.set_columns(self._form_columns())
+            if not self._halves_moved:  # the operator's own division stays
+                self._size_halves()
 
     def request_start(self) -> bool:
         """Check the form and the serial number; emit start_requested. False (with the reason shown) if not."""
@@ -282,7 +312,7 @@ class ProcedurePanel(QWidget):
         self.record_path.setText("")
         self.set_report(None)
         self.progress.setValue(0)
-        self.progress.setFormat("%v/%m steps")
+        self.progress.setFormat("")
         self._set_remaining("")
 
     def show_state(self, kind: str, text: str) -> None:
@@ -301,7 +331,8 @@ class ProcedurePanel(QWidget):
         self._live_state = state
         self.start_button.setEnabled(idle and not self.unavailable and not self.blocked)
         self.picker.setEnabled(idle)
-        self.form_area.setEnabled(idle)
+        if self.form is not None:
+            self.form.set_read_only(not idle)
         for field in (self.serial, self.operator):
             field.setReadOnly(not idle)
         self.pause_button.setEnabled(state is State.RUNNING)

@@ -14,7 +14,7 @@ from typing import Any
 
 from PyQt6.QtCore import QTimer, pyqtSignal
 from PyQt6.QtWidgets import (
-    QDoubleSpinBox, QGridLayout, QGroupBox, QLabel, QMessageBox, QPushButton, QVBoxLayout, QWidget,
+    QDoubleSpinBox, QGridLayout, QGroupBox, QHBoxLayout, QLabel, QMessageBox, QPushButton, QVBoxLayout, QWidget,
 )
 
 from bench.config import ConfigError
@@ -138,8 +138,10 @@ class StationPanel(QWidget):
         top.addWidget(self.disconnect_button, 2, 1)
         top.addWidget(self.activity, 2, 2, 1, 2)
         top.addWidget(self.link_here, 3, 0, 1, 4)
-        top.addWidget(self.hold, 4, 0, 1, 3)
-        top.addWidget(self.enable_button, 4, 3)
+        hold_row = QHBoxLayout()
+        hold_row.addWidget(self.hold, 1)
+        hold_row.addWidget(self.enable_button)
+        top.addLayout(hold_row, 4, 0, 1, 4)
         top.setColumnStretch(3, 1)
         return top
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from PyQt6.QtCore import Qt
-from PyQt6.QtWidgets import QDockWidget, QMainWindow, QSplitter, QTabWidget
+from PyQt6.QtWidgets import QDockWidget, QMainWindow, QScrollArea, QSplitter, QTabWidget
 
 from bench.campaign.runner import HISTORY, Outcome
 from bench.engine.events import Event, LogLine, StateChanged
@@ -94,7 +94,10 @@ class MainWindow(QMainWindow):
         self.history = HistoryPanel(settings.history, _watched(settings.station))
         self.tabs = QTabWidget()
         self.tabs.addTab(self.live, "Live")
-        self.tabs.addTab(self.station, "Station")
+        self.station_scroll = QScrollArea()  # its axis grid is wide: at 1024 px it scrolls rather than clips
+        self.station_scroll.setWidgetResizable(True)
+        self.station_scroll.setWidget(self.station)
+        self.tabs.addTab(self.station_scroll, "Station")
         self.tabs.addTab(self.history, "History")
         self.splitter = QSplitter(Qt.Orientation.Horizontal)
         self.splitter.addWidget(self.procedure)
@@ -109,6 +112,7 @@ class MainWindow(QMainWindow):
         self.log.setMinimumHeight(2 * self.log.fontMetrics().lineSpacing() + 8)
         self.addDockWidget(Qt.DockWidgetArea.BottomDockWidgetArea, self.log_dock)
         self.resize(1300, 900)
+        self.splitter.setSizes([540, 760])  # a wider window gives 2 of each 5 more pixels to the procedure
         self.resizeDocks([self.log_dock], [LOG_HEIGHT], Qt.Orientation.Vertical)
         self.statusBar().addPermanentWidget(self.station.link)
 

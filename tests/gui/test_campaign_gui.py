@@ -139,7 +139,7 @@ def test_abort_quick_stops_the_table_and_keeps_the_record(make_window, qtbot, ar
         assert station.axis_labels[name]["state"].text() == "quick-stopped — switch on disabled", name
         assert station.axis_labels[name]["fault"].text() == "aborted by the operator", name
     assert not panel.start_button.isEnabled() and not station.connect_button.isEnabled()
-    window.tabs.setCurrentWidget(station)
+    window.tabs.setCurrentWidget(window.station_scroll)
     assert station.enable_button.isVisible() and "quick-stopped" in station.link.text()
     screenshot(window, artifacts, "5-quick-stopped-station")
     # enabling needs the operator's confirmation: refused, nothing opens

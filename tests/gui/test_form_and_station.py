@@ -87,7 +87,7 @@ def test_the_idle_station_jogs_within_the_soft_limits_homes_and_streams_live_dat
     qtbot.waitUntil(lambda: "middle moved by +5 deg" in window.log.toPlainText(), timeout=20_000)
     assert math.degrees(middle.angle()) == pytest.approx(5.0, abs=0.01)
     qtbot.waitUntil(lambda: abs(float(station.axis_labels["middle"]["angle"].text()) - 5.0) < 0.01, timeout=5000)
-    window.tabs.setCurrentWidget(station)
+    window.tabs.setCurrentWidget(window.station_scroll)
     screenshot(window, artifacts, "7-station")
 
     station.jog_steps["middle"].setValue(100.0)                  # 5 + 100 > 95 deg of travel
