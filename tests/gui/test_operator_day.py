@@ -110,12 +110,12 @@ def test_the_window_shows_whether_it_is_connected(make_window, qtbot):
     assert not panel.start_button.isEnabled() and not panel.request_start()
     assert "press Connect" in panel.message.text() and not window.controller.running
     click(qtbot, station.connect_button)
-    qtbot.waitUntil(lambda: window.connection.is_open and link.text().startswith("● connected"), timeout=30_000)
-    assert SERIAL in link.text() and panel.start_button.isEnabled() and panel.state.property("kind") == "idle"
+    qtbot.waitUntil(lambda: link.text().startswith("● connected") and panel.start_button.isEnabled(), timeout=30_000)
+    assert SERIAL in link.text() and panel.state.property("kind") == "idle"
     assert not station.connect_button.isEnabled() and station.disconnect_button.isEnabled()
     click(qtbot, station.disconnect_button)
-    qtbot.waitUntil(lambda: "not connected" in link.text(), timeout=10_000)
-    assert not panel.start_button.isEnabled()
+    qtbot.waitUntil(lambda: "not connected" in link.text() and not panel.start_button.isEnabled(), timeout=10_000)
+    assert panel.state.text().startswith("not connected")
 
 
 def test_a_can_interface_that_cannot_open_is_named_and_start_is_disabled(make_window, qtbot, artifacts):
