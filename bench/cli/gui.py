@@ -21,7 +21,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help="campaign history: an SQLite file or a database URL (sqlite:///…, postgresql+psycopg://…); "
                              "default: the station file's [station] history, else its lab's, else reports/history.sqlite")
     parser.add_argument("--procedure", default="run_to_run", help="procedure shown first")
-    parser.add_argument("--no-connect", action="store_true", help="do not open the station at start-up")
+    parser.add_argument("--no-connect", action="store_true",
+                        help="do not open the station at start-up (Start waits for Connect on the Station tab)")
     parser.add_argument("--sim-speed", type=number(above=0.0, maximum=1000.0), default=1.0, metavar="X",
                         help="pace of a simulated station between campaigns, x real time")
     parser.set_defaults(run=run)
