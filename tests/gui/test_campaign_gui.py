@@ -93,6 +93,8 @@ def test_pause_holds_at_a_step_boundary_and_resume_goes_on_to_the_end(make_windo
     qtbot.waitUntil(lambda: panel.state.text() == "paused", timeout=5000)
     assert panel.resume_button.isEnabled() and not panel.pause_button.isEnabled()
     assert panel.state.property("kind") == "paused" and not panel.remaining.isVisible()   # no time left shown
+    assert panel.operator.isReadOnly() and panel.serial.isReadOnly()    # what cannot change during a campaign
+    assert all(f.isReadOnly() if hasattr(f, "isReadOnly") else not f.isEnabled() for f in panel.form.fields.values())
     assert panel.stop_button.isEnabled() and panel.abort_button.isEnabled()
     steps = [panel.steps.item(i).text() for i in range(panel.steps.count())]
     assert steps and all(text.startswith("✔") for text in steps)  # paused between steps, none half done
