@@ -27,6 +27,19 @@ def figure_label(figure: str) -> str:
     return f"{name} ({unit})" if unit else name
 
 
+def _key_title(chart: Chart) -> str:
+    """The chart's title with the key of its traces, in their colours: above the plot, never on a point."""
+    keys = [("#595959", "●", "campaign")]
+    if chart.method != SHEWHART:
+        keys.append(("#1f77b4", "━", "EWMA"))
+    if chart.established:
+        keys += [("#d62728", "━", "limits"), ("#2ca02c", "━", "centre")]
+    if any(p.out for p in chart.points):
+        keys.append(("#d62728", "○", "out of control"))
+    key = "&nbsp;&nbsp;".join(f"<span style='color:{c}'>{mark} {name}</span>" for c, mark, name in keys)
+    return f"{chart.figure} — {chart.method}&nbsp;&nbsp;&nbsp;<span style='font-size:9pt'>{key}</span>"
+
+
 class CampaignAxis(pg.AxisItem):
     """The campaigns' axis: whole numbers only (the n-th campaign), no SI prefix."""
 
@@ -67,7 +80,6 @@ class ControlChartView(QWidget):
         self.alarm.setWordWrap(True)
         self.plot = pg.PlotWidget(axisItems={"bottom": CampaignAxis()})
         self.plot.setMinimumHeight(180)
-        self.plot.addLegend(offset=(5, 5))
         self.plot.setLabel("bottom", "campaign (n-th on this station)")
         self.plot.getAxis("left").enableAutoSIPrefix(False)  # degrees stay degrees ("(x0.001)" read as millidegrees)
         self.save_path: Callable[[], str] = lambda: QFileDialog.getSaveFileName(
@@ -132,7 +144,7 @@ class ControlChartView(QWidget):
         self.alarm.setStyleSheet(ALARM_STYLE if latest_out else "")
         index = list(range(1, len(chart.points) + 1))
         self.plot.setLabel("left", figure_label(chart.figure))
-        self.plot.setTitle(f"{chart.figure} — {chart.method}")
+        self.plot.setTitle(_key_title(chart))
         self.plot.plot(index, [p.value for p in chart.points], pen=pg.mkPen("#595959", width=1) if chart.method
                        == SHEWHART else None, symbol="o", symbolSize=5, symbolBrush="#595959", name=chart.figure)
         if chart.method != SHEWHART:

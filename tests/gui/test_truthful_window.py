@@ -123,6 +123,8 @@ def test_the_control_chart_names_its_figure_and_unit_and_counts_campaigns_in_who
     QApplication.processEvents()
     left, bottom = chart.plot.getAxis("left"), chart.plot.getAxis("bottom")
     assert left.labelText == "static max (°)" and "x0.001" not in left.labelString()
+    title = chart.plot.getPlotItem().titleLabel.text                 # the key above the plot, not on the points
+    assert chart.plot.getPlotItem().legend is None and "EWMA" in title and "campaign" in title
     ticks = [v for _, values in bottom.tickValues(1.0, 5.0, 400) for v in values]
     assert ticks and all(float(v).is_integer() for v in ticks)
     assert all("." not in text for text in bottom.tickStrings(ticks, 1.0, 1.0))

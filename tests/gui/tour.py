@@ -81,6 +81,7 @@ class Tour:
 
     def start(self, runs: int, confirm=None) -> None:  # noqa: ANN001
         panel = self.window.procedure
+        self.pump(60, lambda: panel.start_button.isEnabled())
         panel.picker.setCurrentText("run_to_run")
         panel.form.set_value("runs", runs)
         panel.form.set_value("average_s", 20)
@@ -106,6 +107,8 @@ class Tour:
         panel.resume_button.click()
         self.ended()
         self.shoot("05-finished", tab=0)
+        self.start(2)  # a second finished campaign: the history charts the unit
+        self.ended()
         self.start(6)
         panel.stop_button.click()
         self.pump(5, lambda: panel.state_kind == "stopping")
