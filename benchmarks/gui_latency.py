@@ -139,8 +139,8 @@ def main() -> None:
                    window.live.samples_drawn - drawn0, time.process_time() - cpu0)
 
         def campaign(name: str) -> None:
-            spin(lambda: window.connection.is_open, 30)  # reopened after the previous campaign
             panel = window.procedure
+            spin(lambda: window.connection.is_open and panel.start_button.isEnabled(), 30)  # reopened after the last
             panel.picker.setCurrentText("run_to_run")
             panel.form.set_value("runs", args.runs)
             panel.serial.setText("SIM-PAPER-0001")
