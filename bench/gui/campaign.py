@@ -9,9 +9,11 @@ exit code and the last error it reported; whatever it recorded stays on disk.
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import multiprocessing
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -59,6 +61,10 @@ class CampaignController(QObject):
         self.view: StationView | None = None
         """The campaign's station as the child last sent it (after the end: as its drivers last reported)."""
         self.outcome: Outcome | None = None
+        self.quick_stopped: str | None = None
+        """Why the campaign's table was quick-stopped (the engine went through ABORTING), or None."""
+        self.station_opened = False
+        """The campaign's station opened (its drives were enabled): a failure after that leaves the table held."""
         self.process: multiprocessing.process.BaseProcess | None = None
         self._conn: Any = None
         self._reader: threading.Thread | None = None
@@ -73,6 +79,7 @@ class CampaignController(QObject):
         if self.running:
             raise RuntimeError("a campaign is running")
         self.state, self.view, self.outcome = None, None, None
+        self.quick_stopped, self.station_opened = None, False
         context = multiprocessing.get_context("spawn")  # Qt and fork do not mix
         ours, theirs = context.Pipe()
         process = context.Process(target=campaign_process.main, args=(request, theirs), name="bench-gui-campaign",
@@ -111,7 +118,10 @@ class CampaignController(QObject):
         self._send("stop")
 
     def abort(self) -> None:
-        """Quick stop now (the child calls engine.abort at once), then clean-up."""
+        """Quick stop now (the child calls engine.abort at once), then clean-up. The table is then held
+        quick-stopped (:attr:`quick_stopped`) until the operator enables it again."""
+        if self.running and self.quick_stopped is None:
+            self.quick_stopped = "aborted by the operator"
         self._send("abort")
 
     def _answer_power(self, text: str) -> None:
@@ -141,6 +151,7 @@ class CampaignController(QObject):
                 if isinstance(message, Batch):
                     last_error = self._take(message) or last_error
                 elif isinstance(message, Opened):
+                    self.station_opened = True
                     self.opened.emit(message.identity)
                 elif isinstance(message, PowerQuestion):
                     self.power_asked.emit(message.text)
@@ -177,10 +188,38 @@ class CampaignController(QObject):
         for event in batch.events:
             if isinstance(event, StateChanged):
                 self.state = event.state
+                if event.state is State.ABORTING and self.quick_stopped is None:
+                    self.quick_stopped = event.detail or "aborted"
             elif isinstance(event, LogLine) and event.level == "error" and event.text.strip():
                 last_error = event.text.strip().splitlines()[-1]  # a traceback's last line says what
             self.event.emit(event)
         return last_error
+
+
+REPORT_LOG = "report.log"
+"""Beside the report in the record: what the renderer (WeasyPrint, fontTools) said while rendering it."""
+RENDERER_LOGGERS = ("weasyprint", "fontTools")
+"""Loggers whose warnings ("Anchor defined twice: 'DejaVuSans-3'", twenty a report) are no news for the operator:
+they go to the record's REPORT_LOG, never to the log pane."""
+
+
+@contextlib.contextmanager
+def report_log(directory: Path) -> Iterator[Path]:
+    """While rendering ``directory``'s report on this thread: the renderer's logging into its REPORT_LOG."""
+    path = directory / REPORT_LOG
+    handler = logging.FileHandler(path, encoding="utf-8", delay=True)
+    handler.setFormatter(logging.Formatter("%(asctime)s %(name)s %(levelname)s: %(message)s"))
+    thread = threading.get_ident()
+    handler.addFilter(lambda record: record.thread == thread)  # another render at the same time logs to its own
+    loggers = [logging.getLogger(name) for name in RENDERER_LOGGERS]
+    for logger in loggers:
+        logger.addHandler(handler)
+    try:
+        yield path
+    finally:
+        for logger in loggers:
+            logger.removeHandler(handler)
+        handler.close()
 
 
 def render_in_thread(directory: Path, ready: Any, log: Any) -> threading.Thread:
@@ -189,7 +228,8 @@ def render_in_thread(directory: Path, ready: Any, log: Any) -> threading.Thread:
         try:
             from bench.reports import render_report  # WeasyPrint and matplotlib: loaded only when needed
 
-            html, pdf = render_report(directory)
+            with report_log(directory):
+                html, pdf = render_report(directory)
             ready.emit(str(pdf))
         except ConfigError as exc:
             log.emit("error", f"report: {exc}")
