@@ -32,6 +32,7 @@ from bench.history.control_chart import record_charts, station_alarms
 from bench.records.history import History, HistoryError, entry_from_record
 from bench.records.lock import RecordLock
 from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, SUMMARY, Record, campaign_id, software_identity
+from bench.records.space import DiskFull, require_room_for
 from bench.records.summary import results_view
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
@@ -95,6 +96,8 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
     warnings = [w for w in [*warnings, *check_standard_warnings(history, station)] if w]
     require(capabilities(station.unit), getattr(module, "REQUIRES", ()), procedure,  # before anything moves
             station.unit.protocol)
+    require_room_for(record.directory if record else out or REPO_ROOT / "reports", module, params,
+                     record.finished if record else {}, record.directory if record else None)
     if record is not None and sim_unit is None and "simulated_unit" in record.snapshot:
         sim_unit = Path(record.snapshot["simulated_unit"]["file"])  # resume with the unit it started with
     closing = _Closing()
@@ -127,6 +130,9 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
                 raise
             except TurntableFault as exc:
                 supervisor.report("table", str(exc))
+                raise
+            except DiskFull as exc:  # the low-water mark, or a write the disk refused
+                supervisor.report("record", str(exc))
                 raise
 
         def quick_stop() -> None:

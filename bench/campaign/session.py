@@ -69,8 +69,10 @@ class Session:
             self.stream = UnitStream(self.unit)
 
     def guard(self) -> None:
-        """Raise if the run is aborting or the station has a fault (call it around every window)."""
+        """Raise if the run is aborting, the station has a fault or the record's disk is nearly full (call it
+        around every window)."""
         self.ctx.check()
+        self.record.check_space()
         if self.supervisor is not None:
             self.supervisor.check()
 

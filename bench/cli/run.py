@@ -12,6 +12,8 @@ from bench.campaign.runner import EXIT_UNFINISHED, HISTORY, run_campaign
 from bench.station.diagnose import can_open_failure
 from bench.engine.events import Event, LogLine, Progress, StateChanged
 from bench.metrology.paper import FIGURES as PAPER_FIGURES
+from bench.records.record import SNAPSHOT
+from bench.records.space import DiskFull, free_bytes, is_disk_full
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION, REPO_ROOT
 from bench.turntable import TurntableFault
@@ -49,7 +51,9 @@ def run(args: argparse.Namespace) -> int:
     except can.CanError as exc:
         print(f"\nbench run: could not start: {can_open_failure(_station_for(args), exc)}", file=sys.stderr)
         return EXIT_UNFINISHED
-    except (UnitError, TurntableFault, OSError) as exc:
+    except (UnitError, TurntableFault, OSError, DiskFull) as exc:
+        if is_disk_full(exc):
+            return _disk_full(args, exc)
         print(f"\nbench run: could not start: {exc}", file=sys.stderr)
         return EXIT_UNFINISHED
     if outcome.warning:
@@ -65,6 +69,18 @@ def run(args: argparse.Namespace) -> int:
         print(line)
     print(f"{outcome.results['verdict']}  record {outcome.directory}\n      report {pdf} ({html.name})")
     return outcome.exit_code
+
+
+def _disk_full(args: argparse.Namespace, exc: BaseException) -> int:
+    """A full disk named as such, with the record and the command that resumes it once space is freed."""
+    directory = getattr(exc, "directory", None) or args.resume or args.out
+    where = Path(directory or REPO_ROOT / "reports")
+    text = str(exc) if isinstance(exc, DiskFull) else str(DiskFull(where, free_bytes(where), exc.strerror or ""))
+    if directory is not None and (Path(directory) / SNAPSHOT).is_file():
+        text += (f"\n  record kept in {directory}\n  resume with: bench run {args.procedure} --resume {directory}"
+                 " (once space is freed)")
+    print(f"\nbench run: {text}", file=sys.stderr)
+    return EXIT_UNFINISHED
 
 
 def summary_lines(results: dict) -> list[str]:

@@ -23,12 +23,15 @@ import json
 import os
 import re
 import subprocess
+import threading
 from pathlib import Path
 from typing import Any
 
 from bench import __version__
 from bench.config import ConfigError
 from bench.engine.events import Event, StepFinished, StepStarted
+from bench.records.manifest import Manifest
+from bench.records.space import DiskFull, LowWater, free_bytes, is_disk_full
 
 RESULTS = "results.jsonl"
 """The append-only log of finished steps (the record of the results)."""
@@ -39,6 +42,8 @@ EVENTS = "events.jsonl"
 FAULTS = "faults.jsonl"
 SERIAL_LOG = "unit.sgraw"
 CAN_LOG = "can.asc"
+APPEND_ONLY = (RESULTS, EVENTS, FAULTS)
+"""The record's own logs: appended a whole line at a time, never rewritten."""
 LOCK = ".lock"
 """Held (flock) by the campaign running on the record; holds its pid."""
 REPORT_HTML, REPORT_PDF = "report.html", "report.pdf"
@@ -105,7 +110,15 @@ class Record:
         self.problems: list[str] = []
         """What opening the results log found and skipped (torn lines, duplicated keys)."""
         self._snapshot: dict[str, Any] | None = None
-        self._unterminated = False
+        self._unterminated: set[str] = set()
+        """The logs whose last line has no newline (torn, or cut): the next append starts a new line."""
+        self._appending = threading.Lock()
+        self.manifest = Manifest(directory)
+        self.damage: list[str] = []
+        """What :meth:`open` found changed against the manifest (files missing, cut or changed)."""
+        self.space = LowWater(directory)
+        self.disk_full: DiskFull | None = None
+        """A write the disk refused (latched: the next :meth:`check_space` raises it)."""
 
     @classmethod
     def create(cls, directory: Path, snapshot: dict[str, Any]) -> Record:
@@ -116,6 +129,7 @@ class Record:
         record._write_json(SNAPSHOT, snapshot)
         (directory / RESULTS).touch()
         record._snapshot = snapshot
+        record.manifest.update()
         return record
 
     @classmethod
@@ -125,8 +139,11 @@ class Record:
         if not (directory / SNAPSHOT).is_file() or not (directory / RESULTS).is_file():
             raise ConfigError(directory, "", f"a campaign record ({SNAPSHOT} and {RESULTS})")
         record = cls(directory)
+        record.manifest = Manifest.load(directory)
+        record.damage = record.manifest.verify()
         record._snapshot = read_json(directory / SNAPSHOT)
         record._read_results()
+        record._find_torn_tails()
         return record
 
     @property
@@ -142,18 +159,35 @@ class Record:
         entry = {"key": key, **result}
         self._append(RESULTS, entry)
         self.finished[key] = entry
+        self._commit()
 
     def log_event(self, event: Event) -> None:
-        """An engine subscriber: every event as one line of events.jsonl."""
-        self._append(EVENTS, {"type": type(event).__name__, **_plain(dataclasses.asdict(event))},
-                     durable=isinstance(event, (StepStarted, StepFinished)))
+        """An engine subscriber: every event as one line of events.jsonl. A full disk is latched for the
+        campaign's next :meth:`check_space`, never raised into the publisher's thread."""
+        try:
+            self._append(EVENTS, {"type": type(event).__name__, **_plain(dataclasses.asdict(event))},
+                         durable=isinstance(event, (StepStarted, StepFinished)))
+        except DiskFull as full:
+            self.disk_full = self.disk_full or full
 
     def log_fault(self, fault: dict[str, Any]) -> None:
-        """The fault that ended one attempt (source, cause, times), appended to faults.jsonl."""
-        self._append(FAULTS, fault)
+        """The fault that ended one attempt (source, cause, times), appended to faults.jsonl (on a full disk the
+        cause is still the campaign's outcome: the disk is latched, not raised over it)."""
+        try:
+            self._append(FAULTS, fault)
+        except DiskFull as full:
+            self.disk_full = self.disk_full or full
+        self._commit()
+
+    def check_space(self) -> None:
+        """Raise DiskFull if a write was refused for space or the free space is below the low-water mark."""
+        if self.disk_full is not None:
+            raise self.disk_full
+        self.space.check()
 
     def write_json(self, name: str, data: dict[str, Any]) -> None:
         self._write_json(name, data)
+        self._commit()
 
     def write_text(self, name: str, text: str) -> None:
         """A derived file beside the results (e.g. a station file with a measured installation)."""
@@ -165,9 +199,11 @@ class Record:
             text = path.read_bytes().decode("utf-8", errors="replace")
         except OSError as exc:
             raise RecordError(path, "", f"a readable file ({exc.strerror})") from None
-        self._unterminated = bool(text) and not text.endswith("\n")
+        unterminated = bool(text) and not text.endswith("\n")
+        if unterminated:
+            self._unterminated.add(RESULTS)
         lines = text.split("\n")
-        if not self._unterminated:
+        if not unterminated:
             lines = lines[:-1]
         for number, line in enumerate(lines, 1):
             try:
@@ -187,15 +223,52 @@ class Record:
                 continue
             self.finished[entry["key"]] = entry
 
+    def _find_torn_tails(self) -> None:
+        """The event and fault logs' torn last lines (a crash or a full disk inside a write), named; kept."""
+        for name in (EVENTS, FAULTS):
+            path = self.directory / name
+            if path.is_file() and path.stat().st_size:
+                with path.open("rb") as handle:
+                    handle.seek(-1, os.SEEK_END)
+                    if handle.read(1) != b"\n":
+                        self._unterminated.add(name)
+                        self.problems.append(f"{name}: a torn last line (a write cut short), left in place")
+
     def _append(self, name: str, entry: dict[str, Any], durable: bool = True) -> None:
-        with (self.directory / name).open("a") as handle:
-            if name == RESULTS and self._unterminated:  # never glue a result onto a torn or unterminated line
-                handle.write("\n")
-                self._unterminated = False
-            handle.write(json.dumps(entry, sort_keys=True) + "\n")
-            handle.flush()
-            if durable:
-                os.fsync(handle.fileno())
+        """One whole line or nothing: a write the disk cuts short is taken back (the file truncated to where
+        it was) and raised as DiskFull; never glued onto a torn or unterminated line."""
+        line = (json.dumps(entry, sort_keys=True) + "\n").encode()
+        with self._appending:
+            if name in self._unterminated:
+                line = b"\n" + line
+            fd = os.open(self.directory / name, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+            try:
+                end = os.fstat(fd).st_size
+                try:
+                    view = memoryview(line)
+                    while view:
+                        view = view[os.write(fd, view):]
+                    if durable:
+                        os.fsync(fd)
+                except OSError as exc:
+                    os.ftruncate(fd, end)
+                    if is_disk_full(exc):
+                        raise DiskFull(self.directory, free_bytes(self.directory),
+                                       f"writing {name}: {exc.strerror}") from exc
+                    raise
+            finally:
+                os.close(fd)
+            self._unterminated.discard(name)
+
+    def _commit(self) -> None:
+        """The manifest brought up to what the record holds now (after each fsynced step)."""
+        try:
+            self.manifest.update()
+        except OSError as exc:
+            if not is_disk_full(exc):
+                raise
+            self.disk_full = self.disk_full or DiskFull(self.directory, free_bytes(self.directory),
+                                                        f"writing the manifest: {exc.strerror}")
 
     def _write_json(self, name: str, data: dict[str, Any]) -> None:
         self._replace(name, json.dumps(data, indent=2, sort_keys=True))  # never a half-written file
