@@ -15,11 +15,12 @@ import re
 import shutil
 import time
 import uuid
-from dataclasses import asdict, astuple, dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from types import ModuleType
 from typing import Any, Callable
 
+from bench.campaign.identity import started_station, station_differences, station_digest
 from bench.campaign.session import Session
 from bench.campaign.supervisor import Supervisor
 from bench.config import ConfigError
@@ -30,6 +31,7 @@ from bench.engine.procedure import load_procedure
 from bench.lab import Lab, certificate_warning, lab_of
 from bench.history.control_chart import record_charts, station_alarms
 from bench.records.history import History, HistoryError, entry_from_record
+from bench.records.integrity import check_resumable
 from bench.records.lock import RecordLock
 from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, SUMMARY, Record, campaign_id, software_identity
 from bench.records.space import DiskFull, require_room_for
@@ -179,6 +181,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
                 record.write_json(SUMMARY, summary)
             outcome = Outcome(EXIT_PASS if summary["verdict"] == "PASS" else EXIT_FAIL, record.directory, summary,
                               "", spent, warning)
+    record.seal()  # the station closed: the logs are complete, the manifest covers them whole
     if closing.problems or warnings:
         outcome = replace(outcome, warning="; ".join(filter(None, [*warnings, outcome.warning, *closing.problems])))
     return outcome
@@ -236,27 +239,17 @@ def _station(record: Record | None, station_path: Path | None) -> Station:
     if record is None:
         return load_station(station_path or DEFAULT_STATION)
     snapshot = record.snapshot
-    saved = record.directory / STATION_COPY
-    if not saved.exists() or saved.read_text() != snapshot["station_text"]:
-        record.write_text(STATION_COPY, snapshot["station_text"])
-    started = load_station(saved)
     if station_path is None:
-        return started
+        saved = record.directory / STATION_COPY
+        if not saved.exists() or saved.read_text() != snapshot["station_text"]:
+            record.write_text(STATION_COPY, snapshot["station_text"])
+        return load_station(saved)
     station = load_station(station_path)
-    differs = [key for key, (a, b) in _station_identity(started, station).items() if a != b]
+    differs = station_differences(started_station(snapshot["station_text"]), station)  # the record untouched
     if differs:
         raise ConfigError(station_path, ", ".join(differs), "the station the campaign started with "
                           f"({snapshot.get('station_file')}; leave --station out to use it)")
     return station
-
-
-def _station_identity(a: Station, b: Station) -> dict[str, tuple[Any, Any]]:
-    """What makes two station files the same station for a resume."""
-    return {"station.name": (a.name, b.name),
-            "site": (astuple(a.site), astuple(b.site)),
-            "can": ((a.can.interface, a.can.channel), (b.can.interface, b.can.channel)),
-            "axes": ([(x.name, x.node_id) for x in a.axes], [(x.name, x.node_id) for x in b.axes]),
-            "simulation": (a.simulation is None, b.simulation is None)}
 
 
 def _check_unit(record: Record, unit: UnitDriver) -> None:
@@ -280,6 +273,7 @@ def _record_and_parameters(module: ModuleType, procedure: str, assignments: list
     if resume is None:
         return None, module.PARAMETERS.resolve(given)
     record = Record.open(resume)
+    check_resumable(record)  # finished, approved or changed by hand: refused before any frame
     snapshot = record.snapshot
     if snapshot["procedure"] != procedure:
         raise ConfigError(resume, "procedure", f"{procedure!r} (the record is of {snapshot['procedure']!r})")
@@ -383,5 +377,6 @@ def _snapshot(station: Station, module: ModuleType, procedure: str, params: dict
     return {"procedure": procedure, "procedure_doc": (module.__doc__ or "").strip(), "parameters": dict(params),
             "operator": operator.strip(), "lab": lab.to_dict() if lab else None,
             "station_file": str(station.source), "station_text": Path(station.source).read_text(),
+            "station_digest": station_digest(station),
             "unit": asdict(unit.identity()), **describe(unit),
             "software": software_identity(REPO_ROOT), "started": campaign_id()}

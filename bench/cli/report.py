@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
+
+from bench.records.integrity import check_reportable
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -13,6 +16,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """An unfinished record, or one changed since its campaign wrote it, is refused naming what differs."""
+    for problem in check_reportable(args.record):
+        print(f"bench report: warning: {problem}", file=sys.stderr)
     # imported here: WeasyPrint and matplotlib take a second to load, which no other command should pay
     from bench.reports import render_report
 

@@ -179,6 +179,10 @@ class Record:
             self.disk_full = self.disk_full or full
         self._commit()
 
+    def seal(self) -> None:
+        """The manifest brought up to the record as its campaign leaves it (once the station has closed)."""
+        self._commit()
+
     def check_space(self) -> None:
         """Raise DiskFull if a write was refused for space or the free space is below the low-water mark."""
         if self.disk_full is not None:
