@@ -36,6 +36,7 @@ from bench.records.lock import RecordLock
 from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, SUMMARY, Record, campaign_id, software_identity
 from bench.records.space import DiskFull, require_room_for
 from bench.records.summary import results_view
+from bench.records.text import require_printable, require_printable_identity
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION, REPO_ROOT, Station, load_station
@@ -85,6 +86,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
     else the lab's, else reports/history.sqlite. ``operator``: who runs the campaign, recorded in the
     snapshot ("" is recorded as absent, and the report says it cannot be signed as it stands).
     """
+    require_printable(operator, "--operator", "NAME")
     module = load_procedure(procedure)
     record, params = _record_and_parameters(module, procedure, assignments, resume)
     if record is None and out is not None and (out / RESULTS).exists():
@@ -107,6 +109,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
         lock_directory = record.directory if record is not None else out or _incoming()
         stack.enter_context(RecordLock(lock_directory))
         def accept(table, unit) -> None:  # noqa: ANN001 - the unit is checked before the record takes its name
+            require_printable_identity(unit.identity(), "the unit's IDENTITY")
             if record is not None:
                 _check_unit(record, unit)
             if on_open is not None:
@@ -308,6 +311,9 @@ def _open(station: Station, sim_unit: Path | None, record: Record | None, incomi
     except BaseException:
         if record is None and not named:
             shutil.rmtree(incoming, ignore_errors=True)  # a refused start leaves no empty record behind
+        elif record is None:  # --out: its logs go (the lock removes the directory if it made it)
+            for log in (serial_log, can_log):
+                log.unlink(missing_ok=True)
         raise
     directory = incoming
     if record is None and not named:

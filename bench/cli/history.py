@@ -16,6 +16,7 @@ from bench.history.entry import VERDICTS
 from bench.history.export import to_csv, to_json
 from bench.history.location import require_existing
 from bench.history.store import DEFAULT_HISTORY
+from bench.records.text import shown
 from bench.station import load_station
 
 EXIT_OK, EXIT_ALARM = 0, 1
@@ -85,8 +86,8 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(to_csv(entries))
     else:
         for e in entries:
-            print(f"{local_time(e.started)}  {e.station:<12} {e.unit_serial:<20} {e.procedure:<22} {e.verdict:<10} "
-                  f"{figures_text(e.key_figures):<48}  {e.record_path}")
+            print(f"{local_time(e.started)}  {shown(e.station):<12} {shown(e.unit_serial):<20} "
+                  f"{shown(e.procedure):<22} {e.verdict:<10} {figures_text(e.key_figures):<48}  {shown(e.record_path)}")
         if not entries:
             print("no campaigns match" if _filtered(args) else "no campaigns yet")
     return EXIT_OK

@@ -14,6 +14,7 @@ from bench.engine.events import Event, LogLine, Progress, StateChanged
 from bench.metrology.paper import FIGURES as PAPER_FIGURES
 from bench.records.record import SNAPSHOT
 from bench.records.space import DiskFull, free_bytes, is_disk_full
+from bench.records.text import shown, shown_lines
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION, REPO_ROOT
 from bench.turntable import TurntableFault
@@ -57,9 +58,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"\nbench run: could not start: {exc}", file=sys.stderr)
         return EXIT_UNFINISHED
     if outcome.warning:
-        print(f"\nbench run: warning: {outcome.warning}", file=sys.stderr)
+        print(f"\nbench run: warning: {shown_lines(outcome.warning)}", file=sys.stderr)
     if outcome.results is None:
-        print(f"\nbench run: unfinished: {outcome.detail}\n  record kept in {outcome.directory}\n"
+        print(f"\nbench run: unfinished: {shown(outcome.detail)}\n  record kept in {outcome.directory}\n"
               f"  resume with: bench run {args.procedure} --resume {outcome.directory}", file=sys.stderr)
         return outcome.exit_code
     from bench.reports import render_report  # seconds of start-up that a refused or failed run need not pay
@@ -133,7 +134,7 @@ class ProgressPrinter:
                 self._width = len(line)
             self.stream.write(("\r" + line) if self.tty else line + "\n")
         elif isinstance(event, LogLine) and event.level in ("error", "warning"):
-            self.stream.write(f"\n{'warning: ' if event.level == 'warning' else ''}{event.text}\n")
+            self.stream.write(f"\n{'warning: ' if event.level == 'warning' else ''}{shown_lines(event.text)}\n")
         elif isinstance(event, StateChanged) and self.tty:
-            self.stream.write(f"\n{event.state.value}{': ' + event.detail if event.detail else ''}\n")
+            self.stream.write(f"\n{event.state.value}{': ' + shown_lines(event.detail) if event.detail else ''}\n")
         self.stream.flush()

@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from dataclasses import asdict
 
 from bench.history.entry import Entry
+from bench.records.text import csv_cell
 
 COLUMNS = ("started", "ended", "station", "unit_serial", "unit_model", "procedure", "verdict", "host", "record_path")
 
@@ -18,10 +19,11 @@ def to_json(entries: Sequence[Entry]) -> str:
 
 
 def to_csv(entries: Sequence[Entry]) -> str:
+    """One row per campaign; a text cell a spreadsheet would run as a formula is quoted (OWASP CSV injection)."""
     figures = sorted({k for e in entries for k in e.key_figures})
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow([*COLUMNS, *figures])
     for e in entries:
-        writer.writerow([getattr(e, c) for c in COLUMNS] + [e.key_figures.get(f, "") for f in figures])
+        writer.writerow([csv_cell(getattr(e, c)) for c in COLUMNS] + [e.key_figures.get(f, "") for f in figures])
     return out.getvalue()

@@ -22,17 +22,23 @@ class RecordLock:
     def __init__(self, directory: Path) -> None:
         self.directory = directory
         self._fd: int | None = None
+        self._created = False
 
     def acquire(self) -> RecordLock:
+        self._created = not self.directory.exists()
         self.directory.mkdir(parents=True, exist_ok=True)
-        fd = os.open(self.directory / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = os.read(fd, 32).decode(errors="replace").strip() or "unknown"
-            os.close(fd)
-            raise RecordError(self.directory, "", "a record no other campaign is using "
-                              f"(process {holder} holds it: wait for it to end, or stop it)") from None
+        while True:
+            fd = os.open(self.directory / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = os.read(fd, 32).decode(errors="replace").strip() or "unknown"
+                os.close(fd)
+                raise RecordError(self.directory, "", "a record no other campaign is using "
+                                  f"(process {holder} holds it: wait for it to end, or stop it)") from None
+            if _same_file(fd, self.directory / LOCK):
+                break
+            os.close(fd)  # its holder removed it as we opened it: take the lock on the file there now
         os.ftruncate(fd, 0)
         os.write(fd, f"{os.getpid()}\n".encode())
         self._fd = fd
@@ -40,11 +46,31 @@ class RecordLock:
 
     def release(self) -> None:
         if self._fd is not None:
+            path = _path_of(self._fd) or self.directory / LOCK  # the directory may have been renamed since
+            if _same_file(self._fd, path):
+                path.unlink()
             os.close(self._fd)  # closing the descriptor drops the flock
             self._fd = None
+            if self._created and self.directory.is_dir() and not any(self.directory.iterdir()):
+                self.directory.rmdir()  # a start refused before the record was written leaves nothing
 
     def __enter__(self) -> RecordLock:
         return self.acquire()
 
     def __exit__(self, *exc: object) -> None:
         self.release()
+
+
+def _same_file(fd: int, path: Path) -> bool:
+    try:
+        return os.path.samestat(os.fstat(fd), os.stat(path))
+    except FileNotFoundError:
+        return False
+
+
+def _path_of(fd: int) -> Path | None:
+    """Where the open file is now (Linux's /proc: the directory may have been renamed under it)."""
+    try:
+        return Path(os.readlink(f"/proc/self/fd/{fd}"))
+    except OSError:
+        return None

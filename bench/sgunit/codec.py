@@ -75,7 +75,8 @@ def _text(value: str, field: str) -> bytes:
 
 
 def _untext(raw: bytes) -> str:
-    return raw.split(b"\0", 1)[0].decode("ascii", errors="replace")
+    """A NUL-padded field; a NUL inside the text is kept (``A\\0B`` is not ``A``: the bench refuses it whole)."""
+    return raw.rstrip(b"\0").decode("ascii", errors="replace")
 
 
 def _encode_identity(m: Identity) -> bytes:

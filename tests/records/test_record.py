@@ -99,9 +99,10 @@ def test_the_lock_refuses_a_second_holder_naming_the_pid_and_follows_a_rename(tm
     with pytest.raises(RecordError, match="no other campaign is using"):
         RecordLock(tmp_path / "SERIAL").acquire()
     lock.release()
+    assert not (tmp_path / "SERIAL" / LOCK).exists()  # removed where the rename took it: no stale pid file
     with RecordLock(tmp_path / "SERIAL"):
-        pass
-    assert (tmp_path / "SERIAL" / LOCK).exists()
+        assert (tmp_path / "SERIAL" / LOCK).read_text() == f"{os.getpid()}\n"
+    assert not (tmp_path / "SERIAL" / LOCK).exists() and (tmp_path / "SERIAL").is_dir()
 
 
 def test_the_lock_of_another_process_is_refused_and_dies_with_it(tmp_path):

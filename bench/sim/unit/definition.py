@@ -62,8 +62,8 @@ IDENTITY_CHARS = 16
 
 def _identity_text(t: Table, key: str, default: str | None) -> str:
     value = t.str(key) if default is None else t.str(key, default)
-    if not value.isascii() or not 0 < len(value) <= IDENTITY_CHARS:
-        raise t.error(key, f"1 to {IDENTITY_CHARS} ASCII characters (the identity message's field)", value)
+    if not value.isascii() or not value.isprintable() or not 0 < len(value) <= IDENTITY_CHARS:
+        raise t.error(key, f"1 to {IDENTITY_CHARS} printable ASCII characters (the identity message's field)", value)
     return value
 
 
