@@ -69,8 +69,23 @@ def run(session: Session, p: Values) -> dict:
     session.step(first, lambda: (session.move_to(0.0, 0.0, 0.0), session.wait(p.settle_s),
                                  session.restart_and_align(p.alignment_limit_s)), repeat=True)
     at = positions(p) * p.passes
+    split = split_pass(keys, session.ctx.pending(keys), len(positions(p))) if p.mode == "tracking" else ""
+    if split:
+        session.ctx.log(split, "warning")
     entries = [session.step(key, lambda: _measure(session, at[k], p)) for k, key in enumerate(keys)]
     return session.step(last, lambda: summarize(session, entries, p), repeat=True)
+
+
+def split_pass(keys: list[str], pending: list[str], per_pass: int) -> str:
+    """What a resume in tracking mode must say when it goes on inside a pass: the unit was aligned again, so
+    that pass's positions are measured over two power-ons (two turn-on biases), unlike an uninterrupted one."""
+    done = len(keys) - len(pending)
+    if not pending or done == 0 or done % per_pass == 0:
+        return ""
+    n, i = done // per_pass + 1, done % per_pass
+    return (f"this resume splits pass {n} over two power-ons: positions 1-{i} were measured before the unit was "
+            f"aligned again, {i + 1}-{per_pass} are measured after (tracking mode: the unit's turn-on bias differs "
+            "between them)")
 
 
 def _measure(session: Session, angles: tuple[float, float, float], p: Values) -> dict:

@@ -28,9 +28,10 @@ def bench(*args: str) -> subprocess.CompletedProcess:
                           text=True, timeout=300)
 
 
-def killed_after_first_step(record: Path, history: Path, *extra: str) -> Path:
-    process = subprocess.Popen([sys.executable, "-m", "bench.cli.main", "run", PROCEDURE, "--out", str(record),
-                                "--history", str(history), *LONG, *extra], cwd=ROOT,
+def killed_after_first_step(record: Path, history: Path, *extra: str, procedure: str = PROCEDURE,
+                            params: tuple[str, ...] = tuple(LONG)) -> Path:
+    process = subprocess.Popen([sys.executable, "-m", "bench.cli.main", "run", procedure, "--out", str(record),
+                                "--history", str(history), *params, *extra], cwd=ROOT,
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 120
@@ -70,6 +71,7 @@ def copy_of(record: Path, tmp_path: Path) -> Path:
 
 
 def test_the_manifest_covers_every_file_the_campaign_wrote(finished):
+    assert not (finished / ".lock").exists()  # the lock goes with the campaign: no stale pid file
     manifest = json.loads((finished / MANIFEST).read_text())["files"]
     assert {RESULTS, EVENTS, SUMMARY, "snapshot.json", "unit.sgraw", "can.asc"} <= set(manifest)
     assert all(manifest[name]["size"] == (finished / name).stat().st_size for name in manifest)
@@ -147,3 +149,20 @@ def test_a_finished_or_approved_record_is_refused_before_any_frame_and_left_byte
     assert ("this one is finished and approved" if approved else "this one is finished: results.json") \
         in done.stderr, done.stderr
     assert files(record) == before
+
+
+STATIC = ("--param", "outer_step_deg=120", "--param", "middle_max_deg=0", "--param", "inner_step_deg=360",
+          "--param", "passes=2", "--param", "dwell_s=600", "--param", "average_s=5")
+"""Three positions a pass (0, 120, 240 degrees), two passes, in tracking mode."""
+
+
+def test_a_resume_inside_a_tracking_pass_says_it_splits_the_pass_over_two_power_ons(tmp_path):
+    record = killed_after_first_step(tmp_path / "record", tmp_path / "h.sqlite", procedure="static_characteristic",
+                                     params=STATIC)
+    done_before = len((record / RESULTS).read_text().splitlines())
+    assert 1 <= done_before < 3, "the kill must land inside the first pass"
+    done = bench("run", "static_characteristic", "--resume", str(record), "--history", str(tmp_path / "h.sqlite"),
+                 *STATIC)
+    assert done.returncode in (0, 1), done.stderr
+    assert f"this resume splits pass 1 over two power-ons: positions 1-{done_before} were measured before" \
+        in done.stderr
