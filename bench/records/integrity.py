@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from bench.records.lock import RecordLock
 from bench.records.manifest import Manifest
 from bench.records.record import APPROVALS, RESULTS, SNAPSHOT, SUMMARY, Record, RecordError, read_json
 
@@ -21,6 +22,7 @@ def check_resumable(record: Record) -> None:
     """Refuse a finished, approved or hand-changed record; a changed log beside the results becomes a warning
     (in :attr:`Record.problems`) that the manifest keeps."""
     directory = record.directory
+    RecordLock.refuse_if_held(directory)
     if (directory / APPROVALS).exists():
         raise RecordError(directory, "", f"an unfinished campaign to resume (this one is finished and approved: "
                                          f"{APPROVALS}; nothing is measured again)")

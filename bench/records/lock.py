@@ -44,6 +44,23 @@ class RecordLock:
         self._fd = fd
         return self
 
+    @classmethod
+    def refuse_if_held(cls, directory: Path) -> None:
+        """Raise the lock's RecordError if a live campaign holds ``directory`` (its running campaign is the
+        first thing to say about a record, before what its files hold); the record is left as it is."""
+        try:
+            fd = os.open(directory / LOCK, os.O_RDONLY)
+        except FileNotFoundError:
+            return
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.read(fd, 32).decode(errors="replace").strip() or "unknown"
+            raise RecordError(directory, "", "a record no other campaign is using "
+                              f"(process {holder} holds it: wait for it to end, or stop it)") from None
+        finally:
+            os.close(fd)
+
     def release(self) -> None:
         if self._fd is not None:
             path = _path_of(self._fd) or self.directory / LOCK  # the directory may have been renamed since

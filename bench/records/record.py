@@ -9,7 +9,10 @@ taking: ``Record.open`` on the same directory lists what is finished, and the en
 
 ``results.jsonl`` is only ever appended to: a torn last line (a write a crash interrupted) is
 left in place and skipped, a missing final newline is repaired by appending one, a key recorded
-twice keeps its first value; each is listed in :attr:`Record.problems`. A campaign holds the
+twice keeps its first value; each is listed in :attr:`Record.problems`. Every append is one whole line or
+nothing (a write the disk cuts short is truncated back and raised as :class:`~bench.records.space.DiskFull`),
+and the event and fault logs' torn tails are named too. ``manifest.json`` (:mod:`bench.records.manifest`)
+holds every file's digest, brought up to date at each fsynced step and when the campaign ends. A campaign holds the
 record's lock (:mod:`bench.records.lock`, on LOCK) from before the station opens to its end, so a
 second run or resume on it is refused. A damaged record is a :class:`RecordError` naming the file.
 """
@@ -279,7 +282,11 @@ class Record:
 
     def _replace(self, name: str, text: str) -> None:
         temporary = self.directory / (name + ".tmp")
-        temporary.write_text(text)
+        try:
+            temporary.write_text(text)
+        except OSError:
+            temporary.unlink(missing_ok=True)  # a full disk leaves no half-written copy beside the record
+            raise
         os.replace(temporary, self.directory / name)
 
 
