@@ -34,7 +34,7 @@ from bench.records.history import History, HistoryError, entry_from_record
 from bench.records.integrity import check_resumable
 from bench.records.lock import RecordLock
 from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, SUMMARY, Record, campaign_id, software_identity
-from bench.records.space import DiskFull, require_room_for
+from bench.records.space import DiskFull, disk_cause, require_room_for
 from bench.records.summary import results_view
 from bench.records.text import require_printable, require_printable_identity
 from bench.sgunit.driver import UnitDriver
@@ -168,6 +168,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
         spent = (unit.clock.now() or 0.0) - started
         if state is not State.FINISHED or supervisor.fault is not None:
             cause = str(supervisor.fault) if supervisor.fault is not None else str(engine.error or engine.detail)
+            cause = disk_cause(record, cause)  # a thread's write failure on a full disk is named as the disk
             record.log_fault({"source": supervisor.fault.source if supervisor.fault else "procedure",
                               "cause": cause, "station_time": supervisor.fault.station_time if supervisor.fault
                               else None, "wall_time": time.time()})

@@ -50,8 +50,12 @@ def bench(*args: str) -> subprocess.CompletedProcess:
 def fill(disk: Path, leave: int) -> Path:
     """A ballast file that leaves ``leave`` bytes free on ``disk``."""
     ballast = disk / "ballast"
-    with ballast.open("wb") as handle:
-        handle.write(b"\0" * max(0, free_bytes(disk) - leave))
+    with ballast.open("wb", buffering=0) as handle:
+        while (room := free_bytes(disk) - leave) > 0:  # the campaign writes meanwhile
+            try:
+                handle.write(b"\0" * min(room, MB))
+            except OSError:
+                break  # full to the last byte
     return ballast
 
 
@@ -90,6 +94,35 @@ def test_a_campaign_stops_at_the_low_water_mark_names_the_disk_and_resumes_with_
     before = {name: (record / name).read_bytes() for name in (RESULTS, EVENTS, "faults.jsonl", "snapshot.json")}
     assert [json.loads(line)["key"] for line in before[RESULTS].decode().splitlines()] == ["move", "rate"]
 
+    ballast.unlink()
+    done = bench("run", PROCEDURE, "--resume", str(record), "--history", str(history))
+    assert done.returncode == 0, done.stderr
+    for name, earlier in before.items():
+        assert (record / name).read_bytes().startswith(earlier), name
+
+
+def test_a_disk_filled_to_the_last_byte_is_named_as_the_cause_and_the_record_resumes(small_disk, tmp_path):
+    """Every writer fails at once (the serial and CAN recorders too: what they raise is the busfaults' half of
+    issue 26); the campaign's cause is the disk, its logs end on whole lines, and it resumes once space is freed."""
+    disk = small_disk(24 * MB)
+    record, history = disk / "record", tmp_path / "h.sqlite"
+    process = subprocess.Popen([sys.executable, "-m", "bench.cli.main", "run", PROCEDURE, "--out", str(record),
+                                "--history", str(history), *SHORT], cwd=ROOT, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not _started(record, "settle"):
+            assert time.monotonic() < deadline and process.poll() is None, process.communicate()[1]
+            time.sleep(0.02)
+        ballast = fill(disk, 0)
+        _, err = process.communicate(timeout=120)
+    finally:
+        process.kill()
+    assert process.returncode == 2, err
+    assert f"\nbench run: unfinished: disk full: 0.0 MB free on {disk} (a write was refused for space)" in err, err
+    assert f"resume with: bench run {PROCEDURE} --resume {record}" in err
+    assert all(p.read_bytes().endswith(b"\n") for p in (record / RESULTS, record / EVENTS))  # nothing torn
+    before = {name: (record / name).read_bytes() for name in (RESULTS, EVENTS, "snapshot.json")}
     ballast.unlink()
     done = bench("run", PROCEDURE, "--resume", str(record), "--history", str(history))
     assert done.returncode == 0, done.stderr
