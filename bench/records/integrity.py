@@ -45,9 +45,9 @@ def check_reportable(directory: Path) -> list[str]:
         snapshot = read_json(directory / SNAPSHOT)
         steps = sum(1 for line in (directory / RESULTS).read_text(errors="replace").splitlines() if line.strip()) \
             if (directory / RESULTS).is_file() else 0
+        resume = f"bench run {snapshot.get('procedure')} --resume {directory}"
         raise RecordError(directory, "", f"a finished campaign (this one is unfinished: {steps} step(s) recorded, "
-                                         f"no {directory / SUMMARY}; resume it with: bench run {snapshot.get('procedure')} "
-                                         f"--resume {directory})")
+                                         f"no {directory / SUMMARY}; resume it with: {resume})")
     manifest = Manifest.load(directory)
     damage = manifest.verify()
     if damage:

@@ -114,3 +114,13 @@ def test_first_raw_message_after_switching_raw_on_covers_one_period():
     core.set_output(OutputConfig(attitude_rate_hz=10, raw_rate_hz=20))
     raws = [m for _ in range(3) for m in core.advance() if isinstance(m, RawData)]
     assert raws and all(r.period_us == 50_000 for r in raws)
+
+
+def test_two_units_of_one_definition_and_seed_draw_by_their_serials():
+    """Eight fresh serials of one unit file once gave identical σ and spread: the draws were (seed, power-on)."""
+    def turn_on_biases(serial: str) -> np.ndarray:
+        unit = UnitDefinition(serial=serial, gyro=TriadErrors(bias_repeatability=np.full(3, 0.05 * DEG_PER_HOUR)))
+        return SimulatedUnitCore(unit, SITE, Static(Rotation.identity()), seed=4).unit.gyro.turn_on_bias
+
+    a, again, b = turn_on_biases("SG-0001"), turn_on_biases("SG-0001"), turn_on_biases("SG-0002")
+    assert np.array_equal(a, again) and not np.allclose(a, b)

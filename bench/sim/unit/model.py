@@ -50,7 +50,9 @@ class SimulatedUnit:
         self.calibration = calibration or Calibration()
         """The stored coefficients in use (the firmware corrects the raw data with them)."""
         self.power_ons = power_ons
-        """Power cycles so far: with the seed it selects this power-on's random draws."""
+        """Power cycles so far: with the seed and the serial it selects this power-on's random draws."""
+        self._serial_entropy = tuple(definition.serial.encode())
+        """The serial's bytes: two units of one definition and seed but other serials draw differently."""
         self.motion_samples = 0
         """Samples since the simulation began: the motion's clock, which power cycles do not reset."""
         self.power_on()
@@ -58,7 +60,7 @@ class SimulatedUnit:
     def power_on(self) -> None:
         """A power cycle as the sensors see it: new turn-on biases, the computer starts at stage 1."""
         rng_gyro, rng_accel = (np.random.default_rng(s) for s in
-                               np.random.SeedSequence([self.seed, self.power_ons]).spawn(2))
+                               np.random.SeedSequence([self.seed, self.power_ons, *self._serial_entropy]).spawn(2))
         self.power_ons += 1
         self.gyro = self.sensor_class(self.definition.gyro, self.dt, rng_gyro)
         self.accel = self.sensor_class(self.definition.accel, self.dt, rng_accel)
