@@ -12,6 +12,9 @@ from bench.campaign.runner import EXIT_UNFINISHED, HISTORY, run_campaign
 from bench.station.diagnose import can_open_failure
 from bench.engine.events import Event, LogLine, Progress, StateChanged
 from bench.metrology.paper import FIGURES as PAPER_FIGURES
+from bench.records.record import SNAPSHOT
+from bench.records.space import DiskFull, free_bytes, is_disk_full
+from bench.records.text import shown, shown_lines
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION, REPO_ROOT
 from bench.turntable import TurntableFault
@@ -49,13 +52,15 @@ def run(args: argparse.Namespace) -> int:
     except can.CanError as exc:
         print(f"\nbench run: could not start: {can_open_failure(_station_for(args), exc)}", file=sys.stderr)
         return EXIT_UNFINISHED
-    except (UnitError, TurntableFault, OSError) as exc:
+    except (UnitError, TurntableFault, OSError, DiskFull) as exc:
+        if is_disk_full(exc):
+            return _disk_full(args, exc)
         print(f"\nbench run: could not start: {exc}", file=sys.stderr)
         return EXIT_UNFINISHED
     if outcome.warning:
-        print(f"\nbench run: warning: {outcome.warning}", file=sys.stderr)
+        print(f"\nbench run: warning: {shown_lines(outcome.warning)}", file=sys.stderr)
     if outcome.results is None:
-        print(f"\nbench run: unfinished: {outcome.detail}\n  record kept in {outcome.directory}\n"
+        print(f"\nbench run: unfinished: {shown(outcome.detail)}\n  record kept in {outcome.directory}\n"
               f"  resume with: bench run {args.procedure} --resume {outcome.directory}", file=sys.stderr)
         return outcome.exit_code
     from bench.reports import render_report  # seconds of start-up that a refused or failed run need not pay
@@ -65,6 +70,18 @@ def run(args: argparse.Namespace) -> int:
         print(line)
     print(f"{outcome.results['verdict']}  record {outcome.directory}\n      report {pdf} ({html.name})")
     return outcome.exit_code
+
+
+def _disk_full(args: argparse.Namespace, exc: BaseException) -> int:
+    """A full disk named as such, with the record and the command that resumes it once space is freed."""
+    directory = getattr(exc, "directory", None) or args.resume or args.out
+    where = Path(directory or REPO_ROOT / "reports")
+    text = str(exc) if isinstance(exc, DiskFull) else str(DiskFull(where, free_bytes(where), exc.strerror or ""))
+    if directory is not None and (Path(directory) / SNAPSHOT).is_file():
+        text += (f"\n  record kept in {directory}\n  resume with: bench run {args.procedure} --resume {directory}"
+                 " (once space is freed)")
+    print(f"\nbench run: {text}", file=sys.stderr)
+    return EXIT_UNFINISHED
 
 
 def summary_lines(results: dict) -> list[str]:
@@ -117,7 +134,7 @@ class ProgressPrinter:
                 self._width = len(line)
             self.stream.write(("\r" + line) if self.tty else line + "\n")
         elif isinstance(event, LogLine) and event.level in ("error", "warning"):
-            self.stream.write(f"\n{'warning: ' if event.level == 'warning' else ''}{event.text}\n")
+            self.stream.write(f"\n{'warning: ' if event.level == 'warning' else ''}{shown_lines(event.text)}\n")
         elif isinstance(event, StateChanged) and self.tty:
-            self.stream.write(f"\n{event.state.value}{': ' + event.detail if event.detail else ''}\n")
+            self.stream.write(f"\n{event.state.value}{': ' + shown_lines(event.detail) if event.detail else ''}\n")
         self.stream.flush()

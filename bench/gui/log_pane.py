@@ -24,7 +24,11 @@ class LogPane(QPlainTextEdit):
         """One entry (GUI thread; other threads reach it through a signal)."""
         stamp = time.strftime("%H:%M:%S")
         prefix = "" if level == "info" else f"{level.upper()}: "
+        bar = self.verticalScrollBar()
+        following = bar.value() >= bar.maximum() - 2  # the operator scrolled up to read: stay there
         self.appendPlainText(f"{stamp}  {prefix}{text}")
+        if following:
+            bar.setValue(bar.maximum())
 
 
 class _Relay(QObject):
@@ -34,10 +38,13 @@ class _Relay(QObject):
 class QtLogHandler(logging.Handler):
     """Python logging records (warnings and up, from any thread) into a :class:`LogPane`."""
 
-    def __init__(self, pane: LogPane, level: int = logging.WARNING) -> None:
+    def __init__(self, pane: LogPane, level: int = logging.WARNING, quiet: tuple[str, ...] = ()) -> None:
         super().__init__(level)
         self.relay = _Relay()
         self.relay.line.connect(pane.add)
+        self.quiet = quiet
+        """Loggers (and their children) kept out of the pane (a report renderer's font warnings: its own file)."""
+        self.addFilter(lambda record: not any(record.name == q or record.name.startswith(q + ".") for q in quiet))
 
     def emit(self, record: logging.LogRecord) -> None:
         try:
