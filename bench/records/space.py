@@ -115,11 +115,11 @@ def require_room_for(directory: Path, module: ModuleType, params: object, finish
 def disk_cause(record: object, cause: str) -> str:
     """The cause of an unfinished campaign, named as the disk when the record's disk is full at its end: a
     recorder's failed write reaches the bench as a consequence (a unit "port gone", a CAN log error)."""
-    if cause.startswith("disk full") or "disk full" in cause:
+    if cause.startswith("disk full"):
         return cause
     directory = record.directory  # type: ignore[attr-defined]
     free = free_bytes(directory)
     latched = getattr(record, "disk_full", None)
-    if latched is None and free >= LOW_WATER:
+    if latched is None and free >= LOW_WATER and "disk full" not in cause:  # a recorder may have named it first
         return cause
     return f"{DiskFull(directory, free, 'a write was refused for space')}; what the bench saw then: {cause}"

@@ -86,7 +86,7 @@ def test_a_campaign_stops_at_the_low_water_mark_names_the_disk_and_resumes_with_
         process.kill()
     assert process.returncode == 2 and "Traceback" not in err, err
     assert re.search(rf"\nbench run: unfinished: disk full: [01]\.[0-9] MB free on {disk} \(below the 2 MB the bench "
-                     r"keeps free: the campaign was stopped\)\n", err), err
+                     r"keeps free: the campaign was stopped\); quick stop sent to 3 axes, 3 confirmed at rest\n", err), err
     assert f"record kept in {record}" in err and f"resume with: bench run {PROCEDURE} --resume {record}" in err
     faults = [json.loads(line) for line in (record / "faults.jsonl").read_text().splitlines()]
     assert len(faults) == 1 and faults[0]["source"] == "record" and faults[0]["cause"].startswith("disk full:")
