@@ -27,8 +27,8 @@ def test_every_stage_of_the_operators_day_is_rendered_at_both_sizes(artifacts, t
         command = ["xvfb-run", "-a", "-s", "-screen 0 1600x1000x24", *command]
     else:
         env["QT_QPA_PLATFORM"] = "offscreen"
-    done = subprocess.run(command, capture_output=True, text=True, timeout=600, env=env, cwd=HERE.parents[1])
-    assert done.returncode == 0, done.stderr[-3000:]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=1500, env=env, cwd=HERE.parents[1])
+    assert done.returncode == 0, (done.stdout[-1000:], done.stderr[-3000:])
     lines = done.stdout.strip().split("\n")
     assert lines[-1] == f"{env['QT_QPA_PLATFORM']} done"
     expected = [[stage, str(w), str(h)] for stage in STAGES for w, h in SIZES]

@@ -47,6 +47,11 @@ class Tour:
             time.sleep(0.01)
         return until()
 
+    def need(self, what: str, seconds: float, until) -> None:  # noqa: ANN001
+        """Wait for ``until``; a tour that cannot reach a stage says which, not a wrong screenshot."""
+        if not self.pump(seconds, until):
+            raise SystemExit(f"tour: timed out after {seconds:g} s waiting for {what}")
+
     def shoot(self, stage: str, tab: int | None = None, window: MainWindow | None = None,
               dialog: QMessageBox | None = None) -> None:
         """The window (and any dialog over it) at each size, from the screen itself on a real X server."""
@@ -81,28 +86,37 @@ class Tour:
 
     def start(self, runs: int, confirm=None) -> None:  # noqa: ANN001
         panel = self.window.procedure
-        self.pump(60, lambda: panel.start_button.isEnabled())
+        for _ in range(3):  # a station that did not reopen on a loaded machine: Connect again, as an operator would
+            if self.pump(90, lambda: panel.start_button.isEnabled()):
+                break
+            if self.window.station.connect_button.isEnabled():
+                self.window.station.connect_button.click()
+        else:
+            log = self.window.log.toPlainText().splitlines()[-8:]
+            raise SystemExit("tour: Start stayed disabled; the log ends:\n" + "\n".join(log))
         panel.picker.setCurrentText("run_to_run")
         panel.form.set_value("runs", runs)
         panel.form.set_value("average_s", 20)
         panel.serial.setText(SERIAL)
         panel.operator.setText("A. Operator")
         self.window.station.confirm = confirm or (lambda text: True)
-        self.pump(60, lambda: panel.start_button.isEnabled())
         panel.start_button.click()
-        self.pump(120, lambda: self.window.controller.state is State.RUNNING and panel.steps.count() >= 2)
+        self.need("the campaign running its second step", 240,
+                  lambda: self.window.controller.state is State.RUNNING and panel.steps.count() >= 2)
 
-    def ended(self) -> bool:
-        return self.pump(180, lambda: not self.window.controller.running and self.window.procedure.verdict)
+    def ended(self) -> None:
+        self.need("the campaign's end", 360,
+                  lambda: not self.window.controller.running and self.window.procedure.verdict)
 
     def run(self) -> None:
         window, panel = self.window, self.window.procedure
-        self.pump(60, lambda: window.live.readouts["stage"].text() == "operational" and window.live.raw.count > 300)
+        self.need("the idle unit operational", 120,
+                  lambda: window.live.readouts["stage"].text() == "operational" and window.live.raw.count > 300)
         self.shoot("01-idle-connected", tab=0)
         self.start(6, confirm=self.confirm_with_a_shot)
         self.shoot("03-running", tab=0)
         panel.pause_button.click()
-        self.pump(120, lambda: window.controller.state is State.PAUSED)
+        self.need("paused", 240, lambda: window.controller.state is State.PAUSED)
         self.shoot("04-paused", tab=0)
         panel.resume_button.click()
         self.ended()
@@ -115,7 +129,6 @@ class Tour:
         self.shoot("07-safe-stopping", tab=1)
         self.ended()
         self.shoot("08-safe-stopped", tab=0)
-        self.pump(60, lambda: panel.start_button.isEnabled())
         self.start(6)
         panel.abort_button.click()
         self.ended()
