@@ -15,11 +15,12 @@ import re
 import shutil
 import time
 import uuid
-from dataclasses import asdict, astuple, dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from types import ModuleType
 from typing import Any, Callable
 
+from bench.campaign.identity import started_station, station_differences, station_digest
 from bench.campaign.session import Session
 from bench.campaign.supervisor import Supervisor
 from bench.config import ConfigError
@@ -30,9 +31,12 @@ from bench.engine.procedure import load_procedure
 from bench.lab import Lab, certificate_warning, lab_of
 from bench.history.control_chart import record_charts, station_alarms
 from bench.records.history import History, HistoryError, entry_from_record
+from bench.records.integrity import check_resumable
 from bench.records.lock import RecordLock
 from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, SUMMARY, Record, campaign_id, software_identity
+from bench.records.space import DiskFull, disk_cause, require_room_for
 from bench.records.summary import results_view
+from bench.records.text import require_printable, require_printable_identity
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION, REPO_ROOT, Station, load_station
@@ -82,6 +86,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
     else the lab's, else reports/history.sqlite. ``operator``: who runs the campaign, recorded in the
     snapshot ("" is recorded as absent, and the report says it cannot be signed as it stands).
     """
+    require_printable(operator, "--operator", "NAME")
     module = load_procedure(procedure)
     record, params = _record_and_parameters(module, procedure, assignments, resume)
     if record is None and out is not None and (out / RESULTS).exists():
@@ -95,6 +100,8 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
     warnings = [w for w in [*warnings, *check_standard_warnings(history, station)] if w]
     require(capabilities(station.unit), getattr(module, "REQUIRES", ()), procedure,  # before anything moves
             station.unit.protocol)
+    require_room_for(record.directory if record else out or REPO_ROOT / "reports", module, params,
+                     record.finished if record else {}, record.directory if record else None)
     if record is not None and sim_unit is None and "simulated_unit" in record.snapshot:
         sim_unit = Path(record.snapshot["simulated_unit"]["file"])  # resume with the unit it started with
     closing = _Closing()
@@ -102,6 +109,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
         lock_directory = record.directory if record is not None else out or _incoming()
         stack.enter_context(RecordLock(lock_directory))
         def accept(table, unit) -> None:  # noqa: ANN001 - the unit is checked before the record takes its name
+            require_printable_identity(unit.identity(), "the unit's IDENTITY")
             if record is not None:
                 _check_unit(record, unit)
             if on_open is not None:
@@ -127,6 +135,9 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
                 raise
             except TurntableFault as exc:
                 supervisor.report("table", str(exc))
+                raise
+            except DiskFull as exc:  # the low-water mark, or a write the disk refused
+                supervisor.report("record", str(exc))
                 raise
 
         def quick_stop() -> None:
@@ -156,7 +167,8 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
         state = _wait_for(engine, supervisor)
         spent = (unit.clock.now() or 0.0) - started
         if state is not State.FINISHED or supervisor.fault is not None:
-            cause = str(supervisor.fault) if supervisor.fault is not None else str(engine.error or engine.detail)
+            cause = supervisor.cause() if supervisor.fault is not None else str(engine.error or engine.detail)
+            cause = disk_cause(record, cause)  # a thread's write failure on a full disk is named as the disk
             record.log_fault({"source": supervisor.fault.source if supervisor.fault else "procedure",
                               "cause": cause, "station_time": supervisor.fault.station_time if supervisor.fault
                               else None, "wall_time": time.time()})
@@ -173,6 +185,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
                 record.write_json(SUMMARY, summary)
             outcome = Outcome(EXIT_PASS if summary["verdict"] == "PASS" else EXIT_FAIL, record.directory, summary,
                               "", spent, warning)
+    record.seal()  # the station closed: the logs are complete, the manifest covers them whole
     if closing.problems or warnings:
         outcome = replace(outcome, warning="; ".join(filter(None, [*warnings, outcome.warning, *closing.problems])))
     return outcome
@@ -230,27 +243,17 @@ def _station(record: Record | None, station_path: Path | None) -> Station:
     if record is None:
         return load_station(station_path or DEFAULT_STATION)
     snapshot = record.snapshot
-    saved = record.directory / STATION_COPY
-    if not saved.exists() or saved.read_text() != snapshot["station_text"]:
-        record.write_text(STATION_COPY, snapshot["station_text"])
-    started = load_station(saved)
     if station_path is None:
-        return started
+        saved = record.directory / STATION_COPY
+        if not saved.exists() or saved.read_text() != snapshot["station_text"]:
+            record.write_text(STATION_COPY, snapshot["station_text"])
+        return load_station(saved)
     station = load_station(station_path)
-    differs = [key for key, (a, b) in _station_identity(started, station).items() if a != b]
+    differs = station_differences(started_station(snapshot["station_text"]), station)  # the record untouched
     if differs:
         raise ConfigError(station_path, ", ".join(differs), "the station the campaign started with "
                           f"({snapshot.get('station_file')}; leave --station out to use it)")
     return station
-
-
-def _station_identity(a: Station, b: Station) -> dict[str, tuple[Any, Any]]:
-    """What makes two station files the same station for a resume."""
-    return {"station.name": (a.name, b.name),
-            "site": (astuple(a.site), astuple(b.site)),
-            "can": ((a.can.interface, a.can.channel), (b.can.interface, b.can.channel)),
-            "axes": ([(x.name, x.node_id) for x in a.axes], [(x.name, x.node_id) for x in b.axes]),
-            "simulation": (a.simulation is None, b.simulation is None)}
 
 
 def _check_unit(record: Record, unit: UnitDriver) -> None:
@@ -274,6 +277,7 @@ def _record_and_parameters(module: ModuleType, procedure: str, assignments: list
     if resume is None:
         return None, module.PARAMETERS.resolve(given)
     record = Record.open(resume)
+    check_resumable(record)  # finished, approved or changed by hand: refused before any frame
     snapshot = record.snapshot
     if snapshot["procedure"] != procedure:
         raise ConfigError(resume, "procedure", f"{procedure!r} (the record is of {snapshot['procedure']!r})")
@@ -308,6 +312,9 @@ def _open(station: Station, sim_unit: Path | None, record: Record | None, incomi
     except BaseException:
         if record is None and not named:
             shutil.rmtree(incoming, ignore_errors=True)  # a refused start leaves no empty record behind
+        elif record is None:  # --out: its logs go (the lock removes the directory if it made it)
+            for log in (serial_log, can_log):
+                log.unlink(missing_ok=True)
         raise
     directory = incoming
     if record is None and not named:
@@ -377,5 +384,6 @@ def _snapshot(station: Station, module: ModuleType, procedure: str, params: dict
     return {"procedure": procedure, "procedure_doc": (module.__doc__ or "").strip(), "parameters": dict(params),
             "operator": operator.strip(), "lab": lab.to_dict() if lab else None,
             "station_file": str(station.source), "station_text": Path(station.source).read_text(),
+            "station_digest": station_digest(station),
             "unit": asdict(unit.identity()), **describe(unit),
             "software": software_identity(REPO_ROOT), "started": campaign_id()}

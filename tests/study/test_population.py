@@ -14,7 +14,7 @@ from bench.sensors.error_model import TriadErrors
 from bench.sim.unit.definition import UnitDefinition, load_unit
 from bench.station import DEFAULT_STATION, REPO_ROOT, load_station
 from bench.sim.study.population import load_population
-from bench.sim.study.runner import station_with_seed
+from bench.sim.study.runner import TRUTHS, StudySpec, _truth, station_with_seed
 from bench.sim.study.statistics import rate
 from bench.sim.study.truth import truth
 
@@ -61,6 +61,9 @@ def test_the_cli_refuses_a_bad_population_before_any_worker(tmp_path, capsys):
     assert "draw" in capsys.readouterr().err
 
 
+PAPER = REPO_ROOT / "fixtures" / "units" / "sim-paper.toml"
+
+
 def test_the_station_copy_carries_the_seed(tmp_path):
     copy = station_with_seed(DEFAULT_STATION, 17, tmp_path / "station.toml")
     station, original = load_station(copy), load_station(DEFAULT_STATION)
@@ -98,3 +101,24 @@ def test_wilson_intervals():
     assert (r.low, round(r.high, 4)) == (0.0, 0.2775)
     r = rate(20, 40)
     assert r.value == 0.5 and r.low == pytest.approx(0.3520, abs=1e-4) and r.high == pytest.approx(0.6480, abs=1e-4)
+
+
+def test_every_seed_of_one_unit_has_the_units_truth_computed_once_with_its_uncertainty(tmp_path):
+    """The noise runs draw from the unit's own seed (its serial), not the campaign's, and the static truth is a
+    noise-free campaign of the unit: two station seeds, one truth; the second from the study folder's truths/."""
+    short = ["static.passes=2", "static.outer_step_deg=90", "static.middle_max_deg=0", "static.inner_step_deg=360",
+             "static.mode=realign", "static.dwell_s=30", "run_to_run.average_s=10", "run_to_run.settle_s=1"]
+    spec = StudySpec("acceptance", str(DEFAULT_STATION), 2, short, sim_unit=str(PAPER), noise_runs=3)
+    unit = load_unit(PAPER)
+    first = _truth(spec, station_with_seed(DEFAULT_STATION, 3, tmp_path / "a.toml"), PAPER, unit, tmp_path)
+    assert (tmp_path / TRUTHS / f"{unit.serial}.json").exists()
+    again = _truth(spec, station_with_seed(DEFAULT_STATION, 11, tmp_path / "b.toml"), PAPER, unit, tmp_path)
+    assert again == first
+    low, high = first["run_to_run_sigma_interval_deg"]
+    assert low < first["run_to_run_sigma_heading_deg"] < high and first["run_to_run_sigma_u_deg"] > 0
+    assert first["certain"] == (not low <= 0.054 < high)
+    # realign mode: the noise-free campaign meets the paper's equations (which hold there) to a few millidegrees
+    assert first["static_max_abs_heading_error_deg"] == pytest.approx(first["static_model_deg"], abs=0.005)
+    # computed anew elsewhere from another seed: the same σ (the noise runs are the unit's)
+    fresh = _truth(spec, station_with_seed(DEFAULT_STATION, 11, tmp_path / "b.toml"), PAPER, unit, tmp_path / "x")
+    assert fresh["run_to_run_sigma_heading_deg"] == first["run_to_run_sigma_heading_deg"]

@@ -29,6 +29,9 @@ INTERNAL_PERIOD = 1e-3
 MASTER_GONE_S = 0.5
 """Wall seconds without any frame from the master after which a waiting master is taken to have left."""
 
+SUPERVISION_PERIOD = 0.02
+"""Wall seconds between the drives' checks of the master's heartbeat (their consumer heartbeat timer)."""
+
 HISTORY_SECONDS = 30.0
 """How far back the true platform motion can be asked for, s."""
 
@@ -104,6 +107,8 @@ class SimulatedTable:
         """Simulated time of the last SYNC answered (the master's latest sample)."""
         self.last_heard = time.monotonic()
         """Host monotonic time of the master's last SYNC or command."""
+        self.last_sync_heard = -math.inf
+        """Host monotonic time of the master's last SYNC."""
         self.sample_lead = 0.2
         """How far (s) the unit may take the table past an attentive master's last sample (and its longest step)."""
         self.trajectory_sample_lead = TRAJECTORY_SAMPLE_LEAD
@@ -127,6 +132,17 @@ class SimulatedTable:
         for cob_id in [0x000] + [base + axis.node_id for axis in station.axes for base in (0x200, 0x300, 0x600)]:
             self.network.subscribe(cob_id, self._on_command)
         self.network.connect()
+        self._closing = threading.Event()
+        self._supervision = threading.Thread(target=self._supervise_master, name="sim-drive-supervision", daemon=True)
+        self._supervision.start()
+
+    def _supervise_master(self) -> None:
+        """The drives' consumer heartbeat on the station's own wall clock, every ``SUPERVISION_PERIOD``: a real-time
+        guard, so it runs whatever paces the table (a client reading SDOs can hold the table's clock for ever)."""
+        while not self._closing.wait(SUPERVISION_PERIOD):
+            with self._lock:
+                for drive in self.drives.values():
+                    drive.supervise_master()
 
     # --- pacing ---------------------------------------------------------------------------------
     def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
@@ -135,7 +151,7 @@ class SimulatedTable:
             if not self.paced_externally:
                 self.advance_to(self.clock.now + self.sync_period)
             self.master_waiting = len(data) > 0
-            self.last_heard = time.monotonic()
+            self.last_heard = self.last_sync_heard = time.monotonic()
             self.last_sync = self.clock.now
             for drive in self.drives.values():
                 drive.transmit(self._sync_count)
@@ -148,9 +164,12 @@ class SimulatedTable:
     def master_attentive(self) -> bool:
         """The master waits on the table (or the table is ``held_to_samples``) and is still there: a client
         that left (or died) mid-wait sends no SYNC to clear ``master_waiting``, so silence for
-        ``MASTER_GONE_S`` ends the wait."""
+        ``MASTER_GONE_S`` ends the wait. So does a master that sends no SYNC for that long (stalled, or a client
+        that only reads SDOs): no sample will come to hold the table to (a status display's reads once held a
+        served table at a stalled bench's last sample, its drives quick-stopping in a clock that did not run)."""
         waiting = self.master_waiting or self.held_to_samples
-        return waiting and time.monotonic() - self.last_heard < MASTER_GONE_S
+        now = time.monotonic()
+        return waiting and now - self.last_heard < MASTER_GONE_S and now - self.last_sync_heard < MASTER_GONE_S
 
     def attentive_lead(self) -> float:
         """How far the unit may take the table past an attentive master's last sample now: ``sample_lead``; in a
@@ -240,8 +259,6 @@ class SimulatedTable:
         """Integrate every axis in equal steps of about ``INTERNAL_PERIOD`` up to exactly ``t``."""
         with self._lock:
             start = self.clock.now
-            for drive in self.drives.values():
-                drive.supervise_master()
             if t - start < 1e-9:  # nothing to integrate (rounding of the callers' sums)
                 return
             resting = self._steady_until(t)
@@ -387,5 +404,7 @@ class SimulatedTable:
         return self.platform_to_ned(times) * self.mount
 
     def close(self) -> None:
+        self._closing.set()
+        self._supervision.join(timeout=1.0)
         self.network.disconnect()
 
