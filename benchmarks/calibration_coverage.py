@@ -48,7 +48,7 @@ def u_key(key: str) -> str:
     raise KeyError(key)
 
 
-def calibrate(work: Path, index: int, unit_file: Path, unit, static_s: float) -> dict:  # noqa: ANN001
+def calibrate(work: Path, index: int, unit_file: Path, unit, static_s: float) -> dict | None:  # noqa: ANN001
     station = work / f"station-{index}.toml"
     station.write_text((ROOT / "fixtures" / "stations" / "sim.toml").read_text().replace("seed = 1",
                                                                                         f"seed = {index + 1}"))
@@ -56,10 +56,14 @@ def calibrate(work: Path, index: int, unit_file: Path, unit, static_s: float) ->
                "accel_turn_on_ug": max(unit.accel.bias_repeatability) / MICRO_G}
     out = work / f"record-{index}"
     options = [a for k, v in {"static_s": static_s, **turn_on}.items() for a in ("--param", f"{k}={v}")]
-    subprocess.run([sys.executable, "-m", "bench.cli.main", "run", "calibration", "--station", str(station),
-                    "--sim-unit", str(unit_file), "--out", str(out), "--history", str(work / "h.sqlite"), *options],
-                   cwd=ROOT, check=False, capture_output=True, timeout=1800,
-                   env={**os.environ, "BENCH_SIM_NVM": str(work / f"nvm-{index}")})
+    done = subprocess.run([sys.executable, "-m", "bench.cli.main", "run", "calibration", "--station", str(station),
+                           "--sim-unit", str(unit_file), "--out", str(out), "--history", str(work / "h.sqlite"),
+                           *options], cwd=ROOT, check=False, capture_output=True, text=True, timeout=1800,
+                          env={**os.environ, "BENCH_SIM_NVM": str(work / f"nvm-{index}")})
+    if not (out / "results.json").exists():
+        lines = done.stderr.strip().splitlines()
+        print(f"unit {index}: no results ({lines[-1] if lines else done.returncode}), left out", flush=True)
+        return None
     return json.loads((out / "results.json").read_text())["calibration"]
 
 
@@ -72,12 +76,16 @@ def main(units: int, static_s: float, population_file: str) -> None:
             unit_file = work / f"unit-{index}.toml"
             unit = population.write_member(index, unit_file)
             section = calibrate(work, index, unit_file, unit, static_s)
+            if section is None:
+                continue
+            mine = []
             for key, truth in truths(unit).items():
                 estimate, u = np.ravel(section[key]), np.ravel(section[u_key(key)])
                 if key.endswith("misalignment_mrad"):
                     estimate, u = estimate[OFF.ravel()], u[OFF.ravel()]
                 z.setdefault(key, []).extend(((estimate - truth) / u).tolist())
-            print(f"unit {index}: done", flush=True)
+                mine.extend(np.abs((estimate - truth) / u))
+            print(f"unit {index}: {np.mean(np.array(mine) <= 2):.0%} within 2 u, max {max(mine):.2f} u", flush=True)
     every = np.concatenate([np.asarray(v) for v in z.values()])
     print(f"{units} units, static_s = {static_s:g} s: {np.mean(np.abs(every) <= 2):.1%} of {every.size} estimates "
           f"within 2 u of the truth")

@@ -129,7 +129,8 @@ def test_the_degraded_unit_fails_acceptance_until_calibrated_then_passes(tmp_pat
     # that is zero by construction (a residual of 0 ± 0 with a risk of 0)
     misalignment = next(m for m in calibrated["measurements"] if m["name"] == "residual max |accel misalignment|")
     assert misalignment["uncertainty"] > 0 and misalignment["value"] > 0 and 0 < misalignment["risk"]
-    assert not any(m["name"].startswith("residual max |gyro") and "scale" in m["name"] for m in calibrated["measurements"])
+    assert not any(m["name"].startswith("residual max |gyro") and "scale" in m["name"]
+                   for m in calibrated["measurements"])
 
     code, accepted, _ = bench_run(tmp_path, "after", "acceptance", *degraded)
     assert accepted["unit_serial"] == before["unit_serial"]
