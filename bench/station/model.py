@@ -16,6 +16,9 @@ AXIS_NAMES = ("outer", "middle", "inner")
 ABORT_OPTIONS = {"fault": 1, "disable_voltage": 2, "quick_stop": 3}
 """CiA 402 abort connection option codes (0x6007) by the station key's name."""
 
+QUICK_STOP_DECEL_FACTOR = 2.0
+"""Quick-stop deceleration as a multiple of the axis's maximum acceleration (0x6085, written at connect)."""
+
 FAULT_KINDS = ("emcy", "drive_fault", "heartbeat_loss", "following_error", "limit_switch",
                "sdo_timeout", "sdo_abort", "reboot")
 
@@ -66,6 +69,12 @@ class AxisConfig:
     interpolation_fifo: int | None = None
     """Set-points the drive's interpolated-position FIFO holds, from its manual, for a drive that does not state it
     in 0x60C4:1 (one that does is held to the smaller of the two); None: as the drive states."""
+    position_unit: str | None = None
+    """The drive's position unit for a drive that states it nowhere (``bench.turntable.units.unit_text``)."""
+    velocity_unit: str | None = None
+    """The drive's velocity unit ("rpm", "increments/s" ...) for a drive that states it nowhere: never guessed."""
+    acceleration_unit: str | None = None
+    """The drive's acceleration unit; None: as the drive states, else its velocity unit per second."""
 
     @property
     def rad_per_count(self) -> float:

@@ -12,26 +12,34 @@ its own heartbeat, which every drive consumes (0x1016) to stop by itself when th
 from __future__ import annotations
 
 import contextlib
+import logging
 import threading
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+import can
 import canopen
 
 from bench.station import Station
 from bench.turntable import cia402 as c
 from bench.turntable.axis import Axis
 from bench.turntable.dictionary import drive_dictionary
-from bench.turntable.errors import TurntableFault
+from bench.turntable.errors import OtherMasterError, TurntableFault
+from bench.turntable.other_master import OtherMasterWatch
 from bench.turntable.pacing import IDLE_WALL_PERIOD, SAMPLED_COMMAND_WALL_PERIOD, SAMPLED_IDLE_WALL_PERIOD, Pacing
 from bench.turntable.recorder import CanRecorder, RecordingNetwork
+
+log = logging.getLogger(__name__)
 
 HEARTBEAT_LOSS_PERIODS = 2.5
 """A drive whose heartbeat is older than this many periods is lost (detected within three)."""
 
 STOP_TIMEOUT = 3.0
 """Station seconds the drives get to come to rest after a quick stop, before the fault is raised."""
+
+LISTEN_HEARTBEATS = 3
+"""Before its first NMT or SYNC the master listens this many of its heartbeat periods for another master."""
 
 BOOT_TIMEOUT = 5.0
 """Station seconds a drive may take to boot after NMT reset communication."""
@@ -49,11 +57,16 @@ class Master:
         self.silence_timeout = station.turntable.silence_timeout
         self.recorder = CanRecorder(log_path)
         self.network = RecordingNetwork(self.recorder)
+        self.other_master = OtherMasterWatch({axis.node_id for axis in station.axes},
+                                             station.turntable.master_node_id)
+        self.network.listeners.append(self.other_master)
         self.network.on_command = self._command_sent
         self._epoch = time.monotonic()
         self._started = False
         self._heartbeat_stop = threading.Event()
         self._heartbeat_thread: threading.Thread | None = None
+        self._heartbeat_sent: float | None = None
+        """Host monotonic time of the master's last heartbeat sent (None before the first)."""
         self.sync_gaps: list[float] = []
         """Wall intervals between the last SYNCs sent (hardware pacing), s: the producer's period, checked."""
         self._last_sync_wall: float | None = None
@@ -77,6 +90,12 @@ class Master:
         self._commanded = False
         """A command went to the drives since the last SYNC: a sampled station's table attends until a SYNC."""
         self._tripping = threading.Lock()
+        self._stop_sent: set[str] = set()
+        """The axes the latched fault's quick stop was sent to (its frame on the bus)."""
+        self._stop_time = 0.0
+        self._stop_report: str | None = None
+        self._bus_gone = False
+        """A quick stop's send failed on the bus itself (not on a drive not yet configured)."""
         self.clock = pacing.clock
         """Where station time comes from now: the pacing's, or "drive" once every drive is found to stamp
         its TPDOs (0x1013) with a clock that runs (checked at start)."""
@@ -142,8 +161,10 @@ class Master:
 
     # --- start-up and shut-down --------------------------------------------------------------------
     def start(self) -> None:
-        """Start SYNC; NMT reset communication, wait for every boot-up, configure over SDO, NMT start."""
+        """Start SYNC; NMT reset communication, wait for every boot-up, configure over SDO, NMT start. The first
+        start listens for another master first and refuses, sending nothing, if it hears one."""
         if not self._thread.is_alive():
+            self._refuse_other_master()
             self._thread.start()
         self._started = True
         self._start_heartbeat()
@@ -171,6 +192,17 @@ class Master:
         if self.clock == "drive" and self.pacing.clock == "reception":
             self._check_drive_clock()
 
+    def _refuse_other_master(self) -> None:
+        """Listen (wall time) before the first frame; another master's SYNC, NMT, RPDO, SDO requests to our drives
+        or a heartbeat from our own node id refuse the start (:class:`OtherMasterError`), naming what was heard."""
+        listen = max(LISTEN_HEARTBEATS * self.station.turntable.master_heartbeat, 10 * self.sync_period)
+        self._stop.wait(listen)
+        heard = self.other_master.heard()
+        self.other_master.commands()  # counted from here on: a running master's fault
+        if heard is not None:
+            raise OtherMasterError(f"another master is on the CAN bus of station {self.station.name}: heard {heard} "
+                                   f"in {listen:g} s; the bench sends nothing while another master has the table")
+
     def _check_drive_clock(self) -> None:
         """Drives that map 0x1013 must show a clock that runs with the host's (within a factor of two over
         20 SYNC periods); otherwise station time stays on the host's clock at reception."""
@@ -196,15 +228,36 @@ class Master:
         def produce() -> None:
             due = time.monotonic()
             while not self._heartbeat_stop.is_set():
+                self._check_stall()  # before this heartbeat: a late one must not hide that the bench stalled
                 try:
                     self.network.send_message(cob_id, b"\x05")
-                except Exception:  # the bus is gone: the drives will notice, which is the point
+                    self._heartbeat_sent = time.monotonic()
+                except Exception as exc:  # the bus is gone: the drives will notice, and the bench stops too
+                    if not self._heartbeat_stop.is_set():
+                        self.trip(None, f"the master's heartbeat could not be sent: {type(exc).__name__}: {exc}")
                     return
                 due = max(due + period, time.monotonic())  # a fixed schedule: no drift under load
                 self._heartbeat_stop.wait(due - time.monotonic())
 
         self._heartbeat_thread = threading.Thread(target=produce, name="bench-heartbeat", daemon=True)
         self._heartbeat_thread.start()
+
+    def _check_stall(self) -> None:
+        if self.fault is None and (stalled := self._stall_cause()) is not None:
+            self.trip(None, stalled)
+
+    def _stall_cause(self) -> str | None:
+        """The bench itself stalled (SIGSTOP, a host that did not schedule it) if its heartbeat went unsent for longer
+        than the drives' consumer time: they stopped the table by themselves, and whatever this master then sees
+        (silence, their EMCY 0x8130) is a consequence: the cause is the bench's."""
+        limit = self.station.turntable.drive_supervision  # 0: the drives do not supervise, a stall stops nothing
+        if limit <= 0 or self._heartbeat_sent is None or self._heartbeat_stop.is_set():
+            return None
+        gap = time.monotonic() - self._heartbeat_sent
+        if gap <= limit:
+            return None
+        return (f"the bench stalled: its heartbeat went unsent for {gap:.2f} s of wall time (the drives stop after "
+                f"{limit:g} s without it), so the drives stopped the table by themselves")
 
     def close(self) -> None:
         """Disable the drives (brakes hold), end their supervision of the master, NMT pre-operational,
@@ -273,7 +326,7 @@ class Master:
             while not self._stop.is_set():
                 self._one_cycle()
         except Exception as exc:  # the bus failed: record it for the waiting procedure
-            self.trip(None, f"SYNC cycle failed: {exc}")
+            self.trip(None, f"SYNC cycle failed: {type(exc).__name__}: {exc}")
 
     def _one_cycle(self) -> None:
         started = time.monotonic()
@@ -355,6 +408,15 @@ class Master:
             self.trip(None, f"no TPDO from any drive for {self.silence_timeout:g} s of wall time (bus silent)")
 
     def _supervise(self) -> None:
+        self._check_stall()
+        failure = self.network.failure()  # the CAN log (a full disk) or the receive thread
+        if failure is not None:
+            self.trip(None, failure)
+            return
+        commands = self.other_master.commands()
+        if commands is not None:
+            self.trip(None, f"another master on the bus commands the drives: {commands}")
+            return
         now = self.time
         for name, axis in self.axes.items():
             cause = axis.check(now, HEARTBEAT_LOSS_PERIODS * self.heartbeat_period)
@@ -369,24 +431,54 @@ class Master:
         self._fault_listeners.append(callback)
 
     def trip(self, axis: str | None, cause: str) -> TurntableFault:
-        """Quick-stop every axis and latch the first fault; later ones add nothing."""
+        """Quick-stop every axis and latch the first fault; later ones add nothing. The quick stop goes to every
+        axis before anything else, each on its own (a send that fails skips no other axis); never raises."""
         first = False
         with self._tripping:
             if self.fault is None:
                 first = True
+                stalled = self._stall_cause()  # the root cause of whatever was seen after a stall
+                axis, cause = (None, stalled) if stalled else (axis, cause)
                 self.fault = TurntableFault(axis, cause, self.time)
-                for each in self.axes.values():
+                self._stop_time = self.fault.station_time
+                for name, each in self.axes.items():
                     try:
                         each.send_controlword(c.CW_QUICK_STOP)
-                    except Exception:  # a dead bus cannot carry the quick stop; the fault says why
+                        self._stop_sent.add(name)
+                    except (OSError, can.CanError):  # a dead bus cannot carry the quick stop; the stop report says so
+                        self._bus_gone = True
+                    except Exception:  # a drive not yet configured (no RPDO mapped): the next axis still gets its stop
                         pass
         with self._cycle_done:
             self._cycle_done.notify_all()
         if first:
             self.recorder.mark(f"fault latched: {self.fault}")  # flushed: nothing before a crash is lost
             for listener in list(self._fault_listeners):
-                listener(self.fault)
+                try:
+                    listener(self.fault)
+                except Exception as exc:  # the stop is sent and the fault latched: a failed hook changes neither
+                    log.error("fault listener failed after %s: %s: %s", self.fault, type(exc).__name__, exc)
         return self.fault
+
+    def stop_report(self) -> str | None:
+        """What the quick stop of the latched fault achieved, as confirmed by the drives: "quick stop sent to 3 axes,
+        3 confirmed at rest" (a drive confirms in a sample taken after the stop), or "bus gone: …" when no drive
+        was heard after it. None without a fault; fixed once the first reporter's wait for rest is over."""
+        if self.fault is None:
+            return None
+        if self._stop_report is not None:
+            return self._stop_report
+        now, since = self.time, self._stop_time
+        heard = [name for name, a in self.axes.items() if a.statusword is not None and a.sample_time > since]
+        rest = [name for name in heard if self.axes[name].at_rest(now)]
+        sent = f"quick stop sent to {len(self._stop_sent)} of {len(self.axes)} axes"
+        if not heard:
+            gone = "bus gone: " if self._bus_gone or self.network.failure() is not None else ""
+            return f"{gone}the stop could not be confirmed ({sent}, no drive heard since)"
+        if len(self._stop_sent) == len(self.axes):
+            sent = f"quick stop sent to {len(self.axes)} axes"
+        others = [name for name in self.axes if name not in rest]
+        return f"{sent}, {len(rest)} confirmed at rest" + (f" (not confirmed: {', '.join(others)})" if others else "")
 
     def fail(self, axis: str | None, cause: str) -> TurntableFault:
         """Trip, then let the drives come to rest: the returned fault is for ``raise``."""
@@ -418,6 +510,8 @@ class Master:
             try:
                 self._add_error_code()  # SDO: outside the lock the notifier thread needs
             finally:
+                fault, self._stop_report = self.fault, self.stop_report()
+                self.fault = TurntableFault(fault.axis, fault.cause, fault.station_time, self._stop_report)
                 with self._cycle_done:
                     self._fault_settled = True
                     self._cycle_done.notify_all()
@@ -441,11 +535,12 @@ class Master:
         return False
 
     def _await_rest(self) -> None:
-        """Cycle lock held: until every drive is at rest, for at most STOP_TIMEOUT station seconds from a fresh
-        sample (and STOP_TIMEOUT plus the silence watchdog of wall time, in case station time stalls)."""
+        """Cycle lock held: until every drive is at rest in a sample taken after the quick stop (the one that
+        confirms it), for at most STOP_TIMEOUT station seconds from a fresh sample (and STOP_TIMEOUT plus the
+        silence watchdog of wall time, in case station time stalls)."""
         expired = self._fresh_deadline(STOP_TIMEOUT)
         wall_deadline = time.monotonic() + STOP_TIMEOUT + self.silence_timeout
-        while not all(a.at_rest(self.time) for a in self.axes.values()):
+        while not all(a.at_rest(self.time) and a.sample_time > self._stop_time for a in self.axes.values()):
             if expired():
                 return
             if not self._cycle_done.wait(self.silence_timeout) or time.monotonic() > wall_deadline:
@@ -460,7 +555,9 @@ class Master:
                 self.fault = TurntableFault(fault.axis, f"{fault.cause}, {detail}", fault.station_time)
 
     def clear_fault(self) -> None:
-        self.fault = None
+        self.fault = self._stop_report = None
+        self._stop_sent = set()
+        self._bus_gone = False
         self._fault_reported = self._fault_settled = False
 
     @contextlib.contextmanager

@@ -38,12 +38,16 @@ def test_every_readout_fits_its_widget_at_the_default_size(make_window, artifact
         live.readouts[key].setText(text)
     QApplication.processEvents()
     assert [key for key, label in live.readouts.items() if clipped(label)] == []
-    # the legends' three entries lie inside their plots (the z entry was cut off at the bottom)
-    for plot, legend in zip((live.gyro_plot, live.accel_plot), live.legends):
-        assert len(legend.items) == 3
-        box = legend.mapRectToScene(legend.boundingRect())
-        view = plot.getPlotItem().vb.mapRectToScene(plot.getPlotItem().vb.boundingRect())
-        assert view.contains(box), (box, view)
+    # the x, y, z key is in the title above each raw plot, in the traces' colours: nothing sits on the traces
+    for plot in (live.gyro_plot, live.accel_plot):
+        item = plot.getPlotItem()
+        assert item.legend is None
+        title = item.titleLabel
+        assert all(f"color:{colour}'>━ {name}" in title.text for name, colour in zip("xyz", live_panel.AXIS_COLOURS))
+        box = title.mapRectToScene(title.boundingRect())
+        view = item.vb.mapRectToScene(item.vb.boundingRect())
+        assert box.bottom() <= view.top() + 1, (box, view)
+        assert item.getAxis("left").labelText and item.getAxis("left").autoSIPrefixScale == 1.0
     window.tabs.setCurrentWidget(live)
     screenshot(window, artifacts, "10-widest-readouts")
 
@@ -55,7 +59,7 @@ def test_the_time_axis_reads_as_a_clock_with_no_si_prefix(make_window, qtbot):
     window = make_window()
     live = window.live
     t = np.linspace(9500.0, 9600.0, 200)
-    window.feed.extend(np.empty((0, 7)), np.column_stack([t] + [np.zeros_like(t)] * 6))
+    window.feed.extend(np.empty((0, 8)), np.column_stack([t] + [np.zeros_like(t)] * 6))
     live.tick()
     live.gyro_plot.getPlotItem().vb.autoRange()
     QApplication.processEvents()
@@ -82,26 +86,36 @@ def test_the_traces_stay_until_the_operator_clears_them_and_the_table_angles_sho
 
 def test_the_raw_plots_say_when_no_raw_data_comes(make_window, qtbot, monkeypatch):
     monkeypatch.setattr(live_panel, "RAW_QUIET_S", 0.2)
-    window = make_window()
+    window = make_window(connect=False)                          # no idle station streaming raw data
+    t = np.linspace(9500.0, 9600.0, 200)
+    window.feed.extend(np.empty((0, 8)), np.column_stack([t] + [np.zeros_like(t)] * 6))   # old idle traces
     live = window.live
-    row = np.array([[1.0, 10.0, 0.0, 0.0, 3, 0, 0.01]])
+    row = np.array([[1.0, 10.0, 0.0, 0.0, 3, 0, 0.01, 0]])
     qtbot.waitUntil(lambda: (window.feed.extend(row, np.empty((0, 7))), live.raw_note != "")[1], timeout=5000)
-    title = live.gyro_plot.getPlotItem().titleLabel
-    assert "none now" in title.text and "does not ask" in title.text
+    QApplication.processEvents()
+    assert "none now" in live.no_raw.text() and "does not ask" in live.no_raw.text() and live.no_raw.isVisible()
+    assert not live.gyro_plot.isVisible() and not live.accel_plot.isVisible()   # no idle traces on another time
+    assert live.raw.count == 0
 
 
 def test_the_window_shows_whether_it_is_connected(make_window, qtbot):
-    window = make_window()
-    station = window.station
+    window = make_window(connect=False)                          # bench gui --no-connect
+    station, panel = window.station, window.procedure
     link = window.statusBar().findChild(type(station.link), "link-state")
     assert link is station.link and "not connected" in link.text()
     assert station.connect_button.isEnabled() and not station.disconnect_button.isEnabled()
+    # a clear state, not a small grey line: the banner says it, and Start waits for the station
+    assert panel.state.property("kind") == "blocked" and panel.state.text().startswith("not connected")
+    fill(window, runs=2, average_s=5)
+    assert not panel.start_button.isEnabled() and not panel.request_start()
+    assert "press Connect" in panel.message.text() and not window.controller.running
     click(qtbot, station.connect_button)
-    qtbot.waitUntil(lambda: window.connection.is_open and link.text().startswith("● connected"), timeout=30_000)
-    assert SERIAL in link.text()
+    qtbot.waitUntil(lambda: link.text().startswith("● connected") and panel.start_button.isEnabled(), timeout=30_000)
+    assert SERIAL in link.text() and panel.state.property("kind") == "idle"
     assert not station.connect_button.isEnabled() and station.disconnect_button.isEnabled()
     click(qtbot, station.disconnect_button)
-    qtbot.waitUntil(lambda: "not connected" in link.text(), timeout=10_000)
+    qtbot.waitUntil(lambda: "not connected" in link.text() and not panel.start_button.isEnabled(), timeout=10_000)
+    assert panel.state.text().startswith("not connected")
 
 
 def test_a_can_interface_that_cannot_open_is_named_and_start_is_disabled(make_window, qtbot, artifacts):
@@ -157,11 +171,11 @@ def test_a_refused_confirmation_starts_nothing_and_is_recorded(make_window, qtbo
 
 
 def test_a_wrong_serial_leaves_no_record_behind(make_window, qtbot):
-    window = make_window()
-    fill(window, runs=2, average_s=5, serial="SG-0042")
+    window = make_window(connect=False)              # the child's own check (the window's needs the identity)
     with qtbot.waitSignal(window.controller.failed, timeout=CAMPAIGN_S):
-        click(qtbot, window.procedure.start_button)
+        assert window.start_campaign("run_to_run", ["runs=2", "average_s=5"], "SG-0042")
     assert list(window.settings.records.iterdir()) == []        # not even the serial and CAN logs
+    assert window.held is None                                   # refused before the drives were the campaign's
 
 
 def test_an_unfinished_record_is_resumed_from_the_window_and_confirmations_are_in_it(make_window, qtbot,
@@ -204,11 +218,13 @@ def test_an_unfinished_record_is_resumed_from_the_window_and_confirmations_are_i
 
 
 def test_a_campaign_whose_bus_cannot_open_names_it_and_disables_start(make_window, qtbot):
-    window = make_window(station=LAB_STATION)                    # not connected first: the campaign finds out
+    window = make_window(station=LAB_STATION, connect=False)     # not connected: the campaign finds out
     panel = window.procedure
     fill(window, runs=2, average_s=5)
-    with qtbot.waitSignal(window.controller.failed, timeout=CAMPAIGN_S) as failed:
-        click(qtbot, panel.start_button)
+    assert not panel.start_button.isEnabled()                     # Start needs a connection now; the child's own
+    with qtbot.waitSignal(window.controller.failed, timeout=CAMPAIGN_S) as failed:   # check stays for a resume
+        assert window.start_campaign("run_to_run", ["runs=2", "average_s=5"], SERIAL)
     assert failed.args[0].startswith("cannot open CAN interface 'socketcan' channel 'can0'")
     assert not panel.start_button.isEnabled() and panel.unavailable == failed.args[0]
+    assert window.held is None                                    # nothing moved: nothing to hold
     assert not window.settings.records.exists() or list(window.settings.records.iterdir()) == []
