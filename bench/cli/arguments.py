@@ -1,15 +1,25 @@
 """What every sub-command shares: one error form (``bench: error: …``, exit 2), defaults shown in
-``--help``, and number types that refuse NaN, infinities and values out of range at parse time."""
+``--help``, number types that refuse NaN, infinities and values out of range at parse time, and path
+types that refuse an empty name, a directory where a file is meant, or an output nowhere writable
+before anything runs."""
 
 from __future__ import annotations
 
 import argparse
 import math
 import sys
+import tempfile
 from collections.abc import Callable
+from pathlib import Path
 from typing import NoReturn
 
+from bench.errors import BenchError
+
 ERROR_PREFIX = "bench: error:"
+
+
+class UsageError(BenchError):
+    """A command line argparse refuses: the one error line, no usage block (``--help`` has that)."""
 
 
 def fail(text: str) -> int:
@@ -36,9 +46,8 @@ class BenchParser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> NoReturn:
-        self.print_usage(sys.stderr)
         command = self.prog.removeprefix("bench").strip()
-        self.exit(2, f"{ERROR_PREFIX} {command + ': ' if command else ''}{message}\n")
+        raise UsageError(f"{command + ': ' if command else ''}{message}")
 
 
 def number(minimum: float | None = None, maximum: float | None = None, *, above: float | None = None,
@@ -83,4 +92,105 @@ def integer(minimum: int | None = None, maximum: int | None = None) -> Callable[
     limits = "" if minimum is None and maximum is None else \
         f" >= {minimum}" if maximum is None else f" in [{minimum}, {maximum}]"
     parse.__name__ = "integer"
+    return parse
+
+
+def path_argument(kind: str) -> Callable[[str], Path]:
+    """An argparse type: a path that is not empty (``Path("")`` would be the working directory)."""
+
+    def parse(text: str) -> Path:
+        if not text.strip():
+            raise argparse.ArgumentTypeError(f"expected {kind}, got {text!r}")
+        return Path(text)
+
+    parse.__name__ = "path"
+    return parse
+
+
+def input_file(kind: str) -> Callable[[str], Path]:
+    """An argparse type: an existing file that is not a directory."""
+
+    def parse(text: str) -> Path:
+        path = path_argument(kind)(text)
+        if not path.exists():
+            raise argparse.ArgumentTypeError(f"expected an existing {kind}, got {text!r} (no such file)")
+        if path.is_dir():
+            raise argparse.ArgumentTypeError(f"expected {kind}, got {text!r} (a directory)")
+        return path
+
+    parse.__name__ = "file"
+    return parse
+
+
+def input_directory(kind: str) -> Callable[[str], Path]:
+    """An argparse type: an existing directory."""
+
+    def parse(text: str) -> Path:
+        path = path_argument(kind)(text)
+        if not path.is_dir():
+            what = "not a directory" if path.exists() else "no such directory"
+            raise argparse.ArgumentTypeError(f"expected {kind}, got {text!r} ({what})")
+        return path
+
+    parse.__name__ = "directory"
+    return parse
+
+
+def output_file(kind: str, suffixes: tuple[str, ...] = ()) -> Callable[[str], Path]:
+    """An argparse type: a file to write, not a directory, with a suffix of ``suffixes`` (if given), in a
+    directory where files can be created (tried now, so a read-only place is refused before any work)."""
+
+    def parse(text: str) -> Path:
+        path = path_argument(kind)(text)
+        if suffixes and path.suffix.lower() not in suffixes:
+            raise argparse.ArgumentTypeError(f"expected {kind} ending {' or '.join(suffixes)}, got {text!r}")
+        if path.is_dir():
+            raise argparse.ArgumentTypeError(f"expected {kind}, got {text!r} (a directory)")
+        _writable_place(path.parent, kind, text)
+        return path
+
+    parse.__name__ = "file"
+    return parse
+
+
+def output_directory(kind: str) -> Callable[[str], Path]:
+    """An argparse type: a directory to create or fill, not an existing file, under a writable directory."""
+
+    def parse(text: str) -> Path:
+        path = path_argument(kind)(text)
+        if path.exists() and not path.is_dir():
+            raise argparse.ArgumentTypeError(f"expected {kind}, got {text!r} (an existing file)")
+        _writable_place(path if path.is_dir() else path.parent, kind, text)
+        return path
+
+    parse.__name__ = "directory"
+    return parse
+
+
+def _writable_place(folder: Path, kind: str, text: str) -> None:
+    """Refuse ``folder`` (or, for one still to be made, its nearest existing ancestor) unless a file can be
+    created in it: a temporary file made and removed at once, the one test that also holds for root."""
+    existing = folder if str(folder) else Path(".")
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise argparse.ArgumentTypeError(f"expected {kind}, got {text!r} ({existing} is a file, not a directory)")
+    try:
+        with tempfile.TemporaryFile(dir=existing):
+            pass
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise argparse.ArgumentTypeError(f"expected {kind} in a writable place, got {text!r} (cannot create a file "
+                                         f"in {existing}: {reason})") from None
+
+
+def nonblank(kind: str) -> Callable[[str], str]:
+    """An argparse type: a word that is not empty or only spaces (an empty name would mean "all" or "none")."""
+
+    def parse(text: str) -> str:
+        if not text.strip():
+            raise argparse.ArgumentTypeError(f"expected {kind}, got {text!r}")
+        return text
+
+    parse.__name__ = "text"
     return parse

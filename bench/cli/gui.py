@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from bench.campaign.runner import station_history
-from bench.cli.arguments import number
+from bench.campaign.runner import load_procedure, station_history
+from bench.cli.arguments import input_file, number
 from bench.station import DEFAULT_STATION, load_station
 
 
@@ -15,8 +14,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                                    description="The operator's GUI: station, live data, procedures, history. "
                                                "A simulated station is built in-process; a station served by "
                                                "`bench sim serve` or hardware is reached through its file.")
-    parser.add_argument("--station", type=Path, default=DEFAULT_STATION, help="station file")
-    parser.add_argument("--sim-unit", type=Path, help="simulated unit definition (overrides a simulated station's)")
+    parser.add_argument("--station", type=input_file("a station file (TOML)"), default=DEFAULT_STATION, help="station file")
+    parser.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"), help="simulated unit definition (overrides a simulated station's)")
     parser.add_argument("--history", default=None, metavar="PATH|URL",
                         help="campaign history: an SQLite file or a database URL (sqlite:///…, postgresql+psycopg://…); "
                              "default: the station file's [station] history, else its lab's, else reports/history.sqlite")
@@ -29,6 +28,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     station = load_station(args.station)  # a bad station file is a ConfigError (exit 2) before any window opens
+    load_procedure(args.procedure)  # and so is a procedure that does not exist
     history = args.history if args.history is not None else station_history(station)
     from bench.gui.app import run_gui  # Qt is loaded only for this command
     from bench.gui.window import GuiSettings

@@ -1,12 +1,14 @@
 """``bench`` entry point: dispatches to the sub-command modules, turns bad input into exit 2.
 
 Every front-end error has one form, ``bench: error: …`` on stderr with exit status 2: bad options
-(argparse), bad files and parameters (ConfigError), and a port or bus that cannot be opened.
+(argparse, without its usage block), bad files and parameters (ConfigError), a path the system refuses
+(the path and the cause), and a port or bus that cannot be opened.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import logging
 import os
@@ -52,14 +54,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     # noise on a station served by `bench sim serve`
     logging.getLogger("can.interfaces.socketcand.socketcand").setLevel(logging.ERROR)
     argv = sys.argv[1:] if argv is None else list(argv)
-    parser = build_parser(argv)
-    args = parser.parse_args(argv)
     try:
+        args = build_parser(argv).parse_args(argv)
         return int(args.run(args))
     except BrokenPipeError:  # `bench … | head`: the reader has what it wanted
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
         return 0
-    except (BenchError, can.CanError, OSError) as exc:
+    except OSError as exc:
+        return fail(os_error_text(exc))
+    except (BenchError, can.CanError) as exc:
         return fail(error_text(exc))
     except KeyboardInterrupt:
         print("bench: interrupted", file=sys.stderr)
@@ -67,6 +70,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:  # a bug or an unforeseen fault: one line for the user, the trace kept in a file
         print(f"bench: error: {type(exc).__name__}: {exc} (details in {_keep_trace(exc)})", file=sys.stderr)
         return 2
+
+
+def os_error_text(exc: OSError) -> str:
+    """An OS error with the path it concerns first and its cause in words (``[Errno N]`` once at most)."""
+    if exc.filename is None or exc.strerror is None:
+        return error_text(exc)
+    other = f" -> {exc.filename2}" if exc.filename2 else ""
+    name = errno.errorcode.get(exc.errno or 0, "")
+    return f"{exc.filename}{other}: {exc.strerror.lower()}{f' ({name})' if name else ''}"
 
 
 def _keep_trace(exc: BaseException) -> Path:

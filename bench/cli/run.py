@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 import can
 
+from bench.cli.arguments import fail, input_directory, input_file, output_directory
 from bench.campaign.runner import EXIT_UNFINISHED, HISTORY, run_campaign
 from bench.station.diagnose import can_open_failure
 from bench.engine.events import Event, LogLine, Progress, StateChanged
@@ -24,12 +24,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                                                "could not finish (the record is kept; --resume DIR goes on).")
     parser.add_argument("procedure", help="procedure name (procedures/NAME.py) or a script path; "
                                           "`bench procedures` lists them with their parameters")
-    parser.add_argument("--station", type=Path, help=f"station file (default {DEFAULT_STATION.relative_to(REPO_ROOT)};"
+    parser.add_argument("--station", type=input_file("a station file (TOML)"), help=f"station file (default {DEFAULT_STATION.relative_to(REPO_ROOT)};"
                         " on --resume the station the campaign started with)")
-    parser.add_argument("--sim-unit", type=Path, help="simulated unit definition (overrides a simulated station's)")
+    parser.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"), help="simulated unit definition (overrides a simulated station's)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="a procedure parameter")
-    parser.add_argument("--out", type=Path, help="record directory (default reports/<serial>/<campaign id>)")
-    parser.add_argument("--resume", type=Path, metavar="DIR", help="continue the interrupted campaign in DIR")
+    parser.add_argument("--out", type=output_directory("a record directory"), help="record directory (default reports/<serial>/<campaign id>)")
+    parser.add_argument("--resume", type=input_directory("a campaign record directory"), metavar="DIR", help="continue the interrupted campaign in DIR")
     parser.add_argument("--history", default=None, metavar="PATH|URL",
                         help="campaign history: an SQLite file or a database URL (sqlite:///…, "
                              "postgresql+psycopg://…); "
@@ -46,11 +46,10 @@ def run(args: argparse.Namespace) -> int:
         outcome = run_campaign(args.procedure, args.station, sim_unit=args.sim_unit, assignments=args.param,
                                out=args.out, resume=args.resume, subscribers=[ProgressPrinter(sys.stderr)],
                                history=args.history, operator=args.operator)
-    except can.CanError as exc:
-        print(f"\nbench run: could not start: {can_open_failure(_station_for(args), exc)}", file=sys.stderr)
-        return EXIT_UNFINISHED
-    except (UnitError, TurntableFault, OSError) as exc:
-        print(f"\nbench run: could not start: {exc}", file=sys.stderr)
+    except can.CanError as exc:  # one line, as `bench table status` says it: the interface and the likely cause
+        return fail(can_open_failure(_station_for(args), exc))
+    except (UnitError, TurntableFault) as exc:
+        print(f"bench run: could not start: {exc}", file=sys.stderr)
         return EXIT_UNFINISHED
     if outcome.warning:
         print(f"\nbench run: warning: {outcome.warning}", file=sys.stderr)

@@ -12,11 +12,10 @@ import argparse
 import json
 import math
 import sys
-from pathlib import Path
 
 import can
 
-from bench.cli.arguments import fail, number
+from bench.cli.arguments import fail, input_file, number, output_file
 from bench.station.diagnose import can_open_failure
 from bench.config import ConfigError
 from bench.station import AXIS_NAMES, DEFAULT_STATION, load_station
@@ -29,10 +28,10 @@ def add_parser(subparsers) -> None:
                                    description="Drive the 3-axis turntable of a station (angles in degrees).")
     actions = parser.add_subparsers(dest="action", required=True, metavar="ACTION")
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("--station", type=Path, default=DEFAULT_STATION,
+    common.add_argument("--station", type=input_file("a station file (TOML)"), default=DEFAULT_STATION,
                         help="station file (default: the ideal simulated station)")
     common.add_argument("--json", action="store_true", help="print one JSON object")
-    common.add_argument("--can-log", type=Path, default=None,
+    common.add_argument("--can-log", type=output_file("a CAN log file", (".asc", ".blf")), default=None,
                         help="CAN log file, .asc or .blf (default: reports/can/<station>-<time>.asc)")
     actions.add_parser("status", parents=[common], help="actual angles, rates and drive states")
     move = actions.add_parser("move", parents=[common], help="move to angles and wait until settled")

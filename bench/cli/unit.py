@@ -13,10 +13,9 @@ import dataclasses
 import math
 from contextlib import ExitStack
 from dataclasses import asdict
-from pathlib import Path
 from typing import Any, TextIO
 
-from bench.cli.arguments import integer, number
+from bench.cli.arguments import input_file, integer, nonblank, number, output_file
 from bench.config import ConfigError
 from bench.sgunit import calfile
 from bench.sgunit.driver import UnitDriver
@@ -27,6 +26,11 @@ from bench.units.config import PowerConfig
 from bench.units.nmea_driver import NmeaUnitDriver, RateOfTurnMessage
 from bench.units.registry import capabilities, open_unit
 
+MAX_STREAM_S = 7 * 86400.0
+"""The longest stream asked for, unit seconds: a week of 100 Hz rows is 60 million; beyond, a typo."""
+RATE = integer(0, 65535)
+"""An output rate, Hz: what SET_OUTPUT's u16 fields carry (docs/sg-protocol.md); the unit refuses more."""
+
 CSV_COLUMNS = ("kind", "time_s", "heading_deg", "pitch_deg", "roll_deg", "q0", "q1", "q2", "q3", "stage", "flags",
                "latitude_deg", "period_us", "dtheta_x_rad", "dtheta_y_rad", "dtheta_z_rad", "dv_x_mps", "dv_y_mps",
                "dv_z_mps", "temperature_c", "text", "rate_of_turn_deg_min")
@@ -36,26 +40,26 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("unit", help="identity, data stream and calibration of the SG unit")
     actions = parser.add_subparsers(dest="action", required=True, metavar="ACTION")
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("--station", type=Path, help="station file: the unit's port and baud rate ([unit])")
-    common.add_argument("--port", help="pyserial URL or device path (overrides the station's)")
-    common.add_argument("--baudrate", type=integer(1), help="baud rate (overrides the station's; default 921600)")
-    common.add_argument("--record", type=Path, help="record every byte received to this file (.sgraw)")
-    common.add_argument("--sim-unit", type=Path, help="simulated unit definition (overrides a simulated station's)")
+    common.add_argument("--station", type=input_file("a station file (TOML)"), help="station file: the unit's port and baud rate ([unit])")
+    common.add_argument("--port", type=nonblank("a pyserial URL or device path"), help="pyserial URL or device path (overrides the station's)")
+    common.add_argument("--baudrate", type=integer(50, 12_000_000), help="baud rate (overrides the station's; default 921600)")
+    common.add_argument("--record", type=output_file("a raw-byte record file"), help="record every byte received to this file (.sgraw)")
+    common.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"), help="simulated unit definition (overrides a simulated station's)")
     common.add_argument("--json", action="store_true", help="machine-readable output")
     actions.add_parser("info", parents=[common], help="identity and stored coefficients")
     stream = actions.add_parser("stream", parents=[common], help="stream for --seconds of unit time")
-    stream.add_argument("--seconds", type=number(above=0.0, unit="s"), required=True, help="unit seconds to stream")
-    stream.add_argument("--csv", type=Path, help="write every message to this CSV file (NMEA rows carry the unit "
+    stream.add_argument("--seconds", type=number(above=0.0, maximum=MAX_STREAM_S, unit="s"), required=True, help="unit seconds to stream")
+    stream.add_argument("--csv", type=output_file("a CSV file"), help="write every message to this CSV file (NMEA rows carry the unit "
                                                  "time of the last binary frame before them)")
-    stream.add_argument("--print-every", type=number(minimum=0.0, unit="s"), default=1.0, metavar="S",
+    stream.add_argument("--print-every", type=number(minimum=0.0, maximum=MAX_STREAM_S, unit="s"), default=1.0, metavar="S",
                         help="text mode: print the latest attitude and raw rates every S unit seconds (0: every "
                              "message)")
-    stream.add_argument("--attitude-rate", type=integer(0), help="set the attitude output rate first, Hz "
+    stream.add_argument("--attitude-rate", type=RATE, help="set the attitude output rate first, Hz "
                         "(outputs not named keep the rate the unit sends them at now)")
-    stream.add_argument("--raw-rate", type=integer(0), help="set the raw-data output rate first, Hz")
-    stream.add_argument("--nmea-rate", type=integer(0), help="set the NMEA output rate first, Hz")
+    stream.add_argument("--raw-rate", type=RATE, help="set the raw-data output rate first, Hz")
+    stream.add_argument("--nmea-rate", type=RATE, help="set the NMEA output rate first, Hz")
     cal = actions.add_parser("calibration", parents=[common], help="read, write and store coefficients")
-    cal.add_argument("--write", type=Path, help="coefficient file (.json or .toml) to write to the unit")
+    cal.add_argument("--write", type=input_file("a coefficient file (.json or .toml)"), help="coefficient file (.json or .toml) to write to the unit")
     cal.add_argument("--store", action="store_true", help="store the coefficients in the unit's memory")
     parser.set_defaults(run=run)
 

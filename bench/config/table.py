@@ -20,16 +20,32 @@ _MISSING: Any = object()
 
 
 def load_toml(path: str | Path) -> "Table":
-    """Parse ``path``; a missing file or a syntax error becomes a :class:`ConfigError`."""
+    """Parse ``path``; a missing, unreadable or binary file or a syntax error becomes a :class:`ConfigError`."""
     path = Path(path)
+    text = read_text(path, "TOML")
     try:
-        with path.open("rb") as handle:
-            data = tomllib.load(handle)
-    except FileNotFoundError:
-        raise ConfigError(path, "", "an existing TOML file") from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(path, "", f"valid TOML ({exc})") from None
     return Table(data, path)
+
+
+def read_text(path: str | Path, kind: str) -> str:
+    """A definition file's UTF-8 text; what stops it being read (an empty name, a directory, no permission,
+    binary content) is a :class:`ConfigError` naming the file and the operation, never an ``OSError``."""
+    if str(path).strip() in ("", "."):
+        raise ConfigError("command line", "", f"a {kind} file name", str(path))
+    path = Path(path)
+    try:
+        return path.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise ConfigError(path, "", f"an existing {kind} file") from None
+    except IsADirectoryError:
+        raise ConfigError(path, "", f"a {kind} file, not a directory") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(path, "", f"a {kind} text file in UTF-8 (byte {exc.start} is not: a binary file?)") from None
+    except OSError as exc:
+        raise ConfigError(path, "", f"a {kind} file it can read (reading it failed: {exc.strerror})") from None
 
 
 class Table:

@@ -10,7 +10,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from bench.config import ConfigError, Table, load_toml
+from bench.config import ConfigError, Table, load_toml, read_text
 from bench.sgunit.messages import Calibration, TriadCalibration
 
 _BIAS_KEY = {"gyro": "bias_deg_h", "accel": "bias_ug"}
@@ -32,9 +32,7 @@ def load(path: str | Path) -> Calibration:
         root = load_toml(path)
     else:
         try:
-            data = json.loads(path.read_text())
-        except FileNotFoundError:
-            raise ConfigError(path, "", "an existing calibration file") from None
+            data = json.loads(read_text(path, "calibration (JSON)"))
         except json.JSONDecodeError as exc:
             raise ConfigError(path, "", f"valid JSON ({exc})") from None
         return from_dict(data, path)

@@ -23,7 +23,8 @@ _CAUSES = {
 
 def can_open_failure(station: Station, exc: BaseException) -> str:
     """One sentence: which bus and channel could not open, why (as far as the error tells), the raw error."""
-    cause = _CAUSES.get(getattr(exc, "errno", None) or 0, "")
+    code = getattr(exc, "errno", None) or getattr(exc.__cause__, "errno", None) or 0  # the OS error under a CanError
+    cause = _CAUSES.get(code, "")
     if not cause and isinstance(exc, (ImportError, ModuleNotFoundError)):
         cause = "the interface's driver library is not installed"
     cause = cause.format(channel=station.can.channel, bitrate=station.can.bitrate)

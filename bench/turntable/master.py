@@ -17,8 +17,10 @@ import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+import can
 import canopen
 
+from bench.errors import error_text
 from bench.station import Station
 from bench.turntable import cia402 as c
 from bench.turntable.axis import Axis
@@ -94,6 +96,9 @@ class Master:
             self.axes[config.name] = Axis(config, node, self)
         try:
             self.network.connect(**(bus_kwargs or station.can.bus_kwargs()))
+        except OSError as exc:  # the kernel refused the interface (no SocketCAN, no such device): a CAN error to
+            self.recorder.stop()  # every front end, which names the interface and the likely cause (diagnose)
+            raise can.CanInitializationError(error_text(exc)) from exc
         except Exception:
             self.recorder.stop()
             raise
