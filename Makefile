@@ -16,7 +16,7 @@ $(BIN)/bench: pyproject.toml
 setup: $(BIN)/bench
 
 demo: setup  # a FAIL verdict (exit 1) is a finished campaign too; only an unfinished one (2) fails make
-	$(BIN)/bench run acceptance || [ $$? -eq 1 ]
+	$(BIN)/bench run acceptance --operator "Demo Operator (make demo)" || [ $$? -eq 1 ]
 
 test: setup  # a test that failed is run once more, alone: a real failure fails twice (timing under load: see README)
 	$(BIN)/python -m pytest -n 2 -q || $(BIN)/python -m pytest -p no:xdist -q --lf

@@ -3,7 +3,8 @@
 An approval is one appended line of the record's ``approvals.jsonl``; the signed revision
 (``report-r2.html`` / ``.pdf``, then r3 …) is rendered from the record like the first and names the
 revision it replaces with that revision's digests. No revision is ever written over: an approval
-of the latest revision makes the next one. A record without its operator is not approved.
+of the latest revision makes the next one. A record without its operator or its lab is not approved: what
+the report's "Before this report is signed" box asks for is there in every signed revision.
 """
 
 from __future__ import annotations
@@ -49,10 +50,13 @@ def approve(record_dir: Path, by: str, role: str, at: dt.datetime | None = None)
     for name, value in (("--by", by), ("--role", role)):
         if not value.strip():
             raise ConfigError("command line", name, "a name", value)
-    operator = str(read_json(record_dir / SNAPSHOT).get("operator") or "").strip()
-    if not operator:
+    snapshot = read_json(record_dir / SNAPSHOT)
+    if not str(snapshot.get("operator") or "").strip():
         raise ConfigError(record_dir / SNAPSHOT, "operator", "the operator recorded at the start (bench run --operator "
                           "NAME, or the GUI's operator field): a report that does not say who measured is not signed")
+    if not snapshot.get("lab"):
+        raise ConfigError(record_dir / SNAPSHOT, "lab", "the lab file its station named at the start ([station] lab, "
+                          "fixtures/labs/README.md): a report that does not say which laboratory measured is not signed")
     latest = revisions(record_dir)
     if latest == 0:
         raise ConfigError(record_dir, "report.pdf", "a rendered report to approve (bench report DIR first)")

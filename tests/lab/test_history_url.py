@@ -12,7 +12,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def _station(tmp_path: Path, header: str, lab: str | None = None) -> Path:
-    text = (ROOT / "fixtures" / "stations" / "sim.toml").read_text().replace('name = "sim"', f'name = "sim"\n{header}')
+    text = (ROOT / "fixtures" / "stations" / "sim.toml").read_text().replace('lab = "fixtures/labs/sim-lab.toml"\n', "")
+    text = text.replace('name = "sim"', f'name = "sim"\n{header}')
     station = tmp_path / "station.toml"
     station.write_text(text)
     if lab is not None:

@@ -26,7 +26,7 @@ def test_the_shipped_lab_file_reads_and_sim_kpa5_names_it():
     station = load_station(ROOT / "fixtures" / "stations" / "sim-kpa5.toml")
     assert station.lab.resolve() == SIM_LAB.resolve()  # relative to the repository, as every path of a station
     assert lab_of(station.source, station.lab).name == lab.name
-    assert load_station(ROOT / "fixtures" / "stations" / "sim.toml").lab is None
+    assert load_station(ROOT / "fixtures" / "stations" / "sim.toml").lab.resolve() == SIM_LAB.resolve()  # quick start
 
 
 def _lab(tmp_path: Path, text: str) -> Path:
@@ -57,7 +57,7 @@ def test_a_bad_lab_file_names_the_file_the_key_and_what_was_expected(tmp_path, t
 def test_a_station_naming_a_missing_lab_file_names_the_station_and_its_key(tmp_path):
     station = tmp_path / "station.toml"
     station.write_text((ROOT / "fixtures" / "stations" / "sim.toml").read_text().replace(
-        'name = "sim"', 'name = "sim"\nlab = "labs/nowhere.toml"'))
+        'lab = "fixtures/labs/sim-lab.toml"', 'lab = "labs/nowhere.toml"'))
     loaded = load_station(station)
     assert loaded.lab == ROOT / "labs" / "nowhere.toml"  # relative to the repository root
     with pytest.raises(ConfigError, match="station.lab: expected a lab file") as caught:

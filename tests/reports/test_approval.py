@@ -11,11 +11,13 @@ from pathlib import Path
 import pytest
 
 from bench.config import ConfigError
+from bench.lab import load_lab
 from bench.reports import render_report
 from bench.reports.approval import approve, revisions
 from test_report import SNAPSHOT, _record, _results
 
-SIGNABLE = {**SNAPSHOT, "operator": "O. Perator"}
+LAB = load_lab(Path(__file__).resolve().parents[2] / "fixtures" / "labs" / "sim-lab.toml").to_dict()
+SIGNABLE = {**SNAPSHOT, "operator": "O. Perator", "lab": LAB}
 
 
 def _sha(path: Path) -> str:
@@ -75,3 +77,21 @@ def test_a_report_without_its_operator_is_not_approved(tmp_path: Path) -> None:
     assert done.returncode == 2
     assert "snapshot.json: operator: expected the operator recorded at the start" in done.stderr
     assert not (record / "approvals.jsonl").exists() and not (record / "report-r2.pdf").exists()
+
+
+def test_a_report_without_its_lab_is_not_approved(tmp_path: Path) -> None:
+    record = _record(tmp_path, _results(static=False), {**SNAPSHOT, "operator": "O. Perator"})
+    render_report(record)
+    with pytest.raises(ConfigError, match="lab: expected the lab file its station named"):
+        approve(record, "A. Quality", "quality manager")
+    assert not (record / "approvals.jsonl").exists() and not (record / "report-r2.pdf").exists()
+
+
+def test_the_signed_revision_has_no_before_signing_box(tmp_path: Path) -> None:
+    lab = {**LAB, "certificate": {**LAB["certificate"], "due": "2026-12-20"}}  # due within 30 days: flagged in r1
+    record = _record(tmp_path, _results(static=False), {**SIGNABLE, "lab": lab})
+    first = render_report(record)[0].read_text(encoding="utf-8")
+    assert "Before this report is signed" in first
+    signed = approve(record, "A. Quality", "quality manager")[0].read_text(encoding="utf-8")
+    assert "Before this report is signed" not in signed and "A. Quality" in signed
+    assert "SIM-TT-0001 is due on 2026-12-20" in signed  # still stated, beside the certificate
