@@ -124,8 +124,9 @@ def _nmea_info(driver: NmeaUnitDriver, args: argparse.Namespace) -> int:
               f"{c.heading_sentence}{'' if c.attitude_sentence == 'none' else ' + ' + c.attitude_sentence}"
               f"{' + ROT' if c.rate_of_turn else ''}")
         print(f"line       {line['sentences']} sentences in {LISTEN_S:g} s ({line['cycles']} cycles), "
-              f"{line['checksum_errors']} checksum errors, {line['undecodable']} undecodable, "
-              f"{line['not_valid']} not valid")
+              f"{line['checksum_errors']} checksum errors, {line['overlong']} overlong (not used), "
+              f"{line['undecodable']} undecodable, {line['not_valid']} not valid")
+        print(f"sends      {', '.join(f'{name} x{n}' for name, n in sorted(line['seen'].items())) or 'nothing'}")
         print(f"can        {', '.join(sorted(driver.capabilities)) or 'heading only'}; no calibration (no raw data)")
     return 0
 
@@ -232,7 +233,7 @@ def _stream(driver: UnitDriver, args: argparse.Namespace) -> int:
         s = driver.stats
         print(f"{sum(counts.values())} messages ({counts['attitude']} attitude, {counts.get('rot', 0)} rate of turn, "
               f"{counts['nmea']} NMEA) in {args.seconds:g} unit s; sentences {s.sentences}, checksum errors "
-              f"{s.checksum_errors}, undecodable {s.undecodable}, not valid {s.not_valid}")
+              f"{s.checksum_errors}, overlong {s.overlong}, undecodable {s.undecodable}, not valid {s.not_valid}")
     else:
         s = driver.stats
         print(f"{sum(counts.values())} messages ({counts['attitude']} attitude, {counts['raw']} raw, "

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Callable
 
 from bench.sgunit.errors import UnitError, UnitSilent
 
@@ -30,6 +31,8 @@ class DataClock:
         self._last_update = time.monotonic()
         self._failure: UnitError | None = None
         self._targets: list[int] = []
+        self.explain_silence: Callable[[], str] = lambda: ""
+        """The driver's reason why no time stamps come ("" if it knows none): said instead of the bare silence."""
 
     def update(self, time_us: int) -> None:
         with self._cond:
@@ -88,6 +91,9 @@ class DataClock:
             raise self._failure
         silent = time.monotonic() - self._last_update
         if silent > self.watchdog_s:
+            reason = self.explain_silence()
+            if reason:
+                raise UnitSilent(reason)
             now = "none yet" if self._now_us is None else f"{self._now_us * 1e-6:.3f} s"
             raise UnitSilent(f"no unit time stamps for {silent:.1f} s of wall time while waiting for unit "
                              f"time {target_s:.3f} s (unit time: {now})")

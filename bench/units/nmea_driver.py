@@ -14,7 +14,10 @@ campaign code needs no change: each output cycle becomes one :class:`Attitude` m
   reception shows to be missing (hardware, 1x real time), minus nothing for latency: the time stamp is
   the reception time less ``latency_ms``, the line's stated latency, on the cycle grid.
 * Checksums are required; a sentence with a wrong or missing one is counted in ``stats`` and never
-  used, as is one whose fields do not decode. Every byte received is recorded (``record_to``).
+  used, as is one whose fields do not decode, and one longer than IEC 61162-1's 82 characters (counted
+  as overlong: receivers' proprietary sentences often are). Every byte received is recorded (``record_to``).
+* What the device sends is counted by address (``stats.seen``): a device that sends none of the
+  configured sentences is named with what it does send when a wait for unit time runs out.
 * ``restart()`` power-cycles through the configured power source and waits for the output to return: the
   first cycle received after the earliest power-on the source names, and after a silence
   (``POWER_ON_GAP``), is the power-on's first (stale cycles still in the line's buffers come in one
@@ -25,7 +28,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pynmea2
@@ -39,7 +42,7 @@ from bench.sgunit.messages import Attitude, Identity, NmeaSentence, Stage, Statu
 from bench.units.capabilities import Capability, MissingCapability
 from bench.units.config import NmeaConfig
 from bench.units.nmea_sentences import (
-    MAX_SENTENCE, Heading, PitchRoll, RateOfTurn, checksum_ok, decode, sentence_kind,
+    MAX_LINE, MAX_SENTENCE, Heading, PitchRoll, RateOfTurn, address, checksum_ok, decode, sentence_kind,
 )
 from bench.power import PowerCycle, PowerSource
 
@@ -67,7 +70,9 @@ class NmeaStats:
     sentences: int = 0
     """Checksum-valid sentences."""
     checksum_errors: int = 0
-    """Lines refused: wrong or missing checksum, or too long."""
+    """Lines refused: wrong or missing checksum."""
+    overlong: int = 0
+    """Sentences longer than 82 characters (good checksum, or too long to check): counted, not used."""
     undecodable: int = 0
     """Checksum-valid sentences of a known kind whose fields did not decode (not used)."""
     ignored: int = 0
@@ -77,6 +82,8 @@ class NmeaStats:
     """Cycles a reception gap showed to be missing (``reception`` data time)."""
     not_valid: int = 0
     """Cycles whose heading was not valid (THS mode other than A, empty field)."""
+    seen: dict[str, int] = field(default_factory=dict)
+    """Checksum-valid sentences by address (``GPGGA``: 12), overlong ones included: what the device sends."""
 
 
 @dataclass(slots=True)
@@ -123,6 +130,7 @@ class NmeaUnitDriver(SerialLink):
         """Data time of the first cycle after the last power-on by this session (None: none yet)."""
         self._powered_off = False
         self._last_sentence = time.monotonic()
+        self.clock.explain_silence = self.why_no_unit_time
 
     # -- lifecycle -----------------------------------------------------------------
     reader_name = "nmea-reader"
@@ -228,12 +236,15 @@ class NmeaUnitDriver(SerialLink):
             if byte == 0x0A:
                 self._line_done(bytes(self._line).rstrip(b"\r"))
                 self._line.clear()
-            elif len(self._line) <= MAX_SENTENCE:
+            elif len(self._line) <= MAX_LINE:
                 self._line.append(byte)
-            # a longer line is no sentence: its bytes are dropped until the next LF, and it fails below
+            # a longer line is no sentence: its bytes are dropped until the next LF, and it is counted below
 
     def _line_done(self, raw: bytes) -> None:
         if not raw:
+            return
+        if len(raw) > MAX_LINE:
+            self.stats.overlong += 1
             return
         try:
             line = raw.decode("ascii")
@@ -245,8 +256,13 @@ class NmeaUnitDriver(SerialLink):
             self.stats.checksum_errors += 1
             return
         line = line[start:]
-        self.stats.sentences += 1
+        name = address(line)
+        self.stats.seen[name] = self.stats.seen.get(name, 0) + 1
         self._last_sentence = time.monotonic()
+        if len(line) + 2 > MAX_SENTENCE:  # CR LF included
+            self.stats.overlong += 1
+            return
+        self.stats.sentences += 1
         self._publish(NmeaSentence(line))
         kind = sentence_kind(line)
         if not kind:
@@ -273,6 +289,18 @@ class NmeaUnitDriver(SerialLink):
             self._cycle(heading, content)
         elif isinstance(content, RateOfTurn):
             self._publish(RateOfTurnMessage(self._time_us(), content.rate_deg_min, content.valid))
+
+    def why_no_unit_time(self) -> str:
+        """Why no cycle comes, when sentences do: the configured ones named with what the device sends."""
+        c, seen = self.config, self.stats.seen
+        configured = [c.heading_sentence] + ([] if c.attitude_sentence == "none" else [c.attitude_sentence])
+        if self.stats.cycles or not seen:
+            return ""
+        sent = ", ".join(f"{name} x{count}" for name, count in sorted(seen.items(), key=lambda kv: -kv[1]))
+        keys = "unit.heading_sentence" + ("" if c.attitude_sentence == "none" else " and unit.attitude_sentence")
+        return (f"the NMEA device on {self.url} sends none of the configured sentences ({' or '.join(configured)}, "
+                f"station keys {keys}): it sends {sent}. Set the device to send {configured[0]}, or the station "
+                f"file to a sentence it sends (docs/units.md)")
 
     def _time_us(self) -> int:
         return round(self.stats.cycles * 1e6 / self.config.rate_hz)

@@ -17,7 +17,11 @@ from operator import xor
 import pynmea2
 
 MAX_SENTENCE = 82
-"""Characters of one sentence at most, '$' and CR LF included."""
+"""Characters of one sentence at most, '$' and CR LF included (IEC 61162-1). Receivers' proprietary
+sentences are often longer: such a sentence with a good checksum is counted as overlong and not used,
+never as a checksum error (which would send a lab looking for a bad cable)."""
+MAX_LINE = 1024
+"""Bytes of one line kept to check its checksum; a longer line is counted as overlong unchecked."""
 
 _LINE = re.compile(r"[$!](?P<body>(?P<address>[A-Z0-9]{2,10}),?[\x20-\x7e]*?)\*(?P<sum>[0-9A-Fa-f]{2})")
 
@@ -85,11 +89,17 @@ class RateOfTurn:
 
 
 def checksum_ok(line: str) -> bool:
-    """``line`` (no CR LF) is a sentence with a checksum, and the checksum matches."""
+    """``line`` (no CR LF) is a sentence with a checksum, and the checksum matches (whatever its length)."""
     match = _LINE.fullmatch(line)
-    if match is None or len(line) + 2 > MAX_SENTENCE:
+    if match is None:
         return False
     return reduce(xor, match["body"].encode("ascii"), 0) == int(match["sum"], 16)
+
+
+def address(line: str) -> str:
+    """The address field of a checksum-valid sentence (``GPGGA``, ``PASHR``, ``PTNL``), what a device is named by."""
+    match = _LINE.fullmatch(line)
+    return match["address"] if match else ""
 
 
 def sentence_kind(line: str) -> str:
