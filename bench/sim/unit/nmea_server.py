@@ -71,7 +71,7 @@ class NmeaSerialServer(SerialServer):
             self.resume()
         super()._service(timeout)
 
-    def _handle(self, sequence: int | None, message: Message) -> None:
+    def _handle(self, client: int, sequence: int | None, message: Message) -> None:
         """A talk-only unit: what the bench sends is ignored."""
 
     def _encode_block(self, messages: list[Attitude | RawData]) -> bytes:

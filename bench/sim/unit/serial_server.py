@@ -14,6 +14,10 @@ output blocks and paces the stream:
 
 An output configuration that needs more than 90 % of baud/10 bytes/s is refused
 (NAK LINE_CAPACITY) in every mode, as a real unit at that baud rate must refuse it.
+
+On a socket every bench connected is served at once: each receives the output stream, and a reply
+(ACK, NAK, identity, coefficients) goes only to the client whose command it answers, each client's
+bytes parsed on their own.
 """
 
 from __future__ import annotations
@@ -52,7 +56,8 @@ class ServerStats:
 
 
 class _PtyLink:
-    """The master side of a pseudo-terminal; the slave stays open here so the pty outlives the bench."""
+    """The master side of a pseudo-terminal; the slave stays open here so the pty outlives the bench.
+    One line, so one client (``0``): whoever has the slave open reads what is written."""
 
     def __init__(self) -> None:
         self.master, self.slave = os.openpty()
@@ -60,19 +65,23 @@ class _PtyLink:
         os.set_blocking(self.master, False)
         self.url = os.ttyname(self.slave)
 
-    def read_fd(self) -> int:
-        return self.master
+    def read_fds(self) -> list[int]:
+        return [self.master]
 
-    def write_fd(self) -> int | None:
-        return self.master
-
-    def read(self) -> bytes:
+    def read(self, fd: int) -> list[tuple[int, bytes]]:
         try:
-            return os.read(self.master, 65536)
+            data = os.read(self.master, 65536)
         except (BlockingIOError, InterruptedError):
-            return b""
+            return []
+        return [(0, data)] if data else []
 
-    def write_some(self, data: bytes | memoryview) -> int:
+    def clients(self, client: int | None) -> list[int]:
+        return [0]
+
+    def write_fd(self, client: int) -> int | None:
+        return self.master
+
+    def write_some(self, client: int, data: bytes | memoryview) -> int:
         try:
             return os.write(self.master, data)
         except (BlockingIOError, InterruptedError):
@@ -87,56 +96,71 @@ class _PtyLink:
 
 
 class _SocketLink:
-    """A listener on 127.0.0.1 that serves one bench connection at a time."""
+    """A listener on 127.0.0.1 serving every bench connected: each receives the unit's output stream,
+    and only the replies to its own commands (a GUI and a CLI on one served unit each get their ACKs)."""
 
     def __init__(self, port: int) -> None:
         self.listener = socket.create_server(("127.0.0.1", port))
         self.listener.setblocking(False)
         self.url = f"socket://127.0.0.1:{self.listener.getsockname()[1]}"
-        self.conn: socket.socket | None = None
+        self.conns: dict[int, socket.socket] = {}
+        self._next = 0
 
-    def read_fd(self) -> int:
-        return (self.conn or self.listener).fileno()
+    def read_fds(self) -> list[int]:
+        return [self.listener.fileno(), *(c.fileno() for c in self.conns.values())]
 
-    def write_fd(self) -> int | None:
-        return self.conn.fileno() if self.conn is not None else None
-
-    def read(self) -> bytes:
-        if self.conn is None:
-            try:
-                self.conn, _ = self.listener.accept()
-                self.conn.setblocking(False)
-            except BlockingIOError:
-                pass
-            return b""
+    def read(self, fd: int) -> list[tuple[int, bytes]]:
+        """New connections accepted, or one client's bytes (``b""``: it left)."""
+        if fd == self.listener.fileno():
+            while True:
+                try:
+                    conn, _ = self.listener.accept()
+                except BlockingIOError:
+                    return []
+                conn.setblocking(False)
+                self.conns[self._next] = conn
+                self._next += 1
+        client = next((k for k, c in self.conns.items() if c.fileno() == fd), None)
+        if client is None:
+            return []
         try:
-            data = self.conn.recv(65536)
+            data = self.conns[client].recv(65536)
         except BlockingIOError:
-            return b""
+            return []
         except OSError:
             data = b""
         if not data:
-            self._drop()
-        return data
+            self._drop(client)
+        return [(client, data)]
 
-    def write_some(self, data: bytes | memoryview) -> int:
-        if self.conn is None:
+    def clients(self, client: int | None) -> list[int]:
+        """Every client connected (``None``: the stream), or the one a reply is for, if still connected."""
+        return list(self.conns) if client is None else [client] if client in self.conns else []
+
+    def write_fd(self, client: int) -> int | None:
+        conn = self.conns.get(client)
+        return conn.fileno() if conn is not None else None
+
+    def write_some(self, client: int, data: bytes | memoryview) -> int:
+        conn = self.conns.get(client)
+        if conn is None:
             return 0
         try:
-            return self.conn.send(data)
+            return conn.send(data)
         except BlockingIOError:
             return 0
         except OSError:
-            self._drop()
+            self._drop(client)
             return 0
 
-    def _drop(self) -> None:
-        if self.conn is not None:
-            self.conn.close()
-            self.conn = None
+    def _drop(self, client: int) -> None:
+        conn = self.conns.pop(client, None)
+        if conn is not None:
+            conn.close()
 
     def close(self) -> None:
-        self._drop()
+        for client in list(self.conns):
+            self._drop(client)
         self.listener.close()
 
 
@@ -175,8 +199,10 @@ class SerialServer:
         self._stop = threading.Event()
         self._paused = threading.Event()
         self._encoder = FrameEncoder()
-        self._commands = FrameParser()
-        self._pending: list[tuple[int | None, Message]] = []
+        self._commands: dict[int, FrameParser] = {}
+        """One parser per client: a command's bytes are never joined with another client's."""
+        self._pending: list[tuple[int, int | None, Message]] = []
+        """Commands read and not yet answered: (client, sequence, message)."""
 
     @property
     def url(self) -> str:
@@ -273,70 +299,90 @@ class SerialServer:
         """Read commands for up to ``timeout`` s and answer them."""
         link = self._link
         assert link is not None
-        ready, _, _ = select.select([link.read_fd()], [], [], timeout)
-        if ready:
-            self._pending += self._commands.feed_with_sequence(link.read())
+        ready, _, _ = select.select(link.read_fds(), [], [], timeout)
+        for fd in ready:
+            self._read(fd)
         while self._pending:
-            sequence, message = self._pending.pop(0)
-            self._handle(sequence, message)
+            client, sequence, message = self._pending.pop(0)
+            self._handle(client, sequence, message)
 
-    def _send(self, data: bytes) -> None:
-        """Blocking (commands queue up meanwhile) when unthrottled; lossy when paced in real time."""
+    def _read(self, fd: int) -> None:
+        """Commands from the clients readable on ``fd``, each client's through its own parser."""
+        assert self._link is not None
+        for client, data in self._link.read(fd):
+            if not data:  # the client left: its half-read command goes with it
+                self._commands.pop(client, None)
+                continue
+            parser = self._commands.setdefault(client, FrameParser())
+            self._pending += [(client, sequence, message) for sequence, message in parser.feed_with_sequence(data)]
+
+    def _send(self, data: bytes, client: int | None = None) -> None:
+        """To every client (``None``: the unit's output) or to one (a reply). Blocking (commands queue up
+        meanwhile) when unthrottled; lossy when paced in real time."""
         link = self._link
         assert link is not None
-        view = memoryview(data)
+        targets = link.clients(client)
+        if not targets:
+            if client is None and self.speed is None:  # no bench yet: wait for one, the unit's time held
+                while not self._stop.is_set() and not link.clients(None):
+                    ready, _, _ = select.select(link.read_fds(), [], [], _POLL_S)
+                    for fd in ready:
+                        self._read(fd)
+                targets = link.clients(None)
+            else:
+                self.stats.bytes_dropped += len(data)
+                return
+        for target in targets:
+            self._send_to(target, memoryview(data))
+
+    def _send_to(self, client: int, view: memoryview) -> None:
+        link = self._link
+        assert link is not None
         while view and not self._stop.is_set():
-            wfd = link.write_fd()
-            if wfd is None:
-                if self.speed is not None:
-                    break
-                ready, _, _ = select.select([link.read_fd()], [], [], _POLL_S)
-                if ready:
-                    self._pending += self._commands.feed_with_sequence(link.read())
-                continue
-            n = link.write_some(view)
+            n = link.write_some(client, view)
             if n:
                 if self.sent is not None:
                     self.sent += view[:n]
                 self.stats.bytes_sent += n
                 view = view[n:]
                 continue
-            if self.speed is not None:
+            wfd = link.write_fd(client)  # the write may have found the peer gone
+            if self.speed is not None or wfd is None:
                 break
-            wfd = link.write_fd()  # the write may have found the peer gone
-            if wfd is not None:
-                readable, _, _ = select.select([link.read_fd()], [wfd], [], _POLL_S)
-                if readable:
-                    self._pending += self._commands.feed_with_sequence(link.read())
+            readable, _, _ = select.select(link.read_fds(), [wfd], [], _POLL_S)
+            for fd in readable:
+                self._read(fd)
         self.stats.bytes_dropped += len(view)
 
-    def _reply(self, message: Message) -> None:
-        self._send(self._encoder.encode(message)[1])
+    def _reply(self, message: Message, client: int) -> None:
+        self._send(self._encoder.encode(message)[1], client)
 
-    def _handle(self, sequence: int | None, message: Message) -> None:
+    def _handle(self, client: int, sequence: int | None, message: Message) -> None:
         if sequence is None or isinstance(message, NmeaSentence):
             return  # text on the command line is ignored
         self.stats.commands += 1
         if isinstance(message, UnknownFrame):
             known = message.msg_type in SPECS
-            self._nak(message.msg_type, sequence, NakReason.BAD_LENGTH if known else NakReason.UNKNOWN_COMMAND)
+            self._nak(client, message.msg_type, sequence,
+                      NakReason.BAD_LENGTH if known else NakReason.UNKNOWN_COMMAND)
             return
         command = message_type(message)
-        reason = self._execute(message)
+        reason = self._execute(message, client)
         if reason is None:
-            self._reply(Ack(command, sequence))
+            self._reply(Ack(command, sequence), client)
             if isinstance(message, Restart):
                 self.core.restart()
         else:
-            self._nak(command, sequence, reason)
+            self._nak(client, command, sequence, reason)
 
-    def _execute(self, message: Message) -> NakReason | None:
-        """Run one command (Restart runs after its ACK is on the line); the NAK reason if refused."""
+    def _execute(self, message: Message, client: int) -> NakReason | None:
+        """Run one command (Restart runs after its ACK is on the line); the NAK reason if refused. Its
+        answer goes to ``client`` only; a new output configuration reaches every client's stream."""
         core = self.core
         if isinstance(message, GetIdentity):
-            self._reply(core.identity())
+            self._reply(core.identity(), client)
         elif isinstance(message, ReadCalibration):
-            self._reply(core.read_calibration())
+            self._reply(core.read_calibration(), client)
         elif isinstance(message, WriteCalibration):
             try:
                 message.calibration.check()
@@ -367,6 +413,6 @@ class SerialServer:
             return NakReason.UNKNOWN_COMMAND  # a unit-to-bench message sent to the unit
         return None
 
-    def _nak(self, command: int, sequence: int, reason: NakReason) -> None:
+    def _nak(self, client: int, command: int, sequence: int, reason: NakReason) -> None:
         self.stats.naks += 1
-        self._reply(Nak(command, sequence, int(reason)))
+        self._reply(Nak(command, sequence, int(reason)), client)
