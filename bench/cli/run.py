@@ -11,7 +11,7 @@ from bench.cli.arguments import fail, input_directory, input_file, output_direct
 from bench.campaign.runner import EXIT_UNFINISHED, HISTORY, run_campaign
 from bench.station.diagnose import can_open_failure
 from bench.engine.events import Event, LogLine, Progress, StateChanged
-from bench.metrology.paper import FIGURES as PAPER_FIGURES
+from bench.cli.console import TimeLeft, header, summary_lines
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION, REPO_ROOT
 from bench.turntable import TurntableFault
@@ -45,7 +45,9 @@ def run(args: argparse.Namespace) -> int:
     try:
         outcome = run_campaign(args.procedure, args.station, sim_unit=args.sim_unit, assignments=args.param,
                                out=args.out, resume=args.resume, subscribers=[ProgressPrinter(sys.stderr)],
-                               history=args.history, operator=args.operator)
+                               history=args.history, operator=args.operator,
+                               on_open=lambda table, unit: print(header(args.procedure, table.station, unit.identity(),
+                                                                        args.operator), file=sys.stderr))
     except can.CanError as exc:  # one line, as `bench table status` says it: the interface and the likely cause
         return fail(can_open_failure(_station_for(args), exc))
     except (UnitError, TurntableFault) as exc:
@@ -66,29 +68,6 @@ def run(args: argparse.Namespace) -> int:
     return outcome.exit_code
 
 
-def summary_lines(results: dict) -> list[str]:
-    """Each measurement beside its limits and verdict; a failed one says by how much it missed."""
-    lines = []
-    calibration = results.get("calibration", {})
-    if "coefficients_after" in calibration:
-        lines.append(f"  coefficients written and stored in the unit: version "
-                     f"{calibration['coefficients_before']['version']} -> {calibration['coefficients_after']['version']}")
-    for m in results.get("measurements", ()):
-        if m.get("verdict") not in ("PASS", "FAIL"):
-            continue  # figures without a limit are in the report
-        low, high, value = m.get("low"), m.get("high"), m["value"]
-        limits = " ".join(part for part in (f">= {low:g}" if low is not None else "",
-                                             f"<= {high:g}" if high is not None else "") if part)
-        missed = ""
-        if m.get("verdict") == "FAIL":
-            over = value - high if high is not None and value > high else low - value if low is not None else 0.0
-            missed = f"  (missed by {over:.4g} {m.get('unit', '')})"
-        paper = PAPER_FIGURES.get(m.get("figure"))
-        lines.append(f"  {m['verdict']:<4}  {m['name']}: {value:.6g} {m.get('unit', '')}"
-                     f"{'  limit ' + limits if limits else ''}{f'  (seed paper: {paper:g})' if paper else ''}{missed}")
-    return lines
-
-
 def _station_for(args: argparse.Namespace):  # noqa: ANN202 - for the CAN failure's message only
     from bench.station import load_station
 
@@ -102,13 +81,14 @@ class ProgressPrinter:
         self.stream = stream
         self.tty = stream.isatty()
         self._width = 0
+        self._left = TimeLeft()
 
     def __call__(self, event: Event) -> None:
         if isinstance(event, Progress) and event.total:
             width = 30
             filled = round(width * event.done / event.total)
-            left = "" if event.wall_seconds_left is None else (
-                f"  {event.unit_seconds_left / 60:.0f} unit min / {event.wall_seconds_left:.0f} s wall left")
+            shown = self._left(event)
+            left = "" if shown is None else f"  {shown[0] / 60:.0f} unit min / {shown[1]:.0f} s wall left"
             phase = f"  {event.phase}" if event.phase else ""
             line = f"[{'#' * filled}{'.' * (width - filled)}] {event.done}/{event.total}{phase}{left}"
             if self.tty:
