@@ -16,6 +16,7 @@ import sys
 import tempfile
 import time
 import traceback
+import warnings
 from pathlib import Path
 from collections.abc import Sequence
 
@@ -53,6 +54,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     # python-can's socketcand client warns whenever a TCP read splits a frame (no data is lost):
     # noise on a station served by `bench sim serve`
     logging.getLogger("can.interfaces.socketcand.socketcand").setLevel(logging.ERROR)
+    # scipy warns whenever ZYX Euler angles are taken at pitch ±90° (a calibration's position): the bench's
+    # reference there is the rotation itself, its heading and roll a convention, nothing for an operator to act on
+    warnings.filterwarnings("ignore", message="Gimbal lock detected", category=UserWarning)
     argv = sys.argv[1:] if argv is None else list(argv)
     try:
         args = build_parser(argv).parse_args(argv)

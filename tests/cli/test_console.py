@@ -62,3 +62,17 @@ def test_a_campaign_begins_with_its_header_and_each_verdict_has_its_rule_and_ris
     verdicts = [i for i, line in enumerate(lines) if line.startswith(("  PASS", "  FAIL"))]
     assert verdicts and all(lines[i + 1].startswith("        rule: simple acceptance; specific ")
                             for i in verdicts)
+
+
+def test_scipy_s_gimbal_lock_warning_stays_off_the_terminal_and_other_warnings_do_not():
+    import warnings
+
+    from scipy.spatial.transform import Rotation
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with contextlib.redirect_stdout(io.StringIO()):
+            assert main(["procedures", "noise"]) == 0
+        Rotation.from_euler("ZYX", [10.0, 90.0, 0.0], degrees=True).as_euler("ZYX")  # the calibration's pitch 90°
+        warnings.warn("something else", UserWarning)
+    assert [str(w.message) for w in caught] == ["something else"]
