@@ -161,6 +161,17 @@ def _truth(spec: StudySpec, station_path: Path, definition) -> dict[str, Any] | 
     return asdict(t)
 
 
+_OPTION = {"procedure": "procedure", "station": "--station", "assignments": "--param", "sim_unit": "--sim-unit",
+           "population": "--population", "noise_runs": "--noise-runs"}
+"""The command line's name of each field of a study's spec, to say in its words what differs."""
+
+
+def _shown(value: Any) -> str:
+    if isinstance(value, list):
+        return " ".join(map(str, value)) if value else "(none)"
+    return "(none)" if value is None else str(value)
+
+
 def prepare(spec: StudySpec, directory: Path) -> list[int]:
     """Check the spec against a study already in ``directory`` (resume) and say which seeds remain."""
     spec.check()
@@ -169,10 +180,13 @@ def prepare(spec: StudySpec, directory: Path) -> list[int]:
     if stored.exists():
         before = json.loads(stored.read_text())
         mine = asdict(spec)
-        different = {k: (before.get(k), v) for k, v in mine.items() if k != "seeds" and before.get(k) != v}
+        different = [k for k, v in mine.items() if k != "seeds" and before.get(k) != v]
         if different:
-            raise ConfigError(stored, next(iter(different)), "the same study to resume it (or another directory)",
-                              different)
+            held = ", ".join(f"{_OPTION[k]} {_shown(before.get(k))}" for k in different)
+            asked = ", ".join(f"{_OPTION[k]} {_shown(mine[k])}" for k in different)
+            raise ConfigError(stored, "", f"the same study to resume the one in {directory}: it was started with "
+                              f"{held}, this command asks for {asked} (give --out DIR for a new study, or the same "
+                              f"options to go on with this one)")
     stored.write_text(json.dumps(asdict(spec), indent=2))
     return [s for s in range(spec.seeds) if not (seed_directory(directory, s) / SUMMARY).exists()]
 
