@@ -42,12 +42,15 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    printer = ProgressPrinter(sys.stderr)
+
+    def opened(table, unit) -> None:  # noqa: ANN001 - the header, shown once the campaign's first event comes
+        printer.header = header(args.procedure, table.station, unit.identity(), args.operator)
+
     try:
         outcome = run_campaign(args.procedure, args.station, sim_unit=args.sim_unit, assignments=args.param,
-                               out=args.out, resume=args.resume, subscribers=[ProgressPrinter(sys.stderr)],
-                               history=args.history, operator=args.operator,
-                               on_open=lambda table, unit: print(header(args.procedure, table.station, unit.identity(),
-                                                                        args.operator), file=sys.stderr))
+                               out=args.out, resume=args.resume, subscribers=[printer],
+                               history=args.history, operator=args.operator, on_open=opened)
     except can.CanError as exc:  # one line, as `bench table status` says it: the interface and the likely cause
         return fail(can_open_failure(_station_for(args), exc))
     except (UnitError, TurntableFault) as exc:
@@ -82,8 +85,13 @@ class ProgressPrinter:
         self.tty = stream.isatty()
         self._width = 0
         self._left = TimeLeft()
+        self.header: str | None = None
+        """Who measures what where: written before the campaign's first line (a refusal before it has none)."""
 
     def __call__(self, event: Event) -> None:
+        if self.header is not None:
+            self.stream.write(self.header + "\n")
+            self.header = None
         if isinstance(event, Progress) and event.total:
             width = 30
             filled = round(width * event.done / event.total)

@@ -82,7 +82,7 @@ CASES = [
     "run acceptance --param nosuch=1", "run acceptance --param static.passes=abc", "run acceptance --param static.passes=0",
     "run acceptance --param static.passes=nan", "run acceptance --param static.passes=1e308",
     "run acceptance --out {file}", "run acceptance --out {ro}/record", "run acceptance --out {file}/record",
-    "run acceptance --out ''", "run acceptance --resume {missing}", "run acceptance --resume {file}",
+    "run acceptance --out ''", f"run acceptance --station {LAB_STATION}", "run acceptance --resume {missing}", "run acceptance --resume {file}",
     "run acceptance --resume {dir}", "run acceptance --resume ''", "run acceptance --history nosuch://x",
     # history
     "history --verdict MAYBE", "history --method cusum", "history --since notadate --history {hist}",
@@ -196,6 +196,7 @@ def test_through_the_real_entry_point_too(case, places):
     ("history --chart nosuchfigure --unit CHECK-1 --station lab --history {hist}",
      "--chart: expected a key figure of CHECK-1 on lab (sigma_deg), got 'nosuchfigure'"),
     ("procedures ''", "argument NAME: expected a procedure name, got ''"),
+    (f"run acceptance --station {LAB_STATION}", f"cannot open CAN interface 'socketcan' channel 'can0' ({LAB_STATION}):"),
 ])
 def test_the_line_names_the_option_or_file_and_what_was_expected(case, says, places):
     argv = [a.format(**places) for a in shlex.split(case)]

@@ -95,3 +95,8 @@ def test_the_hardware_chapter_on_a_virtual_bus_up_to_a_first_campaign(lab_table,
     snapshot = json.loads((record / "snapshot.json").read_text())
     assert snapshot["operator"] == "A. Operator" and snapshot["lab"]["name"] == "Bench Simulation Laboratory"
     assert (record / "report.pdf").exists() and "record" in out
+
+    # 5. the report signed: the record has its operator and its lab
+    code, out, err = bench("approve", record, "--by", "Q. Manager", "--role", "quality manager")
+    assert code == 0, err
+    assert "Before this report is signed" not in (record / "report-r2.html").read_text(encoding="utf-8")
