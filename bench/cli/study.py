@@ -65,6 +65,8 @@ class StudyProgress:
     def __call__(self, done: int, total: int) -> None:
         if self.first is None:
             self.first = done  # kept from an earlier run: no part of this run's pace
+            if done:  # a resumed study (perhaps with more seeds than before): say why the count starts there
+                self.stream.write(f"resuming: {done} of {total} campaigns already finished in this study folder\n")
         elapsed = time.monotonic() - self.start
         ran = done - self.first
         left = f"  about {elapsed / ran * (total - done) / 60:.0f} min left" if ran and done < total else ""

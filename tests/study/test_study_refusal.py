@@ -24,3 +24,17 @@ def test_a_study_with_other_parameters_is_refused_naming_the_options_as_given(tm
     text = str(caught.value)
     assert "it was started with --param runs=2, this command asks for --param runs=3 average_s=10" in text
     assert "give --out DIR for a new study" in text and "[" not in text and "(" in text
+
+
+def test_the_progress_of_a_resumed_study_says_what_was_already_done():
+    import io
+
+    from bench.cli.study import StudyProgress
+
+    stream = io.StringIO()
+    progress = StudyProgress(stream)
+    for done in (3, 4):
+        progress(done, 4)
+    lines = stream.getvalue().splitlines()
+    assert lines[0] == "resuming: 3 of 4 campaigns already finished in this study folder"
+    assert [line.split("]")[1].split()[0] for line in lines[1:]] == ["3/4", "4/4"]
