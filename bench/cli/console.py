@@ -17,7 +17,8 @@ from bench.metrology.paper import FIGURES as PAPER_FIGURES
 
 def header(procedure: str, station: Any, identity: Any, operator: str) -> str:
     """One line before the progress: the procedure, the station (name and file), the unit, the operator."""
-    unit = f"{identity.serial_number} ({identity.model}{', firmware ' + identity.firmware if identity.firmware else ''})"
+    firmware = f", firmware {identity.firmware}" if identity.firmware else ""
+    unit = f"{identity.serial_number} ({identity.model}{firmware})"
     return (f"bench run {procedure}: station {station.name} ({station.source}), unit {unit}, "
             f"operator {operator.strip() or 'not recorded (--operator NAME: the report cannot be signed without it)'}")
 
@@ -52,8 +53,8 @@ def summary_lines(results: dict, paper_figures: dict[str, float] = PAPER_FIGURES
     lines = []
     calibration = results.get("calibration", {})
     if "coefficients_after" in calibration:
-        lines.append(f"  coefficients written and stored in the unit: version "
-                     f"{calibration['coefficients_before']['version']} -> {calibration['coefficients_after']['version']}")
+        before, after = calibration["coefficients_before"]["version"], calibration["coefficients_after"]["version"]
+        lines.append(f"  coefficients written and stored in the unit: version {before} -> {after}")
     for m in results.get("measurements", ()):
         if m.get("verdict") not in ("PASS", "FAIL"):
             continue  # figures without a limit are in the report

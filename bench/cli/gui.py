@@ -14,8 +14,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                                    description="The operator's GUI: station, live data, procedures, history. "
                                                "A simulated station is built in-process; a station served by "
                                                "`bench sim serve` or hardware is reached through its file.")
-    parser.add_argument("--station", type=input_file("a station file (TOML)"), default=DEFAULT_STATION, help="station file")
-    parser.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"), help="simulated unit definition (overrides a simulated station's)")
+    parser.add_argument("--station", type=input_file("a station file (TOML)"), default=DEFAULT_STATION,
+                        help="station file")
+    parser.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"),
+                        help="simulated unit definition (overrides a simulated station's)")
     parser.add_argument("--history", default=None, metavar="PATH|URL",
                         help="campaign history: an SQLite file or a database URL (sqlite:///…, postgresql+psycopg://…); "
                              "default: the station file's [station] history, else its lab's, else reports/history.sqlite")

@@ -52,8 +52,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help="the state of the --station-file's check standards ([control_chart]); exit 1 if any "
                              "is out of control at its latest campaign")
     parser.add_argument("--method", choices=METHODS, default=SHEWHART, help="chart: Shewhart individuals or EWMA")
-    parser.add_argument("--baseline", type=integer(2, 10_000), default=10, help="chart: campaigns that set the limits (10)")
-    parser.add_argument("--plot", type=output_file("a chart file", (".png", ".svg")), metavar="FILE", help="chart: write it as FILE (.png or .svg)")
+    parser.add_argument("--baseline", type=integer(2, 10_000), default=10,
+                        help="chart: campaigns that set the limits (10)")
+    parser.add_argument("--plot", type=output_file("a chart file", (".png", ".svg")), metavar="FILE",
+                        help="chart: write it as FILE (.png or .svg)")
     parser.set_defaults(run=run)
 
 
@@ -103,7 +105,8 @@ def _chart(history: History, args: argparse.Namespace) -> int:
         raise ConfigError("command line", "--chart", "the check-standard --unit and the --station with it")
     entries = history.entries(unit=args.unit, station=args.station, procedure=args.procedure)
     if not entries:
-        raise ConfigError("command line", "--unit/--station", f"a unit with campaigns on that station in {history.name}",
+        raise ConfigError("command line", "--unit/--station",
+                          f"a unit with campaigns on that station in {history.name}",
                           f"{args.unit} on {args.station}")
     figures = sorted({k for e in entries for k in e.key_figures})
     if args.chart not in figures:

@@ -18,7 +18,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "procedures", help="list the procedures and their parameters",
         description="The procedure scripts of procedures/ (or one, NAME) with each parameter's type, default, "
                     "unit, limits and description; give a value with `bench run NAME --param NAME=VALUE`.")
-    parser.add_argument("name", nargs="?", type=nonblank("a procedure name"), metavar="NAME", help="one procedure (default: all)")
+    parser.add_argument("name", nargs="?", type=nonblank("a procedure name"), metavar="NAME",
+                        help="one procedure (default: all)")
     parser.add_argument("--json", action="store_true", help="one JSON object")
     parser.set_defaults(run=run)
 

@@ -8,7 +8,8 @@ from bench.cli.arguments import input_directory
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("report", help="render report.html and report.pdf from a campaign record")
-    parser.add_argument("record", type=input_directory("a campaign record directory"), metavar="DIR", help="campaign record directory (holds results.json)")
+    parser.add_argument("record", type=input_directory("a campaign record directory"), metavar="DIR",
+                        help="campaign record directory (holds results.json)")
     parser.set_defaults(run=run)
 
 

@@ -24,12 +24,16 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                                                "could not finish (the record is kept; --resume DIR goes on).")
     parser.add_argument("procedure", help="procedure name (procedures/NAME.py) or a script path; "
                                           "`bench procedures` lists them with their parameters")
-    parser.add_argument("--station", type=input_file("a station file (TOML)"), help=f"station file (default {DEFAULT_STATION.relative_to(REPO_ROOT)};"
+    parser.add_argument("--station", type=input_file("a station file (TOML)"),
+                        help=f"station file (default {DEFAULT_STATION.relative_to(REPO_ROOT)};"
                         " on --resume the station the campaign started with)")
-    parser.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"), help="simulated unit definition (overrides a simulated station's)")
+    parser.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"),
+                        help="simulated unit definition (overrides a simulated station's)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="a procedure parameter")
-    parser.add_argument("--out", type=output_directory("a record directory"), help="record directory (default reports/<serial>/<campaign id>)")
-    parser.add_argument("--resume", type=input_directory("a campaign record directory"), metavar="DIR", help="continue the interrupted campaign in DIR")
+    parser.add_argument("--out", type=output_directory("a record directory"),
+                        help="record directory (default reports/<serial>/<campaign id>)")
+    parser.add_argument("--resume", type=input_directory("a campaign record directory"), metavar="DIR",
+                        help="continue the interrupted campaign in DIR")
     parser.add_argument("--history", default=None, metavar="PATH|URL",
                         help="campaign history: an SQLite file or a database URL (sqlite:///…, "
                              "postgresql+psycopg://…); "

@@ -22,24 +22,32 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                     "127.0.0.1 and its unit on a pseudo-terminal or socket://127.0.0.1:PORT; a client station "
                     "file naming both is written, so `bench table|unit --station CLIENT_FILE` (and the GUI) "
                     "connect to it as to hardware.")
-    serve.add_argument("--station", type=input_file("a station file (TOML)"), default=DEFAULT_STATION, help="a station file with [simulation]")
-    serve.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"), help="simulated unit definition (overrides the station's)")
+    serve.add_argument("--station", type=input_file("a station file (TOML)"), default=DEFAULT_STATION,
+                       help="a station file with [simulation]")
+    serve.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"),
+                       help="simulated unit definition (overrides the station's)")
     serve.add_argument("--unit-transport", choices=("pty", "socket"), default="pty")
     serve.add_argument("--unit-port", type=integer(0, 65535), default=0,
                        help="TCP port for --unit-transport socket (0: any)")
-    serve.add_argument("--can-port", type=integer(0, 65535), default=0, help="TCP port of the socketcand bridge (0: any)")
-    serve.add_argument("--write-station", type=output_file("a station file", (".toml",)), default=REPO_ROOT / "reports" / "served-station.toml",
+    serve.add_argument("--can-port", type=integer(0, 65535), default=0,
+                       help="TCP port of the socketcand bridge (0: any)")
+    serve.add_argument("--write-station", type=output_file("a station file", (".toml",)),
+                       default=REPO_ROOT / "reports" / "served-station.toml",
                        help="where to write the client station file")
-    serve.add_argument("--memory", type=output_file("a memory file", (".json",)), help="the simulated unit's non-volatile memory (JSON)")
-    serve.add_argument("--seconds", type=number(above=0.0, maximum=366 * 86400.0, unit="s"), help="stop after this many wall seconds (default: on Ctrl-C)")
+    serve.add_argument("--memory", type=output_file("a memory file", (".json",)),
+                       help="the simulated unit's non-volatile memory (JSON)")
+    serve.add_argument("--seconds", type=number(above=0.0, maximum=366 * 86400.0, unit="s"),
+                       help="stop after this many wall seconds (default: on Ctrl-C)")
     serve.set_defaults(run=run)
     reset = actions.add_parser(
         "reset", help="forget a simulated unit's stored coefficients (its memory in reports/sim-nvm/)",
         description="Delete a simulated unit's non-volatile memory, so that it powers on with the coefficients "
                     "of its definition file again (a degraded unit is degraded again). The memory is "
                     "reports/sim-nvm/<serial>.json, or the folder named by $BENCH_SIM_NVM.")
-    reset.add_argument("--station", type=input_file("a station file (TOML)"), default=DEFAULT_STATION, help="a station file with [simulation]")
-    reset.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"), help="simulated unit definition (default: the station's)")
+    reset.add_argument("--station", type=input_file("a station file (TOML)"), default=DEFAULT_STATION,
+                       help="a station file with [simulation]")
+    reset.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"),
+                       help="simulated unit definition (default: the station's)")
     reset.add_argument("--all", action="store_true", help="every simulated unit's memory")
     reset.set_defaults(run=reset_memory)
 

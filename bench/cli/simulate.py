@@ -21,7 +21,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         description="Run a unit definition's full alignment and then its operational mode at a true "
                     "attitude on a static base; print the mean outputs and errors over the last "
                     "--average seconds.")
-    parser.add_argument("--unit", required=True, type=input_file("a unit definition (TOML)"), help="unit definition TOML (fixtures/units/)")
+    parser.add_argument("--unit", required=True, type=input_file("a unit definition (TOML)"),
+                        help="unit definition TOML (fixtures/units/)")
     parser.add_argument("--heading", type=number(-360.0, 360.0, unit="deg"), default=0.0,
                         help="true heading, deg (clockwise from north)")
     parser.add_argument("--pitch", type=number(-90.0, 90.0, unit="deg"), default=0.0,

@@ -21,17 +21,23 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                     "command again resumes. Writes study.html, study.png/.svg and statistics.json in the study folder.")
     parser.add_argument("procedure", help="procedure name (procedures/NAME.py) or a script path")
     units = parser.add_mutually_exclusive_group(required=True)
-    units.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"), help="one simulated unit file for every seed")
-    units.add_argument("--population", type=input_file("a population file (TOML)"), help="a population file: seed k runs member k")
+    units.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"),
+                       help="one simulated unit file for every seed")
+    units.add_argument("--population", type=input_file("a population file (TOML)"),
+                       help="a population file: seed k runs member k")
     parser.add_argument("--seeds", type=integer(1, 100_000), required=True, help="number of campaigns (seeds 0 .. N-1)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="a procedure parameter")
-    parser.add_argument("--station", type=input_file("a station file (TOML)"), default=DEFAULT_STATION, help="simulated station file")
-    parser.add_argument("--scheduler", metavar="ADDRESS", type=scheduler_address, help="a running Dask scheduler (tcp://host:port); "
+    parser.add_argument("--station", type=input_file("a station file (TOML)"), default=DEFAULT_STATION,
+                        help="simulated station file")
+    parser.add_argument("--scheduler", metavar="ADDRESS", type=scheduler_address,
+                        help="a running Dask scheduler (tcp://host:port); "
                         "default a LocalCluster on this machine")
     parser.add_argument("--workers", type=integer(1, 256), default=2, help="LocalCluster worker processes")
-    parser.add_argument("--noise-runs", type=integer(0, 10_000), default=40, help="power-ons of the unit model that measure the "
+    parser.add_argument("--noise-runs", type=integer(0, 10_000), default=40,
+                        help="power-ons of the unit model that measure the "
                         "noise part of each unit's true run-to-run sigma (default 40; 0 leaves it out)")
-    parser.add_argument("--out", type=output_directory("a study folder"), help="study folder (default reports/studies/PROCEDURE-UNIT)")
+    parser.add_argument("--out", type=output_directory("a study folder"),
+                        help="study folder (default reports/studies/PROCEDURE-UNIT)")
     parser.set_defaults(run=run)
 
 
@@ -41,7 +47,8 @@ SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss")
 def scheduler_address(text: str) -> str:
     """An argparse type: a Dask scheduler's address, ``[tcp|tls|ws|wss://]HOST:PORT`` (what its log prints),
     checked here so a typo is one line, not a ValueError from deep in Dask."""
-    expected = f"a Dask scheduler address SCHEME://HOST:PORT (SCHEME one of {', '.join(SCHEDULER_SCHEMES)}), got {text!r}"
+    schemes = ", ".join(SCHEDULER_SCHEMES)
+    expected = f"a Dask scheduler address SCHEME://HOST:PORT (SCHEME one of {schemes}), got {text!r}"
     parts = urlsplit(text if "://" in text else f"tcp://{text}")
     try:
         port = parts.port

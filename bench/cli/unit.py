@@ -40,18 +40,26 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("unit", help="identity, data stream and calibration of the SG unit")
     actions = parser.add_subparsers(dest="action", required=True, metavar="ACTION")
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("--station", type=input_file("a station file (TOML)"), help="station file: the unit's port and baud rate ([unit])")
-    common.add_argument("--port", type=nonblank("a pyserial URL or device path"), help="pyserial URL or device path (overrides the station's)")
-    common.add_argument("--baudrate", type=integer(50, 12_000_000), help="baud rate (overrides the station's; default 921600)")
-    common.add_argument("--record", type=output_file("a raw-byte record file"), help="record every byte received to this file (.sgraw)")
-    common.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"), help="simulated unit definition (overrides a simulated station's)")
+    common.add_argument("--station", type=input_file("a station file (TOML)"),
+                        help="station file: the unit's port and baud rate ([unit])")
+    common.add_argument("--port", type=nonblank("a pyserial URL or device path"),
+                        help="pyserial URL or device path (overrides the station's)")
+    common.add_argument("--baudrate", type=integer(50, 12_000_000),
+                        help="baud rate (overrides the station's; default 921600)")
+    common.add_argument("--record", type=output_file("a raw-byte record file"),
+                        help="record every byte received to this file (.sgraw)")
+    common.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"),
+                        help="simulated unit definition (overrides a simulated station's)")
     common.add_argument("--json", action="store_true", help="machine-readable output")
     actions.add_parser("info", parents=[common], help="identity and stored coefficients")
     stream = actions.add_parser("stream", parents=[common], help="stream for --seconds of unit time")
-    stream.add_argument("--seconds", type=number(above=0.0, maximum=MAX_STREAM_S, unit="s"), required=True, help="unit seconds to stream")
-    stream.add_argument("--csv", type=output_file("a CSV file"), help="write every message to this CSV file (NMEA rows carry the unit "
+    stream.add_argument("--seconds", type=number(above=0.0, maximum=MAX_STREAM_S, unit="s"), required=True,
+                        help="unit seconds to stream")
+    stream.add_argument("--csv", type=output_file("a CSV file"),
+                        help="write every message to this CSV file (NMEA rows carry the unit "
                                                  "time of the last binary frame before them)")
-    stream.add_argument("--print-every", type=number(minimum=0.0, maximum=MAX_STREAM_S, unit="s"), default=1.0, metavar="S",
+    stream.add_argument("--print-every", type=number(minimum=0.0, maximum=MAX_STREAM_S, unit="s"), default=1.0,
+                        metavar="S",
                         help="text mode: print the latest attitude and raw rates every S unit seconds (0: every "
                              "message)")
     stream.add_argument("--attitude-rate", type=RATE, help="set the attitude output rate first, Hz "
@@ -59,7 +67,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     stream.add_argument("--raw-rate", type=RATE, help="set the raw-data output rate first, Hz")
     stream.add_argument("--nmea-rate", type=RATE, help="set the NMEA output rate first, Hz")
     cal = actions.add_parser("calibration", parents=[common], help="read, write and store coefficients")
-    cal.add_argument("--write", type=input_file("a coefficient file (.json or .toml)"), help="coefficient file (.json or .toml) to write to the unit")
+    cal.add_argument("--write", type=input_file("a coefficient file (.json or .toml)"),
+                     help="coefficient file (.json or .toml) to write to the unit")
     cal.add_argument("--store", action="store_true", help="store the coefficients in the unit's memory")
     parser.set_defaults(run=run)
 

@@ -56,7 +56,8 @@ def approve(record_dir: Path, by: str, role: str, at: dt.datetime | None = None)
                           "NAME, or the GUI's operator field): a report that does not say who measured is not signed")
     if not snapshot.get("lab"):
         raise ConfigError(record_dir / SNAPSHOT, "lab", "the lab file its station named at the start ([station] lab, "
-                          "fixtures/labs/README.md): a report that does not say which laboratory measured is not signed")
+                          "fixtures/labs/README.md): a report that does not say which laboratory measured is not "
+                          "signed")
     latest = revisions(record_dir)
     if latest == 0:
         raise ConfigError(record_dir, "report.pdf", "a rendered report to approve (bench report DIR first)")

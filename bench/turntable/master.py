@@ -96,11 +96,10 @@ class Master:
             self.axes[config.name] = Axis(config, node, self)
         try:
             self.network.connect(**(bus_kwargs or station.can.bus_kwargs()))
-        except OSError as exc:  # the kernel refused the interface (no SocketCAN, no such device): a CAN error to
-            self.recorder.stop()  # every front end, which names the interface and the likely cause (diagnose)
-            raise can.CanInitializationError(error_text(exc)) from exc
-        except Exception:
+        except Exception as exc:
             self.recorder.stop()
+            if isinstance(exc, OSError):  # the kernel refused the interface (no SocketCAN, no such device): a CAN
+                raise can.CanInitializationError(error_text(exc)) from exc  # error, named with its cause (diagnose)
             raise
         self._thread = threading.Thread(target=self._run, name="bench-sync", daemon=True)
 

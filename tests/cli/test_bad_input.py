@@ -34,10 +34,12 @@ CASES = [
     # simulate
     "simulate", "simulate --unit", "simulate --unit {missing}", "simulate --unit ''", "simulate --unit {dir}",
     "simulate --unit {binary}", "simulate --unit {bad}", "simulate --unit {file}",
-    f"{SIMULATE} --heading nan", f"{SIMULATE} --heading inf", f"{SIMULATE} --heading 1e308", f"{SIMULATE} --heading 400",
+    f"{SIMULATE} --heading nan", f"{SIMULATE} --heading inf", f"{SIMULATE} --heading 1e308",
+    f"{SIMULATE} --heading 400",
     f"{SIMULATE} --heading ten", f"{SIMULATE} --pitch 91", f"{SIMULATE} --pitch -inf", f"{SIMULATE} --roll 181",
     f"{SIMULATE} --latitude 90", f"{SIMULATE} --latitude -90", f"{SIMULATE} --gravity 0", f"{SIMULATE} --gravity 20",
-    f"{SIMULATE} --duration nan", f"{SIMULATE} --duration 0", f"{SIMULATE} --duration -5", f"{SIMULATE} --duration 1e308",
+    f"{SIMULATE} --duration nan", f"{SIMULATE} --duration 0", f"{SIMULATE} --duration -5",
+    f"{SIMULATE} --duration 1e308",
     f"{SIMULATE} --duration 1", f"{SIMULATE} --average 0", f"{SIMULATE} --average 1e9", f"{SIMULATE} --seed -1",
     f"{SIMULATE} --seed 1.5", f"{SIMULATE} --seed abc", f"{SIMULATE} --tumble-axis w", f"{SIMULATE} --tumble-rate nan",
     f"{SIMULATE} --tumble-rate 1e6", f"{SIMULATE} --tumble-rate 10", f"{SIMULATE} --json extra", f"{SIMULATE} --foo",
@@ -45,7 +47,8 @@ CASES = [
     "unit", "unit nosuch", "unit info", "unit info --station {missing}", "unit info --station ''",
     "unit info --station {dir}", "unit info --station {binary}", "unit info --station {bad}", "unit info --port ''",
     "unit info --port {missing}", "unit info --baudrate 0", "unit info --baudrate -1", "unit info --baudrate abc",
-    "unit info --baudrate 99999999999", "unit info --sim-unit {missing} --port {missing}", "unit stream --port {missing}",
+    "unit info --baudrate 99999999999", "unit info --sim-unit {missing} --port {missing}",
+    "unit stream --port {missing}",
     "unit stream --seconds 0", "unit stream --seconds -1", "unit stream --seconds nan", "unit stream --seconds inf",
     "unit stream --seconds 1e308", "unit stream --seconds abc", "unit stream --seconds 1 --print-every -1",
     "unit stream --seconds 1 --print-every nan", "unit stream --seconds 1 --attitude-rate -1",
@@ -79,10 +82,12 @@ CASES = [
     "run", "run nosuchprocedure", "run ''", "run acceptance --station {missing}", "run acceptance --station ''",
     "run acceptance --station {dir}", "run acceptance --station {binary}", "run acceptance --station {bad}",
     "run acceptance --sim-unit {missing}", "run acceptance --sim-unit ''", "run acceptance --param x",
-    "run acceptance --param nosuch=1", "run acceptance --param static.passes=abc", "run acceptance --param static.passes=0",
+    "run acceptance --param nosuch=1", "run acceptance --param static.passes=abc",
+    "run acceptance --param static.passes=0",
     "run acceptance --param static.passes=nan", "run acceptance --param static.passes=1e308",
     "run acceptance --out {file}", "run acceptance --out {ro}/record", "run acceptance --out {file}/record",
-    "run acceptance --out ''", f"run acceptance --station {LAB_STATION}", "run acceptance --resume {missing}", "run acceptance --resume {file}",
+    "run acceptance --out ''", f"run acceptance --station {LAB_STATION}", "run acceptance --resume {missing}",
+    "run acceptance --resume {file}",
     "run acceptance --resume {dir}", "run acceptance --resume ''", "run acceptance --history nosuch://x",
     # history
     "history --verdict MAYBE", "history --method cusum", "history --since notadate --history {hist}",
@@ -92,7 +97,8 @@ CASES = [
     "history --rebuild", "history --chart x --history {hist}",
     "history --chart nosuchfigure --unit CHECK-1 --station lab --history {hist}",
     "history --chart sigma_deg --unit NOBODY --station lab --history {hist}", "history --baseline 1",
-    "history --baseline abc", "history --baseline -1", "history --plot x.jpg", "history --plot {tmp}/x.png --history {hist}",
+    "history --baseline abc", "history --baseline -1", "history --plot x.jpg",
+    "history --plot {tmp}/x.png --history {hist}",
     "history --json --csv", "history --rebuild {dir} --flush", "history --alarms --history {hist}",
     f"history --alarms --station-file {LAB_STATION} --history {{hist}}",
     # report, approve
@@ -101,7 +107,8 @@ CASES = [
     "approve '' --by a --role b",
     # gui (every case refused before a window opens)
     "gui --sim-speed 0", "gui --sim-speed nan", "gui --sim-speed inf", "gui --sim-speed 1e308", "gui --sim-speed -1",
-    "gui --sim-speed abc", "gui --station {missing}", "gui --station ''", "gui --station {dir}", "gui --station {binary}",
+    "gui --sim-speed abc", "gui --station {missing}", "gui --station ''", "gui --station {dir}",
+    "gui --station {binary}",
     "gui --sim-unit {missing}", "gui --procedure nosuchprocedure",
     # study
     "study", "study acceptance", f"{ACCEPTANCE}", f"{ACCEPTANCE} --seeds 0", f"{ACCEPTANCE} --seeds -1",
@@ -196,7 +203,8 @@ def test_through_the_real_entry_point_too(case, places):
     ("history --chart nosuchfigure --unit CHECK-1 --station lab --history {hist}",
      "--chart: expected a key figure of CHECK-1 on lab (sigma_deg), got 'nosuchfigure'"),
     ("procedures ''", "argument NAME: expected a procedure name, got ''"),
-    (f"run acceptance --station {LAB_STATION}", f"cannot open CAN interface 'socketcan' channel 'can0' ({LAB_STATION}):"),
+    (f"run acceptance --station {LAB_STATION}",
+     f"cannot open CAN interface 'socketcan' channel 'can0' ({LAB_STATION}):"),
 ])
 def test_the_line_names_the_option_or_file_and_what_was_expected(case, says, places):
     argv = [a.format(**places) for a in shlex.split(case)]
