@@ -51,9 +51,10 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    # python-can's socketcand client warns whenever a TCP read splits a frame (no data is lost):
-    # noise on a station served by `bench sim serve`
-    logging.getLogger("can.interfaces.socketcand.socketcand").setLevel(logging.ERROR)
+    # python-can's socketcand client warns whenever a TCP read splits a frame (no data is lost): noise on a
+    # station served by `bench sim serve`; and it logs a failed receive with a traceback, which the master
+    # reports once as a latched fault
+    logging.getLogger("can.interfaces.socketcand.socketcand").setLevel(logging.CRITICAL)
     # scipy warns whenever ZYX Euler angles are taken at pitch ±90° (a calibration's position): the bench's
     # reference there is the rotation itself, its heading and roll a convention, nothing for an operator to act on
     warnings.filterwarnings("ignore", message="Gimbal lock detected", category=UserWarning)
