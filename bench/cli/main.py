@@ -1,12 +1,14 @@
 """``bench`` entry point: dispatches to the sub-command modules, turns bad input into exit 2.
 
 Every front-end error has one form, ``bench: error: …`` on stderr with exit status 2: bad options
-(argparse), bad files and parameters (ConfigError), and a port or bus that cannot be opened.
+(argparse, without its usage block), bad files and parameters (ConfigError), a path the system refuses
+(the path and the cause), and a port or bus that cannot be opened.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import logging
 import os
@@ -14,6 +16,7 @@ import sys
 import tempfile
 import time
 import traceback
+import warnings
 from pathlib import Path
 from collections.abc import Sequence
 
@@ -52,15 +55,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     # station served by `bench sim serve`; and it logs a failed receive with a traceback, which the master
     # reports once as a latched fault
     logging.getLogger("can.interfaces.socketcand.socketcand").setLevel(logging.CRITICAL)
+    # scipy warns whenever ZYX Euler angles are taken at pitch ±90° (a calibration's position): the bench's
+    # reference there is the rotation itself, its heading and roll a convention, nothing for an operator to act on
+    warnings.filterwarnings("ignore", message="Gimbal lock detected", category=UserWarning)
     argv = sys.argv[1:] if argv is None else list(argv)
-    parser = build_parser(argv)
-    args = parser.parse_args(argv)
     try:
+        args = build_parser(argv).parse_args(argv)
         return int(args.run(args))
     except BrokenPipeError:  # `bench … | head`: the reader has what it wanted
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
         return 0
-    except (BenchError, can.CanError, OSError) as exc:
+    except OSError as exc:
+        return fail(os_error_text(exc))
+    except (BenchError, can.CanError) as exc:
         return fail(error_text(exc))
     except KeyboardInterrupt:
         print("bench: interrupted", file=sys.stderr)
@@ -68,6 +75,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:  # a bug or an unforeseen fault: one line for the user, the trace kept in a file
         print(f"bench: error: {type(exc).__name__}: {exc} (details in {_keep_trace(exc)})", file=sys.stderr)
         return 2
+
+
+def os_error_text(exc: OSError) -> str:
+    """An OS error with the path it concerns first and its cause in words (``[Errno N]`` once at most)."""
+    if exc.filename is None or exc.strerror is None:
+        return error_text(exc)
+    other = f" -> {exc.filename2}" if exc.filename2 else ""
+    name = errno.errorcode.get(exc.errno or 0, "")
+    return f"{exc.filename}{other}: {exc.strerror.lower()}{f' ({name})' if name else ''}"
 
 
 def _keep_trace(exc: BaseException) -> Path:

@@ -8,10 +8,11 @@ from pathlib import Path
 
 import can
 
+from bench.cli.arguments import fail, input_directory, input_file, output_directory
 from bench.campaign.runner import EXIT_UNFINISHED, HISTORY, run_campaign
 from bench.station.diagnose import can_open_failure
 from bench.engine.events import Event, LogLine, Progress, StateChanged
-from bench.metrology.paper import FIGURES as PAPER_FIGURES
+from bench.cli.console import TimeLeft, header, summary_lines
 from bench.records.record import SNAPSHOT
 from bench.records.space import DiskFull, free_bytes, is_disk_full
 from bench.records.text import shown, shown_lines
@@ -27,12 +28,16 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                                                "could not finish (the record is kept; --resume DIR goes on).")
     parser.add_argument("procedure", help="procedure name (procedures/NAME.py) or a script path; "
                                           "`bench procedures` lists them with their parameters")
-    parser.add_argument("--station", type=Path, help=f"station file (default {DEFAULT_STATION.relative_to(REPO_ROOT)};"
+    parser.add_argument("--station", type=input_file("a station file (TOML)"),
+                        help=f"station file (default {DEFAULT_STATION.relative_to(REPO_ROOT)};"
                         " on --resume the station the campaign started with)")
-    parser.add_argument("--sim-unit", type=Path, help="simulated unit definition (overrides a simulated station's)")
+    parser.add_argument("--sim-unit", type=input_file("a simulated unit definition (TOML)"),
+                        help="simulated unit definition (overrides a simulated station's)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="a procedure parameter")
-    parser.add_argument("--out", type=Path, help="record directory (default reports/<serial>/<campaign id>)")
-    parser.add_argument("--resume", type=Path, metavar="DIR", help="continue the interrupted campaign in DIR")
+    parser.add_argument("--out", type=output_directory("a record directory"),
+                        help="record directory (default reports/<serial>/<campaign id>)")
+    parser.add_argument("--resume", type=input_directory("a campaign record directory"), metavar="DIR",
+                        help="continue the interrupted campaign in DIR")
     parser.add_argument("--history", default=None, metavar="PATH|URL",
                         help="campaign history: an SQLite file or a database URL (sqlite:///…, "
                              "postgresql+psycopg://…); "
@@ -45,17 +50,23 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    printer = ProgressPrinter(sys.stderr)
+
+    def opened(table, unit) -> None:  # noqa: ANN001 - the header, shown once the campaign's first event comes
+        printer.header = header(args.procedure, table.station, unit.identity(), args.operator)
+
     try:
         outcome = run_campaign(args.procedure, args.station, sim_unit=args.sim_unit, assignments=args.param,
-                               out=args.out, resume=args.resume, subscribers=[ProgressPrinter(sys.stderr)],
-                               history=args.history, operator=args.operator)
-    except can.CanError as exc:
-        print(f"\nbench run: could not start: {can_open_failure(_station_for(args), exc)}", file=sys.stderr)
-        return EXIT_UNFINISHED
+                               out=args.out, resume=args.resume, subscribers=[printer],
+                               history=args.history, operator=args.operator, on_open=opened)
+    except can.CanError as exc:  # one line, as `bench table status` says it: the interface and the likely cause
+        return fail(can_open_failure(_station_for(args), exc))
     except (UnitError, TurntableFault, OSError, DiskFull) as exc:
         if is_disk_full(exc):
             return _disk_full(args, exc)
-        print(f"\nbench run: could not start: {exc}", file=sys.stderr)
+        if isinstance(exc, OSError):
+            raise  # a path the system refuses: main's one line names it and its cause
+        print(f"bench run: could not start: {exc}", file=sys.stderr)
         return EXIT_UNFINISHED
     if outcome.warning:
         print(f"\nbench run: warning: {shown_lines(outcome.warning)}", file=sys.stderr)
@@ -84,29 +95,6 @@ def _disk_full(args: argparse.Namespace, exc: BaseException) -> int:
     return EXIT_UNFINISHED
 
 
-def summary_lines(results: dict) -> list[str]:
-    """Each measurement beside its limits and verdict; a failed one says by how much it missed."""
-    lines = []
-    calibration = results.get("calibration", {})
-    if "coefficients_after" in calibration:
-        lines.append(f"  coefficients written and stored in the unit: version "
-                     f"{calibration['coefficients_before']['version']} -> {calibration['coefficients_after']['version']}")
-    for m in results.get("measurements", ()):
-        if m.get("verdict") not in ("PASS", "FAIL"):
-            continue  # figures without a limit are in the report
-        low, high, value = m.get("low"), m.get("high"), m["value"]
-        limits = " ".join(part for part in (f">= {low:g}" if low is not None else "",
-                                             f"<= {high:g}" if high is not None else "") if part)
-        missed = ""
-        if m.get("verdict") == "FAIL":
-            over = value - high if high is not None and value > high else low - value if low is not None else 0.0
-            missed = f"  (missed by {over:.4g} {m.get('unit', '')})"
-        paper = PAPER_FIGURES.get(m.get("figure"))
-        lines.append(f"  {m['verdict']:<4}  {m['name']}: {value:.6g} {m.get('unit', '')}"
-                     f"{'  limit ' + limits if limits else ''}{f'  (seed paper: {paper:g})' if paper else ''}{missed}")
-    return lines
-
-
 def _station_for(args: argparse.Namespace):  # noqa: ANN202 - for the CAN failure's message only
     from bench.station import load_station
 
@@ -120,13 +108,19 @@ class ProgressPrinter:
         self.stream = stream
         self.tty = stream.isatty()
         self._width = 0
+        self._left = TimeLeft()
+        self.header: str | None = None
+        """Who measures what where: written before the campaign's first line (a refusal before it has none)."""
 
     def __call__(self, event: Event) -> None:
+        if self.header is not None:
+            self.stream.write(self.header + "\n")
+            self.header = None
         if isinstance(event, Progress) and event.total:
             width = 30
             filled = round(width * event.done / event.total)
-            left = "" if event.wall_seconds_left is None else (
-                f"  {event.unit_seconds_left / 60:.0f} unit min / {event.wall_seconds_left:.0f} s wall left")
+            estimate = self._left(event)
+            left = "" if estimate is None else f"  {estimate[0] / 60:.0f} unit min / {estimate[1]:.0f} s wall left"
             phase = f"  {event.phase}" if event.phase else ""
             line = f"[{'#' * filled}{'.' * (width - filled)}] {event.done}/{event.total}{phase}{left}"
             if self.tty:

@@ -21,6 +21,7 @@ from pathlib import Path
 import can
 import canopen
 
+from bench.errors import error_text
 from bench.station import Station
 from bench.turntable import cia402 as c
 from bench.turntable.axis import Axis
@@ -115,8 +116,10 @@ class Master:
             self.axes[config.name] = Axis(config, node, self)
         try:
             self.network.connect(**(bus_kwargs or station.can.bus_kwargs()))
-        except Exception:
+        except Exception as exc:
             self.recorder.stop()
+            if isinstance(exc, OSError):  # the kernel refused the interface (no SocketCAN, no such device): a CAN
+                raise can.CanInitializationError(error_text(exc)) from exc  # error, named with its cause (diagnose)
             raise
         self._thread = threading.Thread(target=self._run, name="bench-sync", daemon=True)
 
