@@ -31,6 +31,9 @@ READ_ONLY_ABORT = 0x06010002
 STATE_TIMEOUT = 0.5
 """Station seconds a drive may take for a state, mode or handshake step."""
 
+STOPPED_RATE = 1e-5
+"""An axis slower than this (rad/s, about 2 arcsec/s) counts as standing still."""
+
 
 class Axis:
     """The master's view of one drive, updated from its TPDOs in the notifier thread."""
@@ -416,6 +419,13 @@ class Axis:
         if self.mode_display == c.PROFILE_VELOCITY_MODE:
             self.send_target_velocity(0)
         self.send_controlword(c.CW_ENABLE_OPERATION | c.CW_HALT)
+
+    def standing_still(self) -> bool:
+        """Halted and still: the velocity reads zero and, in profile velocity, bit 10 says the drive's own velocity
+        reached its zero target — a drive that reports in whole rpm reads 0 while it still turns below 1 rpm."""
+        if abs(self.rate()) >= STOPPED_RATE:
+            return False
+        return self.mode_display != c.PROFILE_VELOCITY_MODE or bool((self.statusword or 0) & c.SW_TARGET_REACHED)
 
     def start_homing(self) -> None:
         self.goal = self.reference = None

@@ -14,7 +14,7 @@ from bench.config import ConfigError
 from bench.station import AXIS_NAMES, Station
 from bench.turntable import cia402 as c
 from bench.turntable import limits
-from bench.turntable.axis import STATE_TIMEOUT, Axis, profile_time
+from bench.turntable.axis import STATE_TIMEOUT, STOPPED_RATE, Axis, profile_time
 from bench.turntable.commissioning import RATE_TOLERANCE, velocity_problem
 from bench.turntable.cia402 import PowerState
 from bench.turntable.master import Master
@@ -23,8 +23,6 @@ from bench.turntable.units import drive_units
 
 T = TypeVar("T")
 
-STOPPED_RATE = 1e-5
-"""An axis slower than this (rad/s, about 2 arcsec/s) counts as standing still."""
 
 RATE_WINDOW = 1.0
 """Station seconds of position samples a reached rate is judged on."""
@@ -363,9 +361,9 @@ class Turntable:
         for name in names:
             self.axes[name].halt()
         slowest = max(abs(self.axes[n].rate()) / self.axes[n].config.max_accel for n in names)
-        self.master.wait_until(lambda: all(abs(self.axes[n].rate()) < STOPPED_RATE for n in names),
+        self.master.wait_until(lambda: all(self.axes[n].standing_still() for n in names),
                                slowest + 1.0, lambda: "did not stop",
-                               lambda: next((n for n in names if abs(self.axes[n].rate()) >= STOPPED_RATE), None))
+                               lambda: next((n for n in names if not self.axes[n].standing_still()), None))
 
     @_attended
     def quick_stop(self) -> None:

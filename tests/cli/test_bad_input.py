@@ -69,7 +69,8 @@ CASES = [
     "table rate --axis outer --rate 5 --duration 0", "table rate --axis outer --rate 5 --duration -1",
     "table rate --axis outer --rate 5 --duration 1e308", "table status --can-log {dir}",
     "table status --can-log {tmp}/x.txt", "table status --can-log {ro}/x.asc", "table stop --station {dir}",
-    "table home --station ''",
+    "table home --station ''", "table commission --station {dir}", "table commission --station {binary}",
+    "table commission --can-log {ro}/x.asc",
     # sim
     "sim", "sim nosuch", "sim serve --station {missing}", "sim serve --station ''", "sim serve --station {dir}",
     "sim serve --station {binary}", f"sim serve --station {LAB_STATION}", "sim serve --unit-transport usb",

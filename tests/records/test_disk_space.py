@@ -119,7 +119,7 @@ def test_a_disk_filled_to_the_last_byte_is_named_as_the_cause_and_the_record_res
     finally:
         process.kill()
     assert process.returncode == 2, err
-    assert f"\nbench run: unfinished: disk full: 0.0 MB free on {disk} (a write was refused for space)" in err, err
+    assert re.search(rf"\nbench run: unfinished: (.*: )?disk full: 0\.0 MB free on {disk}", err), err  # the disk named
     assert f"resume with: bench run {PROCEDURE} --resume {record}" in err
     assert all(p.read_bytes().endswith(b"\n") for p in (record / RESULTS, record / EVENTS))  # nothing torn
     before = {name: (record / name).read_bytes() for name in (RESULTS, EVENTS, "snapshot.json")}

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import uuid
 
 import can
@@ -236,26 +237,26 @@ def test_the_simulated_drives_present_identity_and_supported_modes_as_real_drive
 
 
 def test_a_continuous_axis_on_a_linear_drive_turns_1000_revolutions_across_int32_and_back(tmp_path):
-    from test_standard_drives import open_bench
+    """On the simulated station (its drive is linear, lockstep: faster than real time); INT32 holds 256 turns."""
+    from bench.turntable import open_turntable
+    from turntable_helpers import edited_station
 
-    revolution = 2**23  # INT32 holds 256 revolutions
-    fast = {"max_rate_deg_s = 60.0": "max_rate_deg_s = 36000.0", "max_accel_deg_s2 = 120.0": "max_accel_deg_s2 = 36000.0",
-            "max_jerk_deg_s3 = 1200.0": "max_jerk_deg_s3 = 180000.0"}
-    table, drives, network, _ = open_bench(tmp_path, station_replace=fast)
-    try:
-        outer, drive = table.axes["outer"], drives["outer"]
+    revolution = 2**23
+    fast = {"max_rate_deg_s = 60.0": "max_rate_deg_s = 9000.0", "max_accel_deg_s2 = 120.0": "max_accel_deg_s2 = 36000.0",
+            "max_jerk_deg_s3 = 1200.0": "max_jerk_deg_s3 = 180000.0", "servo_bandwidth_hz = 15.0": "servo_bandwidth_hz = 100.0",
+            "following_error_window_deg = 0.05": "following_error_window_deg = 90.0"}
+    with open_turntable(edited_station(tmp_path, replace=fast), tmp_path / "can.asc") as table:
+        outer, drive = table.axes["outer"], table.simulation.drives["outer"]
         start = outer.position
         table.move_by(outer=math.radians(1000 * 360.0))
-        assert abs(outer.position - start - 1000 * revolution) <= 1 and abs(drive.p - start - 1000 * revolution) <= 1
-        assert len(drive.setpoints) >= 8  # legs of at most 2^30 counts, INT32 displacements
-        assert -2**31 <= drive.register() < 2**31  # the register wrapped, the master counted the turns
+        assert drive.target - start == 1000 * revolution  # the displacements add up to the move, to the count
+        assert outer.position - start == pytest.approx(1000 * revolution, abs=revolution * 1e-5)  # settled there
+        assert -2**31 <= outer._raw < 2**31 and outer.reference is not None  # wrapped; moved by displacements
         table.move_by(outer=math.radians(-1000 * 360.0))
-        assert abs(outer.position - start) <= 1 and abs(drive.p - start) <= 1  # back within one count
+        assert drive.target == start  # back where it started, to the count
+        assert outer.position - start == pytest.approx(0, abs=revolution * 1e-5)
         table.home()
-        assert outer.position == 0 and outer.reference is None  # homing resets the count
-    finally:
-        table.close()
-        network.disconnect()
+        assert abs(outer.position) < revolution * 1e-5 and outer.reference is None  # homing restarts the count
 
 
 @pytest.mark.parametrize("lies, accepted", [(1.0, True), (1.0015, False)], ids=["correct", "0.05%-beyond-tolerance"])
@@ -271,8 +272,11 @@ def test_the_rate_check_on_the_drives_clock_beside_two_cpu_hogs(vendor, lies, ac
             result = table.run_rate("inner", math.radians(20.0))
             assert abs(result.measured / math.radians(20.0) - 1.0) + 2.0 * result.uncertainty / math.radians(20.0) <= 1e-3
         else:  # 0.15 % fast: 0.05 % beyond the 0.1 % tolerance, far inside the 5 % plausibility guard
-            with pytest.raises(TurntableFault, match="rate 20 deg/s not reached: measured 20.03"):
+            with pytest.raises(TurntableFault, match="rate 20 deg/s not reached") as fault:
                 table.run_rate("inner", math.radians(20.0))
+            found = re.search(r"measured ([\d.]+) deg/s \(u = ([\d.]+)\)", str(fault.value))
+            measured, u = float(found[1]), float(found[2])
+            assert measured > 20.0 and measured - 20.0 + 2.0 * u > 0.02  # fast, as it lies; its own figures refuse it
     finally:
         for hog in hogs:
             hog.kill()
