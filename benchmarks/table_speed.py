@@ -12,14 +12,14 @@ import time
 from pathlib import Path
 
 from bench.station import DEFAULT_STATION, load_station
-from bench.turntable import open_turntable
+from bench.backends import open_table
 
 
 def main() -> None:
     station = load_station(DEFAULT_STATION)
     with tempfile.TemporaryDirectory() as tmp:
         wall = time.perf_counter()
-        table = open_turntable(station, Path(tmp) / "bench.asc")
+        table = open_table(station, Path(tmp) / "bench.asc")
         print(f"start-up (NMT, SDO configuration, enable): {time.perf_counter() - wall:.3f} s wall, "
               f"{table.time:.2f} s station")
         with table:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 
-from bench.analysis.dynamic_capture import capture, precheck
+from bench.campaign.capture import capture, precheck
 from bench.analysis.dynamic_clock import clock_specs, measure_campaign_clock
 from bench.analysis.dynamic_motion import SETTLED_READINGS, analyse_motion
 from bench.campaign.session import Session

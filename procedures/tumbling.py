@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 
-from bench.analysis.dynamic_capture import capture, precheck
+from bench.campaign.capture import capture, precheck
 from bench.analysis.dynamic_map import NAMES, analyse_tumbling
 from bench.campaign.session import Session
 from bench.engine.measurements import Spec

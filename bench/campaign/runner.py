@@ -36,7 +36,7 @@ from bench.records.summary import results_view
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION, REPO_ROOT, Station, load_station
-from bench.station.open import open_station
+from bench.backends import open_station
 from bench.power.operator import Ask
 from bench.units.capabilities import require
 from bench.units.registry import capabilities, describe

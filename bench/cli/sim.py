@@ -11,7 +11,7 @@ from pathlib import Path
 from bench.cli.arguments import integer, number
 from bench.config import ConfigError
 from bench.station import DEFAULT_STATION, REPO_ROOT, load_station
-from bench.station.open import simulation_commands
+from bench.sim import commands as sim
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -46,7 +46,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def reset_memory(args: argparse.Namespace) -> int:
-    sim = simulation_commands()
     if args.sim_unit is None:
         station = load_station(args.station)
         if station.simulation is None:
@@ -65,7 +64,6 @@ def run(args: argparse.Namespace) -> int:
     station = load_station(args.station)
     if station.simulation is None:
         raise ConfigError(args.station, "simulation", "a [simulation] section (this station drives hardware)")
-    sim = simulation_commands()
     unit = sim.load_unit(args.sim_unit) if args.sim_unit else None
     served = sim.ServedStation(station, unit, unit_transport=args.unit_transport, unit_port=args.unit_port,
                            can_port=args.can_port, memory=args.memory)

@@ -10,7 +10,7 @@ import numpy as np
 
 from bench.cli.arguments import integer, number
 from bench.config import ConfigError
-from bench.station.open import simulation_commands
+from bench.sim import commands as sim
 
 AXES = {"x": np.array([1.0, 0.0, 0.0]), "y": np.array([0.0, 1.0, 0.0]), "z": np.array([0.0, 0.0, 1.0])}
 
@@ -46,7 +46,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    sim = simulation_commands()
     definition = sim.load_unit(args.unit)
     _check(args, sim.alignment_seconds(definition))
     rate = 10.0 if args.tumble_rate is None else args.tumble_rate

@@ -8,7 +8,6 @@ import time
 from pathlib import Path
 
 from bench.station import DEFAULT_STATION, REPO_ROOT
-from bench.station.open import simulation_commands
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -57,7 +56,9 @@ class StudyProgress:
 def run(args: argparse.Namespace) -> int:
     unit = args.sim_unit or args.population
     out = args.out or REPO_ROOT / "reports" / "studies" / f"{Path(args.procedure).stem}-{unit.stem}"
-    StudySpec, run_study, write_report = simulation_commands().study_tools()
+    from bench.sim.study.report import write_report  # Dask, only for a study
+    from bench.sim.study.runner import StudySpec, run_study
+
     spec = StudySpec(args.procedure, str(args.station), args.seeds, list(args.param),
                      str(args.sim_unit) if args.sim_unit else None, str(args.population) if args.population else None,
                      args.noise_runs)

@@ -20,7 +20,7 @@ from bench.cli.arguments import fail, number
 from bench.station.diagnose import can_open_failure
 from bench.config import ConfigError
 from bench.station import AXIS_NAMES, DEFAULT_STATION, load_station
-from bench.station.open import open_table
+from bench.backends import open_table
 from bench.turntable import Turntable, TurntableFault
 
 

@@ -22,7 +22,7 @@ from bench.sgunit import calfile
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitRefused
 from bench.sgunit.messages import Attitude, NmeaSentence, RawData, Stage
-from bench.station.open import unit_port
+from bench.backends import unit_port
 from bench.units.config import PowerConfig
 from bench.units.nmea_driver import NmeaUnitDriver, RateOfTurnMessage
 from bench.units.registry import capabilities, open_unit

@@ -24,7 +24,7 @@ from bench.station.diagnose import can_open_failure
 from bench.config import ConfigError
 from bench.sgunit.errors import UnitError
 from bench.station import load_station
-from bench.station.open import open_station
+from bench.backends import open_station
 from bench.turntable import TurntableFault
 from bench.turntable.limits import check_position
 

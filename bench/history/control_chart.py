@@ -20,11 +20,9 @@ from typing import Any
 from bench.history.entry import Entry, entry_from_record
 from bench.history.errors import HistoryError
 from bench.history.store import History
-from bench.station.model import ControlChartConfig
+from bench.station.model import CHART_METHODS as METHODS, EWMA, SHEWHART, ControlChartConfig
 
 D2, D4 = 1.128, 3.267
-SHEWHART, EWMA = "shewhart", "ewma"
-METHODS = (SHEWHART, EWMA)
 
 
 @dataclass(frozen=True)

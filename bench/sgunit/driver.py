@@ -27,6 +27,7 @@ from bench.sgunit.messages import (
 from bench.sgunit.parser import FrameParser, ParserStats
 from bench.sgunit.link import READ_CHUNK, READ_TIMEOUT_S, SerialLink, Subscription
 from bench.sgunit.recorder import TO_UNIT
+from bench.units.base import UnitDriverABC
 from bench.units.capabilities import Capability
 
 MIN_SILENCE_WALL_S = 5.0
@@ -52,7 +53,7 @@ _STREAMING = (Attitude, RawData, NmeaSentence)
 __all__ = ["READ_CHUNK", "READ_TIMEOUT_S", "Subscription", "UnitDriver"]
 
 
-class UnitDriver(SerialLink):
+class UnitDriver(SerialLink, UnitDriverABC):
     """One SG unit on one port. Use as a context manager, or ``open()``/``close()``."""
 
     protocol = "sg-binary"

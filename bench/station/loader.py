@@ -14,8 +14,10 @@ import numpy as np
 
 from bench.config import Table, load_toml
 from bench.physics.earth import STANDARD_GRAVITY
+from bench.units.config import unit_link
 from bench.station.model import (
-    ABORT_OPTIONS, AXIS_NAMES, FAULT_KINDS, AxisConfig, CanConfig, ControlChartConfig, Installation, Mount,
+    ABORT_OPTIONS, AXIS_NAMES, CHART_METHODS, EWMA, FAULT_KINDS, AxisConfig, CanConfig, ControlChartConfig,
+    Installation, Mount,
     ScheduledFault, Simulation, Site, Station, TurntableConfig, interpolation_time_objects,
 )
 
@@ -48,8 +50,6 @@ def load_station(path: str | Path) -> Station:
     site = _site(root.table("site", required=True))
     installation = _installation(root.table("installation"))
     mount = _mount(root.table("mount"))
-    from bench.units.config import unit_link  # [unit] and [power] belong to the unit drivers (bench/units)
-
     unit = unit_link(root.table("unit"), root.table("power"), simulated)
     simulation = _simulation(root.table("simulation")) if simulated else None
     control_chart = _control_chart(root.table("control_chart"))
@@ -222,12 +222,10 @@ def _mount(table: Table) -> Mount:
 
 
 def _control_chart(table: Table) -> ControlChartConfig:
-    from bench.history.control_chart import EWMA, METHODS  # the charts belong to the history (which reads stations)
-
     serials = table.strings("check_standards", [])
     if any(not serial.strip() for serial in serials) or len(set(serials)) != len(serials):
         raise table.error("check_standards", "distinct, non-empty unit serial numbers", serials)
-    return ControlChartConfig(tuple(serials), table.str("method", EWMA, choices=METHODS),
+    return ControlChartConfig(tuple(serials), table.str("method", EWMA, choices=CHART_METHODS),
                               table.int("baseline", 10, minimum=2))
 
 

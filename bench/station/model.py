@@ -9,6 +9,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from bench.physics.earth import Site
+from bench.units.config import UnitConfig, UnitLink
 
 AXIS_NAMES = ("outer", "middle", "inner")
 """Gimbal order: outer = heading (about z), middle = pitch (about y), inner = roll (about x)."""
@@ -151,12 +152,6 @@ class Mount:
 
 
 @dataclass(frozen=True)
-class UnitLink:
-    port: str | None
-    baudrate: int
-
-
-@dataclass(frozen=True)
 class ScheduledFault:
     axis: str
     kind: str
@@ -184,6 +179,11 @@ class Simulation:
         return Rotation.from_rotvec(self.mount_misalignment) * Rotation.from_euler("ZYX", mount.nominal)
 
 
+SHEWHART, EWMA = "shewhart", "ewma"
+CHART_METHODS = (SHEWHART, EWMA)
+"""How a station's check-standard charts are drawn (:mod:`bench.history.control_chart` draws them)."""
+
+
 @dataclass(frozen=True)
 class ControlChartConfig:
     """``[control_chart]``: the check-standard units that watch this station (ISO/IEC 17025 7.7.1 intermediate
@@ -191,8 +191,8 @@ class ControlChartConfig:
 
     check_standards: tuple[str, ...] = ()
     """Serial numbers of the station's check-standard units."""
-    method: str = "ewma"
-    """How their charts are drawn: "ewma" or "shewhart" (:data:`bench.history.control_chart.METHODS`)."""
+    method: str = EWMA
+    """How their charts are drawn: one of :data:`CHART_METHODS`."""
     baseline: int = 10
     """Campaigns of a check standard that set its limits (phase I)."""
 
@@ -206,7 +206,7 @@ class Station:
     site: Site
     installation: Installation
     mount: Mount
-    unit: UnitLink
+    unit: UnitConfig
     simulation: Simulation | None
     lab: Path | None = None
     """The lab file ``[station] lab`` names (resolved, not yet read: :func:`bench.lab.lab_of`)."""

@@ -1,7 +1,7 @@
 """Connecting the CAN master to a station's table.
 
 Which table a station has (hardware or a simulated twin) is decided in one place only,
-:mod:`bench.station.open`; this module connects the master on the bus it is given.
+:mod:`bench.backends`; this module connects the master on the bus it is given.
 """
 
 from __future__ import annotations
@@ -37,9 +37,3 @@ def connect_turntable(station: Station, log_path: Path | None = None, *, start: 
             raise
     return table
 
-
-def open_turntable(station: Station, log_path: Path | None = None, *, start: bool = True) -> Turntable:
-    """The station's table, hardware or simulated (through :func:`bench.station.open.open_table`)."""
-    from bench.station.open import open_table  # the seam decides; imported late (it imports this module)
-
-    return open_table(station, log_path, start=start)

@@ -1,8 +1,8 @@
 """The station file's ``[unit]`` keys of every driver and its ``[power]`` table, checked.
 
-The station loader calls :func:`unit_link` in place of its own ``[unit]`` parser; the result is a
-:class:`bench.station.model.UnitLink` (port, baud rate) that also carries the protocol, the NMEA
-unit's description and the power source. Keys are documented in docs/units.md and
+The station loader calls :func:`unit_link` for its ``[unit]`` and ``[power]``; the result is a
+:class:`UnitConfig`: the :class:`UnitLink` (port, baud rate) with the protocol, the NMEA unit's
+description and the power source. Keys are documented in docs/units.md and
 fixtures/stations/README.md.
 """
 
@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from bench.config import Table
-from bench.station.model import UnitLink
 from bench.units.nmea_sentences import ATTITUDE_SENTENCES, HEADING_SENTENCES, line_load
 
 PROTOCOLS = ("sg-binary", "nmea")
@@ -20,6 +19,14 @@ DATA_TIMES = ("cycles", "reception")
 LINE_LOAD_LIMIT = 1.0
 """A talk-only NMEA line may be filled (the bench sends nothing on it); the binary protocol keeps 10 %
 for replies (docs/sg-protocol.md 6.4)."""
+
+
+@dataclass(frozen=True)
+class UnitLink:
+    """Where the unit's serial line is: what a simulated unit's server needs of the station file."""
+
+    port: str | None
+    baudrate: int
 
 
 @dataclass(frozen=True)
@@ -68,7 +75,7 @@ class UnitConfig(UnitLink):
 def unit_link(unit: Table, power: Table, simulated: bool) -> UnitConfig:
     """``[unit]`` and ``[power]`` of a station file; the port may be absent on a simulated station."""
     protocol = unit.str("protocol", "sg-binary", choices=PROTOCOLS)
-    port = unit.str("port") if unit.has("port") else None  # a table-only command needs none (bench/station/open)
+    port = unit.str("port") if unit.has("port") else None  # a table-only command needs none (bench/backends)
     baudrate = unit.int("baudrate", 921600 if protocol == "sg-binary" else 4800, minimum=1200)
     nmea = _nmea(unit, baudrate, simulated) if protocol == "nmea" else None
     return UnitConfig(port, baudrate, protocol, nmea, _power(power, simulated))

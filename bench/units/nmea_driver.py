@@ -36,6 +36,7 @@ from bench.sgunit.driver import MIN_SILENCE_WALL_S
 from bench.sgunit.errors import UnitDisconnected, UnitSilent, UnitTimeout
 from bench.sgunit.link import READ_CHUNK, SerialLink
 from bench.sgunit.messages import Attitude, Identity, NmeaSentence, Stage, StatusFlags
+from bench.units.base import UnitDriverABC
 from bench.units.capabilities import Capability, MissingCapability
 from bench.units.config import NmeaConfig
 from bench.units.nmea_sentences import (
@@ -92,7 +93,7 @@ class RateOfTurnMessage:
         return self.time_us * 1e-6
 
 
-class NmeaUnitDriver(SerialLink):
+class NmeaUnitDriver(SerialLink, UnitDriverABC):
     """One NMEA-only unit on one port."""
 
     protocol = PROTOCOL

@@ -15,6 +15,7 @@ from bench.config import ConfigError
 from bench.power import PowerSource, open_power
 from bench.power.operator import Ask
 from bench.sgunit.driver import UnitDriver
+from bench.units.base import UnitDriverABC
 from bench.units.config import UnitConfig
 from bench.units.capabilities import Capability
 from bench.units.nmea_driver import NmeaUnitDriver, nmea_capabilities
@@ -34,7 +35,7 @@ def _nmea(config: UnitConfig, url: str, record_to: Path | None, power: PowerSour
     return NmeaUnitDriver(url, config.baudrate, config.nmea, power=power, record_to=record_to).open()
 
 
-DRIVERS: dict[str, Callable[[UnitConfig, str, Path | None, PowerSource | None], Any]] = {
+DRIVERS: dict[str, Callable[[UnitConfig, str, Path | None, PowerSource | None], UnitDriverABC]] = {
     "sg-binary": _sg_binary,
     "nmea": _nmea,
 }
@@ -49,7 +50,7 @@ def capabilities(config: UnitConfig) -> frozenset[str]:
 
 
 def open_unit(config: UnitConfig, *, url: str | None = None, record_to: Path | None = None, ask: Ask | None = None,
-              power: PowerSource | None = None, source: str | Path = "station file") -> Any:
+              power: PowerSource | None = None, source: str | Path = "station file") -> UnitDriverABC:
     """The opened driver of ``config.protocol`` on ``url`` (default the station's port). ``power``: a power
     source already open (a simulated station's); else the station's ``[power]`` is opened here, with
     ``ask`` as the operator prompt."""
@@ -64,15 +65,15 @@ def open_unit(config: UnitConfig, *, url: str | None = None, record_to: Path | N
     return DRIVERS[protocol](config, port, record_to, power)
 
 
-def describe(unit: Any) -> dict[str, Any]:
+def describe(unit: UnitDriverABC) -> dict[str, Any]:
     """What a record's snapshot says about the unit's driver: its protocol, power source, capabilities and
     (when it has them) its coefficients — the report names protocol and power source from it."""
     from bench.sgunit import calfile
 
-    power = getattr(unit, "power", None)
+    power = unit.power
     can_calibrate = Capability.CALIBRATION in unit.capabilities
     restart = "restart command" if Capability.RESTART_COMMAND in unit.capabilities else "none"
-    return {"protocol": getattr(unit, "protocol", "sg-binary"),
+    return {"protocol": unit.protocol,
             "power_source": power.name if power is not None else restart,
             "power_description": power.description if power is not None else (
                 "the unit's RESTART command (docs/sg-protocol.md)" if restart != "none" else "no power cycles"),

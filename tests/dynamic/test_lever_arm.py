@@ -16,7 +16,7 @@ from bench.config import ConfigError
 from bench.station import REPO_ROOT, load_station
 from bench.sim.station import TableMotion
 from bench.sim.unit.motion import increments_from_attitudes
-from bench.turntable import open_turntable
+from bench.backends import open_table
 from bench.turntable.interpolation import run_trajectory
 from bench.turntable.trajectory import scorsby
 
@@ -48,7 +48,7 @@ def scorsby_run(tmp_path_factory):
     # rate of a 50-ms set-point stream steps at every point (the analysis's 1.4-s filter does not see them)
     station = dataclasses.replace(station, mount=dataclasses.replace(station.mount, lever_arm=LEVER_ARM),
                                   turntable=dataclasses.replace(station.turntable, interpolation_period=0.01))
-    with open_turntable(station, tmp_path_factory.mktemp("lever") / "can.asc") as table:
+    with open_table(station, tmp_path_factory.mktemp("lever") / "can.asc") as table:
         run = run_trajectory(table, scorsby(roll=(D(5), 10.0), pitch=(D(5), 7.0), yaw=(D(10), 15.0), duration=30.0))
         simulation = table.simulation
     return station, run, simulation

@@ -12,7 +12,7 @@ from bench.analysis.reference_motion import moving_reference
 from bench.analysis.timing import TimeRelation
 from bench.sim.table.table import TRAJECTORY_SAMPLE_LEAD
 from bench.station import REPO_ROOT, load_station
-from bench.turntable import open_turntable
+from bench.backends import open_table
 from bench.turntable.interpolation import run_trajectory
 from bench.turntable.trajectory import scorsby
 
@@ -21,7 +21,7 @@ D = math.radians
 
 def test_the_moving_reference_is_the_tables_true_attitude_at_the_units_instants(tmp_path: Path):
     station = load_station(REPO_ROOT / "fixtures" / "stations" / "sim.toml")
-    with open_turntable(station, tmp_path / "can.asc") as table:
+    with open_table(station, tmp_path / "can.asc") as table:
         run = run_trajectory(table, scorsby(roll=(D(10), 8.0), pitch=(D(5), 6.0), yaw=(D(20), 10.0), duration=24.0))
         offset, drift = 0.037, 20e-6  # the unit's clock 37 ms ahead, 20 ppm fast
         relation = TimeRelation(offset, drift, 0.5e-3, 1e-6, float(run.times[0]), 0.0)

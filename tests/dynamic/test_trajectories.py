@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from bench.station import REPO_ROOT, load_station
-from bench.turntable import SoftLimitError, open_turntable
+from bench.backends import open_table
+from bench.turntable import SoftLimitError
 from bench.turntable import cia402 as c
 from bench.turntable.interpolation import run_trajectory
 from bench.turntable.trajectory import Harmonic, RateProfile, Trajectory, check_trajectory, scorsby, tumble, turn
@@ -20,7 +21,7 @@ STATION = REPO_ROOT / "fixtures" / "stations" / "sim.toml"
 
 @pytest.fixture
 def table(tmp_path: Path):
-    with open_turntable(load_station(STATION), tmp_path / "can.asc") as opened:
+    with open_table(load_station(STATION), tmp_path / "can.asc") as opened:
         yield opened
 
 
@@ -73,7 +74,7 @@ def test_a_sync_period_no_interpolation_period_can_hold_loads_and_refuses_trajec
     path.write_text("\n".join(line for line in text.splitlines() if not line.startswith("interpolation_period_ms")))
     station = load_station(path)  # a station that never runs a trajectory is not refused for it
     assert station.turntable.interpolation_period == station.turntable.sync_period == 0.00125
-    with open_turntable(station, tmp_path / "can.asc") as table:
+    with open_table(station, tmp_path / "can.asc") as table:
         sent = len(table.master.recorder.sent_frames())
         with pytest.raises(SoftLimitError, match=r"turntable: interpolation_period_ms: .*0x60C2 holds"):
             run_trajectory(table, turn(D(10), D(5), D(60)))

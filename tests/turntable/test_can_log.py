@@ -10,7 +10,7 @@ import can
 import pytest
 
 from bench.station import load_station
-from bench.turntable import open_turntable
+from bench.backends import open_table
 
 from turntable_helpers import STATIONS
 
@@ -19,7 +19,7 @@ from turntable_helpers import STATIONS
 def test_can_log_reads_back_with_the_session_frames(tmp_path, suffix):
     path = tmp_path / f"session{suffix}"
     opened = time.time()
-    with open_turntable(load_station(STATIONS / "sim.toml"), path) as table:
+    with open_table(load_station(STATIONS / "sim.toml"), path) as table:
         table.move_to(outer=math.radians(5))
     cycles, sent, closed = table.master.cycle, table.master.recorder.sent, time.time()
     frames = list(can.LogReader(str(path)))
@@ -42,7 +42,7 @@ def test_can_log_reads_back_with_the_session_frames(tmp_path, suffix):
 
 def test_the_can_log_is_flushed_at_a_fault_and_ends_with_a_marker(tmp_path):
     path = tmp_path / "fault.asc"
-    with open_turntable(load_station(STATIONS / "sim.toml"), path) as table:
+    with open_table(load_station(STATIONS / "sim.toml"), path) as table:
         table.master.trip("inner", "injected for the test")
         text = path.read_text()  # the file as a crash right now would leave it
         assert "bench: fault latched: axis inner: injected for the test" in text

@@ -8,7 +8,8 @@ import re
 import pytest
 
 from bench.station import load_station
-from bench.turntable import SoftLimitError, TurntableFault, open_turntable
+from bench.backends import open_table
+from bench.turntable import SoftLimitError, TurntableFault
 
 from turntable_helpers import STATIONS, edited_station
 
@@ -34,7 +35,7 @@ def quick_stops_sent(table, node_ids, after_index):
 
 @pytest.mark.parametrize("kind", sorted(CAUSES))
 def test_injected_fault_stops_every_axis_and_names_axis_and_cause(tmp_path, kind):
-    with open_turntable(load_station(STATIONS / "sim.toml"), tmp_path / "can.asc") as table:
+    with open_table(load_station(STATIONS / "sim.toml"), tmp_path / "can.asc") as table:
         table.run_rate("outer", math.radians(30))  # something moving when it happens
         before = len(table.master.recorder.sent_frames())
         table.simulation.inject("middle", kind)
@@ -62,7 +63,7 @@ def test_injected_fault_stops_every_axis_and_names_axis_and_cause(tmp_path, kind
 @pytest.mark.parametrize("speed", ["0.0", "0.5"])
 def test_heartbeat_loss_is_detected_within_three_periods_at_any_pace(tmp_path, speed):
     station = edited_station(tmp_path, replace={"speed = 0.0": f"speed = {speed}"})
-    with open_turntable(station, tmp_path / "can.asc") as table:
+    with open_table(station, tmp_path / "can.asc") as table:
         table.simulation.inject("inner", "heartbeat_loss")
         with pytest.raises(TurntableFault, match="axis inner: heartbeat lost") as caught:
             table.master.wait_cycles(100)
@@ -73,7 +74,7 @@ def test_heartbeat_loss_is_detected_within_three_periods_at_any_pace(tmp_path, s
 
 def test_scheduled_fault_from_the_station_file(tmp_path):
     station = edited_station(tmp_path, append='\n[simulation.fault]\naxis = "outer"\nkind = "limit_switch"\nat_s = 2.0\n')
-    with open_turntable(station, tmp_path / "can.asc") as table:
+    with open_table(station, tmp_path / "can.asc") as table:
         with pytest.raises(TurntableFault, match=r"axis outer: EMCY 0x8612") as caught:
             table.move_to(outer=math.radians(170))
         assert caught.value.station_time >= 2.0

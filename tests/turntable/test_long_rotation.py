@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from bench.turntable import open_turntable
+from bench.backends import open_table
 
 from turntable_helpers import edited_station
 
@@ -18,7 +18,7 @@ def test_thirty_minutes_one_way_at_60_deg_s_then_back_the_right_way_round(tmp_pa
     station = edited_station(tmp_path, replace={"sync_period_ms = 10": "sync_period_ms = 100",
                                                 "heartbeat_period_ms = 100": "heartbeat_period_ms = 500",
                                                 "interpolation_period_ms = 50": "interpolation_period_ms = 100"})
-    with open_turntable(station, tmp_path / "can.asc") as table:
+    with open_table(station, tmp_path / "can.asc") as table:
         outer = table.axes["outer"]
         truth = table.simulation
         start = outer.position

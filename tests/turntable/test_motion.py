@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from bench.station import load_station
-from bench.turntable import open_turntable
+from bench.backends import open_table
 from bench.turntable.axis import profile_time
 
 from turntable_helpers import STATIONS
@@ -60,7 +60,7 @@ def test_rate_mode_holds_the_rate_over_a_revolution(table):
 
 def test_continuous_rotation_crosses_the_int32_position_range(tmp_path):
     station = load_station(STATIONS / "sim.toml")
-    with open_turntable(station, tmp_path / "can.asc", start=False) as table:
+    with open_table(station, tmp_path / "can.asc", start=False) as table:
         servo = table.simulation.drives["inner"].servo
         servo.x = servo.p = 2**31 - 2 * 2**23  # two revolutions below the INT32 maximum
         table.start()
@@ -98,7 +98,7 @@ def test_home_returns_every_axis_to_its_index(table):
 def test_homing_to_the_index_pulse(tmp_path):
     from turntable_helpers import edited_station
     station = edited_station(tmp_path, replace={"homing_method = 35": "homing_method = 33"})
-    with open_turntable(station, tmp_path / "can.asc") as table:
+    with open_table(station, tmp_path / "can.asc") as table:
         table.move_to(math.radians(20), math.radians(10), math.radians(30))
         started = table.time
         reading = table.home()

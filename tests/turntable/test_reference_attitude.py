@@ -9,7 +9,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from bench.station import load_station
-from bench.turntable import open_turntable, reference_attitude
+from bench.backends import open_table
+from bench.turntable import reference_attitude
 
 from turntable_helpers import STATIONS
 
@@ -35,7 +36,7 @@ def test_kpa5_uncertainty_follows_the_certificate():
 def test_sim_truth_lies_within_the_reference_uncertainty(tmp_path):
     """On the paper-like station the true attitude (unknown to the bench) is inside 3 u of the reference."""
     station = load_station(STATIONS / "sim-kpa5.toml")
-    with open_turntable(station, tmp_path / "can.asc") as table:
+    with open_table(station, tmp_path / "can.asc") as table:
         result = table.move_to(math.radians(30), math.radians(5), math.radians(-3))
         ref = table.reference(result.angles)
         truth = table.simulation.body_to_ned(np.array([result.time]))[0]

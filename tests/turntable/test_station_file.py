@@ -66,7 +66,7 @@ def test_bad_station_names_file_key_and_expectation(tmp_path, replace, append, k
 def test_a_table_only_hardware_station_needs_no_unit_port_until_the_unit_is_asked_for(tmp_path):
     import contextlib
 
-    from bench.station import unit_port
+    from bench.backends import unit_port
 
     text = (STATIONS / "socketcan-lab.toml").read_text().replace('port = "/dev/ttyUSB0"\n', "")
     path = tmp_path / "lab.toml"

@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 
 from bench.station import REPO_ROOT, Station, load_station
-from bench.turntable import Turntable, open_turntable
+from bench.backends import open_table
+from bench.turntable import Turntable
 
 STATIONS = REPO_ROOT / "fixtures" / "stations"
 
@@ -26,5 +27,5 @@ def edited_station(tmp_path: Path, name: str = "sim.toml", replace: dict[str, st
 
 @pytest.fixture
 def table(tmp_path: Path) -> Turntable:
-    with open_turntable(load_station(STATIONS / "sim.toml"), tmp_path / "can.asc") as opened:
+    with open_table(load_station(STATIONS / "sim.toml"), tmp_path / "can.asc") as opened:
         yield opened

@@ -16,7 +16,7 @@ from bench.sim.unit.core_interface import UnitCore
 from bench.sim.unit.nmea_server import NmeaSerialServer
 from bench.sim.unit.power_supply import SimulatedScpiSupply
 from bench.sim.unit.serial_server import SerialServer
-from bench.station.model import UnitLink
+from bench.units.config import UnitLink
 from bench.units.config import PowerConfig, UnitConfig
 from bench.units.registry import open_unit
 
