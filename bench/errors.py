@@ -5,7 +5,13 @@ Beneath it: :class:`~bench.config.ConfigError` (bad files and parameters),
 (the table was quick-stopped), :class:`~bench.records.record.RecordError` (a record on disk that
 cannot be used: held by another campaign, or damaged; a kind of ConfigError) and
 :class:`ProcedureError` (a procedure that breaks the engine's rules or finds the station
-misbehaving). Each message says what is wrong and where, for an operator to act on.
+misbehaving), and beside it :class:`~bench.power.base.PowerError` (a power supply that failed),
+:class:`~bench.campaign.supervisor.CampaignFault` (the campaign has a fault: nothing measured after it
+counts), :class:`~bench.analysis.calibration.fit.NotObservable` (windows that do not determine a
+parameter) and :class:`~bench.gui.station.StationUnavailable` (a bus that cannot be opened). Each
+message says what is wrong and where, for an operator to act on. Not errors, and so not beneath it:
+an operator's safe stop or abort (:class:`~bench.engine.engine.Aborted`, ``Stopped``, the GUI's
+``Cancelled``), which end a run on purpose.
 """
 
 from __future__ import annotations

@@ -20,6 +20,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from bench.engine.events import Event, LogLine, State, StateChanged
+from bench.errors import BenchError
 from bench.sgunit.errors import UnitError
 from bench.turntable.errors import TurntableFault
 
@@ -42,7 +43,7 @@ class Fault:
         return f"{self.source} fault: {self.cause}" if self.source in ("table", "unit") else self.cause
 
 
-class CampaignFault(Exception):
+class CampaignFault(BenchError):
     """Raised inside the procedure once the campaign has a fault: nothing measured after it counts."""
 
     def __init__(self, fault: Fault) -> None:

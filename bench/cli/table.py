@@ -60,13 +60,11 @@ def run(args: argparse.Namespace) -> int:
     except (can.CanError, OSError) as exc:
         return fail(can_open_failure(station, exc))
     except TurntableFault as exc:
-        print(f"bench: table fault: {exc}", file=sys.stderr)
-        return 1
+        return fail(f"table fault: {exc}")
     try:
         result = _ACTIONS[args.action](table, args)
     except TurntableFault as exc:
-        print(f"bench: table fault: {exc}", file=sys.stderr)
-        return 1
+        return fail(f"table fault: {exc}")
     finally:
         table.close()
     _print(result, args.json)

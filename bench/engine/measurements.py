@@ -14,7 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from bench.engine.events import FAIL, PASS, Measurement
+from bench.engine.events import Measurement
 from bench.errors import ProcedureError
 from bench.metrology.decision import Rule, decide
 
@@ -32,8 +32,6 @@ class Spec:
     unit: str
     low: Limit = None
     high: Limit = None
-    validator: Callable[[float, Any], bool] | None = None
-    """``(value, parameters) -> passed``, for a rule limits cannot state; replaces low and high."""
     rule: Rule | Callable[[Any], Rule] = SIMPLE_ACCEPTANCE
     """The decision rule (bench/metrology/decision.py), or a function of the parameters that picks it
     (``decision.from_parameters``: the procedure's ``decision_rule`` parameters)."""
@@ -57,9 +55,7 @@ class Spec:
         uncertainty = None if uncertainty is None else float(uncertainty)
         rule = self.rule if isinstance(self.rule, Rule) else self.rule(parameters)
         verdict, text, applied, risk = "", rule.text(), (low, high), None
-        if self.validator is not None:
-            verdict = PASS if self.validator(value, parameters) else FAIL
-        elif low is not None or high is not None:
+        if low is not None or high is not None:
             decision = decide(rule, value, uncertainty, low, high, expanded_uncertainty)
             verdict, text, risk = decision.verdict, decision.rule, decision.risk
             applied = (decision.acceptance_low, decision.acceptance_high)

@@ -22,6 +22,7 @@ from PyQt6.QtCore import QObject, pyqtSignal
 
 from bench.station.diagnose import can_open_failure
 from bench.config import ConfigError
+from bench.errors import BenchError
 from bench.sgunit.errors import UnitError
 from bench.station import load_station
 from bench.backends import open_station
@@ -32,7 +33,7 @@ IDLE_ATTITUDE_HZ = 10
 IDLE_RAW_HZ = 100
 
 
-class StationUnavailable(RuntimeError):
+class StationUnavailable(BenchError):
     """The station's bus cannot be opened; the message says which, why and what to try."""
 
 

@@ -67,10 +67,6 @@ def read_json(path: Path) -> dict[str, Any]:
     return data
 
 
-def now_id() -> str:
-    return dt.datetime.now(dt.timezone.utc).strftime(TIME_FORMAT)
-
-
 def parse_time(text: str) -> dt.datetime:
     """A campaign id (or an ISO date or date-time, taken as UTC) as an aware UTC datetime."""
     try:

@@ -7,10 +7,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
 
+from bench.errors import BenchError
 from bench.units.config import PowerConfig
 
 
-class PowerError(RuntimeError):
+class PowerError(BenchError):
     """The power source failed (a supply that does not answer or reports an error, an operator who declined)."""
 
 

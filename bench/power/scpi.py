@@ -54,15 +54,6 @@ class ScpiSupply:
             self.send(c.select_command.format(channel=c.channel))
         self.send(command.format(channel=c.channel))
 
-    def output_on(self) -> bool:
-        c = self.config
-        if c.select_command:
-            self.send(c.select_command.format(channel=c.channel))
-        try:
-            return self._inst.query("OUTP?").strip() in ("1", "ON", "+1")
-        except (pyvisa.Error, OSError) as exc:
-            raise PowerError(f"the power supply failed on 'OUTP?': {exc}") from None
-
     def cycle(self, switched_off: SwitchedOff = lambda earliest_on: None) -> PowerCycle:
         self._switch(self.config.off_command)
         off_at = wall()

@@ -34,3 +34,13 @@ class Section:
     @property
     def template(self) -> str:
         return f"sections/{self.key}.html.j2"
+
+
+SECTIONS: list[Section] = []
+"""The built-in sections, in the order the report shows them: filled by the modules of
+:mod:`bench.reports.sections` as that package imports them."""
+
+
+def register(section: Section) -> Section:
+    SECTIONS.append(section)
+    return section

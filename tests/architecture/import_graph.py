@@ -1,8 +1,8 @@
 """The import graph of a package tree, read from the source (AST) without importing anything.
 
 Every ``import`` counts, at module level or inside a function: an import deferred into a function
-is still a dependency, only a later one. Names handed to :func:`importlib.import_module` as strings
-(the backends registry) are not imports and do not count.
+is still a dependency, only a later one. Not counted: imports under ``if TYPE_CHECKING:`` (annotations
+only, never run) and names handed to :func:`importlib.import_module` as strings (the backends registry).
 """
 
 from __future__ import annotations
@@ -25,10 +25,14 @@ def modules(root: Path) -> dict[str, Path]:
     return {module_name(root, path): path for path in sorted(root.rglob("*.py"))}
 
 
-def _imported(tree: ast.AST, name: str, is_package: bool) -> Iterable[str]:
-    """The dotted names a module's source imports (``from a import b`` yields ``a.b`` and ``a``)."""
+def _imported(tree: ast.AST, name: str, is_package: bool, known: Mapping[str, Path]) -> Iterable[str]:
+    """The modules a module's source imports: ``from a import b`` is ``a.b`` when that is a module, else ``a``."""
     base = name.split(".") if is_package else name.split(".")[:-1]
+    typing_only = {id(inner) for node in ast.walk(tree) if _is_type_checking(node)
+                   for statement in node.body for inner in ast.walk(statement)}
     for node in ast.walk(tree):
+        if id(node) in typing_only:
+            continue
         if isinstance(node, ast.Import):
             yield from (alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom):
@@ -37,8 +41,13 @@ def _imported(tree: ast.AST, name: str, is_package: bool) -> Iterable[str]:
                 target = ".".join(stem + ([node.module] if node.module else []))
             else:
                 target = node.module or ""
-            yield target
-            yield from (f"{target}.{alias.name}" for alias in node.names)
+            for alias in node.names:
+                yield f"{target}.{alias.name}" if f"{target}.{alias.name}" in known else target
+
+
+def _is_type_checking(node: ast.AST) -> bool:
+    return isinstance(node, ast.If) and isinstance(node.test, (ast.Name, ast.Attribute)) and \
+        ast.unparse(node.test).endswith("TYPE_CHECKING")
 
 
 def graph(root: Path) -> dict[str, set[str]]:
@@ -47,7 +56,7 @@ def graph(root: Path) -> dict[str, set[str]]:
     edges: dict[str, set[str]] = {}
     for name, path in known.items():
         tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-        targets = {target for target in _imported(tree, name, path.name == "__init__.py") if target in known}
+        targets = {target for target in _imported(tree, name, path.name == "__init__.py", known) if target in known}
         edges[name] = targets - {name}
     return edges
 

@@ -57,10 +57,10 @@ def test_soft_limit_and_bad_station_exit_2_with_a_message(capsys, tmp_path):
     assert code == 2 and f"{bad}: turntable.middle.node_id: expected a value <= 127, got 200" in err
 
 
-def test_a_fault_exits_1_naming_axis_and_cause(capsys, tmp_path):
+def test_a_fault_exits_2_naming_axis_and_cause(capsys, tmp_path):
     station = tmp_path / "faulty.toml"
     station.write_text((STATIONS / "sim.toml").read_text()
                        + '\n[simulation.fault]\naxis = "inner"\nkind = "drive_fault"\nat_s = 0.5\n')
     code, out, err = run(capsys, "move", "--station", str(station), "--inner", "90", "--can-log", str(tmp_path / "f.asc"))
-    assert code == 1
-    assert "bench: table fault: axis inner: drive in FAULT" in err and "0x2310" in err
+    assert code == 2  # a fault is an unfinished command, as everywhere else (bench.cli.arguments.fail)
+    assert "bench: error: table fault: axis inner: drive in FAULT" in err and "0x2310" in err

@@ -17,6 +17,7 @@ from scipy.optimize import least_squares
 
 from bench.analysis.calibration import model
 from bench.analysis.calibration.windows import Window
+from bench.errors import ProcedureError
 
 SIGMA_FLOOR_RATE = 1e-10
 """rad/s (2e-5 deg/h): the least uncertainty a window mean is given, so a noise-free simulated unit
@@ -27,7 +28,7 @@ EXCESS_SCATTER_RISK = 0.01
 """Chance that white noise alone makes a group's sigmas be scaled (see _birge_ratios)."""
 
 
-class NotObservable(ValueError):
+class NotObservable(ProcedureError, ValueError):
     """The windows do not determine some parameters; names them."""
 
 

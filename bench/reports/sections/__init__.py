@@ -10,19 +10,11 @@ context, after the acceptance sections and before the measurements and the confo
 
 from __future__ import annotations
 
-from bench.reports.section import Section
+from bench.reports.section import SECTIONS, Section, register
+from bench.reports.sections import error_inversion  # noqa: F401 - registers its section, in this order
+from bench.reports.sections import calibration  # noqa: F401
+from bench.reports.sections import noise  # noqa: F401
+from bench.reports.sections import dynamic  # noqa: F401
+from bench.reports.sections import control_chart  # noqa: F401
 
-SECTIONS: list[Section] = []
-"""Filled by the section modules imported below, in the order the report shows them."""
-
-
-def register(section: Section) -> Section:
-    SECTIONS.append(section)
-    return section
-
-
-from bench.reports.sections import error_inversion  # noqa: E402,F401
-from bench.reports.sections import calibration  # noqa: E402,F401
-from bench.reports.sections import noise  # noqa: E402,F401
-from bench.reports.sections import dynamic  # noqa: E402,F401
-from bench.reports.sections import control_chart  # noqa: E402,F401
+__all__ = ["SECTIONS", "Section", "register"]

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from bench.config import ConfigError, Table
-from bench.reports.sections import Section, register
+from bench.reports.section import Section, register
 from bench.reports.sections.calibration_figures import figures
 
 TRIAD_KEYS = {

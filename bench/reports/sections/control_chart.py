@@ -15,7 +15,7 @@ from bench.config import Table
 from bench.history.chart_plot import draw
 from bench.history.control_chart import METHODS, from_json
 from bench.reports.figures import STYLE, svg
-from bench.reports.sections import Section, register
+from bench.reports.section import Section, register
 
 POINT_KEYS = ("started", "record", "value", "statistic", "lower", "upper", "out", "reason")
 

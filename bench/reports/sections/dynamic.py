@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 
 from bench.config import Table
 from bench.reports.figures import STYLE, svg
-from bench.reports.sections import Section, register
+from bench.reports.section import Section, register
 
 TURN_FIGURES = ("rate_deg_s", "clock_offset_s", "u_clock_offset_s", "latency_s", "u_latency_s",
                 "error_before_deg", "error_during_max_deg", "error_after_deg", "change_deg", "follow_up_deg",

@@ -16,7 +16,7 @@ from matplotlib.figure import Figure
 
 from bench.config import Table
 from bench.reports.figures import STYLE, svg
-from bench.reports.sections import Section, register
+from bench.reports.section import Section, register
 
 CHANNELS = ("heading", "pitch", "roll")
 POSITION_KEYS = ("outer_deg", "middle_deg", "inner_deg",

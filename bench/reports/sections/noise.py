@@ -13,7 +13,7 @@ from bench.analysis.noise_resolution import model_adev, resolution_warnings
 from bench.analysis.sensor_noise import READ_OFFS
 from bench.config import Table
 from bench.reports.figures import STYLE, svg
-from bench.reports.sections import Section, register
+from bench.reports.section import Section, register
 
 SIGMAS = ("gyro_sigma_raw_1s_dph", "gyro_sigma_filtered_dph")
 CURVES = ("gyro_adev_dph", "gyro_ci_low_dph", "gyro_ci_high_dph", "accel_adev_ug", "accel_ci_low_ug", "accel_ci_high_ug")
