@@ -37,6 +37,7 @@ from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION, REPO_ROOT, Station, load_station
 from bench.backends import open_station
+from bench.outcome import Outcome
 from bench.power.operator import Ask
 from bench.units.capabilities import require
 from bench.units.registry import capabilities, describe
@@ -51,7 +52,7 @@ STATION_COPY = "station.toml"
 
 
 @dataclass(frozen=True)
-class Outcome:
+class CampaignOutcome:
     exit_code: int
     directory: Path
     results: dict[str, Any] | None
@@ -67,7 +68,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
                  subscribers: list[Callable[[Event], None]] = (), history: str | Path | None = None,
                  on_open: Callable[[Any, UnitDriver], None] | None = None,
                  on_engine: Callable[[Engine], None] | None = None, ask: Ask | None = None,
-                 operator: str = "") -> Outcome:
+                 operator: str = "") -> CampaignOutcome:
     """The campaign, start to end (blocks). ``on_open(table, unit)`` runs once the station is open and
     before the record is created (it may raise ConfigError to refuse the unit); ``on_engine(engine)``
     runs just before the engine starts (a front end's handle for pause, stop and abort); ``ask`` is
@@ -161,7 +162,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
                               "cause": cause, "station_time": supervisor.fault.station_time if supervisor.fault
                               else None, "wall_time": time.time()})
             warning = _remember(history, record, procedure, None)
-            outcome = Outcome(EXIT_UNFINISHED, record.directory, None, cause or "aborted", spent, warning)
+            outcome = CampaignOutcome(EXIT_UNFINISHED, record.directory, None, cause or "aborted", spent, warning)
         else:
             summary = results_view(procedure, record.snapshot["unit"]["serial_number"],
                                    math.degrees(station.site.latitude), results, engine.context.measurements)
@@ -171,7 +172,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
             if charts is not None:
                 summary["control_chart"] = charts
                 record.write_json(SUMMARY, summary)
-            outcome = Outcome(EXIT_PASS if summary["verdict"] == "PASS" else EXIT_FAIL, record.directory, summary,
+            outcome = CampaignOutcome(EXIT_PASS if summary["verdict"] == Outcome.PASS else EXIT_FAIL, record.directory, summary,
                               "", spent, warning)
     if closing.problems or warnings:
         outcome = replace(outcome, warning="; ".join(filter(None, [*warnings, outcome.warning, *closing.problems])))

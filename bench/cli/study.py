@@ -7,6 +7,7 @@ import sys
 import time
 from pathlib import Path
 
+from bench.outcome import Outcome
 from bench.station import DEFAULT_STATION, REPO_ROOT
 
 
@@ -65,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     summaries = run_study(spec, out, scheduler=args.scheduler, workers=args.workers, progress=StudyProgress(sys.stderr))
     report = write_report(out.resolve(), summaries)
     unfinished = [s["seed"] for s in summaries if s["results"] is None]
-    passed = sum(s["verdict"] == "PASS" for s in summaries)
+    passed = sum(s["verdict"] == Outcome.PASS for s in summaries)
     print(f"{passed}/{len(summaries) - len(unfinished)} passed  study {out}\n      report {report}")
     if unfinished:
         print(f"bench study: seeds {unfinished} did not finish; the same command runs them again", file=sys.stderr)

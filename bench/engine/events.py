@@ -8,6 +8,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields
+from bench.outcome import Outcome
 
 log = logging.getLogger(__name__)
 
@@ -60,7 +61,7 @@ class Progress(Event):
     """The step running or last done."""
 
 
-PASS, FAIL, INFO = "PASS", "FAIL", "INFO"
+PASS, FAIL, INFO = Outcome.PASS, Outcome.FAIL, Outcome.INFO
 """A measurement's verdict; INFO: a figure with no limit, which decides nothing."""
 
 

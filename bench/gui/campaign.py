@@ -18,7 +18,7 @@ from typing import Any
 from PyQt6.QtCore import QObject, pyqtSignal
 from PyQt6.QtWidgets import QWidget
 
-from bench.campaign.runner import Outcome
+from bench.campaign.runner import CampaignOutcome
 from bench.config import ConfigError
 from bench.engine.events import LogLine, State, StateChanged
 from bench.gui import campaign_process
@@ -39,7 +39,7 @@ class CampaignController(QObject):
     event = pyqtSignal(object)
     """Every engine event (:mod:`bench.engine.events`)."""
     finished = pyqtSignal(object)
-    """The :class:`~bench.campaign.runner.Outcome` (finished or not)."""
+    """The :class:`~bench.campaign.runner.CampaignOutcome` (finished or not)."""
     failed = pyqtSignal(str)
     """The campaign could not run (bad input, the station failed) or its process died."""
     report_ready = pyqtSignal(str)
@@ -58,7 +58,7 @@ class CampaignController(QObject):
         """The engine's state as its last StateChanged said (None before the engine starts)."""
         self.view: StationView | None = None
         """The campaign's station as the child last sent it (after the end: as its drivers last reported)."""
-        self.outcome: Outcome | None = None
+        self.outcome: CampaignOutcome | None = None
         self.process: multiprocessing.process.BaseProcess | None = None
         self._conn: Any = None
         self._reader: threading.Thread | None = None

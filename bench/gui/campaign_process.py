@@ -32,7 +32,7 @@ from typing import Any
 import can
 import numpy as np
 
-from bench.campaign.runner import HISTORY, Outcome, run_campaign
+from bench.campaign.runner import HISTORY, CampaignOutcome, run_campaign
 from bench.station.diagnose import can_open_failure
 from bench.config import ConfigError
 from bench.engine.engine import Engine
@@ -99,7 +99,7 @@ class Batch:
 
 @dataclass(frozen=True)
 class Finished:
-    outcome: Outcome
+    outcome: CampaignOutcome
     view: StationView | None
     """The table and unit as their drivers last reported them, after the station closed."""
 

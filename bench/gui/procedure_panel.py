@@ -18,7 +18,7 @@ from PyQt6.QtWidgets import (
     QScrollArea, QSizePolicy, QVBoxLayout, QWidget,
 )
 
-from bench.campaign.runner import Outcome
+from bench.campaign.runner import CampaignOutcome
 from bench.engine.procedure import load_procedure
 from bench.config import ConfigError
 from bench.engine.events import Event, Measurement, Progress, State, StateChanged, StepFinished, StepStarted
@@ -302,7 +302,7 @@ class ProcedurePanel(QWidget):
             if item.text().startswith("▶"):
                 item.setText(mark + item.text()[2:])
 
-    def show_outcome(self, outcome: Outcome) -> None:
+    def show_outcome(self, outcome: CampaignOutcome) -> None:
         self.set_live(None)
         if outcome.results is None:
             verdict = "UNFINISHED"

@@ -11,7 +11,7 @@ from pathlib import Path
 from PyQt6.QtCore import Qt
 from PyQt6.QtWidgets import QDockWidget, QMainWindow, QSplitter, QTabWidget
 
-from bench.campaign.runner import HISTORY, Outcome
+from bench.campaign.runner import HISTORY, CampaignOutcome
 from bench.engine.events import Event, LogLine, StateChanged
 from bench.gui.campaign import CampaignController
 from bench.gui.campaign_process import CampaignRequest
@@ -210,7 +210,7 @@ class MainWindow(QMainWindow):
         elif isinstance(event, StateChanged):
             self.log.add("info", f"campaign {event.state.value}" + (f": {event.detail}" if event.detail else ""))
 
-    def on_finished(self, outcome: Outcome) -> None:
+    def on_finished(self, outcome: CampaignOutcome) -> None:
         self.procedure.show_outcome(outcome)
         verdict = outcome.results["verdict"] if outcome.results else "UNFINISHED"
         self.log.add("info", f"campaign ended: {verdict} — record {outcome.directory}")

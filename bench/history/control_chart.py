@@ -20,6 +20,7 @@ from typing import Any
 from bench.history.entry import Entry, entry_from_record
 from bench.history.errors import HistoryError
 from bench.history.store import History
+from bench.outcome import Outcome
 from bench.station.model import CHART_METHODS as METHODS, EWMA, SHEWHART, ControlChartConfig
 
 D2, D4 = 1.128, 3.267
@@ -175,7 +176,7 @@ def from_json(data: dict[str, Any], *, station: str, unit: str) -> Chart:
 def series(entries: Sequence[Entry], figure: str) -> list[tuple[str, str, float]]:
     """(started, record, value) of the finished campaigns that have ``figure``, oldest first."""
     rows = [(e.started, e.record_path, float(e.key_figures[figure])) for e in entries
-            if e.verdict != "UNFINISHED" and isinstance(e.key_figures.get(figure), (int, float))]
+            if e.verdict != Outcome.UNFINISHED and isinstance(e.key_figures.get(figure), (int, float))]
     return sorted(rows)
 
 

@@ -11,10 +11,11 @@ from pathlib import Path
 from typing import Any
 
 from bench.config import ConfigError
+from bench.outcome import CAMPAIGN_VERDICTS, Outcome
 from bench.records.summary import key_figures
 
-UNFINISHED = "UNFINISHED"
-VERDICTS = ("PASS", "FAIL", UNFINISHED)
+UNFINISHED = Outcome.UNFINISHED
+VERDICTS = CAMPAIGN_VERDICTS
 TIME_FORMAT = "%Y%m%dT%H%M%SZ"
 """The campaign id's format (bench.records.record.campaign_id): UTC, to the second."""
 

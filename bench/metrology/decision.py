@@ -15,6 +15,7 @@ from scipy.optimize import brentq
 from scipy.stats import norm
 
 from bench.engine.parameters import Parameter
+from bench.outcome import Outcome
 
 SIMPLE, GUARDED_ACCEPTANCE, GUARDED_REJECTION, MAX_FALSE_ACCEPT = (
     "simple", "guarded-acceptance", "guarded-rejection", "max-false-accept")
@@ -83,7 +84,7 @@ def decide(rule: Rule, value: float, u: float | None, low: float | None, high: f
         passed = false_accept(value, u, low, high) <= rule.max_false_accept
     outside = false_accept(value, u, low, high) if u is not None else None
     risk = None if outside is None else (outside if passed else 1.0 - outside)
-    return Decision("PASS" if passed else "FAIL", a_low, a_high, risk, text)
+    return Decision(Outcome.PASS if passed else Outcome.FAIL, a_low, a_high, risk, text)
 
 
 def false_accept(value: float, u: float | None, low: float | None, high: float | None) -> float:

@@ -28,6 +28,7 @@ import can
 from bench.campaign.runner import load_procedure, run_campaign
 from bench.config import ConfigError
 from bench.engine.parameters import parse_assignments
+from bench.outcome import Outcome
 from bench.sgunit.errors import UnitError
 from bench.sim.station import NVM_DIRECTORY_ENV
 from bench.sim.unit.definition import load_unit
@@ -120,7 +121,7 @@ def run_seed(spec: StudySpec, directory: str, seed: int) -> dict[str, Any]:
             definition = load_unit(unit_path)
         station_path = station_with_seed(Path(spec.station), seed, folder / "station.toml")
         summary: dict[str, Any] = {"seed": seed, "unit_serial": definition.serial, "exit_code": 2,
-                                   "verdict": "UNFINISHED", "results": None, "detail": "", "unit_seconds": 0.0,
+                                   "verdict": Outcome.UNFINISHED, "results": None, "detail": "", "unit_seconds": 0.0,
                                    "wall_seconds": 0.0, "record": str(folder / "record"),
                                    "truth": _truth(spec, station_path, definition)}
         previous = os.environ.get(NVM_DIRECTORY_ENV)
@@ -129,7 +130,7 @@ def run_seed(spec: StudySpec, directory: str, seed: int) -> dict[str, Any]:
         try:
             outcome = run_campaign(spec.procedure, station_path, sim_unit=unit_path, assignments=spec.assignments,
                                    out=folder / "record", history=folder / "history.sqlite")
-            summary.update(exit_code=outcome.exit_code, verdict=(outcome.results or {}).get("verdict", "UNFINISHED"),
+            summary.update(exit_code=outcome.exit_code, verdict=(outcome.results or {}).get("verdict", Outcome.UNFINISHED),
                            results=outcome.results, detail=outcome.detail, unit_seconds=outcome.unit_seconds)
         except (UnitError, TurntableFault, can.CanError, OSError) as exc:
             summary["detail"] = f"{type(exc).__name__}: {exc}"

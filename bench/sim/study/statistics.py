@@ -12,6 +12,8 @@ from typing import Any
 import numpy as np
 from scipy.stats import binomtest
 
+from bench.outcome import Outcome
+
 CONFIDENCE = 0.95
 
 
@@ -78,11 +80,11 @@ def distributions(summaries: list[dict[str, Any]]) -> list[Distribution]:
 def verdict_rates(summaries: list[dict[str, Any]]) -> dict[str, Rate]:
     """Pass rates of the campaign and of each judged section, over the finished campaigns."""
     finished = [s for s in summaries if s["results"]]
-    rates = {"campaign": rate(sum(s["verdict"] == "PASS" for s in finished), len(finished))}
+    rates = {"campaign": rate(sum(s["verdict"] == Outcome.PASS for s in finished), len(finished))}
     sections = {k for s in finished for k, v in s["results"].items() if isinstance(v, dict) and "verdict" in v}
     for section in sorted(sections):
         judged = [s["results"][section]["verdict"] for s in finished if section in s["results"]]
-        rates[section] = rate(sum(v == "PASS" for v in judged), len(judged))
+        rates[section] = rate(sum(v == Outcome.PASS for v in judged), len(judged))
     return rates
 
 
@@ -93,8 +95,8 @@ def decision_rates(summaries: list[dict[str, Any]]) -> dict[str, Rate] | None:
         return None
     good = [s for s in judged if s["truth"]["good"]]
     bad = [s for s in judged if not s["truth"]["good"]]
-    false_accepts = sum(s["verdict"] == "PASS" for s in bad)
-    false_rejects = sum(s["verdict"] != "PASS" for s in good)
+    false_accepts = sum(s["verdict"] == Outcome.PASS for s in bad)
+    false_rejects = sum(s["verdict"] != Outcome.PASS for s in good)
     return {
         "truly good units": rate(len(good), len(judged)),
         "false accept (of all units)": rate(false_accepts, len(judged)),

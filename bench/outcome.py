@@ -1,0 +1,24 @@
+"""A verdict as a value, not a string (OpenHTF's ``Outcome``): what a measurement, a section or a campaign came to.
+
+A :class:`str` enum, so a record written with it keeps the very strings it always had (``"PASS"`` in
+``results.json``, the history, the report) and a record read back compares equal to the members.
+"""
+
+from __future__ import annotations
+
+from enum import StrEnum
+
+
+class Outcome(StrEnum):
+    PASS = "PASS"
+    FAIL = "FAIL"
+    INFO = "INFO"
+    """Measured and recorded, not judged (no limit)."""
+    UNFINISHED = "UNFINISHED"
+    """A campaign that ended on a fault or an abort: no verdict (docs/faults.md)."""
+
+
+JUDGED = (Outcome.PASS, Outcome.FAIL)
+"""The verdicts of a judged measurement or section."""
+CAMPAIGN_VERDICTS = (Outcome.PASS, Outcome.FAIL, Outcome.UNFINISHED)
+"""What a campaign in the history can have come to."""
