@@ -29,6 +29,7 @@ from bench.engine.parameters import parse_assignments
 from bench.engine.procedure import load_procedure
 from bench.lab import Lab, certificate_warning, lab_of
 from bench.history.control_chart import record_charts, station_alarms
+from bench.history.store import DEFAULT_HISTORY
 from bench.records.history import History, HistoryError, entry_from_record
 from bench.records.lock import RecordLock
 from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, SUMMARY, Record, campaign_id, software_identity
@@ -45,7 +46,7 @@ from bench.turntable.errors import TurntableFault
 
 EXIT_PASS, EXIT_FAIL, EXIT_UNFINISHED = 0, 1, 2
 
-HISTORY = REPO_ROOT / "reports" / "history.sqlite"
+HISTORY = DEFAULT_HISTORY
 
 STATION_COPY = "station.toml"
 """A resumed campaign's station, written from the snapshot's text when no --station is given."""

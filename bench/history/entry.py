@@ -12,6 +12,7 @@ from typing import Any
 
 from bench.config import ConfigError
 from bench.outcome import CAMPAIGN_VERDICTS, Outcome
+from bench.records.record import SNAPSHOT
 from bench.records.summary import key_figures
 
 UNFINISHED = Outcome.UNFINISHED
@@ -42,7 +43,7 @@ class Entry:
 def entry_from_record(directory: Path, results: dict[str, Any] | None = None, *, ended: str = "") -> Entry:
     """The row of the campaign in ``directory``, from its snapshot (station, unit, procedure, start) and its
     results (verdict, key figures; None while it runs or once it ended unfinished)."""
-    snapshot = read_json(directory / "snapshot.json")
+    snapshot = read_json(directory / SNAPSHOT)
     try:
         unit = snapshot["unit"]
         return Entry(record_path=str(Path(directory).absolute()), unit_serial=str(unit["serial_number"]),
@@ -51,7 +52,7 @@ def entry_from_record(directory: Path, results: dict[str, Any] | None = None, *,
                      key_figures=key_figures(results), station=_station_name(snapshot),
                      unit_model=str(unit.get("model", "")), host=socket.gethostname())
     except (KeyError, TypeError) as exc:
-        raise ConfigError(directory / "snapshot.json", str(exc).strip("'"),
+        raise ConfigError(directory / SNAPSHOT, str(exc).strip("'"),
                           "a campaign snapshot (procedure, started, unit.serial_number)") from None
 
 

@@ -7,8 +7,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from bench.history.entry import TIME_FORMAT, Entry, entry_from_record, read_json
-
-SNAPSHOT, RESULTS_SUMMARY, EVENTS = "snapshot.json", "results.json", "events.jsonl"
+from bench.records.record import EVENTS, SNAPSHOT, SUMMARY as RESULTS_SUMMARY
 
 
 def records_under(directories: Iterable[Path]) -> list[Path]:
