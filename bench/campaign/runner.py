@@ -20,7 +20,9 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any, Callable
 
+from bench.campaign.documents import Fault, Start, Stop, Stream
 from bench.campaign.session import Session
+from bench.campaign.subscribers import ControlCharts, HistoryWriter, RecordWriter
 from bench.campaign.supervisor import Supervisor
 from bench.config import ConfigError
 from bench.engine.engine import Engine
@@ -28,11 +30,11 @@ from bench.engine.events import Event, LogLine, State
 from bench.engine.parameters import parse_assignments
 from bench.engine.procedure import load_procedure
 from bench.lab import Lab, certificate_warning, lab_of
-from bench.history.control_chart import record_charts, station_alarms
+from bench.history.control_chart import station_alarms
 from bench.history.store import DEFAULT_HISTORY
-from bench.records.history import History, HistoryError, entry_from_record
+from bench.records.history import History, HistoryError
 from bench.records.lock import RecordLock
-from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, SUMMARY, Record, campaign_id, software_identity
+from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, Record, campaign_id, software_identity
 from bench.records.summary import results_view
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
@@ -103,6 +105,7 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
     with closing as stack:
         lock_directory = record.directory if record is not None else out or _incoming()
         stack.enter_context(RecordLock(lock_directory))
+
         def accept(table, unit) -> None:  # noqa: ANN001 - the unit is checked before the record takes its name
             if record is not None:
                 _check_unit(record, unit)
@@ -111,73 +114,83 @@ def run_campaign(procedure: str, station_path: Path | None = None, *, sim_unit: 
 
         table, unit, directory = _open(station, sim_unit, record, lock_directory, out is not None, stack, ask, accept)
         if record is None:
-            snapshot = _snapshot(station, module, procedure, params, unit, lab, operator)
-            if station.simulation is not None:
-                unit_file = Path(sim_unit or station.simulation.unit)
-                snapshot["simulated_unit"] = {"file": str(unit_file), "text": unit_file.read_text()}
-            record = Record.create(directory, snapshot)
-        results: dict[str, Any] = {}
-        engine_box: list[Engine] = []
-        supervisor = Supervisor(table, unit, lambda event: engine_box[0].bus.publish(event))
+            record = Record.create(directory, _snapshot(station, module, procedure, params, unit, lab, operator,
+                                                        sim_unit))
+        campaign = _Campaign(module, procedure, station, table, unit, record, params, history)
+        outcome = campaign.run([*warnings, *record.problems], subscribers, on_engine)
+    if closing.problems or warnings:
+        outcome = replace(outcome, warning="; ".join(filter(None, [*warnings, outcome.warning, *closing.problems])))
+    return outcome
 
-        def procedure_run(ctx, p):  # noqa: ANN001
-            ctx.plan(module.plan(p))
-            try:
-                results.update(module.run(Session(station, table, unit, record, ctx, p, supervisor), p) or {})
-            except UnitError as exc:  # seen first by the procedure (a time-out, the data clock's watchdog)
-                supervisor.report("unit", str(exc))
-                raise
-            except TurntableFault as exc:
-                supervisor.report("table", str(exc))
-                raise
 
-        def quick_stop() -> None:
-            try:
-                table.quick_stop()
-            except TurntableFault:
-                if table.master.fault is None:
-                    raise  # a latched fault means the master's own quick stop has done: nothing to add
+class _Campaign:
+    """One attempt at a campaign on an open station: the engine runs the procedure, and the campaign's documents
+    (:mod:`bench.campaign.documents`) go to the record, the history and the control charts."""
 
-        engine = Engine(procedure_run, params, quick_stop=quick_stop, unit_clock=lambda: unit.clock.now() or 0.0,
-                        store=record)
-        engine_box.append(engine)
+    def __init__(self, module: ModuleType, procedure: str, station: Station, table: Any, unit: UnitDriver,
+                 record: Record, params: dict[str, Any], history: str | Path) -> None:
+        self.module, self.procedure, self.station, self.table, self.unit = module, procedure, station, table, unit
+        self.record, self.results = record, {}
+        self.history = HistoryWriter(history)
+        self.stream = Stream([self.history, ControlCharts(history, station.control_chart), RecordWriter(record)])
+        self.supervisor = Supervisor(table, unit, lambda event: self.engine.bus.publish(event))
+        self.engine = Engine(self._procedure, params, quick_stop=self._quick_stop,
+                             unit_clock=lambda: unit.clock.now() or 0.0, store=record)
+
+    def _procedure(self, ctx, p) -> None:  # noqa: ANN001
+        ctx.plan(self.module.plan(p))
+        session = Session(self.station, self.table, self.unit, self.record, ctx, p, self.supervisor)
+        try:
+            self.results.update(self.module.run(session, p) or {})
+        except UnitError as exc:  # seen first by the procedure (a time-out, the data clock's watchdog)
+            self.supervisor.report("unit", str(exc))
+            raise
+        except TurntableFault as exc:
+            self.supervisor.report("table", str(exc))
+            raise
+
+    def _quick_stop(self) -> None:
+        try:
+            self.table.quick_stop()
+        except TurntableFault:
+            if self.table.master.fault is None:
+                raise  # a latched fault means the master's own quick stop has done: nothing to add
+
+    def run(self, warnings: list[str], subscribers: list[Callable[[Event], None]],
+            on_engine: Callable[[Engine], None] | None) -> CampaignOutcome:
+        """The engine from start to end, its events and the campaign's documents to their subscribers."""
+        engine, supervisor = self.engine, self.supervisor
         supervisor.attach(engine.abort)
-        engine.bus.subscribe(record.log_event)
-        engine.bus.subscribe(supervisor.on_event)
-        for subscriber in subscribers:
+        for subscriber in (self.stream.emit, supervisor.on_event, *subscribers):
             engine.bus.subscribe(subscriber)
-        for problem in [*warnings, *record.problems]:  # the certificate; what resuming skipped in the results log
+        for problem in warnings:  # the certificate; what resuming skipped in the results log
             engine.bus.publish(LogLine("warning", problem))
-        started = unit.clock.now() or 0.0
-        queued = _remember(history, record, procedure, None, starting=True)
-        if queued:
+        started = self.unit.clock.now() or 0.0
+        self.stream.emit(Start(self.record, self.procedure))
+        for queued in self.history.warnings:
             engine.bus.publish(LogLine("warning", queued))
         if on_engine is not None:
             on_engine(engine)
         engine.start()
         state = _wait_for(engine, supervisor)
-        spent = (unit.clock.now() or 0.0) - started
+        spent = (self.unit.clock.now() or 0.0) - started
+        self.history.warnings.clear()
         if state is not State.FINISHED or supervisor.fault is not None:
-            cause = str(supervisor.fault) if supervisor.fault is not None else str(engine.error or engine.detail)
-            record.log_fault({"source": supervisor.fault.source if supervisor.fault else "procedure",
-                              "cause": cause, "station_time": supervisor.fault.station_time if supervisor.fault
-                              else None, "wall_time": time.time()})
-            warning = _remember(history, record, procedure, None)
-            outcome = CampaignOutcome(EXIT_UNFINISHED, record.directory, None, cause or "aborted", spent, warning)
-        else:
-            summary = results_view(procedure, record.snapshot["unit"]["serial_number"],
-                                   math.degrees(station.site.latitude), results, engine.context.measurements)
-            record.write_json(SUMMARY, summary)
-            warning = _remember(history, record, procedure, summary)
-            charts = record_charts(history, record.directory, summary, station.control_chart)  # its row in
-            if charts is not None:
-                summary["control_chart"] = charts
-                record.write_json(SUMMARY, summary)
-            outcome = CampaignOutcome(EXIT_PASS if summary["verdict"] == Outcome.PASS else EXIT_FAIL, record.directory, summary,
-                              "", spent, warning)
-    if closing.problems or warnings:
-        outcome = replace(outcome, warning="; ".join(filter(None, [*warnings, outcome.warning, *closing.problems])))
-    return outcome
+            return self._unfinished(spent)
+        summary = results_view(self.procedure, self.record.snapshot["unit"]["serial_number"],
+                               math.degrees(self.station.site.latitude), self.results, engine.context.measurements)
+        self.stream.emit(Stop(self.record, self.procedure, summary))
+        exit_code = EXIT_PASS if summary["verdict"] == Outcome.PASS else EXIT_FAIL
+        return CampaignOutcome(exit_code, self.record.directory, summary, "", spent, "; ".join(self.history.warnings))
+
+    def _unfinished(self, spent: float) -> CampaignOutcome:
+        fault = self.supervisor.fault
+        cause = str(fault) if fault is not None else str(self.engine.error or self.engine.detail)
+        self.stream.emit(Fault(fault.source if fault else "procedure", cause,
+                               fault.station_time if fault else None, time.time()))
+        self.stream.emit(Stop(self.record, self.procedure, None))
+        return CampaignOutcome(EXIT_UNFINISHED, self.record.directory, None, cause or "aborted", spent,
+                               "; ".join(self.history.warnings))
 
 
 class _Closing(contextlib.ExitStack):
@@ -214,17 +227,6 @@ def _wait_for(engine: Engine, supervisor: Supervisor) -> State:
             return engine.wait()
         except KeyboardInterrupt:
             abort = True
-
-
-def _remember(history: str | Path, record: Record, procedure: str, results: dict[str, Any] | None,
-              starting: bool = False) -> str:
-    """One row in the campaign history (default reports/history.sqlite), UNFINISHED from the start; a
-    database that does not take it queues it, and what the operator must know is returned (the campaign
-    goes on: the record has everything)."""
-    store = History(history)
-    entry = entry_from_record(record.directory, results, ended="" if starting else campaign_id())
-    written = store.begin(entry) if starting else store.finish(entry)
-    return "" if written.written else written.message
 
 
 def _station(record: Record | None, station_path: Path | None) -> Station:
@@ -375,9 +377,23 @@ def _with_lab_rule(module: ModuleType, assignments: list[str], rule: dict[str, A
 
 
 def _snapshot(station: Station, module: ModuleType, procedure: str, params: dict[str, Any],
-              unit: UnitDriver, lab: Lab | None, operator: str) -> dict[str, Any]:
-    return {"procedure": procedure, "procedure_doc": (module.__doc__ or "").strip(), "parameters": dict(params),
+              unit: UnitDriver, lab: Lab | None, operator: str, sim_unit: Path | None) -> dict[str, Any]:
+    """What the campaign ran with (the record's snapshot.json): procedure, parameters, station, unit, software,
+    and what its report takes from the procedure script."""
+    snapshot = {"procedure": procedure, "procedure_doc": (module.__doc__ or "").strip(), "parameters": dict(params),
             "operator": operator.strip(), "lab": lab.to_dict() if lab else None,
             "station_file": str(station.source), "station_text": Path(station.source).read_text(),
             "unit": asdict(unit.identity()), **describe(unit),
-            "software": software_identity(REPO_ROOT), "started": campaign_id()}
+            "software": software_identity(REPO_ROOT), "started": campaign_id(), "report": report_needs(module)}
+    if station.simulation is not None:
+        unit_file = Path(sim_unit or station.simulation.unit)
+        snapshot["simulated_unit"] = {"file": str(unit_file), "text": unit_file.read_text()}
+    return snapshot
+
+
+def report_needs(module: ModuleType) -> dict[str, Any]:
+    """What the report takes from the procedure script, kept in the record so that the record renders as it
+    was run when the script has changed or gone: its report kind and its parameters' units and descriptions."""
+    kind = getattr(module, "REPORT_KIND", None)
+    return {"kind": list(kind) if kind else None,
+            "parameters": {name: {"unit": p.unit, "doc": p.doc} for name, p in module.PARAMETERS.declared.items()}}

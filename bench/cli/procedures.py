@@ -7,9 +7,8 @@ import argparse
 import json
 import textwrap
 
-from bench.campaign.runner import load_procedure
 from bench.engine.parameters import Parameter
-from bench.station import REPO_ROOT
+from bench.engine.procedure import known, load_procedure
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -23,7 +22,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    names = [args.name] if args.name else sorted(p.stem for p in (REPO_ROOT / "procedures").glob("*.py"))
+    names = [args.name] if args.name else known()
     described = {name: _describe(name) for name in names}
     if args.json:
         print(json.dumps(described, indent=2))

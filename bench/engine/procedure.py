@@ -33,5 +33,7 @@ def load_procedure(name: str) -> ModuleType:
     return module
 
 
-def known() -> list[str]:
-    return sorted(p.stem for p in PROCEDURES.glob("*.py"))
+def known(folder: Path = PROCEDURES) -> list[str]:
+    """The procedures a test engineer can run: every script of ``folder`` (not a ``_helper.py``), by name.
+    The one list of procedures: ``bench run``, ``bench procedures`` and the GUI's picker all read it."""
+    return sorted(p.stem for p in folder.glob("*.py") if not p.name.startswith("_"))

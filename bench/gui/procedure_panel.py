@@ -19,11 +19,10 @@ from PyQt6.QtWidgets import (
 )
 
 from bench.campaign.runner import CampaignOutcome
-from bench.engine.procedure import load_procedure
+from bench.engine.procedure import PROCEDURES, known, load_procedure
 from bench.config import ConfigError
 from bench.engine.events import Event, Measurement, Progress, State, StateChanged, StepFinished, StepStarted
 from bench.gui.form import ParameterForm
-from bench.station import REPO_ROOT
 
 LIVE = (State.RUNNING, State.PAUSING, State.PAUSED, State.STOPPING, State.ABORTING)
 LAMP = {"PASS": "#2e9d2e", "FAIL": "#c62828", "UNFINISHED": "#c79100", "INFO": "#607d8b"}
@@ -38,8 +37,8 @@ def decision_text(measured: list[Measurement]) -> str:
     return " ".join([COMBINATION, *lines] if lines else [COMBINATION, "No judged measurement."])
 
 
-def procedure_names(folder: Path = REPO_ROOT / "procedures") -> list[str]:
-    return sorted(p.stem for p in folder.glob("*.py") if not p.name.startswith("_"))
+def procedure_names(folder: Path = PROCEDURES) -> list[str]:
+    return known(folder)
 
 
 def _duration(seconds: float) -> str:

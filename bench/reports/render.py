@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import re
+from dataclasses import dataclass
 from datetime import UTC, date, datetime
 from pathlib import Path
 from typing import Any
@@ -48,7 +49,7 @@ def render_report(record_dir: Path, revision: dict[str, Any] | None = None) -> t
         raise ConfigError(record_dir / APPROVALS, "", "no approval, to render revision 1 again (an approved report "
                           "changes only as a new revision: bench approve)")
     snapshot = load_snapshot(record_dir / SNAPSHOT)
-    kind, sections = procedure_report(str(snapshot.get("procedure", "")))
+    kind, sections = procedure_report(str(snapshot.get("procedure", "")), snapshot.get("report"))
     results = load_results(record_dir / SUMMARY, sections)
     html = _environment(sections).get_template(TEMPLATE).render(**context(record_dir, results, snapshot, kind,
                                                                           sections), revision=revision)
@@ -63,13 +64,18 @@ def render_report(record_dir: Path, revision: dict[str, Any] | None = None) -> t
     return html_path, pdf_path
 
 
-def procedure_report(procedure: str) -> tuple[tuple[str, str], list[Section]]:
+def procedure_report(procedure: str, recorded: dict[str, Any] | None = None) -> tuple[tuple[str, str], list[Section]]:
     """The report kind and the sections of ``procedure``: the built-in sections, then those its script brings
-    (``REPORT_KIND``, ``SECTIONS``); a procedure no longer in procedures/ gets the built-in ones."""
+    (``SECTIONS``). The kind is the record's own (``recorded``: the snapshot's ``report``), else, for a record
+    from before the record kept it, the script's ``REPORT_KIND``; a procedure no longer in procedures/ gets
+    the built-in sections."""
+    kind = tuple(recorded["kind"]) if recorded and recorded.get("kind") else ACCEPTANCE
     if not (PROCEDURES / f"{procedure}.py").is_file():
-        return ACCEPTANCE, list(SECTIONS)
+        return kind, list(SECTIONS)
     module = load_procedure(procedure)
-    return getattr(module, "REPORT_KIND", ACCEPTANCE), [*SECTIONS, *getattr(module, "SECTIONS", ())]
+    if recorded is None:
+        kind = getattr(module, "REPORT_KIND", ACCEPTANCE)
+    return kind, [*SECTIONS, *getattr(module, "SECTIONS", ())]
 
 
 def context(record_dir: Path, results: dict[str, Any], snapshot: dict[str, Any],
@@ -100,7 +106,7 @@ def context(record_dir: Path, results: dict[str, Any], snapshot: dict[str, Any],
         "finished": utc_text(results["finished"] or ended or NOT_RECORDED),
         "deviations": results["deviations"] + [d for d in logged_deviations if d not in results["deviations"]],
         "issued": utc_text(datetime.now(UTC)),
-        "parameters": parameters(snapshot, declared_parameters(str(snapshot.get("procedure", "")))),
+        "parameters": parameters(snapshot, recorded_parameters(snapshot)),
         "who": who,
         "u_ref": u_ref,
         "static_figure": figures.static_figure(static) if static else None,
@@ -128,6 +134,24 @@ def parameters(snapshot: dict[str, Any], declared: dict[str, Parameter] | None =
         rows.append({"name": str(name), "value": str(value), "unit": spec.unit if spec else "",
                      "description": (spec.doc or "no description") if spec else "not declared by the procedure now"})
     return rows
+
+
+@dataclass(frozen=True)
+class DeclaredParameter:
+    """A parameter's unit and description as the record keeps them (the snapshot's ``report.parameters``)."""
+
+    unit: str
+    doc: str
+
+
+def recorded_parameters(snapshot: dict[str, Any]) -> dict[str, DeclaredParameter | Parameter]:
+    """The parameters' units and descriptions as the record kept them; for a record from before it kept them,
+    as the procedure declares them today."""
+    recorded = (snapshot.get("report") or {}).get("parameters")
+    if not isinstance(recorded, dict):
+        return declared_parameters(str(snapshot.get("procedure", "")))
+    return {str(name): DeclaredParameter(str(spec.get("unit", "")), str(spec.get("doc", "")))
+            for name, spec in recorded.items() if isinstance(spec, dict)}
 
 
 def declared_parameters(procedure: str) -> dict[str, Parameter]:

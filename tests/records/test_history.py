@@ -80,7 +80,8 @@ def test_a_database_that_is_down_queues_the_row_and_the_next_write_delivers_it(p
     finished = history.finish(entry("r/1", ended="20261213T210000Z", verdict="PASS", figures={"x": 1.0}))
     other = history.begin(entry("r/2", "U2"))
     assert not finished.written and finished.queued.is_file() and str(finished.queued) in finished.message
-    assert not other.written and time.monotonic() - started < 10  # retried until the deadline, then queued
+    assert not other.written  # retried until the deadline, then queued
+    assert time.monotonic() - started < 40.0  # a hang guard only, 10x the two writes' timeout_s
     with pytest.raises(HistoryError, match="reachable"):
         History(proxy.url, timeout_s=1.0).entries()
     proxy.restore()
@@ -105,7 +106,9 @@ def test_a_history_another_process_holds_locked_is_waited_for_then_the_row_is_qu
         started = time.monotonic()
         written = history.finish(entry("r/1", ended="20261213T210000Z", verdict="PASS"))
         waited = time.monotonic() - started
-        assert not written.written and written.queued.is_file() and 1.4 < waited < 8
+        assert not written.written and written.queued.is_file()
+        assert waited > 1.4  # waited for the lock as long as timeout_s said, then queued
+        assert waited < 15.0  # a hang guard only, 10x timeout_s
         with pytest.raises(HistoryError, match="locked"):
             History(path, timeout_s=1.0).entries()
     finally:

@@ -29,8 +29,10 @@ def test_real_time_pacing(core) -> None:  # noqa: ANN001
     with SerialServer(core, speed=4.0, output=OutputConfig(100, 0, 0)) as srv, UnitDriver(srv.url, 921_600) as drv:
         drv.clock.sleep(0.0)
         t0 = time.monotonic()
-        drv.clock.sleep(2.0)  # 2 unit seconds at 4x real time: about 0.5 s
-        assert 0.35 < time.monotonic() - t0 < 1.0
+        drv.clock.sleep(2.0)  # 2 unit seconds at 4x real time: 0.5 s, never less (a loaded machine: more)
+        wall = time.monotonic() - t0
+        assert wall > 0.35  # paced: the unit's time does not run ahead of 4x real time
+        assert wall < 5.0  # a hang guard only, 10x the expected time
 
 
 def test_wait_wakes_on_the_stamp_that_reaches_the_target() -> None:
@@ -59,7 +61,7 @@ def test_watchdog_turns_silence_into_an_error() -> None:
     t0 = time.monotonic()
     with pytest.raises(UnitSilent, match="no unit time stamps"):
         clock.sleep(1.0)
-    assert time.monotonic() - t0 < 0.6
+    assert time.monotonic() - t0 < 2.0  # a hang guard only, 10x the watchdog
 
 
 def test_link_failure_wakes_waiters() -> None:

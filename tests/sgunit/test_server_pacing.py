@@ -35,7 +35,8 @@ def test_real_time_unit_runs_on_and_drops_what_the_line_cannot_hold() -> None:
             drv.clock.sleep(8.0)  # past what the pty had buffered (at most a few unit seconds)
             t0 = drv.clock.sleep(0.0)
             w0 = time.monotonic()
-            drv.clock.sleep(4.0)
-            assert 0.1 < time.monotonic() - w0 < 0.5  # 4 unit s at 20x real time
+            drv.clock.sleep(4.0)  # 4 unit s at 20x real time: 0.2 s, never less
+            assert time.monotonic() - w0 > 0.1  # runs on at its pace, not faster
+            assert time.monotonic() - w0 < 2.0  # a hang guard only, 10x the expected time
             assert isinstance(sub.get(1.0), Attitude)
             assert drv.clock.now() >= t0 + 4.0

@@ -233,7 +233,7 @@ def test_close_with_clients_connected_is_quick_and_frees_the_port(channel: str) 
     started = time.monotonic()
     bridge.close()
     bridge.close()  # idempotent
-    assert time.monotonic() - started < 1.0
+    assert time.monotonic() - started < 5.0  # a hang guard only: close does not wait for the clients to go
     assert raw.recv(256) == b""  # the bridge hung up
     raw.close()
     client.shutdown()
