@@ -177,51 +177,69 @@ def _stream(driver: UnitDriver, args: argparse.Namespace) -> int:
             writer = csv.DictWriter(handle, CSV_COLUMNS, extrasaction="raise")
             writer.writeheader()
         start = driver.clock.sleep(0.0)
-        end, next_print, counts = start + args.seconds, start, {"attitude": 0, "raw": 0, "nmea": 0}
-        last_time = start  # a sentence has the unit time of the frame before it
-        in_window = False
+        output = _StreamOutput(writer, args, start)
+        end, last_time, in_window = start + args.seconds, start, False  # a sentence: the time of the frame before
         while True:
             message = sub.get(timeout=driver.clock.watchdog_s)
             if isinstance(message, NmeaSentence):
-                if not in_window:
-                    continue  # sent before the stream's window
-                counts["nmea"] += 1
-                if writer:
-                    writer.writerow({"kind": "nmea", "time_s": f"{last_time:.6f}", "text": message.text})
-                elif not args.json and args.print_every == 0:
-                    print(f"{last_time:12.3f} s  {message.text}")
+                if in_window:  # else sent before the stream's window
+                    output.sentence(message, last_time)
                 continue
-            t = message.time_s
-            if t < start:
+            if message.time_s < start:
                 continue  # sent before the stream began
             in_window = True
-            if t > end:
+            if message.time_s > end:
                 break
-            last_time = t
-            if isinstance(message, RateOfTurnMessage):
-                counts["rot"] = counts.get("rot", 0) + 1
-                if writer:
-                    writer.writerow({"kind": "rot", "time_s": f"{t:.6f}",
-                                     "rate_of_turn_deg_min": f"{message.rate_deg_min:.3f}"})
-                continue
-            if isinstance(message, Attitude):
-                counts["attitude"] += 1
-                if writer:
-                    writer.writerow(_attitude_row(message))
-                elif not args.json and t >= next_print:
-                    print(f"{t:12.3f} s  heading {message.heading_deg:11.6f}  pitch {message.pitch_deg:10.6f}  "
-                          f"roll {message.roll_deg:11.6f}  {_stage(message.stage)}")
-                    next_print = t + args.print_every
-            else:
-                counts["raw"] += 1
-                if writer:
-                    writer.writerow(_raw_row(message))
-                elif not args.json and (t >= next_print or args.print_every == 0):
-                    print(_raw_line(message))
-                    if counts["attitude"] == 0 or args.print_every == 0:
-                        next_print = t + args.print_every  # raw data alone paces the text
+            last_time = message.time_s
+            output.timed(message)
+    _print_summary(driver, args, output.counts, sub.dropped)
+    return 0
+
+
+class _StreamOutput:
+    """Each message of ``bench unit stream`` counted, and written to the CSV file or printed (every
+    ``--print-every`` unit seconds, or all of them for 0)."""
+
+    def __init__(self, writer: csv.DictWriter | None, args: argparse.Namespace, start: float) -> None:
+        self.writer, self.args, self.next_print = writer, args, start
+        self.counts = {"attitude": 0, "raw": 0, "nmea": 0}
+        self.quiet = args.json
+
+    def sentence(self, message: NmeaSentence, time_s: float) -> None:
+        self.counts["nmea"] += 1
+        if self.writer:
+            self.writer.writerow({"kind": "nmea", "time_s": f"{time_s:.6f}", "text": message.text})
+        elif not self.quiet and self.args.print_every == 0:
+            print(f"{time_s:12.3f} s  {message.text}")
+
+    def timed(self, message: Attitude | RawData | RateOfTurnMessage) -> None:
+        t, every = message.time_s, self.args.print_every
+        if isinstance(message, RateOfTurnMessage):
+            self.counts["rot"] = self.counts.get("rot", 0) + 1
+            if self.writer:
+                self.writer.writerow({"kind": "rot", "time_s": f"{t:.6f}",
+                                      "rate_of_turn_deg_min": f"{message.rate_deg_min:.3f}"})
+        elif isinstance(message, Attitude):
+            self.counts["attitude"] += 1
+            if self.writer:
+                self.writer.writerow(_attitude_row(message))
+            elif not self.quiet and t >= self.next_print:
+                print(f"{t:12.3f} s  heading {message.heading_deg:11.6f}  pitch {message.pitch_deg:10.6f}  "
+                      f"roll {message.roll_deg:11.6f}  {_stage(message.stage)}")
+                self.next_print = t + every
+        else:
+            self.counts["raw"] += 1
+            if self.writer:
+                self.writer.writerow(_raw_row(message))
+            elif not self.quiet and (t >= self.next_print or every == 0):
+                print(_raw_line(message))
+                if self.counts["attitude"] == 0 or every == 0:
+                    self.next_print = t + every  # raw data alone paces the text
+
+
+def _print_summary(driver: UnitDriver, args: argparse.Namespace, counts: dict[str, int], dropped: int) -> None:
     summary = {"unit_seconds": args.seconds, "messages": counts, "link": asdict(driver.stats),
-               "dropped_by_subscriber": sub.dropped}
+               "dropped_by_subscriber": dropped}
     if args.json:
         print(json.dumps(summary, indent=2))
     elif isinstance(driver, NmeaUnitDriver):
@@ -234,7 +252,6 @@ def _stream(driver: UnitDriver, args: argparse.Namespace) -> int:
         print(f"{sum(counts.values())} messages ({counts['attitude']} attitude, {counts['raw']} raw, "
               f"{counts['nmea']} NMEA) in {args.seconds:g} unit s; frames {s.frames}, CRC errors {s.crc_errors}, "
               f"resyncs {s.resyncs}, sequence gaps {s.sequence_gaps} ({s.frames_lost} frames lost)")
-    return 0
 
 
 def _check_nmea_rates(driver: NmeaUnitDriver, args: argparse.Namespace) -> None:

@@ -25,7 +25,7 @@ def check_gain(gain: np.ndarray, what: str) -> None:
 
 
 @dataclass(frozen=True)
-class TriadCalibration:
+class SiTriadCalibration:
     """Estimated errors of a triad in the model raw = (I + S + M) true + b (SI units)."""
 
     bias: np.ndarray = field(default_factory=zero_vector)
@@ -56,12 +56,12 @@ class TriadCalibration:
 
 
 @dataclass(frozen=True)
-class Calibration:
-    gyro: TriadCalibration = field(default_factory=TriadCalibration)
-    accel: TriadCalibration = field(default_factory=TriadCalibration)
+class SiCalibration:
+    gyro: SiTriadCalibration = field(default_factory=SiTriadCalibration)
+    accel: SiTriadCalibration = field(default_factory=SiTriadCalibration)
     version: int = 0
 
     def check(self) -> None:
-        """Raise ValueError unless both triads' coefficients can be applied (see TriadCalibration.check)."""
+        """Raise ValueError unless both triads' coefficients can be applied (see SiTriadCalibration.check)."""
         self.gyro.check("gyro")
         self.accel.check("accel")

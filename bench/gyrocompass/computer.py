@@ -16,11 +16,11 @@ import numpy as np
 from bench.gyrocompass import coarse_alignment, kernel as k
 from bench.gyrocompass.config import AlgorithmConfig
 from bench.gyrocompass.loop_gains import LoopGains, alignment_gains, operational_gains
-from bench.gyrocompass.output import Output, Stage, Status
+from bench.gyrocompass.output import AlignmentStage, Output, Status
 from bench.physics import attitude as att
 from bench.physics.earth import EARTH_RADIUS, EARTH_RATE, schuler_frequency
 
-STAGES = {int(s): s for s in Stage}
+STAGES = {int(s): s for s in AlignmentStage}
 STATUSES = {v: Status(v) for v in range(16)}
 
 
@@ -105,7 +105,7 @@ class Gyrocompass:
         self._state[k.TIME] = value
 
     @property
-    def stage(self) -> Stage:
+    def stage(self) -> AlignmentStage:
         return STAGES[int(self._state[k.STAGE])]
 
     @property

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from bench.physics.attitude import Quaternion
 
 
-class Stage(enum.IntEnum):
+class AlignmentStage(enum.IntEnum):
     COARSE_ALIGNMENT = 1
     FINE_ALIGNMENT = 2
     OPERATIONAL = 3
@@ -42,12 +42,12 @@ class Output:
     attitude: Quaternion
     """q_nb, body to NED."""
     latitude: float
-    stage: Stage
+    stage: AlignmentStage
     status: Status
     frame_azimuth: float
     """Psi_K: azimuth of the modelled horizon frame from north, clockwise, rad."""
 
     def __init__(self, time: float, heading: float, pitch: float, roll: float, attitude: Quaternion,
-                 latitude: float, stage: Stage, status: Status, frame_azimuth: float) -> None:
+                 latitude: float, stage: AlignmentStage, status: Status, frame_azimuth: float) -> None:
         self.__dict__.update(time=time, heading=heading, pitch=pitch, roll=roll, attitude=attitude,
                              latitude=latitude, stage=stage, status=status, frame_azimuth=frame_azimuth)

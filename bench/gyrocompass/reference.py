@@ -31,7 +31,7 @@ from bench.gyrocompass import coarse_alignment
 from bench.gyrocompass.config import AlgorithmConfig
 from bench.gyrocompass.increments import block_increments
 from bench.gyrocompass.loop_gains import LoopGains, alignment_gains, operational_gains
-from bench.gyrocompass.output import Output, Stage, Status
+from bench.gyrocompass.output import AlignmentStage, Output, Status
 from bench.physics import attitude as att
 from bench.physics.earth import EARTH_RADIUS, EARTH_RATE, schuler_frequency
 
@@ -74,7 +74,7 @@ class ReferenceGyrocompass:
         self.per_block = int(round(per_block))
         self.dt = 1.0 / config.update_rate_hz
         self.time = 0.0
-        self.stage = Stage.COARSE_ALIGNMENT
+        self.stage = AlignmentStage.COARSE_ALIGNMENT
         self.status = Status.NONE
         self.reference_velocity = (0.0, 0.0)
         """External velocity (north, east), m/s: zero on the bench."""
@@ -109,7 +109,7 @@ class ReferenceGyrocompass:
 
     def _update(self, rotation: list[float], dv: list[float]) -> Output:
         self.time += self.dt
-        if self.stage is Stage.COARSE_ALIGNMENT:
+        if self.stage is AlignmentStage.COARSE_ALIGNMENT:
             self._coarse_step(rotation, dv)
         else:
             self._correction_step(rotation, dv)
@@ -135,15 +135,15 @@ class ReferenceGyrocompass:
         self.integral = [EARTH_RATE * math.cos(self.latitude), 0.0]
         self.correction_rate = (self.integral[0], 0.0, -EARTH_RATE * math.sin(self.latitude))
         self.frame_azimuth = 0.0
-        self.stage = Stage.FINE_ALIGNMENT
+        self.stage = AlignmentStage.FINE_ALIGNMENT
         self.status |= Status.ATTITUDE_VALID
         self._fine_end = self.time + self.config.fine_alignment_s
         c = self.config
         self.gains = alignment_gains(c.fine_settling_period_s, c.fine_damping, self.schuler)
 
     def _correction_step(self, rotation: list[float], dv: list[float]) -> None:
-        if self.stage is Stage.FINE_ALIGNMENT and self.time >= self._fine_end - 0.5 * self.dt:
-            self.stage = Stage.OPERATIONAL
+        if self.stage is AlignmentStage.FINE_ALIGNMENT and self.time >= self._fine_end - 0.5 * self.dt:
+            self.stage = AlignmentStage.OPERATIONAL
             self.status |= Status.ALIGNED
             self.gains = operational_gains(self.schuler)
         g = self.gains

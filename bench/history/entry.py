@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import datetime as dt
-import json
 import socket
 import tomllib
 from dataclasses import dataclass
@@ -12,7 +11,7 @@ from typing import Any
 
 from bench.config import ConfigError
 from bench.outcome import CAMPAIGN_VERDICTS, Outcome
-from bench.records.record import SNAPSHOT
+from bench.records.record import SNAPSHOT, read_json
 from bench.records.summary import key_figures
 
 UNFINISHED = Outcome.UNFINISHED
@@ -54,19 +53,6 @@ def entry_from_record(directory: Path, results: dict[str, Any] | None = None, *,
     except (KeyError, TypeError) as exc:
         raise ConfigError(directory / SNAPSHOT, str(exc).strip("'"),
                           "a campaign snapshot (procedure, started, unit.serial_number)") from None
-
-
-def read_json(path: Path) -> dict[str, Any]:
-    """A record's JSON file, or a ConfigError naming it (missing, truncated, not UTF-8, not an object)."""
-    try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(path, "", "a file (the record has none)") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise ConfigError(path, "", f"one JSON object ({type(exc).__name__}: {exc})") from None
-    if not isinstance(data, dict):
-        raise ConfigError(path, "", "one JSON object", type(data).__name__)
-    return data
 
 
 def parse_time(text: str) -> dt.datetime:

@@ -6,8 +6,8 @@ import datetime as dt
 from collections.abc import Iterable
 from pathlib import Path
 
-from bench.history.entry import TIME_FORMAT, Entry, entry_from_record, read_json
-from bench.records.record import EVENTS, SNAPSHOT, SUMMARY as RESULTS_SUMMARY
+from bench.history.entry import TIME_FORMAT, Entry, entry_from_record
+from bench.records.record import EVENTS, SNAPSHOT, SUMMARY as RESULTS_SUMMARY, read_json
 
 
 def records_under(directories: Iterable[Path]) -> list[Path]:

@@ -40,7 +40,7 @@ _GZIP_WBITS = 31  # zlib: a gzip header and trailer
 _CHUNK = 1 << 16
 
 
-class Record(NamedTuple):
+class RecordedChunk(NamedTuple):
     time_ns: int
     direction: int
     data: bytes
@@ -124,7 +124,7 @@ class _Reader:
         return out
 
 
-def read_records(path: str | Path) -> Iterator[Record]:
+def read_records(path: str | Path) -> Iterator[RecordedChunk]:
     """Every complete record; a record cut short by a crash ends the iteration quietly."""
     reader = _Reader(_stream(path))
     if reader.read(len(MAGIC)) != MAGIC:
@@ -137,7 +137,7 @@ def read_records(path: str | Path) -> Iterator[Record]:
         data = reader.read(length)
         if len(data) < length:
             return
-        yield Record(stamp, direction, data)
+        yield RecordedChunk(stamp, direction, data)
 
 
 def received_bytes(path: str | Path) -> bytes:

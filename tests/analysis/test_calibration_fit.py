@@ -10,7 +10,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from bench.analysis.calibration import coefficients, fit, model, plan
-from bench.gyrocompass.calibration import TriadCalibration as SiTriad
+from bench.gyrocompass.calibration import SiTriadCalibration as SiTriad
 from bench.physics.earth import DEG_PER_HOUR, MICRO_G, Site
 from bench.sgunit.messages import Calibration
 from bench.sgunit.si import triad_from_si, triad_to_si

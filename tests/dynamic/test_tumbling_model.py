@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from bench.gyrocompass.output import Stage, Status
+from bench.gyrocompass.output import AlignmentStage, Status
 from bench.physics.earth import Site
 from bench.sensors.error_model import TriadErrors
 from bench.sim.unit.definition import UnitDefinition
@@ -51,7 +51,7 @@ def test_tumbling_through_pitch_90_leaves_no_jump_and_no_fault():
     estimated = Rotation.from_quat([[o.attitude[1], o.attitude[2], o.attitude[3], o.attitude[0]] for o in outputs])
     error = np.degrees((estimated * truth.inv()).as_rotvec())
     moving = times > START_S
-    assert all(o.stage == Stage.OPERATIONAL and o.status & Status.ALIGNED for o in outputs)  # no fault, no restart
+    assert all(o.stage == AlignmentStage.OPERATIONAL and o.status & Status.ALIGNED for o in outputs)  # no fault, no restart
     pitch = np.degrees(truth[moving].as_euler("ZYX")[:, 1])
     assert pitch.max() > 89.5 and pitch.min() < -89.5  # the tumble did pass through pitch ±90
     assert any(o.status & Status.GIMBAL_LOCK for o, m in zip(outputs, moving) if m)

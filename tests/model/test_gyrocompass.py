@@ -8,7 +8,7 @@ import pytest
 from scipy.linalg import logm
 from scipy.spatial.transform import Rotation
 
-from bench.gyrocompass.output import Stage
+from bench.gyrocompass.output import AlignmentStage
 from bench.physics import attitude as att
 from bench.physics.earth import DEG_PER_HOUR, EARTH_RATE, STANDARD_GRAVITY, Site
 from bench.sensors.error_model import TriadErrors
@@ -35,7 +35,7 @@ def test_error_free_unit_is_exact(attitude):
     result = simulate(IDEAL, *np.radians(attitude), latitude)
     for key in ("heading_error_deg", "pitch_error_deg", "roll_error_deg", "latitude_error_deg"):
         assert abs(getattr(result, key)) < 0.005, key
-    assert result.stage == Stage.OPERATIONAL
+    assert result.stage == AlignmentStage.OPERATIONAL
 
 
 @pytest.mark.parametrize("axis", [(1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)])
@@ -79,7 +79,7 @@ def perturbed(computer, dx):
 def test_operational_level_loop_is_schuler_tuned():
     """Linearise the model's own update map; the loop's stiffness gives its undamped period."""
     computer, block = operational_computer()
-    assert computer.stage is Stage.OPERATIONAL
+    assert computer.stage is AlignmentStage.OPERATIONAL
     reference = copy.deepcopy(computer)
     reference.process(*block)
     x0 = channel_state(reference, reference.q)

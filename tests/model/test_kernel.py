@@ -14,7 +14,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from bench.gyrocompass import increments, kernel
-from bench.gyrocompass.calibration import Calibration, TriadCalibration
+from bench.gyrocompass.calibration import SiCalibration, SiTriadCalibration
 from bench.gyrocompass.reference import ReferenceGyrocompass
 from bench.physics.earth import STANDARD_GRAVITY, Site
 from bench.sensors.reference import ReferenceSensorTriad
@@ -47,8 +47,8 @@ def angles_apart(a: np.ndarray, b: np.ndarray) -> float:
 @pytest.mark.parametrize("motion", [Static(START), Tumbling(START, np.array([0.2, 1.0, 0.1]), math.radians(10.0), 650.0)],
                          ids=["at rest", "tumbling"])
 def test_compiled_unit_equals_the_reference(motion):
-    calibration = Calibration(TriadCalibration(bias=np.array([1e-7, -2e-7, 5e-8]), scale_factor=np.array([1e-5, 0, 0])),
-                              TriadCalibration(misalignment=np.array([[0, 1e-5, 0], [0, 0, 0], [0, 0, 0]])))
+    calibration = SiCalibration(SiTriadCalibration(bias=np.array([1e-7, -2e-7, 5e-8]), scale_factor=np.array([1e-5, 0, 0])),
+                              SiTriadCalibration(misalignment=np.array([[0, 1e-5, 0], [0, 0, 0], [0, 0, 0]])))
     results = []
     for cls in (ReferenceUnit, SimulatedUnit):
         unit = cls(PAPER, SITE, motion, seed=5, calibration=calibration)

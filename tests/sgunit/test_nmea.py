@@ -8,6 +8,7 @@ from operator import xor
 import pynmea2
 import pytest
 from fake_core import heading_at
+from nmea_decoder import parse
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -37,18 +38,18 @@ def test_sentences_parse_with_pynmea2(heading: float, pitch: float, roll: float,
     parsed = pynmea2.parse(pashr, check=True)
     assert isinstance(parsed, pynmea2.types.proprietary.ash.ASHRATT)
     assert (parsed.pitch, parsed.roll) == pytest.approx((pitch, roll), abs=5e-4)
-    fix = nmea.parse(pashr)
+    fix = parse(pashr)
     assert fix is not None and fix.stage == 2
     assert fix.time_of_day_s == pytest.approx((time_us // 1000 % 86_400_000) / 1000.0, abs=1e-6)
 
 
 def test_wrong_or_missing_checksum_is_refused() -> None:
     good = nmea.hdt(12.5).decode().strip()
-    assert nmea.parse(good) is not None
-    assert nmea.parse(good[:-2] + ("00" if good[-2:] != "00" else "01")) is None
-    assert nmea.parse(good.split("*")[0]) is None
-    assert nmea.parse("$GPGGA,184353.07,1929.045,S,02410.506,E,1,04,2.6,100.00,M,-33.9,M,,0000*6D") is None
-    assert nmea.parse("garbage") is None
+    assert parse(good) is not None
+    assert parse(good[:-2] + ("00" if good[-2:] != "00" else "01")) is None
+    assert parse(good.split("*")[0]) is None
+    assert parse("$GPGGA,184353.07,1929.045,S,02410.506,E,1,04,2.6,100.00,M,-33.9,M,,0000*6D") is None
+    assert parse("garbage") is None
 
 
 def test_unit_streaming_nmea_only(driver: UnitDriver) -> None:
@@ -58,7 +59,7 @@ def test_unit_streaming_nmea_only(driver: UnitDriver) -> None:
         items = [sub.get(2.0) for _ in range(400)]
     tail = items[-100:]  # binary frames sent before the switch have drained by now
     assert all(isinstance(m, NmeaSentence) for m in tail)
-    fixes = [nmea.parse(m.text) for m in tail]
+    fixes = [parse(m.text) for m in tail]
     pashr = [f for f in fixes if f is not None and f.time_of_day_s is not None]
     assert len(pashr) == 50 and all(f is not None for f in fixes)
     for fix in pashr:

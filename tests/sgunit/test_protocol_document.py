@@ -11,6 +11,7 @@ import tty
 from pathlib import Path
 
 import pytest
+from nmea_decoder import parse
 
 from bench.physics import attitude as att
 from bench.sgunit import nmea
@@ -41,7 +42,7 @@ def test_nmea_sentences_are_at_most_82_characters_with_dollar_and_cr_lf():
         assert len(line) + 2 <= 82
     assert nmea.hdt(359.9996) == nmea.sentence("HEHDT,0.000,T")       # rounded, then reduced into [0, 360)
     assert nmea.hdt(5.0) == nmea.sentence("HEHDT,5.000,T")            # not zero-padded
-    assert nmea.parse(nmea.sentence("HEHDT,005.000,T").decode().strip()).heading_deg == 5.0  # padded: read too
+    assert parse(nmea.sentence("HEHDT,005.000,T").decode().strip()).heading_deg == 5.0  # padded: read too
 
 
 class ScriptedUnit:

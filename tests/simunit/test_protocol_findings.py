@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from bench.gyrocompass.calibration import Calibration as SiCalibration
-from bench.gyrocompass.calibration import TriadCalibration as SiTriad
+from bench.gyrocompass.calibration import SiCalibration
+from bench.gyrocompass.calibration import SiTriadCalibration as SiTriad
 from bench.physics.earth import STANDARD_GRAVITY, Site
 from bench.sensors.error_model import TriadErrors
 from bench.sgunit.errors import UnitRefused

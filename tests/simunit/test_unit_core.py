@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from bench.gyrocompass.output import Stage
+from bench.gyrocompass.output import AlignmentStage
 from bench.physics.earth import DEG_PER_HOUR, MICRO_G, STANDARD_GRAVITY, Site
 from bench.sensors.error_model import TriadErrors
 from bench.sgunit.messages import Calibration, RawData, TriadCalibration
@@ -32,7 +32,7 @@ def test_serial_output_agrees_with_the_model_run_directly():
     assert len(window) == 600
     assert abs(mean_heading_deg(window) - direct.heading_deg) < 0.001
     assert abs(np.mean([m.pitch_deg for m in window]) - direct.pitch_deg) < 0.001
-    assert window[-1].stage == Stage.OPERATIONAL
+    assert window[-1].stage == AlignmentStage.OPERATIONAL
 
 
 def biased_unit() -> UnitDefinition:
@@ -59,7 +59,7 @@ def test_coefficients_that_cancel_the_biases_survive_a_restart_and_remove_the_er
         driver.restart()
         restarted = driver.clock.now()
         after = [m for m in attitudes_between(driver, restarted + aligned, restarted + aligned + 40.0)
-                 if m.stage == Stage.OPERATIONAL]
+                 if m.stage == AlignmentStage.OPERATIONAL]
         stored = driver.read_calibration()
         identity = driver.identity()
     error_before = abs(mean_heading_deg(before) - 40.0)

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bench.gyrocompass.output import Stage
+from bench.gyrocompass.output import AlignmentStage
 from bench.sgunit.messages import Attitude
 from bench.sim.station import SimulatedStation
 from bench.sim.unit.definition import load_unit
@@ -35,7 +35,7 @@ def test_unit_on_the_table_at_rest_agrees_with_the_model_alone(tmp_path):
             unit.restart()  # the second power-on of this seeded unit
             restart = unit.clock.now()
             end = restart + alignment_seconds(PAPER) + 60.0
-            window = [m for m in attitudes_between(unit, end - 60.0, end) if m.stage == Stage.OPERATIONAL]
+            window = [m for m in attitudes_between(unit, end - 60.0, end) if m.stage == AlignmentStage.OPERATIONAL]
             simulated = station.core.unit  # the reference: when did the simulated unit power on?
             powered_on = (simulated.motion_samples - simulated.samples) * simulated.dt
         finally:

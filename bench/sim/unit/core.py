@@ -26,8 +26,8 @@ from urllib.parse import quote
 import numpy as np
 
 from bench.config import ConfigError
-from bench.gyrocompass.calibration import Calibration as SiCalibration
-from bench.gyrocompass.calibration import TriadCalibration as SiTriad
+from bench.gyrocompass.calibration import SiCalibration
+from bench.gyrocompass.calibration import SiTriadCalibration as SiTriad
 from bench.gyrocompass.output import Output, Status
 from bench.physics import attitude as att
 from bench.physics.earth import EARTH_RATE

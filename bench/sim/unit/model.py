@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bench.gyrocompass.calibration import Calibration
+from bench.gyrocompass.calibration import SiCalibration
 from bench.gyrocompass.computer import Gyrocompass
 from bench.gyrocompass.output import Output
 from bench.sensors.triad import SensorTriad
@@ -40,14 +40,14 @@ class SimulatedUnit:
     """The sensors' arithmetic: the compiled one (likewise)."""
 
     def __init__(self, definition: UnitDefinition, site: Site, motion: Motion, seed: int = 0,
-                 calibration: Calibration | None = None, power_ons: int = 0) -> None:
+                 calibration: SiCalibration | None = None, power_ons: int = 0) -> None:
         compile_kernels()
         self.definition = definition
         self.site = site
         self.motion = motion
         self.seed = seed
         self.dt = 1.0 / definition.sample_rate_hz
-        self.calibration = calibration or Calibration()
+        self.calibration = calibration or SiCalibration()
         """The stored coefficients in use (the firmware corrects the raw data with them)."""
         self.power_ons = power_ons
         """Power cycles so far: with the seed it selects this power-on's random draws."""
@@ -71,11 +71,11 @@ class SimulatedUnit:
         self.computer.time = self.time
 
     @property
-    def calibration(self) -> Calibration:
+    def calibration(self) -> SiCalibration:
         return self._calibration
 
     @calibration.setter
-    def calibration(self, value: Calibration) -> None:
+    def calibration(self, value: SiCalibration) -> None:
         self._calibration = value
         self._correct_gyro = not value.gyro.is_identity  # checked once, not at every step
         self._correct_accel = not value.accel.is_identity
