@@ -6,7 +6,7 @@ A :class:`str` enum, so a record written with it keeps the very strings it alway
 
 from __future__ import annotations
 
-from enum import StrEnum
+from enum import IntEnum, StrEnum
 
 
 class Outcome(StrEnum):
@@ -22,3 +22,18 @@ JUDGED = (Outcome.PASS, Outcome.FAIL)
 """The verdicts of a judged measurement or section."""
 CAMPAIGN_VERDICTS = (Outcome.PASS, Outcome.FAIL, Outcome.UNFINISHED)
 """What a campaign in the history can have come to."""
+
+
+class ExitCode(IntEnum):
+    """What every ``bench`` command exits with, decided here only."""
+
+    OK = 0
+    """Done as asked; a campaign that passed."""
+    FAILED = 1
+    """A finished campaign that failed; a control chart in alarm."""
+    UNFINISHED = 2
+    """Bad input (one ``bench: error:`` line), a fault or an abort: nothing was judged."""
+
+
+EXIT_CODES = {Outcome.PASS: ExitCode.OK, Outcome.FAIL: ExitCode.FAILED, Outcome.UNFINISHED: ExitCode.UNFINISHED}
+"""A campaign's exit code by its verdict."""

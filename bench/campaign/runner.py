@@ -40,13 +40,13 @@ from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitError
 from bench.station import DEFAULT_STATION, REPO_ROOT, Station, load_station
 from bench.backends import open_station
-from bench.outcome import Outcome
+from bench.outcome import EXIT_CODES, ExitCode, Outcome
 from bench.power.operator import Ask
 from bench.units.capabilities import require
 from bench.units.registry import capabilities, describe
 from bench.turntable.errors import TurntableFault
 
-EXIT_PASS, EXIT_FAIL, EXIT_UNFINISHED = 0, 1, 2
+EXIT_PASS, EXIT_FAIL, EXIT_UNFINISHED = ExitCode.OK, ExitCode.FAILED, ExitCode.UNFINISHED
 
 HISTORY = DEFAULT_HISTORY
 
@@ -180,7 +180,7 @@ class _Campaign:
         summary = results_view(self.procedure, self.record.snapshot["unit"]["serial_number"],
                                math.degrees(self.station.site.latitude), self.results, engine.context.measurements)
         self.stream.emit(Stop(self.record, self.procedure, summary))
-        exit_code = EXIT_PASS if summary["verdict"] == Outcome.PASS else EXIT_FAIL
+        exit_code = EXIT_CODES[Outcome(summary["verdict"])]
         return CampaignOutcome(exit_code, self.record.directory, summary, "", spent, "; ".join(self.history.warnings))
 
     def _unfinished(self, spent: float) -> CampaignOutcome:

@@ -9,13 +9,15 @@ import sys
 from collections.abc import Callable
 from typing import NoReturn
 
+from bench.outcome import ExitCode
+
 ERROR_PREFIX = "bench: error:"
 
 
 def fail(text: str) -> int:
     """Print the one front-end error form and give the exit status 2."""
     print(f"{ERROR_PREFIX} {text}", file=sys.stderr)
-    return 2
+    return ExitCode.UNFINISHED
 
 
 class DefaultsFormatter(argparse.HelpFormatter):

@@ -16,9 +16,10 @@ from bench.history.entry import VERDICTS
 from bench.history.export import to_csv, to_json
 from bench.history.location import require_existing
 from bench.history.store import DEFAULT_HISTORY
+from bench.outcome import ExitCode
 from bench.station import load_station
 
-EXIT_OK, EXIT_ALARM = 0, 1
+EXIT_OK, EXIT_ALARM, EXIT_BAD_INPUT = ExitCode.OK, ExitCode.FAILED, ExitCode.UNFINISHED
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -65,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
         for problem in rebuilt.problems:
             print(f"skipped: {problem}", file=sys.stderr)
         print(f"{len(rebuilt.entries)} record(s) written to {history.name}")
-        return 2 if rebuilt.problems else EXIT_OK
+        return EXIT_BAD_INPUT if rebuilt.problems else EXIT_OK
     if args.flush:
         print(f"{history.flush()} queued row(s) written to {history.name}")
         return EXIT_OK
@@ -95,10 +96,10 @@ def run(args: argparse.Namespace) -> int:
 def _chart(history: History, args: argparse.Namespace) -> int:
     if not args.unit or not args.station:
         print("bench history --chart: give the check-standard --unit and the --station", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     if args.baseline < 2:
         print("bench history --chart: --baseline needs at least 2 campaigns", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     drawn = station_chart(history, station=args.station, unit=args.unit, figure=args.chart,
                           procedure=args.procedure, method=args.method, baseline=args.baseline)
     for i, p in enumerate(drawn.points, 1):
@@ -114,13 +115,13 @@ def _alarms(history: History, args: argparse.Namespace) -> int:
     if args.station_file is None:
         print("bench history --alarms: give the --station-file whose [control_chart] names its check standards",
               file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     station = load_station(args.station_file)
     config = station.control_chart
     if not config.check_standards:
         print(f"bench history --alarms: {args.station_file} names no check standards ([control_chart] "
               "check_standards)", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     alarm = False
     for serial, charts in check_standard_charts(history, station=station.name, config=config):
         if not charts:

@@ -23,6 +23,7 @@ from bench import __version__
 from bench.cli.arguments import BenchParser, fail
 from bench.errors import error_text
 from bench.errors import BenchError
+from bench.outcome import ExitCode
 
 # Sub-command modules under bench.cli; each defines add_parser(subparsers) and run(args) -> int.
 COMMANDS = ("simulate", "unit", "table", "sim", "run", "history", "report", "approve", "gui", "study", "procedures")
@@ -63,10 +64,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return fail(error_text(exc))
     except KeyboardInterrupt:
         print("bench: interrupted", file=sys.stderr)
-        return 2
+        return ExitCode.UNFINISHED
     except Exception as exc:  # a bug or an unforeseen fault: one line for the user, the trace kept in a file
         print(f"bench: error: {type(exc).__name__}: {exc} (details in {_keep_trace(exc)})", file=sys.stderr)
-        return 2
+        return ExitCode.UNFINISHED
 
 
 def _keep_trace(exc: BaseException) -> Path:

@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from bench.outcome import Outcome
+from bench.outcome import ExitCode, Outcome
 from bench.station import DEFAULT_STATION, REPO_ROOT
 
 
@@ -70,5 +70,5 @@ def run(args: argparse.Namespace) -> int:
     print(f"{passed}/{len(summaries) - len(unfinished)} passed  study {out}\n      report {report}")
     if unfinished:
         print(f"bench study: seeds {unfinished} did not finish; the same command runs them again", file=sys.stderr)
-        return 2
-    return 0
+        return ExitCode.UNFINISHED
+    return ExitCode.OK

@@ -23,3 +23,13 @@ def test_a_judged_measurement_carries_an_outcome_and_writes_the_old_string():
 def test_a_verdict_read_back_from_an_old_record_is_the_member():
     assert Outcome("PASS") is Outcome.PASS and "UNFINISHED" == Outcome.UNFINISHED
     assert [str(v) for v in VERDICTS] == ["PASS", "FAIL", "UNFINISHED"]
+
+
+def test_exit_codes_are_decided_in_one_place():
+    from bench.campaign.runner import EXIT_FAIL, EXIT_PASS, EXIT_UNFINISHED
+    from bench.cli.arguments import fail
+    from bench.outcome import EXIT_CODES, ExitCode
+
+    assert [EXIT_CODES[v] for v in VERDICTS] == [EXIT_PASS, EXIT_FAIL, EXIT_UNFINISHED] == [0, 1, 2]
+    assert fail("bad input") is ExitCode.UNFINISHED
+    assert json.dumps({"exit_code": ExitCode.UNFINISHED}) == '{"exit_code": 2}'
