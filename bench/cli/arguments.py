@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import NoReturn
 
 from bench.errors import BenchError
+from bench.outcome import ExitCode
 
 ERROR_PREFIX = "bench: error:"
 
@@ -25,7 +26,7 @@ class UsageError(BenchError):
 def fail(text: str) -> int:
     """Print the one front-end error form and give the exit status 2."""
     print(f"{ERROR_PREFIX} {text}", file=sys.stderr)
-    return 2
+    return ExitCode.UNFINISHED
 
 
 class DefaultsFormatter(argparse.HelpFormatter):

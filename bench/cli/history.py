@@ -19,9 +19,10 @@ from bench.history.location import require_existing
 from bench.history.store import DEFAULT_HISTORY
 from bench.config import ConfigError
 from bench.records.text import shown
+from bench.outcome import ExitCode
 from bench.station import load_station
 
-EXIT_OK, EXIT_ALARM = 0, 1
+EXIT_OK, EXIT_ALARM, EXIT_BAD_INPUT = ExitCode.OK, ExitCode.FAILED, ExitCode.UNFINISHED
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -74,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
         for problem in rebuilt.problems:
             print(f"skipped: {problem}", file=sys.stderr)
         print(f"{len(rebuilt.entries)} record(s) written to {history.name}")
-        return 2 if rebuilt.problems else EXIT_OK
+        return EXIT_BAD_INPUT if rebuilt.problems else EXIT_OK
     if args.flush:
         print(f"{history.flush()} queued row(s) written to {history.name}")
         return EXIT_OK

@@ -10,7 +10,7 @@ import threading
 from bench.cli.arguments import input_file, integer, number, output_file
 from bench.config import ConfigError
 from bench.station import DEFAULT_STATION, REPO_ROOT, load_station
-from bench.station.open import simulation_commands
+from bench.sim import commands as sim
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -53,7 +53,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def reset_memory(args: argparse.Namespace) -> int:
-    sim = simulation_commands()
     if args.sim_unit is None:
         station = load_station(args.station)
         if station.simulation is None:
@@ -72,7 +71,6 @@ def run(args: argparse.Namespace) -> int:
     station = load_station(args.station)
     if station.simulation is None:
         raise ConfigError(args.station, "simulation", "a [simulation] section (this station drives hardware)")
-    sim = simulation_commands()
     unit = sim.load_unit(args.sim_unit) if args.sim_unit else None
     served = sim.ServedStation(station, unit, unit_transport=args.unit_transport, unit_port=args.unit_port,
                            can_port=args.can_port, memory=args.memory)

@@ -9,8 +9,8 @@ from pathlib import Path
 from urllib.parse import urlsplit
 
 from bench.cli.arguments import input_file, integer, output_directory
+from bench.outcome import ExitCode, Outcome
 from bench.station import DEFAULT_STATION, REPO_ROOT
-from bench.station.open import simulation_commands
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -86,16 +86,18 @@ class StudyProgress:
 def run(args: argparse.Namespace) -> int:
     unit = args.sim_unit or args.population
     out = args.out or REPO_ROOT / "reports" / "studies" / f"{Path(args.procedure).stem}-{unit.stem}"
-    StudySpec, run_study, write_report = simulation_commands().study_tools()
+    from bench.sim.study.report import write_report  # Dask, only for a study
+    from bench.sim.study.runner import StudySpec, run_study
+
     spec = StudySpec(args.procedure, str(args.station), args.seeds, list(args.param),
                      str(args.sim_unit) if args.sim_unit else None, str(args.population) if args.population else None,
                      args.noise_runs)
     summaries = run_study(spec, out, scheduler=args.scheduler, workers=args.workers, progress=StudyProgress(sys.stderr))
     report = write_report(out.resolve(), summaries)
     unfinished = [s["seed"] for s in summaries if s["results"] is None]
-    passed = sum(s["verdict"] == "PASS" for s in summaries)
+    passed = sum(s["verdict"] == Outcome.PASS for s in summaries)
     print(f"{passed}/{len(summaries) - len(unfinished)} passed  study {out}\n      report {report}")
     if unfinished:
         print(f"bench study: seeds {unfinished} did not finish; the same command runs them again", file=sys.stderr)
-        return 2
-    return 0
+        return ExitCode.UNFINISHED
+    return ExitCode.OK

@@ -22,7 +22,7 @@ from bench.cli.arguments import fail, input_file, number, output_file
 from bench.station.diagnose import can_open_failure
 from bench.config import ConfigError
 from bench.station import AXIS_NAMES, DEFAULT_STATION, load_station
-from bench.station.open import open_table
+from bench.backends import open_table
 from bench.turntable import Turntable, TurntableFault
 from bench.turntable.commissioning import Description, report
 
@@ -65,13 +65,11 @@ def run(args: argparse.Namespace) -> int:
     except (can.CanError, OSError) as exc:
         return fail(can_open_failure(station, exc))
     except TurntableFault as exc:
-        print(f"bench: table fault: {exc}", file=sys.stderr)
-        return 1
+        return fail(f"table fault: {exc}")
     try:
         result = _ACTIONS[args.action](table, args)
     except TurntableFault as exc:
-        print(f"bench: table fault: {exc}", file=sys.stderr)
-        return 1
+        return fail(f"table fault: {exc}")
     finally:
         table.close()
     if args.action == "commission":

@@ -8,6 +8,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields
+from bench.outcome import Outcome
 
 log = logging.getLogger(__name__)
 
@@ -60,7 +61,7 @@ class Progress(Event):
     """The step running or last done."""
 
 
-PASS, FAIL, INFO = "PASS", "FAIL", "INFO"
+PASS, FAIL, INFO = Outcome.PASS, Outcome.FAIL, Outcome.INFO
 """A measurement's verdict; INFO: a figure with no limit, which decides nothing."""
 
 
@@ -68,8 +69,8 @@ PASS, FAIL, INFO = "PASS", "FAIL", "INFO"
 class Measurement(Event):
     """A measured value with its limits and its verdict: the unit of the record.
 
-    The verdict is decided once, when the measurement is made (from its limits, or given by its
-    declared validator); the campaign's verdict, results.json, the history, the GUI and the
+    The verdict is decided once, when the measurement is made (from its limits and decision rule);
+    the campaign's verdict, results.json, the history, the GUI and the
     report all read it from here.
     """
 

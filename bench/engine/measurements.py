@@ -1,4 +1,4 @@
-"""Declared measurements: name, unit, limits or a validator, decision rule and description, once.
+"""Declared measurements: name, unit, limits, decision rule and description, once.
 
 A procedure declares each of its measurements at module level and takes it with
 ``session.measure(SPEC, value)``; the engine decides its verdict there and records it with the
@@ -14,10 +14,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from bench.engine.events import FAIL, PASS, Measurement
+from bench.engine.events import Measurement
 from bench.errors import ProcedureError
 from bench.metrology.decision import Rule, decide
 from bench.metrology.distribution import Distribution
+from bench.outcome import Outcome
 
 SIMPLE_ACCEPTANCE = Rule()
 
@@ -33,8 +34,6 @@ class Spec:
     unit: str
     low: Limit = None
     high: Limit = None
-    validator: Callable[[float, Any], bool] | None = None
-    """``(value, parameters) -> passed``, for a rule limits cannot state; replaces low and high."""
     rule: Rule | Callable[[Any], Rule] = SIMPLE_ACCEPTANCE
     """The decision rule (bench/metrology/decision.py), or a function of the parameters that picks it
     (``decision.from_parameters``: the procedure's ``decision_rule`` parameters)."""
@@ -59,9 +58,7 @@ class Spec:
         uncertainty = None if uncertainty is None else float(uncertainty)
         rule = self.rule if isinstance(self.rule, Rule) else self.rule(parameters)
         verdict, text, applied, risk, decision = "", rule.text(), (low, high), None, None
-        if self.validator is not None:
-            verdict = PASS if self.validator(value, parameters) else FAIL
-        elif low is not None or high is not None:
+        if low is not None or high is not None:
             decision = decide(rule, value, uncertainty, low, high, expanded_uncertainty, distribution)
             verdict, text, risk = decision.verdict, decision.rule, decision.risk
             applied = (decision.acceptance_low, decision.acceptance_high)
@@ -70,7 +67,7 @@ class Spec:
                            self.doc, self.section, self.figure.format(**names) if self.figure else None,
                            acceptance_low=applied[0], acceptance_high=applied[1], risk=risk,
                            expanded_uncertainty=expanded_uncertainty,
-                           risk_kind=(("false accept" if verdict == PASS else "false reject") if risk is not None
+                           risk_kind=(("false accept" if verdict == Outcome.PASS else "false reject") if risk is not None
                                       else None),
                            statement=decision.statement if judged else None,
                            interval=list(decision.interval) if judged else None,

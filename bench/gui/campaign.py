@@ -20,7 +20,7 @@ from typing import Any
 from PyQt6.QtCore import QObject, pyqtSignal
 from PyQt6.QtWidgets import QWidget
 
-from bench.campaign.runner import Outcome
+from bench.campaign.runner import CampaignOutcome
 from bench.config import ConfigError
 from bench.engine.events import LogLine, State, StateChanged
 from bench.gui import campaign_process
@@ -41,7 +41,7 @@ class CampaignController(QObject):
     event = pyqtSignal(object)
     """Every engine event (:mod:`bench.engine.events`)."""
     finished = pyqtSignal(object)
-    """The :class:`~bench.campaign.runner.Outcome` (finished or not)."""
+    """The :class:`~bench.campaign.runner.CampaignOutcome` (finished or not)."""
     failed = pyqtSignal(str)
     """The campaign could not run (bad input, the station failed) or its process died."""
     report_ready = pyqtSignal(str)
@@ -60,7 +60,7 @@ class CampaignController(QObject):
         """The engine's state as its last StateChanged said (None before the engine starts)."""
         self.view: StationView | None = None
         """The campaign's station as the child last sent it (after the end: as its drivers last reported)."""
-        self.outcome: Outcome | None = None
+        self.outcome: CampaignOutcome | None = None
         self.quick_stopped: str | None = None
         """Why the campaign's table was quick-stopped (the engine went through ABORTING), or None."""
         self.station_opened = False

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import datetime as dt
-import json
 import socket
 import tomllib
 from dataclasses import dataclass
@@ -11,10 +10,12 @@ from pathlib import Path
 from typing import Any
 
 from bench.config import ConfigError
+from bench.outcome import CAMPAIGN_VERDICTS, Outcome
+from bench.records.record import SNAPSHOT, read_json
 from bench.records.summary import key_figures
 
-UNFINISHED = "UNFINISHED"
-VERDICTS = ("PASS", "FAIL", UNFINISHED)
+UNFINISHED = Outcome.UNFINISHED
+VERDICTS = CAMPAIGN_VERDICTS
 TIME_FORMAT = "%Y%m%dT%H%M%SZ"
 """The campaign id's format (bench.records.record.campaign_id): UTC, to the second."""
 
@@ -41,7 +42,7 @@ class Entry:
 def entry_from_record(directory: Path, results: dict[str, Any] | None = None, *, ended: str = "") -> Entry:
     """The row of the campaign in ``directory``, from its snapshot (station, unit, procedure, start) and its
     results (verdict, key figures; None while it runs or once it ended unfinished)."""
-    snapshot = read_json(directory / "snapshot.json")
+    snapshot = read_json(directory / SNAPSHOT)
     try:
         unit = snapshot["unit"]
         return Entry(record_path=str(Path(directory).absolute()), unit_serial=str(unit["serial_number"]),
@@ -50,25 +51,8 @@ def entry_from_record(directory: Path, results: dict[str, Any] | None = None, *,
                      key_figures=key_figures(results), station=_station_name(snapshot),
                      unit_model=str(unit.get("model", "")), host=socket.gethostname())
     except (KeyError, TypeError) as exc:
-        raise ConfigError(directory / "snapshot.json", str(exc).strip("'"),
+        raise ConfigError(directory / SNAPSHOT, str(exc).strip("'"),
                           "a campaign snapshot (procedure, started, unit.serial_number)") from None
-
-
-def read_json(path: Path) -> dict[str, Any]:
-    """A record's JSON file, or a ConfigError naming it (missing, truncated, not UTF-8, not an object)."""
-    try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(path, "", "a file (the record has none)") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise ConfigError(path, "", f"one JSON object ({type(exc).__name__}: {exc})") from None
-    if not isinstance(data, dict):
-        raise ConfigError(path, "", "one JSON object", type(data).__name__)
-    return data
-
-
-def now_id() -> str:
-    return dt.datetime.now(dt.timezone.utc).strftime(TIME_FORMAT)
 
 
 def parse_time(text: str) -> dt.datetime:

@@ -21,6 +21,7 @@ from scipy.optimize import brentq
 
 from bench.engine.parameters import Parameter
 from bench.metrology.distribution import Distribution, Normal
+from bench.outcome import Outcome
 
 SIMPLE, GUARDED_ACCEPTANCE, GUARDED_REJECTION, MAX_FALSE_ACCEPT, NON_BINARY = (
     "simple", "guarded-acceptance", "guarded-rejection", "max-false-accept", "non-binary")
@@ -102,12 +103,12 @@ def decide(rule: Rule, value: float, u: float | None, low: float | None, high: f
     a_low, a_high = acceptance_limits(rule, distribution, low, high)
     passed = (a_low is None or value >= a_low) and (a_high is None or value <= a_high)
     if distribution is None:
-        return Decision("PASS" if passed else "FAIL", a_low, a_high, None, text)
+        return Decision(Outcome.PASS if passed else Outcome.FAIL, a_low, a_high, None, text)
     outside = outside_probability(distribution, low, high)
     if rule.kind == MAX_FALSE_ACCEPT:
         passed = outside <= rule.max_false_accept
     interval = distribution.interval()
-    return Decision("PASS" if passed else "FAIL", a_low, a_high, outside if passed else 1.0 - outside, text,
+    return Decision(Outcome.PASS if passed else Outcome.FAIL, a_low, a_high, outside if passed else 1.0 - outside, text,
                     non_binary(value, interval, low, high), interval)
 
 

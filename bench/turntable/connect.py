@@ -1,7 +1,7 @@
 """Connecting the CAN master to a station's table.
 
 Which table a station has (hardware or a simulated twin) is decided in one place only,
-:mod:`bench.station.open`; this module connects the master on the bus it is given.
+:mod:`bench.backends`; this module connects the master on the bus it is given.
 """
 
 from __future__ import annotations
@@ -45,10 +45,3 @@ def _close_after(table: Turntable, first: Exception) -> None:
         table.close()
     except Exception as second:
         first.add_note(f"closing the table after that also failed: {type(second).__name__}: {second}")
-
-
-def open_turntable(station: Station, log_path: Path | None = None, *, start: bool = True) -> Turntable:
-    """The station's table, hardware or simulated (through :func:`bench.station.open.open_table`)."""
-    from bench.station.open import open_table  # the seam decides; imported late (it imports this module)
-
-    return open_table(station, log_path, start=start)

@@ -10,7 +10,8 @@ import threading
 import pytest
 
 from bench.station import load_station
-from bench.turntable import TurntableFault, open_turntable
+from bench.backends import open_table
+from bench.turntable import TurntableFault
 
 from turntable_helpers import STATIONS
 
@@ -38,7 +39,7 @@ def test_a_full_disk_under_the_can_log_stops_every_axis_and_names_the_disk(tmp_p
     failures = []
     threading.excepthook, hook = (lambda args: failures.append(args)), threading.excepthook
     try:
-        with open_turntable(load_station(STATIONS / "sim.toml"), tmp_path / "can.asc") as table:
+        with open_table(load_station(STATIONS / "sim.toml"), tmp_path / "can.asc") as table:
             table.run_rate("outer", math.radians(30))
             table.run_rate("inner", math.radians(-20))
             before = len(table.master.recorder.recent)
@@ -65,7 +66,7 @@ def test_a_full_disk_under_the_can_log_stops_every_axis_and_names_the_disk(tmp_p
 
 
 def test_every_axis_gets_its_quick_stop_when_one_send_fails(tmp_path):
-    with open_turntable(load_station(STATIONS / "sim.toml"), tmp_path / "can.asc") as table:
+    with open_table(load_station(STATIONS / "sim.toml"), tmp_path / "can.asc") as table:
         table.run_rate("outer", math.radians(30))
         table.run_rate("inner", math.radians(-20))
         middle = table.master.axes["middle"]

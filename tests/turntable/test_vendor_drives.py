@@ -238,14 +238,14 @@ def test_the_simulated_drives_present_identity_and_supported_modes_as_real_drive
 
 def test_a_continuous_axis_on_a_linear_drive_turns_1000_revolutions_across_int32_and_back(tmp_path):
     """On the simulated station (its drive is linear, lockstep: faster than real time); INT32 holds 256 turns."""
-    from bench.turntable import open_turntable
+    from bench.backends import open_table
     from turntable_helpers import edited_station
 
     revolution = 2**23
     fast = {"max_rate_deg_s = 60.0": "max_rate_deg_s = 9000.0", "max_accel_deg_s2 = 120.0": "max_accel_deg_s2 = 36000.0",
             "max_jerk_deg_s3 = 1200.0": "max_jerk_deg_s3 = 180000.0", "servo_bandwidth_hz = 15.0": "servo_bandwidth_hz = 100.0",
             "following_error_window_deg = 0.05": "following_error_window_deg = 90.0"}
-    with open_turntable(edited_station(tmp_path, replace=fast), tmp_path / "can.asc") as table:
+    with open_table(edited_station(tmp_path, replace=fast), tmp_path / "can.asc") as table:
         outer, drive = table.axes["outer"], table.simulation.drives["outer"]
         start = outer.position
         table.move_by(outer=math.radians(1000 * 360.0))
