@@ -1,6 +1,6 @@
 """The one root of the bench's own errors, so each front end catches ``BenchError`` once.
 
-Beneath it: :class:`~bench.config.ConfigError` (bad files and parameters),
+Beneath it: :class:`~bench.checked_toml.ConfigError` (bad files and parameters),
 :class:`~bench.sgunit.errors.UnitError` (the unit's link), :class:`~bench.turntable.errors.TurntableFault`
 (the table was quick-stopped), :class:`~bench.records.record.RecordError` (a record on disk that
 cannot be used: held by another campaign, or damaged; a kind of ConfigError) and

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from bench.physics.earth import DEG_PER_HOUR, MICRO_G, STANDARD_GRAVITY
-from bench.sim.study.population import load_population
+from bench.study.population import load_population
 
 ROOT = Path(__file__).resolve().parents[1]
 OFF = ~np.eye(3, dtype=bool)

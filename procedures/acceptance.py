@@ -6,7 +6,7 @@ Both parts as in their own scripts, each with its own parameters (``static.avera
 from __future__ import annotations
 
 from bench.campaign.session import Session
-from bench.engine.parameters import Parameters, Values
+from bench.parameters import Parameters, Values
 from bench.engine.procedure import load_procedure
 
 PARTS = {"static": load_procedure("static_characteristic"), "run_to_run": load_procedure("run_to_run")}

@@ -22,15 +22,15 @@ from bench.analysis.calibration import coefficients, fit, model, results
 from bench.analysis.calibration import plan as plan_
 from bench.analysis.calibration.windows import Window
 from bench.campaign.session import Session
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.engine.measurements import Spec
-from bench.engine.parameters import Parameter, Parameters, Values
+from bench.parameters import Parameter, Parameters, Values
 from bench.errors import ProcedureError
 from bench.sgunit import calfile
 from bench.station.measured import with_installation
 
 REPORT_KIND = ("CAL", "Calibration")
-REQUIRES = {"raw_data", "calibration"}  # capabilities of the unit (bench/units); refused before the table moves
+REQUIRES = {"raw_data", "calibration"}  # capabilities of the unit (bench/unit_interface, bench/unit_drivers); refused before the table moves
 
 PARAMETERS = Parameters(
     Parameter("headings", int, 4, minimum=2, maximum=12, doc="outer angles per face (even: each face reversed)"),

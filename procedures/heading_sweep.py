@@ -11,11 +11,11 @@ from __future__ import annotations
 
 from bench.campaign.session import Session, wrap_deg
 from bench.engine.measurements import Spec
-from bench.config import Table
-from bench.engine.parameters import Parameter, Parameters, Values
+from bench.checked_toml import Table
+from bench.parameters import Parameter, Parameters, Values
 from bench.reports.section import Section
 
-REQUIRES = {"power_cycle"}  # each alignment starts from a power cycle (bench/units); refused before the table moves
+REQUIRES = {"power_cycle"}  # each alignment starts from a power cycle (bench/unit_interface, bench/unit_drivers); refused before the table moves
 
 PARAMETERS = Parameters(
     Parameter("headings", int, 8, minimum=2, maximum=72, doc="equally spaced headings over the full turn"),

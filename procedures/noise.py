@@ -18,17 +18,17 @@ import numpy as np
 
 from bench.analysis.noise_resolution import resolution_warnings
 from bench.analysis.sensor_noise import analyze
-from bench.campaign.raw import RawWindow
+from bench.sgunit.raw_window import RawWindow
 from bench.campaign.session import Session
 from bench.engine.measurements import Spec
-from bench.engine.parameters import Parameter, Parameters, Values
+from bench.parameters import Parameter, Parameters, Values
 from bench.physics.earth import DEG_PER_HOUR
 
 PAPER_SIGMA_RAW_DPH = (0.06, 0.5)
 PAPER_SIGMA_FILTERED_DPH = (0.01, 0.02)
 
 REPORT_KIND = ("NOI", "Noise characterisation")
-REQUIRES = {"raw_data"}  # capabilities of the unit (bench/units); refused before the table moves
+REQUIRES = {"raw_data"}  # capabilities of the unit (bench/unit_interface, bench/unit_drivers); refused before the table moves
 
 PARAMETERS = Parameters(
     Parameter("duration_s", float, 43200.0, unit="s", minimum=600.0, maximum=14 * 86400.0,

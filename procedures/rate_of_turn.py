@@ -19,12 +19,12 @@ from bench.campaign.capture import capture, precheck
 from bench.analysis.dynamic_clock import clock_specs, measure_campaign_clock
 from bench.analysis.dynamic_turn import analyse_turn
 from bench.campaign.session import Session
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.engine.measurements import Spec
-from bench.engine.parameters import Parameter, Parameters, Values
+from bench.parameters import Parameter, Parameters, Values
 from bench.turntable.trajectory import RateProfile, Trajectory
 
-REQUIRES = {"power_cycle"}  # the unit aligns from a power cycle (bench/units); refused before the table moves
+REQUIRES = {"power_cycle"}  # the unit aligns from a power cycle (bench/unit_interface, bench/unit_drivers); refused before the table moves
 
 
 def rates(p: Values) -> list[float]:

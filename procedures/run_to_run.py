@@ -15,11 +15,11 @@ from scipy.stats import chi2
 
 from bench.campaign.session import Session
 from bench.engine.measurements import Spec
-from bench.engine.parameters import Parameter, Parameters, Values
+from bench.parameters import Parameter, Parameters, Values
 from bench.metrology import budget, decision, paper
 from bench.metrology.circular import heading_statistics
 
-REQUIRES = {"power_cycle"}  # each alignment starts from a power cycle (bench/units); refused before the table moves
+REQUIRES = {"power_cycle"}  # each alignment starts from a power cycle (bench/unit_interface, bench/unit_drivers); refused before the table moves
 
 PARAMETERS = Parameters(
     Parameter("runs", int, 26, minimum=2, maximum=500, doc="power-on runs"),

@@ -16,13 +16,13 @@ import math
 import numpy as np
 
 from bench.campaign.session import Session, wrap_deg
-from bench.config import Table
+from bench.checked_toml import Table
 from bench.engine.measurements import Spec
-from bench.engine.parameters import Parameter, Parameters, Values
+from bench.parameters import Parameter, Parameters, Values
 from bench.errors import ProcedureError
 from bench.reports.section import Section
 
-REQUIRES = {"power_cycle"}  # each run-up starts from a power cycle (bench/units); refused before the table moves
+REQUIRES = {"power_cycle"}  # each run-up starts from a power cycle (bench/unit_interface, bench/unit_drivers); refused before the table moves
 
 PARAMETERS = Parameters(
     Parameter("headings", int, 4, minimum=4, maximum=36, doc="equidistant headings (ISO 22090-1: four or more)"),

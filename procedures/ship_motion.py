@@ -21,12 +21,12 @@ from bench.campaign.capture import capture, precheck
 from bench.analysis.dynamic_clock import clock_specs, measure_campaign_clock
 from bench.analysis.dynamic_motion import SETTLED_READINGS, analyse_motion
 from bench.campaign.session import Session
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.engine.measurements import Spec
-from bench.engine.parameters import Parameter, Parameters, Values
+from bench.parameters import Parameter, Parameters, Values
 from bench.turntable.trajectory import scorsby
 
-REQUIRES = {"power_cycle"}  # the unit aligns from a power cycle (bench/units); refused before the table moves
+REQUIRES = {"power_cycle"}  # the unit aligns from a power cycle (bench/unit_interface, bench/unit_drivers); refused before the table moves
 
 HEADINGS = (("at north", 0.0), ("intercardinal", 45.0))
 

@@ -17,11 +17,12 @@ from bench.analysis import error_inversion
 from bench.analysis.error_inversion_section import section as inversion_section
 from bench.campaign.session import Session, wrap_deg
 from bench.engine.measurements import Spec
-from bench.engine.parameters import Parameter, Parameters, Values
-from bench.metrology import budget, decision, paper, reference_geometry, settling
+from bench.parameters import Parameter, Parameters, Values
+from bench.analysis import reference_geometry
+from bench.metrology import budget, decision, paper, settling
 from bench.station import Station
 
-REQUIRES = {"power_cycle"}  # each alignment starts from a power cycle (bench/units); refused before the table moves
+REQUIRES = {"power_cycle"}  # each alignment starts from a power cycle (bench/unit_interface, bench/unit_drivers); refused before the table moves
 
 PARAMETERS = Parameters(
     Parameter("passes", int, 3, minimum=1, maximum=20, doc="passes over all positions (the paper: 3)"),

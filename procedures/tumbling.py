@@ -16,10 +16,10 @@ from bench.campaign.capture import capture, precheck
 from bench.analysis.dynamic_map import NAMES, analyse_tumbling
 from bench.campaign.session import Session
 from bench.engine.measurements import Spec
-from bench.engine.parameters import Parameter, Parameters, Values
+from bench.parameters import Parameter, Parameters, Values
 from bench.turntable.trajectory import tumble
 
-REQUIRES = {"power_cycle"}  # the unit aligns from a power cycle (bench/units); refused before the table moves
+REQUIRES = {"power_cycle"}  # the unit aligns from a power cycle (bench/unit_interface, bench/unit_drivers); refused before the table moves
 
 PARAMETERS = Parameters(
     Parameter("rate_deg_s", float, 10.0, unit="deg/s", minimum=0.1, maximum=60.0,

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from bench.analysis import allan, noise_model
-from bench.campaign.raw import RawWindow
+from bench.sgunit.raw_window import RawWindow
 from bench.physics.earth import DEG_PER_HOUR, MICRO_G
 
 MAX_BRIDGE_S = 2.0

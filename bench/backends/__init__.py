@@ -18,7 +18,7 @@ from bench.backends.base import Backend
 from bench.power.operator import Ask
 from bench.station.model import Station
 from bench.turntable.table import Turntable
-from bench.units.base import UnitDriverABC
+from bench.unit_interface.base import UnitDriverABC
 
 BACKENDS: dict[str, tuple[str, str]] = {
     "hardware": ("bench.backends.hardware", "HardwareBackend"),

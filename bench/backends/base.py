@@ -9,7 +9,7 @@ from pathlib import Path
 from bench.power.operator import Ask
 from bench.station.model import Station
 from bench.turntable.table import Turntable
-from bench.units.base import UnitDriverABC
+from bench.unit_interface.base import UnitDriverABC
 
 
 class Backend(ABC):

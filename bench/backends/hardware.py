@@ -6,13 +6,13 @@ import contextlib
 from pathlib import Path
 
 from bench.backends.base import Backend
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.power.operator import Ask
 from bench.station.model import Station
 from bench.turntable.connect import connect_turntable
 from bench.turntable.table import Turntable
-from bench.units.base import UnitDriverABC
-from bench.units.registry import open_unit
+from bench.unit_interface.base import UnitDriverABC
+from bench.unit_drivers.registry import open_unit
 
 
 class HardwareBackend(Backend):

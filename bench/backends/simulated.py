@@ -13,7 +13,7 @@ from bench.sim.table.connect import open_simulated_turntable
 from bench.sim.unit.definition import load_unit
 from bench.station.model import Station
 from bench.turntable.table import Turntable
-from bench.units.base import UnitDriverABC
+from bench.unit_interface.base import UnitDriverABC
 
 
 class SimulatedBackend(Backend):

@@ -1,5 +1,6 @@
 """The campaign as a stream of documents, as Bluesky's RunEngine emits them: a start, the engine's own events
-(step started and finished, measurement, log line, state), a fault, a stop.
+(step started and finished, measurement, log line, state), a fault (the supervisor's :class:`Fault`, or the
+procedure's error as one), a stop.
 
 The runner emits; the record writer, the history and the control charts subscribe
 (:mod:`bench.campaign.subscribers`), as the front ends subscribe to the engine's events. A subscriber is
@@ -12,6 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from bench.campaign.supervisor import Fault
 from bench.records.record import Record
 
 
@@ -21,16 +23,6 @@ class Start:
 
     record: Record
     procedure: str
-
-
-@dataclass(frozen=True)
-class Fault:
-    """What ended the attempt unfinished: the first fault (table, unit, operator) or the procedure's error."""
-
-    source: str
-    cause: str
-    station_time: float | None
-    wall_time: float
 
 
 @dataclass(frozen=True)
@@ -55,3 +47,6 @@ class Stream:
     def emit(self, document: Any) -> None:
         for subscriber in self._subscribers:
             subscriber(document)
+
+
+__all__ = ["Fault", "Start", "Stop", "Stream"]

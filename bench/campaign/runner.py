@@ -25,15 +25,15 @@ from bench.campaign.identity import started_station, station_differences, statio
 from bench.campaign.session import Session
 from bench.campaign.subscribers import ControlCharts, HistoryWriter, RecordWriter
 from bench.campaign.supervisor import Supervisor
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.engine.engine import Engine
 from bench.engine.events import Event, LogLine, State
-from bench.engine.parameters import parse_assignments
+from bench.parameters import parse_assignments
 from bench.engine.procedure import load_procedure
 from bench.lab import Lab, certificate_warning, lab_of
 from bench.history.control_chart import station_alarms
 from bench.history.store import DEFAULT_HISTORY
-from bench.records.history import History, HistoryError
+from bench.history import History, HistoryError
 from bench.records.integrity import check_resumable
 from bench.records.lock import RecordLock
 from bench.records.record import CAN_LOG, RESULTS, SERIAL_LOG, Record, campaign_id, software_identity
@@ -46,8 +46,8 @@ from bench.station import DEFAULT_STATION, REPO_ROOT, Station, load_station
 from bench.backends import open_station
 from bench.outcome import EXIT_CODES, ExitCode, Outcome
 from bench.power.operator import Ask
-from bench.units.capabilities import require
-from bench.units.registry import capabilities, describe
+from bench.unit_interface.capabilities import require
+from bench.unit_drivers.registry import capabilities, describe
 from bench.turntable.errors import TurntableFault
 
 EXIT_PASS, EXIT_FAIL, EXIT_UNFINISHED = ExitCode.OK, ExitCode.FAILED, ExitCode.UNFINISHED

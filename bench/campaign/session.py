@@ -11,13 +11,13 @@ from typing import Any
 
 import numpy as np
 
-from bench.campaign.raw import RawWindow
+from bench.sgunit.raw_window import RawWindow
 from bench.campaign.supervisor import Supervisor
 from bench.campaign.unit_stream import UnitStream
 from bench.engine.engine import StepContext
 from bench.engine.events import Measurement
 from bench.engine.measurements import Spec
-from bench.engine.parameters import Values
+from bench.parameters import Values
 from bench.errors import ProcedureError
 from bench.records.record import Record
 from bench.sgunit.driver import UnitDriver

@@ -17,7 +17,7 @@ from bench.history.entry import VERDICTS
 from bench.history.export import to_csv, to_json
 from bench.history.location import require_existing
 from bench.history.store import DEFAULT_HISTORY
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.records.text import shown
 from bench.outcome import ExitCode
 from bench.station import load_station

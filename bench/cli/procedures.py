@@ -8,7 +8,7 @@ import json
 import textwrap
 
 from bench.cli.arguments import nonblank
-from bench.engine.parameters import Parameter
+from bench.parameters import Parameter
 from bench.engine.procedure import known, load_procedure
 
 

@@ -8,7 +8,7 @@ import signal
 import threading
 
 from bench.cli.arguments import input_file, integer, number, output_file
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.station import DEFAULT_STATION, REPO_ROOT, load_station
 from bench.sim import commands as sim
 

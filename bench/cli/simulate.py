@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from bench.cli.arguments import input_file, integer, number
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.sim import commands as sim
 
 AXES = {"x": np.array([1.0, 0.0, 0.0]), "y": np.array([0.0, 1.0, 0.0]), "z": np.array([0.0, 0.0, 1.0])}

@@ -86,8 +86,8 @@ class StudyProgress:
 def run(args: argparse.Namespace) -> int:
     unit = args.sim_unit or args.population
     out = args.out or REPO_ROOT / "reports" / "studies" / f"{Path(args.procedure).stem}-{unit.stem}"
-    from bench.sim.study.report import write_report  # Dask, only for a study
-    from bench.sim.study.runner import StudySpec, run_study
+    from bench.study.report import write_report  # Dask, only for a study
+    from bench.study.runner import StudySpec, run_study
 
     spec = StudySpec(args.procedure, str(args.station), args.seeds, list(args.param),
                      str(args.sim_unit) if args.sim_unit else None, str(args.population) if args.population else None,

@@ -20,7 +20,7 @@ import can
 
 from bench.cli.arguments import fail, input_file, number, output_file
 from bench.station.diagnose import can_open_failure
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.station import AXIS_NAMES, DEFAULT_STATION, load_station
 from bench.backends import open_table
 from bench.turntable import Turntable, TurntableFault

@@ -1,6 +1,6 @@
 """``bench unit info|stream|calibration``: talk to the SG unit named by a station file or a port URL.
 
-A station whose ``[unit] protocol`` is ``"nmea"`` is read through its own driver (bench/units): ``info``
+A station whose ``[unit] protocol`` is ``"nmea"`` is read through its own driver (bench/unit_interface, bench/unit_drivers): ``info``
 gives the identity from the station file and what the line carries, ``stream`` its heading, attitude and
 rate-of-turn rows; ``calibration`` and output rates are refused naming the capability the unit lacks."""
 
@@ -16,15 +16,15 @@ from dataclasses import asdict
 from typing import Any, TextIO
 
 from bench.cli.arguments import input_file, integer, nonblank, number, output_file
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.sgunit import calfile
 from bench.sgunit.driver import UnitDriver
 from bench.sgunit.errors import UnitRefused
 from bench.sgunit.messages import Attitude, NmeaSentence, RawData, Stage
 from bench.backends import unit_port
-from bench.units.config import PowerConfig
-from bench.units.nmea_driver import NmeaUnitDriver, RateOfTurnMessage
-from bench.units.registry import capabilities, open_unit
+from bench.unit_interface.config import PowerConfig
+from bench.unit_drivers.nmea_driver import NmeaUnitDriver, RateOfTurnMessage
+from bench.unit_drivers.registry import capabilities, open_unit
 
 MAX_STREAM_S = 7 * 86400.0
 """The longest stream asked for, unit seconds: a week of 100 Hz rows is 60 million; beyond, a typo."""
@@ -86,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
 def _nmea(args: argparse.Namespace, station: Any, port: str, baudrate: int) -> int:
     """A talk-only unit: its driver opened without its power source (nothing here switches power)."""
     if args.action == "calibration":
-        from bench.units.capabilities import Capability, require
+        from bench.unit_interface.capabilities import Capability, require
 
         require(capabilities(station.unit), {Capability.CALIBRATION}, "bench unit calibration", "nmea")
     config = dataclasses.replace(station.unit, baudrate=baudrate, power=PowerConfig())

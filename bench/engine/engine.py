@@ -21,7 +21,7 @@ from bench.engine.events import (
     EventBus, LogLine, Measurement, Progress, State, StateChanged, StepFinished, StepStarted, verdict,
 )
 from bench.engine.measurements import Spec
-from bench.engine.parameters import Values
+from bench.parameters import Values
 from bench.errors import ProcedureError
 
 Procedure = Callable[["StepContext", Values], None]

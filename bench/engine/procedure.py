@@ -1,6 +1,6 @@
 """Loading a procedure script: what it must declare, checked once, before anything runs.
 
-A procedure module declares ``PARAMETERS`` (:class:`~bench.engine.parameters.Parameters`),
+A procedure module declares ``PARAMETERS`` (:class:`~bench.parameters.Parameters`),
 ``plan(p) -> list[str]`` (the keys of the steps it will take) and ``run(session, p)`` (returns
 its results sections, plain data for results.json and the report). Optional: ``REQUIRES`` (the
 unit capabilities it needs), ``REPORT_KIND`` (report id prefix and title word, default an
@@ -13,7 +13,7 @@ import importlib.util
 from pathlib import Path
 from types import ModuleType
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 
 PROCEDURES = Path(__file__).resolve().parents[2] / "procedures"
 REQUIRED = ("PARAMETERS", "plan", "run")

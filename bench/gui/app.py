@@ -8,7 +8,7 @@ import traceback
 
 from PyQt6.QtWidgets import QApplication
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.gui.campaign import RENDERER_LOGGERS
 from bench.gui.log_pane import QtLogHandler
 from bench.gui.window import GuiSettings, MainWindow

@@ -21,7 +21,7 @@ from PyQt6.QtCore import QObject, pyqtSignal
 from PyQt6.QtWidgets import QWidget
 
 from bench.campaign.runner import CampaignOutcome
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.engine.events import LogLine, State, StateChanged
 from bench.gui import campaign_process
 from bench.gui.campaign_process import Batch, CampaignRequest, Failed, Finished, Opened, PowerAnswer, PowerQuestion

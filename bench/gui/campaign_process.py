@@ -34,7 +34,7 @@ import numpy as np
 
 from bench.campaign.runner import HISTORY, CampaignOutcome, run_campaign
 from bench.station.diagnose import can_open_failure
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.engine.engine import Engine
 from bench.engine.events import Event, LogLine
 from bench.records.record import SNAPSHOT

@@ -13,8 +13,8 @@ from PyQt6.QtWidgets import (
     QCheckBox, QComboBox, QFormLayout, QGridLayout, QGroupBox, QHBoxLayout, QLabel, QLineEdit, QVBoxLayout, QWidget,
 )
 
-from bench.config import ConfigError
-from bench.engine.parameters import Parameter, Parameters
+from bench.checked_toml import ConfigError
+from bench.parameters import Parameter, Parameters
 
 _INVALID = "QLineEdit { background: #ffd6d6; }"
 

@@ -17,7 +17,7 @@ from bench.history.control_chart import station_alarms, unit_charts
 from bench.history.display import figures_text, local_time
 from bench.gui.campaign import render_in_thread
 from bench.gui.control_chart_view import ALARM_STYLE, ControlChartView
-from bench.records.history import Entry, History
+from bench.history import Entry, History
 from bench.records.record import REPORT_HTML, REPORT_PDF, SUMMARY
 from bench.station import Station
 

@@ -20,7 +20,7 @@ from PyQt6.QtWidgets import (
 
 from bench.campaign.runner import CampaignOutcome
 from bench.engine.procedure import PROCEDURES, known, load_procedure
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.engine.events import Event, Measurement, Progress, State, StateChanged, StepFinished, StepStarted
 from bench.gui.form import ParameterForm
 

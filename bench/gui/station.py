@@ -21,7 +21,7 @@ import can
 from PyQt6.QtCore import QObject, pyqtSignal
 
 from bench.station.diagnose import can_open_failure
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.errors import BenchError
 from bench.sgunit.errors import UnitError
 from bench.station import load_station

@@ -17,7 +17,7 @@ from PyQt6.QtWidgets import (
     QDoubleSpinBox, QGridLayout, QGroupBox, QHBoxLayout, QLabel, QMessageBox, QPushButton, QVBoxLayout, QWidget,
 )
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.gui.live_feed import LiveFeed
 from bench.gui.station import StationConnection
 from bench.gui.station_view import StationView

@@ -23,7 +23,7 @@ from bench.gui.procedure_panel import ProcedurePanel
 from bench.gui.station import IDLE_RAW_HZ, StationConnection
 from bench.gui.station_panel import StationPanel
 from bench.gui.station_view import StationView
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.gui.journal import JOURNAL, OperatorJournal
 from bench.station.diagnose import CAN_FAILURE
 from bench.records.record import Record, campaign_id

@@ -4,7 +4,7 @@ The loop is recursive (each update's state feeds the next), so numpy cannot vect
 time; compiled, it costs about 1 us an update against about 20 us in Python (measured in
 ``benchmarks/model_speed.py``). Every line follows :mod:`bench.gyrocompass.reference` operation by
 operation, in the same order and without fast-math, so the outputs agree with it to rounding
-(the benchmark and ``tests/model/test_kernel.py`` check 1e-9 deg).
+(the benchmark and ``tests/sim/test_kernel.py`` check 1e-9 deg).
 
 The state is one float vector (indices below) and two moving-average ring buffers; the stage-1
 solution (scipy) is left to the caller: :func:`run_updates` returns at the update where the

@@ -1,6 +1,6 @@
 """The reference loop of the unit's onboard computer, in plain Python, one update a call.
 
-Kept ONLY as the reference that ``benchmarks/model_speed.py`` and ``tests/model/test_kernel.py``
+Kept ONLY as the reference that ``benchmarks/model_speed.py`` and ``tests/sim/test_kernel.py``
 compare the compiled loop of :mod:`bench.gyrocompass.computer` against (outputs equal to 1e-9 deg);
 the simulated unit runs the compiled one. What follows describes both.
 

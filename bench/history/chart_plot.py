@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 
-from bench.config import ConfigError  # noqa: E402
+from bench.checked_toml import ConfigError  # noqa: E402
 from bench.history.control_chart import SHEWHART, Chart  # noqa: E402
 
 FORMATS = (".png", ".svg")

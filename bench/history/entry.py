@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.outcome import CAMPAIGN_VERDICTS, Outcome
 from bench.records.record import SNAPSHOT, read_json
 from bench.records.summary import key_figures

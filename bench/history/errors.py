@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 
 
 class HistoryError(ConfigError):

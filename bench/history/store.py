@@ -25,7 +25,7 @@ from sqlalchemy.dialects.postgresql import insert as postgresql_insert
 from sqlalchemy.dialects.sqlite import insert as sqlite_insert
 from sqlalchemy.pool import NullPool
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.history.entry import VERDICTS, Entry, format_time, parse_time
 from bench.history.errors import HistoryError
 from bench.history.location import database_url, readable, shown, sqlite_file

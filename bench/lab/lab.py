@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from bench.config import ConfigError, Table, load_toml
+from bench.checked_toml import ConfigError, Table, load_toml
 from bench.metrology.decision import RULE_PARAMETERS
 
 DEFAULT_WARN_DAYS = 30

@@ -20,7 +20,7 @@ from scipy.stats import bartlett
 from scipy.stats import t as student_t
 
 from bench.metrology.distribution import COVERAGE, Distribution, Normal, Samples, ScaledChi2
-from bench.metrology.reference_geometry import Component
+from bench.metrology.components import Component
 
 TRIALS = 200_000
 """Monte Carlo trials (JCGM 101 7.2: enough for two significant digits of u)."""
@@ -145,7 +145,7 @@ def static_max(passes: np.ndarray, reference: list[Component], seed: int = 0) ->
 
     ``passes``: (positions, passes) heading errors, NaN for a pass left out (not settled); ``reference``: the
     reference heading's error components with their sensitivity at each position
-    (bench/metrology/reference_geometry.py: the installation and the mount common to every position, each table
+    (bench/analysis/reference_geometry.py: the installation and the mount common to every position, each table
     angle's own error independent). The maximum's distribution is drawn by Monte Carlo from those correlated
     inputs and each position's repeatability.
     """

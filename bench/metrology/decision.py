@@ -19,7 +19,7 @@ from typing import Any
 
 from scipy.optimize import brentq
 
-from bench.engine.parameters import Parameter
+from bench.parameters import Parameter
 from bench.metrology.distribution import Distribution, Normal
 from bench.outcome import Outcome
 

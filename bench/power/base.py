@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from typing import Protocol
 
 from bench.errors import BenchError
-from bench.units.config import PowerConfig
+from bench.unit_interface.config import PowerConfig
 
 
 class PowerError(BenchError):

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.power.base import PowerSource
 from bench.power.operator import Ask, OperatorPower, console_ask
-from bench.units.config import PowerConfig
+from bench.unit_interface.config import PowerConfig
 
 
 def open_power(config: PowerConfig, *, ask: Ask | None = None, source: str = "station file") -> PowerSource | None:

@@ -12,7 +12,7 @@ from collections.abc import Callable
 from typing import TextIO
 
 from bench.power.base import PowerCycle, PowerError, SwitchedOff, wall
-from bench.units.config import PowerConfig
+from bench.unit_interface.config import PowerConfig
 
 OFF_TEXT = "Switch the unit OFF now, then confirm."
 ON_TEXT = "Keep it off for at least {off_s:g} s, switch the unit ON, then confirm."

@@ -13,7 +13,7 @@ import time
 import pyvisa
 
 from bench.power.base import PowerCycle, PowerError, SwitchedOff, wall
-from bench.units.config import PowerConfig
+from bench.unit_interface.config import PowerConfig
 
 
 class ScpiSupply:

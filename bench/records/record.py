@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from bench import __version__
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.engine.events import Event, StepFinished, StepStarted
 from bench.records.manifest import Manifest
 from bench.records.space import DiskFull, LowWater, free_bytes, is_disk_full

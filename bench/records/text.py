@@ -8,7 +8,7 @@ cell beginning ``=``, ``+``, ``-`` or ``@`` is run by a spreadsheet (OWASP "CSV 
 
 from __future__ import annotations
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 
 FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
 """What a spreadsheet takes as the start of a formula (OWASP): such a cell is written with a leading '."""

@@ -16,7 +16,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.records.record import APPROVALS, SNAPSHOT, read_json, report_revision
 from bench.reports.record import utc_text
 

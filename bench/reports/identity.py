@@ -10,7 +10,7 @@ from __future__ import annotations
 import datetime as dt
 from typing import Any
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.lab import Accreditation, TableCertificate, certificate_warning
 from bench.records.record import SNAPSHOT
 

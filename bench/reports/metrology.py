@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from bench.config import Table
+from bench.checked_toml import Table
 from bench.metrology import paper
 
 

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from bench.config import ConfigError, Table
+from bench.checked_toml import ConfigError, Table
 from bench.engine.events import FAIL, INFO, PASS
 from bench.records.record import EVENTS, is_report_revision, read_json
 from bench.reports import metrology

@@ -17,8 +17,8 @@ import jinja2
 import weasyprint
 
 import bench
-from bench.config import ConfigError
-from bench.engine.parameters import Parameter
+from bench.checked_toml import ConfigError
+from bench.parameters import Parameter
 from bench.engine.procedure import PROCEDURES, load_procedure
 from bench.records.record import APPROVALS, SNAPSHOT, SUMMARY, report_revision
 from bench.metrology import paper

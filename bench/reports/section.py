@@ -8,7 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-from bench.config import Table
+from bench.checked_toml import Table
 
 
 def _no_figures(section: dict[str, Any]) -> dict[str, str]:

@@ -9,7 +9,7 @@ kernel (:mod:`bench.sensors.kernel`), its state carried from call to call.
 A slow process is updated only every few samples and held in between (:func:`flicker_holds`): drawing
 every process at every sample cost three quarters of the sensors' time (eleven processes, three axes, at
 100 Hz), while the hold changes the bank's Allan deviation by 1.03e-4 of itself at most, from 0.1 s to
-3000 s (``tests/model/test_flicker_hold.py`` computes it exactly from the held processes' covariance).
+3000 s (``tests/sensors/test_flicker_hold.py`` computes it exactly from the held processes' covariance).
 """
 
 from __future__ import annotations

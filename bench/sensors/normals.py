@@ -5,7 +5,7 @@ numba runs numpy's own ziggurat on the generator's bit stream, so a draw here is
 can take a ``Generator`` argument itself, but unboxing one costs some 7 us a call (three ctypes
 casts), more than a station step's arithmetic; so the bit generator's state and function
 pointers are read once (:func:`pointers`) and passed as integers. The caller keeps the
-generator alive while its pointers are in use. ``tests/model/test_kernel.py`` checks the draws
+generator alive while its pointers are in use. ``tests/sim/test_kernel.py`` checks the draws
 against numpy's, so a numba release that changed its ziggurat would fail there, not silently.
 """
 

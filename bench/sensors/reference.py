@@ -1,5 +1,5 @@
 """The reference sensor triad, in numpy a call at a time: kept ONLY as the reference that
-``benchmarks/model_speed.py`` and ``tests/model/test_kernel.py`` compare the compiled sensors of
+``benchmarks/model_speed.py`` and ``tests/sim/test_kernel.py`` compare the compiled sensors of
 :mod:`bench.sensors.triad` against. Same models, same random streams, drawn in the same order;
 the flicker bank is filtered here in closed form chunk by chunk, there sample by sample.
 """

@@ -10,7 +10,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from bench.config import ConfigError, Table, load_toml, read_text
+from bench.checked_toml import ConfigError, Table, load_toml, read_text
 from bench.sgunit.messages import Calibration, TriadCalibration
 
 _BIAS_KEY = {"gyro": "bias_deg_h", "accel": "bias_ug"}

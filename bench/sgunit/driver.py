@@ -17,7 +17,7 @@ from pathlib import Path
 
 import serial
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.sgunit.codec import FrameEncoder, message_type
 from bench.sgunit.errors import UnitDisconnected, UnitError, UnitRefused, UnitSilent, UnitTimeout
 from bench.sgunit.messages import (
@@ -27,8 +27,8 @@ from bench.sgunit.messages import (
 from bench.sgunit.parser import FrameParser, ParserStats
 from bench.sgunit.link import READ_CHUNK, READ_TIMEOUT_S, SerialLink, Subscription
 from bench.sgunit.recorder import TO_UNIT
-from bench.units.base import UnitDriverABC
-from bench.units.capabilities import Capability
+from bench.unit_interface.base import UnitDriverABC
+from bench.unit_interface.capabilities import Capability
 
 MIN_SILENCE_WALL_S = 5.0
 """Floor of the wall-clock silence limit on a unit running faster than real time (a simulated one):
@@ -58,7 +58,7 @@ class UnitDriver(SerialLink, UnitDriverABC):
 
     protocol = "sg-binary"
     capabilities = frozenset(Capability.ALL)
-    """Everything docs/sg-protocol.md offers (bench/units: procedures ask for capabilities)."""
+    """Everything docs/sg-protocol.md offers (bench/unit_interface: procedures ask for capabilities)."""
 
     def __init__(self, url: str, baudrate: int, *, record_to: str | Path | None = None,
                  silence_s: float = 1.0, command_timeout_s: float = 2.0, clock_watchdog_s: float = 5.0) -> None:

@@ -1,7 +1,7 @@
 """A unit on one serial port, whatever its protocol: the port, its reader thread, the recording of every
 byte, the subscribers and listeners of its messages, and the one failure every waiter receives.
 
-:class:`bench.sgunit.driver.UnitDriver` (the binary protocol) and :class:`bench.units.nmea_driver.NmeaUnitDriver`
+:class:`bench.sgunit.driver.UnitDriver` (the binary protocol) and :class:`bench.unit_drivers.nmea_driver.NmeaUnitDriver`
 (talk-only NMEA) are links that differ in what their reader makes of the bytes (``_read_loop``).
 """
 

@@ -1,6 +1,6 @@
 """NMEA 0183 output of the SG unit ($HEHDT, $PASHR): a few lines of formatting.
 
-The bench reads a unit that talks only NMEA with :mod:`bench.units.nmea_sentences`.
+The bench reads a unit that talks only NMEA with :mod:`bench.unit_interface.nmea_sentences`.
 """
 
 from __future__ import annotations

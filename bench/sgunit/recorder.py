@@ -26,7 +26,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import BinaryIO, NamedTuple
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.disk import write_failure
 from bench.sgunit.errors import UnitRecordingFailed
 from bench.sgunit.messages import Message

@@ -12,9 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.config import Table, load_toml
+from bench.checked_toml import Table, load_toml
 from bench.physics.earth import STANDARD_GRAVITY
-from bench.units.config import unit_link
+from bench.unit_interface.config import unit_link
+from bench.station.unit_text import unit_text
 from bench.station.model import (
     ABORT_OPTIONS, AXIS_NAMES, CHART_METHODS, EWMA, FAULT_KINDS, QUICK_STOP_DECEL_FACTOR, AxisConfig, CanConfig,
     ControlChartConfig, Installation, Mount, ScheduledFault, Simulation, Site, Station, TurntableConfig,
@@ -183,8 +184,6 @@ def _unit(table: Table, key: str, quantity: str, counts_per_rev: int) -> str | N
     """A drive unit the station states (checked to be one the master can convert), None if it states none."""
     if not table.has(key):
         return None
-    from bench.turntable.units import unit_text  # the units belong to the turntable (which reads stations)
-
     text = table.str(key)
     try:
         unit_text(text, counts_per_rev, quantity)

@@ -9,7 +9,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from bench.physics.earth import Site
-from bench.units.config import UnitConfig, UnitLink
+from bench.unit_interface.config import UnitConfig, UnitLink
 
 AXIS_NAMES = ("outer", "middle", "inner")
 """Gimbal order: outer = heading (about z), middle = pitch (about y), inner = roll (about x)."""
@@ -71,7 +71,7 @@ class AxisConfig:
     """Set-points the drive's interpolated-position FIFO holds, from its manual, for a drive that does not state it
     in 0x60C4:1 (one that does is held to the smaller of the two); None: as the drive states."""
     position_unit: str | None = None
-    """The drive's position unit for a drive that states it nowhere (``bench.turntable.units.unit_text``)."""
+    """The drive's position unit for a drive that states it nowhere (``bench.station.unit_text``)."""
     velocity_unit: str | None = None
     """The drive's velocity unit ("rpm", "increments/s" ...) for a drive that states it nowhere: never guessed."""
     acceleration_unit: str | None = None

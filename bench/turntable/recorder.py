@@ -20,7 +20,7 @@ from pathlib import Path
 import can
 import canopen
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.disk import write_failure
 from bench.errors import error_text
 

@@ -10,7 +10,7 @@ from typing import TypeVar
 
 import numpy as np
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.station import AXIS_NAMES, Station
 from bench.turntable import cia402 as c
 from bench.turntable import limits
@@ -23,13 +23,15 @@ from bench.turntable.units import drive_units
 
 T = TypeVar("T")
 
-
 RATE_WINDOW = 1.0
 """Station seconds of position samples a reached rate is judged on."""
 
 PLAUSIBLE = 0.05
 """Relative deviation of the motion from its command, right after the ramp, beyond which the table is quick-stopped
 at once (a drive turning at a wrong speed, whatever it reports), long before the rate check would judge it."""
+
+RAMP_BEGUN = 0.01
+"""The share of a rate change at which the drive counts as having begun its ramp."""
 
 GUARD_WINDOW = 0.1
 """Station seconds of position samples the plausibility guard judges the motion on, from the end of the ramp."""
@@ -284,8 +286,10 @@ class Turntable:
             raise limits.SoftLimitError(axis_name, "rate", problem, math.degrees(rate))
         self._ready(axis)
         axis.set_profile(cfg.max_rate, axis_accel)
-        ramp = abs(rate - axis.rate()) / axis_accel + (axis_accel / cfg.max_jerk if cfg.max_jerk else 0.0)
+        before = axis.rate()
+        ramp = abs(rate - before) / axis_accel + (axis_accel / cfg.max_jerk if cfg.max_jerk else 0.0)
         axis.start_rate(round(rate / cfg.rad_per_count))
+        self._ramp_begun(axis, before, rate, ramp)
         self._wait_for(ramp + 2.0 * self.master.sync_period)
         self._guard(axis, rate)
         tolerance = RATE_TOLERANCE * abs(rate) + STOPPED_RATE
@@ -301,22 +305,37 @@ class Turntable:
                                f"{math.degrees(result.measured):.6f} deg/s (u = {math.degrees(result.uncertainty):.2g}) "
                                f"over {result.window:.3f} s, {RATE_TRIES} windows after the ramp")
 
+    def _ramp_begun(self, axis: Axis, before: float, rate: float, ramp: float) -> None:
+        """Wait until the axis's velocity actual has left ``before`` towards ``rate``: the ramp is timed from the
+        drive's first response, not from the command (a station may answer a block of SYNC periods later; a
+        simulated one stepping in 0.2 s blocks did, and its ramp was judged implausible half-way up)."""
+        change = rate - before
+        if abs(change) <= STOPPED_RATE:
+            return
+        self.master.wait_until(lambda: abs(axis.rate() - before) >= RAMP_BEGUN * abs(change), ramp + 1.0,
+                               lambda: f"did not begin its ramp to {math.degrees(rate):g} deg/s",
+                               lambda: axis.name)
+
     def _guard(self, axis: Axis, rate: float) -> None:
         """Quick-stop at once if, right after its ramp, the axis turns more than :data:`PLAUSIBLE` off ``rate``
         (rad/s) by its position actual over :data:`GUARD_WINDOW`, or by the mean of its velocity actual 0x606C
-        there (beyond three standard errors of that mean: a velocity actual scatters)."""
-        start = (axis.sample_time, axis.position)
+        there; each beyond three standard errors of its own estimate (a velocity actual scatters, and position
+        samples stamped on arrival at a busy host carry the host's jitter: their slope's residuals show it)."""
+        start = axis.sample_time
+        samples: list[tuple[float, float]] = []
         velocities: list[float] = []
 
         def collect() -> bool:
-            velocities.append(axis.rate())
-            return axis.sample_time - start[0] >= GUARD_WINDOW
+            if not samples or axis.sample_time != samples[-1][0]:
+                samples.append((axis.sample_time, axis.position * axis.config.rad_per_count))
+                velocities.append(axis.rate())
+            return axis.sample_time - start >= GUARD_WINDOW
 
         self.master.wait_until(collect, GUARD_WINDOW + 1.0, lambda: "no samples to check the motion on",
                                lambda: axis.name)
-        slope = (axis.position - start[1]) * axis.config.rad_per_count / (axis.sample_time - start[0])
+        slope, slope_u = _slope(samples)
         spread = 3.0 * float(np.std(velocities)) / math.sqrt(len(velocities))
-        for measured, what, margin in ((slope, "position actual 0x6064", 0.0),
+        for measured, what, margin in ((slope, "position actual 0x6064", 3.0 * slope_u),
                                        (float(np.mean(velocities)), "velocity actual 0x606C", spread)):
             if abs(measured - rate) > PLAUSIBLE * abs(rate) + STOPPED_RATE + margin:
                 raise self.master.fail(axis.name, f"implausible motion: {what} gives {math.degrees(measured):.4g} deg/s "
@@ -477,3 +496,16 @@ def _wrap(name: str, angle: float, continuous: bool) -> float:
     if name == "outer":  # heading convention, [0, 2 pi)
         return angle % (2.0 * math.pi)
     return -math.remainder(-angle, 2.0 * math.pi)  # (-pi, pi]
+
+
+def _slope(samples: list[tuple[float, float]]) -> tuple[float, float]:
+    """Least-squares slope of (time, value) samples and its standard uncertainty from the residuals (0 with fewer
+    than three samples: two define the slope exactly)."""
+    t, y = np.asarray(samples, dtype=float).T
+    t = t - t.mean()
+    sxx = float(np.dot(t, t))
+    slope = float(np.dot(t, y - y.mean())) / sxx
+    if len(t) < 3:
+        return slope, 0.0
+    residuals = y - y.mean() - slope * t
+    return slope, math.sqrt(float(np.dot(residuals, residuals)) / (len(t) - 2) / sxx)

@@ -28,13 +28,12 @@ unit per second, as CiA 402 defines it. A sub-index holding 0 is a factor the dr
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from bench.station.unit_text import DEGREES, INCREMENTS, RADIANS, REVOLUTIONS, per_rev, unit_text
 from bench.turntable import cia402 as c
 
-INCREMENTS, REVOLUTIONS, DEGREES, RADIANS = 0xB5, 0xB4, 0x41, 0x10
 SECOND, MINUTE = 0x03, 0x47
 TIME_BASES = {SECOND: 1.0, MINUTE: 60.0}
 FACTOR_GROUP = (c.ENCODER_RESOLUTION, c.GEAR_RATIO, c.FEED_CONSTANT)
@@ -42,16 +41,9 @@ NAMES = {INCREMENTS: "increments", REVOLUTIONS: "rev", DEGREES: "deg", RADIANS: 
 NOTATION = {"position": (0x6089, 0x608A), "velocity": (0x608B, 0x608C), "acceleration": (0x608D, 0x608E)}
 FACTOR = {"position": 0x6093, "velocity": 0x6094, "acceleration": 0x6097}
 SI = {"position": c.SI_UNIT_POSITION, "velocity": c.SI_UNIT_VELOCITY, "acceleration": c.SI_UNIT_ACCELERATION}
-POWERS = {"position": 0, "velocity": 1, "acceleration": 2}
 
 Probe = Callable[[int, "int | None"], "int | None"]
 """An optional object's value over SDO, None when the drive lacks it (``Axis.probe``)."""
-
-_TEXT = re.compile(r"^\s*(?:(?P<scale>[0-9.]+(?:e[-+]?\d+)?)\s+)?(?P<unit>increments|counts|rev|deg|rad|rpm)"
-                   r"(?P<time>(?:/(?:s|min))*)(?P<square>\^2)?\s*$")
-UNIT_TEXT_HELP = ('"[scale ]unit[/s|/min...]", unit one of increments, counts, rev, deg, rad, rpm (rev/min), '
-                  'e.g. "rpm", "0.1 rpm", "increments/s", "1e-3 deg/s", "rpm/s"')
-
 
 def _prefix(value: int) -> int:
     byte = (value >> 24) & 0xFF
@@ -107,11 +99,7 @@ def _per_count(value: int, counts_per_rev: int, index: int, per_second: bool) ->
                   + ", with any prefix")
         raise ValueError(f"{_name(index)} 0x{index:04X} = 0x{value:08X}: the bench honours {wanted}")
     name = f"1e{_prefix(value)} {NAMES[unit]}" + ({SECOND: "/s", MINUTE: "/min"}[base] if per_second else "")
-    return _per_rev(unit, counts_per_rev) / counts_per_rev / scale * seconds, name
-
-
-def _per_rev(unit: int, counts_per_rev: int) -> float:
-    return {INCREMENTS: counts_per_rev, REVOLUTIONS: 1.0, DEGREES: 360.0, RADIANS: 2.0 * math.pi}[unit]
+    return per_rev(unit, counts_per_rev) / counts_per_rev / scale * seconds, name
 
 
 def _name(index: int) -> str:
@@ -126,27 +114,6 @@ def _ratio(probe: Probe, index: int) -> tuple[int, int] | None:
     if not numerator or not denominator:
         return None
     return numerator, denominator
-
-
-def unit_text(text: str, counts_per_rev: int, quantity: str) -> tuple[float, str]:
-    """Drive units per count (per count/s, per count/s^2) of a station file's unit text; ValueError if it is
-    not one (:data:`UNIT_TEXT_HELP`) or not a ``quantity`` ("position", "velocity", "acceleration")."""
-    match = _TEXT.match(text.lower())
-    if match is None:
-        raise ValueError(f"a unit {UNIT_TEXT_HELP}")
-    unit = match["unit"]
-    times = [part for part in match["time"].split("/") if part] + (["s"] if match["square"] else [])
-    if unit == "rpm":
-        unit, times = "rev", ["min", *times]
-    if len(times) != POWERS[quantity]:
-        raise ValueError(f"a {quantity} unit (with {POWERS[quantity]} time division(s)), e.g. "
-                         + {"position": '"deg"', "velocity": '"rpm"', "acceleration": '"rpm/s"'}[quantity])
-    code = {"increments": INCREMENTS, "counts": INCREMENTS, "rev": REVOLUTIONS, "deg": DEGREES, "rad": RADIANS}[unit]
-    scale = float(match["scale"] or 1.0)
-    if not scale > 0:
-        raise ValueError("a positive scale")
-    seconds = math.prod(60.0 if t == "min" else 1.0 for t in times)
-    return _per_rev(code, counts_per_rev) / counts_per_rev / scale * seconds, text.strip()
 
 
 @dataclass(frozen=True)
@@ -176,7 +143,7 @@ def _from_drive(probe: Probe, counts_per_rev: int, quantity: str) -> tuple[float
                              "honours the unit codes of 0x60A8 (0xB5 increments, 0xB4 rev, 0x41 deg, 0x10 rad); set "
                              f"{quantity}_unit in the station file to state it")
         suffix = {"position": "", "velocity": "/s", "acceleration": "/s^2"}[quantity]
-        return (_per_rev(dimension, counts_per_rev) / counts_per_rev / 10.0 ** notation,
+        return (per_rev(dimension, counts_per_rev) / counts_per_rev / 10.0 ** notation,
                 f"1e{notation} {NAMES[dimension]}{suffix}", f"0x{notation_index:04X}/0x{dimension_index:04X}")
     factor = _ratio(probe, FACTOR[quantity])
     if factor is not None:

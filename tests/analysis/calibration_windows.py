@@ -10,7 +10,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from bench.analysis.calibration.windows import Window
-from bench.campaign.raw import RawWindow
+from bench.sgunit.raw_window import RawWindow
 from bench.physics.earth import Site
 from bench.sensors.triad import SensorTriad
 from bench.sim.unit.definition import UnitDefinition

@@ -16,7 +16,7 @@ from bench.sgunit.messages import Calibration
 from bench.sgunit.si import triad_from_si, triad_to_si
 from bench.sim.unit.definition import UnitDefinition, load_unit
 from tests.analysis.calibration_windows import sensed_windows
-from tests.model.units import constant_errors_unit
+from tests.gyrocompass.units import constant_errors_unit
 
 ROOT = __import__("pathlib").Path(__file__).parents[2]
 SITE = Site(math.radians(51.53), 9.8118)

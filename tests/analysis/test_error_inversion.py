@@ -1,6 +1,6 @@
 """Gyro drift and accelerometer bias from attitude errors: synthetic data from the error equations.
 
-The equations themselves are checked against the simulation in tests/model/test_error_equations.py;
+The equations themselves are checked against the simulation in tests/gyrocompass/test_error_equations.py;
 here the inversion is checked against them: exact recovery, honest covariance, the rank check.
 """
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.physics.earth import DEG_PER_HOUR, MICRO_G
 from bench.reports.record import load_results
 from bench.sim.unit.definition import load_unit

@@ -60,8 +60,8 @@ def test_a_campaign_begins_with_its_header_and_each_verdict_has_its_rule_and_ris
     assert "unit SIM-PAPER-0001 (SG-SIM, firmware sim-1.0)" in first and first.endswith("operator A. Operator")
     lines = out.getvalue().splitlines()
     verdicts = [i for i, line in enumerate(lines) if line.startswith(("  PASS", "  FAIL"))]
-    assert verdicts and all(lines[i + 1].startswith("        rule: simple acceptance; specific ")
-                            for i in verdicts)
+    assert verdicts and all(lines[i + 1].startswith("        rule: simple acceptance; statement: ")
+                            and "; specific false-" in lines[i + 1] for i in verdicts)
 
 
 def test_scipy_s_gimbal_lock_warning_stays_off_the_terminal_and_other_warnings_do_not():

@@ -12,7 +12,7 @@ import pytest
 from scipy.ndimage import uniform_filter1d
 
 from bench.analysis.dynamic_lever_arm import horizontal_acceleration
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.station import REPO_ROOT, load_station
 from bench.sim.station import TableMotion
 from bench.sim.unit.motion import increments_from_attitudes

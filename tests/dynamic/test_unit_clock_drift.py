@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.physics.earth import Site
 from bench.sim.unit.definition import load_unit
 from bench.sim.unit.model import SimulatedUnit

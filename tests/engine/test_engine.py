@@ -4,10 +4,10 @@ import threading
 
 import pytest
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.engine.engine import Engine
 from bench.engine.events import LogLine, Measurement, Progress, State, StateChanged, StepFinished
-from bench.engine.parameters import Parameter, Parameters, parse_assignments
+from bench.parameters import Parameter, Parameters, parse_assignments
 
 
 class Gate:

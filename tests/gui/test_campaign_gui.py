@@ -9,7 +9,7 @@ from PyQt6.QtCore import Qt
 from bench.engine.events import State
 from bench.gui.campaign import RENDERER_LOGGERS
 from bench.gui.log_pane import QtLogHandler
-from bench.records.history import History
+from bench.history import History
 from bench.turntable.cia402 import PowerState
 from bench.turntable.table import STOPPED_RATE
 from gui_helpers import CAMPAIGN_S, SERIAL, engine_state, fill, screenshot, states

@@ -7,7 +7,7 @@ import sys
 import pytest
 from PyQt6.QtCore import Qt
 
-from bench.engine.parameters import Parameter, Parameters
+from bench.parameters import Parameter, Parameters
 from bench.gui.form import ParameterForm
 from bench.station import REPO_ROOT
 from gui_helpers import fill, screenshot

@@ -12,7 +12,7 @@ from PyQt6.QtWidgets import QApplication
 
 from bench.gui import live_panel
 from bench.gui.live_panel import LONGEST_STAGE, clock_text
-from bench.records.history import Entry, History
+from bench.history import Entry, History
 from bench.station import REPO_ROOT
 from gui_helpers import CAMPAIGN_S, SERIAL, fill, screenshot, states
 

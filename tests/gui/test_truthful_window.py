@@ -13,7 +13,7 @@ from PyQt6.QtWidgets import QApplication
 from bench.gui.campaign import RENDERER_LOGGERS, report_log
 from bench.gui.control_chart_view import figure_label
 from bench.gui.log_pane import QtLogHandler
-from bench.records.history import Entry, History
+from bench.history import Entry, History
 from bench.sgunit.messages import Stage
 from gui_helpers import SERIAL
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from bench.cli.main import main
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.history import Entry, History
 from bench.station import load_station
 

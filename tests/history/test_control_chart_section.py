@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from bench.config import ConfigError, Table
+from bench.checked_toml import ConfigError, Table
 from bench.history.control_chart import EWMA, chart, from_json, to_json
 from bench.reports.sections.control_chart import SECTION
 

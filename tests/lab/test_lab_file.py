@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from bench.campaign.runner import HISTORY, _with_lab_rule, history_target
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.engine.procedure import load_procedure
 from bench.lab import TableCertificate, certificate_warning, lab_of, load_lab
 from bench.station import load_station

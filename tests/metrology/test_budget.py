@@ -7,7 +7,7 @@ import pytest
 from scipy.stats import chi2
 
 from bench.metrology.budget import run_to_run_sigma, run_to_run_spread, static_max, tur
-from bench.metrology.reference_geometry import Component
+from bench.metrology.components import Component
 
 
 def _common(u, sensitivities, name="azimuth offset"):

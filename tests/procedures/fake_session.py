@@ -18,7 +18,7 @@ from typing import Any
 from bench.campaign.session import MeanAttitude, Position
 from bench.engine.engine import Engine, MemoryStore, StepStore
 from bench.engine.events import Event, State
-from bench.engine.parameters import Values
+from bench.parameters import Values
 from bench.engine.procedure import load_procedure
 from bench.records.summary import results_view
 from bench.station import DEFAULT_STATION, Station, load_station

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.engine.engine import MemoryStore
 from bench.engine.events import Measurement, Progress, State, StepStarted
 from bench.engine.procedure import load_procedure
@@ -151,7 +151,7 @@ def test_a_number_must_be_finite(procedure, name):
 def test_a_procedure_that_only_measures_gets_its_verdict_from_its_measurements(tmp_path):
     script = tmp_path / "only_measures.py"
     script.write_text(
-        "from bench.engine.parameters import Parameters\n"
+        "from bench.parameters import Parameters\n"
         "PARAMETERS = Parameters()\n"
         "def plan(p):\n    return ['look']\n"
         "def run(session, p):\n"
@@ -163,7 +163,7 @@ def test_a_procedure_that_only_measures_gets_its_verdict_from_its_measurements(t
 def test_a_step_outside_the_plan_fails_the_run_naming_it(tmp_path):
     script = tmp_path / "unplanned.py"
     script.write_text(
-        "from bench.engine.parameters import Parameters\n"
+        "from bench.parameters import Parameters\n"
         "PARAMETERS = Parameters()\n"
         "def plan(p):\n    return ['a']\n"
         "def run(session, p):\n    session.step('b', lambda: None)\n")

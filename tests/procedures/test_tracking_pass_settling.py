@@ -10,7 +10,7 @@ import pytest
 from fake_session import run_procedure
 
 from bench.metrology.budget import static_max
-from bench.metrology.reference_geometry import Component
+from bench.metrology.components import Component
 from bench.metrology.settling import unsettled
 
 PLAN = {"outer_step_deg": "90", "middle_max_deg": "30", "inner_step_deg": "180", "dwell_s": "0", "settle_s": "0",

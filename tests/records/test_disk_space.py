@@ -68,18 +68,26 @@ def test_a_campaign_is_refused_before_the_station_opens_on_a_disk_below_its_expe
     assert not (disk / "record").exists()  # no frame, no empty record
 
 
+def _run_until_settling(record: Path, history: Path) -> subprocess.Popen:
+    """The short campaign into ``record``, started and waited for until its settle step has begun."""
+    process = subprocess.Popen([sys.executable, "-m", "bench.cli.main", "run", PROCEDURE, "--out", str(record),
+                                "--history", str(history), *SHORT], cwd=ROOT, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not _started(record, "settle"):
+        if time.monotonic() > deadline or process.poll() is not None:
+            process.kill()
+            raise AssertionError(process.communicate()[1])
+        time.sleep(0.02)
+    return process
+
+
 def test_a_campaign_stops_at_the_low_water_mark_names_the_disk_and_resumes_with_its_bytes_unchanged(small_disk,
                                                                                                    tmp_path):
     disk = small_disk(24 * MB)
     record, history = disk / "record", tmp_path / "h.sqlite"
-    process = subprocess.Popen([sys.executable, "-m", "bench.cli.main", "run", PROCEDURE, "--out", str(record),
-                                "--history", str(history), *SHORT], cwd=ROOT, stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True)
+    process = _run_until_settling(record, history)
     try:
-        deadline = time.monotonic() + 120
-        while not _started(record, "settle"):
-            assert time.monotonic() < deadline and process.poll() is None, process.communicate()[1]
-            time.sleep(0.02)
         ballast = fill(disk, LOW_WATER // 2)
         _, err = process.communicate(timeout=120)
     finally:
@@ -106,14 +114,8 @@ def test_a_disk_filled_to_the_last_byte_is_named_as_the_cause_and_the_record_res
     issue 26); the campaign's cause is the disk, its logs end on whole lines, and it resumes once space is freed."""
     disk = small_disk(24 * MB)
     record, history = disk / "record", tmp_path / "h.sqlite"
-    process = subprocess.Popen([sys.executable, "-m", "bench.cli.main", "run", PROCEDURE, "--out", str(record),
-                                "--history", str(history), *SHORT], cwd=ROOT, stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True)
+    process = _run_until_settling(record, history)
     try:
-        deadline = time.monotonic() + 120
-        while not _started(record, "settle"):
-            assert time.monotonic() < deadline and process.poll() is None, process.communicate()[1]
-            time.sleep(0.02)
         ballast = fill(disk, 0)
         _, err = process.communicate(timeout=120)
     finally:

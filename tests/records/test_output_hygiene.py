@@ -15,7 +15,7 @@ import pytest
 from bench.campaign.runner import run_campaign
 from bench.cli.main import main
 from bench.cli.run import ProgressPrinter
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.engine.events import LogLine
 from bench.history import Entry, History
 from bench.history.export import to_csv

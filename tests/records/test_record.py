@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.engine.events import Measurement, State, StateChanged
 from bench.errors import BenchError
 from bench.records.lock import RecordLock

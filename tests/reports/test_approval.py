@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.lab import load_lab
 from bench.reports import render_report
 from bench.reports.approval import approve, revisions

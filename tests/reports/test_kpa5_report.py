@@ -105,16 +105,20 @@ def _audit_the_maximum(results: dict, rng: np.random.Generator) -> None:
     one multivariate normal; sensitivities the auditor's own, from the table's rotations."""
     static = results["static_characteristic"]
     components = static["budget"]["reference_components"]
-    passes = np.array([p["heading_passes_deg"] for p in static["positions"]])
+    passes = np.array([p["heading_passes_deg"] for p in static["positions"]], dtype=float)
+    for i, p in enumerate(static["positions"]):  # a tracking pass that had not settled is left out, as stated
+        passes[i, [j - 1 for j in p["unsettled_passes"]]] = np.nan
     angles = np.array([[p["outer_deg"], p["middle_deg"], p["inner_deg"]] for p in static["positions"]])
     for c in components:
         assert c["sensitivities"] == pytest.approx(_own_sensitivity(c["name"], angles), abs=1e-4), c["name"]
     level_roll = next(c for c in components if c["name"].startswith("level roll"))["sensitivities"]
     at = {tuple(a): k for k, a in enumerate(angles)}
     assert level_roll[at[(0.0, 60.0, 0.0)]] == pytest.approx(-level_roll[at[(0.0, -60.0, 0.0)]]) != 0.0
-    means, var = passes.mean(axis=1), passes.var(axis=1, ddof=1)
-    pooled = bartlett(*passes).pvalue >= 0.01
-    u_rep = np.sqrt(np.full_like(var, var.mean()) if pooled else var) / math.sqrt(passes.shape[1])
+    counts = np.isfinite(passes).sum(axis=1)
+    means, var = np.nanmean(passes, axis=1), np.nanvar(passes, axis=1, ddof=1)
+    pooled = bartlett(*(row[np.isfinite(row)] for row in passes)).pvalue >= 0.01
+    pooled_var = np.sum((counts - 1) * var) / np.sum(counts - 1)
+    u_rep = np.sqrt(np.full_like(var, pooled_var) if pooled else var) / np.sqrt(counts)
     cov = np.diag(u_rep ** 2)
     for c in components:
         sens = np.asarray(c["sensitivities"])

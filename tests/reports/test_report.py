@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.reports import render_report
 from bench.reports.offline import offline_fetcher
 

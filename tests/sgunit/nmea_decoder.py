@@ -1,5 +1,5 @@
 """An independent reading of the simulated unit's NMEA output, through pynmea2 (a parser that is not the bench's:
-the bench reads NMEA with bench.units.nmea_sentences), for the tests of what the unit sends."""
+the bench reads NMEA with bench.unit_interface.nmea_sentences), for the tests of what the unit sends."""
 
 from __future__ import annotations
 

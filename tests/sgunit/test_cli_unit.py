@@ -13,7 +13,7 @@ from samples import CALIBRATION
 
 from bench.cli import main as cli_main
 from bench.cli import unit
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.sgunit import calfile
 from bench.sgunit.recorder import replay
 from bench.sim.unit.serial_server import SerialServer

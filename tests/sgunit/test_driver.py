@@ -11,7 +11,7 @@ import serial
 from fake_core import FakeCore, heading_at
 from samples import CALIBRATION
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.sgunit.codec import encode_frame
 from bench.sgunit.driver import MIN_SILENCE_WALL_S, UnitDriver
 from bench.sgunit.errors import UnitDisconnected, UnitRefused, UnitSilent

@@ -5,7 +5,7 @@ import struct
 
 import pytest
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.sgunit.recorder import MAGIC, TO_UNIT, Recorder, read_records, received_bytes
 
 CHUNKS = [bytes([i % 251]) * (50 + i % 300) for i in range(400)]

@@ -15,7 +15,7 @@ from bench.sim.station import SimulatedStation
 from bench.sim.unit.definition import load_unit
 from bench.sim.unit.static_run import alignment_seconds, simulate
 from bench.station import load_station
-from tests.simunit.serial_unit import attitudes_between, mean_heading_deg
+from tests.sim.serial_unit import attitudes_between, mean_heading_deg
 
 ROOT = Path(__file__).parents[2]
 STATION = load_station(ROOT / "fixtures" / "stations" / "sim.toml")

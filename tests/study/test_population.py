@@ -8,15 +8,15 @@ import numpy as np
 import pytest
 
 from bench.cli.main import main
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.physics.earth import DEG_PER_HOUR, EARTH_RATE, Site
 from bench.sensors.error_model import TriadErrors
 from bench.sim.unit.definition import UnitDefinition, load_unit
 from bench.station import DEFAULT_STATION, REPO_ROOT, load_station
-from bench.sim.study.population import load_population
-from bench.sim.study.runner import TRUTHS, StudySpec, _truth, station_with_seed
-from bench.sim.study.statistics import rate
-from bench.sim.study.truth import truth
+from bench.study.population import load_population
+from bench.study.runner import TRUTHS, StudySpec, _truth, station_with_seed
+from bench.study.statistics import rate
+from bench.study.truth import truth
 
 POPULATION = REPO_ROOT / "fixtures" / "populations" / "sim-paper.toml"
 

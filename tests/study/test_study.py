@@ -17,11 +17,12 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from bench.cli.main import main
 from bench.station import DEFAULT_STATION, REPO_ROOT
-from bench.sim.study.runner import SUMMARY, StudySpec, load_summaries, run_study
+from bench.study.runner import SUMMARY, StudySpec, load_summaries, run_study
 
 POPULATION = REPO_ROOT / "fixtures" / "populations" / "sim-paper.toml"
 SHORT = ["static.passes=1", "static.outer_step_deg=180", "static.middle_max_deg=0", "static.inner_step_deg=360",
@@ -50,11 +51,18 @@ def figures(summary: dict) -> list[float]:
 
 
 def assert_same_seeds(these: list[dict], those: list[dict]) -> None:
-    """Same units exactly, the same measurements to the station's timing jitter."""
-    assert [(s["seed"], s["unit_serial"], s["truth"]) for s in these] == \
-        [(s["seed"], s["unit_serial"], s["truth"]) for s in those]
+    """Same units exactly, the same measurements and truths to the station's timing jitter (a unit's truth is a
+    noise-free campaign of it: computed again, not read from the study's truths/, it jitters as one)."""
+    assert [(s["seed"], s["unit_serial"]) for s in these] == [(s["seed"], s["unit_serial"]) for s in those]
     for a, b in zip(these, those):
         assert max(abs(x - y) for x, y in zip(figures(a), figures(b))) < JITTER_DEG
+        assert a["truth"].keys() == b["truth"].keys()
+        for key, value in a["truth"].items():
+            other = b["truth"][key]
+            if isinstance(value, bool) or not isinstance(value, (int, float, list)):
+                assert value == other, key
+            else:
+                assert np.allclose(value, other, rtol=0.0, atol=JITTER_DEG), key
 
 
 @pytest.fixture(scope="module")

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from bench.config import ConfigError
-from bench.sim.study.runner import StudySpec, prepare
+from bench.checked_toml import ConfigError
+from bench.study.runner import StudySpec, prepare
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from bench.turntable.units import StatedUnits, drive_units, unit_text
+from bench.station.unit_text import unit_text
+from bench.turntable.units import StatedUnits, drive_units
 
 REV = 2**23
 DEG = REV / 360.0  # counts per degree

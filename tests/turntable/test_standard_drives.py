@@ -29,8 +29,8 @@ LIMIT = 2**31 - 1
 def open_bench(tmp_path, options=None, station_replace=None, append="", start=True, foreign=False):
     """Three standard drives (``options``: per-axis keyword arguments) and the bench's master on a virtual bus."""
     # LocalNode produces its heartbeat from a python-can thread: on a CI host loaded tenfold it can slip by
-    # a few hundred ms, so these stations give the drives' heartbeat 250 ms (lost after 625 ms)
-    replace = {"heartbeat_period_ms = 100": "heartbeat_period_ms = 250", **(station_replace or {})}
+    # a few hundred ms, so these stations give the drives' heartbeat 1 s (lost after 2.5 s)
+    replace = {"heartbeat_period_ms = 100": "heartbeat_period_ms = 1000", **(station_replace or {})}
     station = edited_station(tmp_path, replace=replace, append=append)
     channel = f"standard-{uuid.uuid4().hex[:8]}"
     bus_kwargs = {"interface": "virtual", "channel": channel, "ignore_config": True}

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.station import load_station
 
 from turntable_helpers import STATIONS, edited_station

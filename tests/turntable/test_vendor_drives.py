@@ -215,7 +215,7 @@ def test_bench_table_commission_reports_each_drive_and_never_enables_one(tmp_pat
 def test_each_drives_identity_and_eds_digest_are_read_at_connect_and_checked(vendor):
     import hashlib
 
-    from bench.config import ConfigError
+    from bench.checked_toml import ConfigError
 
     table, drives = vendor(TECHNOSOFT)
     found = table.drive_identities()

@@ -84,7 +84,7 @@ def vendor_station(tmp_path: Path, vendor: Vendor, keys: str | None = None, turn
     """The shipped simulated station's axes on ``vendor``'s drives (a hardware station: [simulation] dropped)."""
     lines = f'eds = "{vendor.eds}"\n' + (vendor.keys if keys is None else keys)
     edits = {f"node_id = {k}\n": f"node_id = {k}\n{lines}" for k in (1, 2, 3)}
-    edits["heartbeat_period_ms = 100"] = "heartbeat_period_ms = 250"  # LocalNode heartbeats slip on a loaded host
+    edits["heartbeat_period_ms = 100"] = "heartbeat_period_ms = 1000"  # LocalNode heartbeats slip on a loaded host
     edits["[turntable]\n"] = "[turntable]\n" + (vendor.turntable if turntable is None else turntable)
     return edited_station(tmp_path, replace={**edits, **vendor.replace, **(replace or {})})
 

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from bench.campaign.raw import RawWindow
+from bench.sgunit.raw_window import RawWindow
 
 RATE_AXES = ("outer", "inner")
 """The table's continuous axes: a rate window turns one of them whole revolutions (the middle's travel is limited)."""

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from bench.config import ConfigError, Table
+from bench.checked_toml import ConfigError, Table
 from bench.reports.section import Section, register
 from bench.reports.sections.calibration_figures import figures
 

@@ -11,7 +11,7 @@ import matplotlib
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from bench.config import Table
+from bench.checked_toml import Table
 from bench.history.chart_plot import draw
 from bench.history.control_chart import METHODS, from_json
 from bench.reports.figures import STYLE, svg

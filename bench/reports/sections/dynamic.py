@@ -11,7 +11,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from bench.config import Table
+from bench.checked_toml import Table
 from bench.reports.figures import STYLE, svg
 from bench.reports.section import Section, register
 

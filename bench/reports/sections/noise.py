@@ -11,7 +11,7 @@ from matplotlib.figure import Figure
 
 from bench.analysis.noise_resolution import model_adev, resolution_warnings
 from bench.analysis.sensor_noise import READ_OFFS
-from bench.config import Table
+from bench.checked_toml import Table
 from bench.reports.figures import STYLE, svg
 from bench.reports.section import Section, register
 

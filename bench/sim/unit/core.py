@@ -25,7 +25,7 @@ from urllib.parse import quote
 
 import numpy as np
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.gyrocompass.calibration import SiCalibration
 from bench.gyrocompass.calibration import SiTriadCalibration as SiTriad
 from bench.gyrocompass.output import Output, Status

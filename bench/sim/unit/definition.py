@@ -1,7 +1,7 @@
 """A simulated unit's definition file (``fixtures/units/*.toml``), read into SI units.
 
 Every key is documented in fixtures/units/README.md; an absent error key means zero, an
-unknown key or a wrong shape is a :class:`bench.config.ConfigError` naming file and key.
+unknown key or a wrong shape is a :class:`bench.checked_toml.ConfigError` naming file and key.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 
-from bench.config import Table, load_toml
+from bench.checked_toml import Table, load_toml
 from bench.gyrocompass.config import AlgorithmConfig
 from bench.physics.earth import DEG_PER_HOUR, MICRO_G, STANDARD_GRAVITY
 from bench.sensors.error_model import TriadErrors

@@ -13,13 +13,13 @@ from __future__ import annotations
 import math
 import threading
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.sgunit import nmea
 from bench.sgunit.messages import Attitude, Message, RawData, Stage
 from bench.sim.unit.core_interface import OutputConfig, UnitCore
 from bench.sim.unit.serial_server import SerialServer
-from bench.units.config import NmeaConfig
-from bench.units.nmea_sentences import line_load
+from bench.unit_interface.config import NmeaConfig
+from bench.unit_interface.nmea_sentences import line_load
 
 TALKER = "HE"
 """Talker ID of a north-seeking gyrocompass."""

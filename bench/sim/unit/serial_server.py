@@ -31,7 +31,7 @@ import time
 import tty
 from dataclasses import dataclass
 
-from bench.config import ConfigError
+from bench.checked_toml import ConfigError
 from bench.sgunit import nmea
 from bench.sgunit.codec import SPECS, FrameEncoder, message_type
 from bench.sgunit.messages import (

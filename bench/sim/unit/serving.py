@@ -2,7 +2,7 @@
 SG or NMEA-only) and, for ``[power] source = "scpi"``, a simulated SCPI supply wired to its power input.
 
 :meth:`ServedUnit.open_unit` gives the bench's driver for it through the same registry as hardware
-(bench/units), with the simulated supply's resource (or the operator's switch) in place.
+(bench/unit_interface, bench/unit_drivers), with the simulated supply's resource (or the operator's switch) in place.
 """
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ from bench.sim.unit.core_interface import UnitCore
 from bench.sim.unit.nmea_server import NmeaSerialServer
 from bench.sim.unit.power_supply import SimulatedScpiSupply
 from bench.sim.unit.serial_server import SerialServer
-from bench.units.config import UnitLink
-from bench.units.config import PowerConfig, UnitConfig
-from bench.units.registry import open_unit
+from bench.unit_interface.config import UnitLink
+from bench.unit_interface.config import PowerConfig, UnitConfig
+from bench.unit_drivers.registry import open_unit
 
 
 class ServedUnit:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from bench.campaign.session import Session
 from bench.engine.measurements import Spec
-from bench.engine.parameters import Parameter, Parameters, Values
+from bench.parameters import Parameter, Parameters, Values
 
 PHASES = ("move", "rate", "settle", "alignment", "window")
 

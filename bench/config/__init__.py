@@ -1,6 +1,0 @@
-"""Reading TOML definition files with errors that name the file, the key and what was expected."""
-
-from bench.config.errors import ConfigError
-from bench.config.table import Table, load_toml, read_text
-
-__all__ = ["ConfigError", "Table", "load_toml", "read_text"]
