@@ -67,9 +67,9 @@ class Master:
         self._heartbeat_stop = threading.Event()
         self._heartbeat_thread: threading.Thread | None = None
         self._heartbeat_sent: float | None = None
+        """Host monotonic time of the master's last heartbeat sent (None before the first)."""
         self._last_stall: tuple[float, float] | None = None
         """(heartbeat gap, s; host monotonic time it ended) of the bench's last stall past the consumer time."""
-        """Host monotonic time of the master's last heartbeat sent (None before the first)."""
         self.sync_gaps: list[float] = []
         """Wall intervals between the last SYNCs sent (hardware pacing), s: the producer's period, checked."""
         self._last_sync_wall: float | None = None
@@ -109,19 +109,24 @@ class Master:
         self._fault_listeners: list[Callable[[TurntableFault], None]] = []
         self._sample_listeners: list[Callable[[str], None]] = []
         self.axes: dict[str, Axis] = {}
-        for config in station.axes:
+        self._connect(bus_kwargs)
+        self._thread = threading.Thread(target=self._run, name="bench-sync", daemon=True)
+
+    def _connect(self, bus_kwargs: dict[str, object] | None) -> None:
+        """One remote node per axis, then the bus (``bus_kwargs``, default the station's ``[can]``); an interface
+        the kernel refuses is a CAN error named with its cause, and the CAN log is closed behind it."""
+        for config in self.station.axes:
             node = canopen.RemoteNode(config.node_id, drive_dictionary())
-            node.sdo.RESPONSE_TIMEOUT = station.turntable.sdo_timeout
+            node.sdo.RESPONSE_TIMEOUT = self.station.turntable.sdo_timeout
             self.network.add_node(node)
             self.axes[config.name] = Axis(config, node, self)
         try:
-            self.network.connect(**(bus_kwargs or station.can.bus_kwargs()))
+            self.network.connect(**(bus_kwargs or self.station.can.bus_kwargs()))
         except Exception as exc:
             self.recorder.stop()
             if isinstance(exc, OSError):  # the kernel refused the interface (no SocketCAN, no such device): a CAN
                 raise can.CanInitializationError(error_text(exc)) from exc  # error, named with its cause (diagnose)
             raise
-        self._thread = threading.Thread(target=self._run, name="bench-sync", daemon=True)
 
     @property
     def time(self) -> float:

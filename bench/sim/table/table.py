@@ -132,11 +132,16 @@ class SimulatedTable:
         self._received = 0  # frames put on the simulator's receive queue, and dispatched from it
         self._dispatched = 0
         self._count_frames()
+        self._closing = threading.Event()
+        self._connect()
+
+    def _connect(self) -> None:
+        """On the bus: SYNC answered, the master's commands to our drives heard, and the drives' supervision of
+        the master's heartbeat started on the station's own clock."""
         self.network.subscribe(0x80, self._on_sync)
-        for cob_id in [0x000] + [base + axis.node_id for axis in station.axes for base in (0x200, 0x300, 0x600)]:
+        for cob_id in [0x000] + [base + axis.node_id for axis in self.station.axes for base in (0x200, 0x300, 0x600)]:
             self.network.subscribe(cob_id, self._on_command)
         self.network.connect()
-        self._closing = threading.Event()
         self._supervision = threading.Thread(target=self._supervise_master, name="sim-drive-supervision", daemon=True)
         self._supervision.start()
 
