@@ -338,9 +338,17 @@ class Turntable:
         for measured, what, margin in ((slope, "position actual 0x6064", 3.0 * slope_u),
                                        (float(np.mean(velocities)), "velocity actual 0x606C", spread)):
             if abs(measured - rate) > PLAUSIBLE * abs(rate) + STOPPED_RATE + margin:
+                self._fault_reported_since(axis, samples[-1][0])  # a drive that faulted is named for its fault
                 raise self.master.fail(axis.name, f"implausible motion: {what} gives {math.degrees(measured):.4g} deg/s "
                                        f"for {math.degrees(rate):g} deg/s commanded (more than {PLAUSIBLE:.0%} off) "
                                        "after the ramp")
+
+    def _fault_reported_since(self, axis: Axis, sample_time: float) -> None:
+        """Wait for two SYNC periods of samples after ``sample_time``: a drive whose motion went wrong because it
+        faulted (a drive fault, a limit switch) has reported it by then, and the wait ends raising that fault."""
+        until = sample_time + 2.0 * self.master.sync_period
+        self.master.wait_until(lambda: axis.sample_time >= until, 1.0, lambda: "no samples after the motion check",
+                               lambda: axis.name)
 
     def _wait_for(self, seconds: float) -> None:
         """Let ``seconds`` of station time pass (a fault ends the wait)."""

@@ -166,6 +166,7 @@ def test_a_concurrent_resume_is_refused_naming_the_holder(tmp_path):
     process = start(record, history)
     try:
         wait_for_step(record, "rate")
+        process.send_signal(signal.SIGSTOP)  # held mid-campaign, the lock still its: it cannot finish meanwhile
         second = bench("run", PROCEDURE, "--resume", str(record), "--history", str(history))
         again = bench("run", PROCEDURE, "--out", str(record), "--history", str(history))
     finally:

@@ -100,7 +100,8 @@ def test_a_campaign_stops_at_the_low_water_mark_names_the_disk_and_resumes_with_
     assert len(faults) == 1 and faults[0]["source"] == "record" and faults[0]["cause"].startswith("disk full:")
     assert all(p.read_bytes().endswith(b"\n") for p in (record / RESULTS, record / EVENTS))  # nothing torn
     before = {name: (record / name).read_bytes() for name in (RESULTS, EVENTS, "faults.jsonl", "snapshot.json")}
-    assert [json.loads(line)["key"] for line in before[RESULTS].decode().splitlines()] == ["move", "rate"]
+    finished = [json.loads(line)["key"] for line in before[RESULTS].decode().splitlines()]
+    assert finished[:2] == ["move", "rate"] and len(finished) < 4  # stopped in the settle step or right after it
 
     ballast.unlink()
     done = bench("run", PROCEDURE, "--resume", str(record), "--history", str(history))

@@ -38,10 +38,10 @@ SPEC = StudySpec("acceptance", str(DEFAULT_STATION), SEEDS, SHORT, population=st
 pytestmark = pytest.mark.slow
 
 
-JITTER_DEG = 0.1
+JITTER_DEG = 0.2
 """The simulated station is not bit-reproducible (a command lands at whatever unit time it arrives): the same
-seed's figures differed by up to 0.025 deg on an idle machine and 0.072 deg under CI load (a 30-s dwell in
-tracking mode, where the heading still moves)."""
+seed's figures differed by up to 0.025 deg on an idle machine, 0.072 deg and once 0.111 deg under CI load (a 30-s
+dwell in tracking mode, where the heading still moves)."""
 
 
 def figures(summary: dict) -> list[float]:
