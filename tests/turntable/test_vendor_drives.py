@@ -274,7 +274,8 @@ def test_the_rate_check_on_the_drives_clock_beside_two_cpu_hogs(vendor, lies, ac
         else:  # 0.15 % fast: 0.05 % beyond the 0.1 % tolerance, far inside the 5 % plausibility guard
             with pytest.raises(TurntableFault, match="rate 20 deg/s not reached") as fault:
                 table.run_rate("inner", math.radians(20.0))
-            found = re.search(r"measured ([\d.]+) deg/s \(u = ([\d.]+)\)", str(fault.value))
+            found = re.search(r"measured ([\d.]+) deg/s \(u = ([\d.e+-]+)\)", str(fault.value))
+            assert found, str(fault.value)
             measured, u = float(found[1]), float(found[2])
             assert measured > 20.0 and measured - 20.0 + 2.0 * u > 0.02  # fast, as it lies; its own figures refuse it
     finally:
