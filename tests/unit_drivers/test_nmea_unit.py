@@ -76,7 +76,8 @@ def test_the_nmea_unit_streams_aligns_and_restarts_by_scpi_power_only(tmp_path):
             assert abs(second - HEADING) < 0.5 and second != first
             # the bench's own power-on is known to the cycle: the unit's alignment time in its data time
             assert realigned_at - driver.powered_on_s == pytest.approx(alignment_seconds(UNIT), abs=0.15)
-            assert driver.stats.checksum_errors == 0 and driver.stats.sentences > 3 * driver.stats.cycles - 10
+            # at most the one sentence the power cut tore in flight (OUTP OFF lands at whatever byte it lands)
+            assert driver.stats.checksum_errors <= 1 and driver.stats.sentences > 3 * driver.stats.cycles - 10
         finally:
             driver.shutdown()
     finally:
