@@ -16,12 +16,10 @@ import canopen
 import pytest
 
 import bench.cli.main as cli
-from bench.turntable import SoftLimitError, Turntable, TurntableFault
-from bench.turntable.master import Master
-from bench.turntable.pacing import Pacing
+from bench.turntable import SoftLimitError, TurntableFault
 
 from standard_drive import EDS, StandardDrive
-from turntable_helpers import STATIONS, edited_station
+from turntable_helpers import STATIONS, edited_station, master_table
 
 LIMIT = 2**31 - 1
 
@@ -44,15 +42,7 @@ def open_bench(tmp_path, options=None, station_replace=None, append="", start=Tr
         other = canopen.LocalNode(99, canopen.ObjectDictionary())
         network.add_node(other)
         other.nmt.state = "OPERATIONAL"
-    master = Master(station, Pacing.hardware(station.turntable.sync_period), tmp_path / "can.asc", bus_kwargs)
-    table = Turntable(station, master)
-    if start:
-        try:
-            table.start()
-        except Exception:
-            table.close()
-            network.disconnect()
-            raise
+    table = master_table(station, tmp_path, network, bus_kwargs, start)
     return table, drives, network, other
 
 

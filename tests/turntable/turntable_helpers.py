@@ -29,3 +29,21 @@ def edited_station(tmp_path: Path, name: str = "sim.toml", replace: dict[str, st
 def table(tmp_path: Path) -> Turntable:
     with open_table(load_station(STATIONS / "sim.toml"), tmp_path / "can.asc") as opened:
         yield opened
+
+
+def master_table(station: Station, tmp_path: Path, network, bus_kwargs: dict, start: bool) -> Turntable:
+    """The bench's master on a hardware-paced virtual bus beside test drives on ``network``; started unless
+    ``start`` is False (a failed start closes the table and the drives' network before it re-raises)."""
+    from bench.turntable.master import Master
+    from bench.turntable.pacing import Pacing
+
+    master = Master(station, Pacing.hardware(station.turntable.sync_period), tmp_path / "can.asc", bus_kwargs)
+    table = Turntable(station, master)
+    if start:
+        try:
+            table.start()
+        except Exception:
+            table.close()
+            network.disconnect()
+            raise
+    return table

@@ -18,12 +18,9 @@ from canopen.objectdictionary import ODArray, ODRecord
 from canopen.objectdictionary.datatypes import INTEGER_TYPES
 
 from bench.station import REPO_ROOT
-from bench.turntable import Turntable
-from bench.turntable.master import Master
-from bench.turntable.pacing import Pacing
 
 from standard_drive import StandardDrive
-from turntable_helpers import edited_station
+from turntable_helpers import edited_station, master_table
 
 DRIVES = REPO_ROOT / "fixtures" / "drives"
 
@@ -100,13 +97,5 @@ def open_vendor_bench(tmp_path: Path, vendor: Vendor, station=None, start: bool 
                                        optional=(), **{**vendor.options, **drive_options})
               for axis in station.axes}
     network.connect()
-    master = Master(station, Pacing.hardware(station.turntable.sync_period), tmp_path / "can.asc", bus_kwargs)
-    table = Turntable(station, master)
-    if start:
-        try:
-            table.start()
-        except Exception:
-            table.close()
-            network.disconnect()
-            raise
+    table = master_table(station, tmp_path, network, bus_kwargs, start)
     return table, drives, network
